@@ -1,0 +1,3 @@
+//! One module per subcommand, each with an `Args` (clap) and a `run`.
+
+pub mod info;

@@ -1,0 +1,55 @@
+//! `ffdkit`: constrained free-form deformation of 3D scans and meshes.
+//!
+//! Every subcommand lives in its own module under `cmd/`. Errors from the library crates are
+//! typed; here they become one line on stderr and exit code 2 (bad input or a failed run).
+
+mod cmd;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Constrained free-form deformation of 3D scans and meshes: ruled-surface FFD assembly of
+/// timbers (RS-FFD) and view-dependent models.
+#[derive(Parser)]
+#[command(name = "ffdkit", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print point/vertex counts, bounds and properties of a geometry file.
+    Info(cmd::info::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(args) => cmd::info::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("ffdkit: error: {}", one_line(&e));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// The error and its causes on one line: `outer: cause: root cause`, skipping causes whose text
+/// the outer message already contains.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string().replace('\n', " ");
+        if !line.contains(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+    }
+    line
+}

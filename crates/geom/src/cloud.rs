@@ -1,0 +1,177 @@
+//! Point clouds: positions plus any extra per-point properties, kept as they were read.
+
+use crate::Vec3;
+use crate::error::GeomError;
+
+/// The scalar type a property (or the positions) had in its file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scalar {
+    /// Signed 8-bit integer.
+    I8,
+    /// Unsigned 8-bit integer.
+    U8,
+    /// Signed 16-bit integer.
+    I16,
+    /// Unsigned 16-bit integer.
+    U16,
+    /// Signed 32-bit integer.
+    I32,
+    /// Unsigned 32-bit integer.
+    U32,
+    /// 32-bit float.
+    F32,
+    /// 64-bit float.
+    F64,
+}
+
+/// The values of one per-point property, in the type they were read as.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PropertyValues {
+    /// Signed 8-bit values.
+    I8(Vec<i8>),
+    /// Unsigned 8-bit values (colours, usually).
+    U8(Vec<u8>),
+    /// Signed 16-bit values.
+    I16(Vec<i16>),
+    /// Unsigned 16-bit values (LAS intensity, usually).
+    U16(Vec<u16>),
+    /// Signed 32-bit values.
+    I32(Vec<i32>),
+    /// Unsigned 32-bit values.
+    U32(Vec<u32>),
+    /// 32-bit float values.
+    F32(Vec<f32>),
+    /// 64-bit float values.
+    F64(Vec<f64>),
+}
+
+impl PropertyValues {
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            PropertyValues::I8(v) => v.len(),
+            PropertyValues::U8(v) => v.len(),
+            PropertyValues::I16(v) => v.len(),
+            PropertyValues::U16(v) => v.len(),
+            PropertyValues::I32(v) => v.len(),
+            PropertyValues::U32(v) => v.len(),
+            PropertyValues::F32(v) => v.len(),
+            PropertyValues::F64(v) => v.len(),
+        }
+    }
+
+    /// True when there are no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The scalar type of the values.
+    pub fn scalar(&self) -> Scalar {
+        match self {
+            PropertyValues::I8(_) => Scalar::I8,
+            PropertyValues::U8(_) => Scalar::U8,
+            PropertyValues::I16(_) => Scalar::I16,
+            PropertyValues::U16(_) => Scalar::U16,
+            PropertyValues::I32(_) => Scalar::I32,
+            PropertyValues::U32(_) => Scalar::U32,
+            PropertyValues::F32(_) => Scalar::F32,
+            PropertyValues::F64(_) => Scalar::F64,
+        }
+    }
+
+    /// Value `i` widened to `f64` (exact for every type held here).
+    pub fn get_f64(&self, i: usize) -> f64 {
+        match self {
+            PropertyValues::I8(v) => v[i] as f64,
+            PropertyValues::U8(v) => v[i] as f64,
+            PropertyValues::I16(v) => v[i] as f64,
+            PropertyValues::U16(v) => v[i] as f64,
+            PropertyValues::I32(v) => v[i] as f64,
+            PropertyValues::U32(v) => v[i] as f64,
+            PropertyValues::F32(v) => v[i] as f64,
+            PropertyValues::F64(v) => v[i],
+        }
+    }
+}
+
+/// One named per-point property (`red`, `nx`, `intensity`, …).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Property {
+    /// The property's name as it appeared in the file.
+    pub name: String,
+    /// One value per point.
+    pub values: PropertyValues,
+}
+
+/// A point cloud: positions plus extra per-point properties in file order.
+///
+/// Invariant: every property holds exactly `positions.len()` values ([`PointCloud::validate`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointCloud {
+    /// Point positions.
+    pub positions: Vec<Vec3>,
+    /// Extra per-point properties, in the order they were read.
+    pub properties: Vec<Property>,
+    /// The precision the positions were stored at; writers keep it so round trips are exact.
+    pub position_scalar: Scalar,
+}
+
+impl PointCloud {
+    /// A cloud of bare positions, stored as `f64`.
+    pub fn from_positions(positions: Vec<Vec3>) -> Self {
+        PointCloud { positions, properties: Vec::new(), position_scalar: Scalar::F64 }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// True when the cloud has no points.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The property called `name`, if any.
+    pub fn property(&self, name: &str) -> Option<&Property> {
+        self.properties.iter().find(|p| p.name == name)
+    }
+
+    /// Checks the invariants: at least one point, every coordinate finite, every property as long
+    /// as the positions. `what` names the data in the error (usually the file path).
+    pub fn validate(&self, what: &str) -> Result<(), GeomError> {
+        if self.positions.is_empty() {
+            return Err(GeomError::Degenerate { what: what.into(), message: "the cloud has no points".into() });
+        }
+        for (index, p) in self.positions.iter().enumerate() {
+            if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
+                return Err(GeomError::NonFinite { what: what.into(), index, value });
+            }
+        }
+        for prop in &self.properties {
+            if prop.values.len() != self.positions.len() {
+                return Err(GeomError::Degenerate {
+                    what: what.into(),
+                    message: format!(
+                        "property '{}' has {} values for {} points",
+                        prop.name,
+                        prop.values.len(),
+                        self.positions.len()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Axis-aligned bounding box `(min, max)`, or `None` for an empty cloud.
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        bounds_of(&self.positions)
+    }
+}
+
+/// Axis-aligned bounding box `(min, max)` of `points`, or `None` when there are none.
+pub fn bounds_of(points: &[Vec3]) -> Option<(Vec3, Vec3)> {
+    let first = *points.first()?;
+    Some(points.iter().fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))))
+}

@@ -1,0 +1,3 @@
+//! Reading and writing geometry files, chosen by extension.
+
+pub mod atomic;
