@@ -7,7 +7,9 @@
 pub mod cloud;
 pub mod error;
 pub mod io;
+pub mod knn;
 pub mod mesh;
+pub mod pca;
 
 pub use cloud::{PointCloud, Property, PropertyValues, Scalar};
 pub use error::GeomError;
