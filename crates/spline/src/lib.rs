@@ -1,1 +1,28 @@
-//! Work in progress; see the crate description.
+//! B-spline bases, curves, tensor-product surfaces, least-squares fitting and thin-plate fairing.
+//!
+//! The shared spline core of ffdkit; it knows nothing about timbers or views.
+//!
+//! - [`KnotVector`]: validated knot vectors, Cox–de Boor basis functions and derivatives
+//!   (degree `p`; the RS-FFD paper's *order* is `ρ = p + 1`).
+//! - [`Curve`]: open and periodic curves in `R^D`: evaluation, derivatives, arc length,
+//!   closest-point projection.
+//!
+//! References: "[RS-FFD, Eq. N]" is seed 000 ("Virtual Restoration of Ancient Wooden Ships Through
+//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD"), "[VDM 2007, Eq. N]" is seed 001
+//! ("Generation of view dependent models using free form deformation").
+
+pub mod arc_length;
+pub mod curve;
+pub mod error;
+pub mod knots;
+pub mod project;
+mod quadrature;
+pub mod tolerance;
+
+pub use curve::{Curve, Curve2, Curve3};
+pub use error::SplineError;
+pub use knots::{KnotVector, MAX_DEGREE, MAX_ORDER};
+pub use project::Projection;
+
+/// A point or vector in `R^D`.
+pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;

@@ -1,0 +1,194 @@
+//! Closest-point (foot-point) projection onto a curve.
+//!
+//! Minimises `d(t)² = ‖C(t) − P‖²`. Coarse sampling (a few samples per knot span) finds the
+//! discrete local minima; each is refined by safeguarded Newton on the stationarity condition
+//!
+//! ```text
+//! g(t) = C'(t)·(C(t) − P) = 0,     g'(t) = C''(t)·(C(t) − P) + ‖C'(t)‖²
+//! ```
+//!
+//! inside the bracket of its neighbouring samples (bisection when a Newton step leaves it). The best
+//! refined candidate wins. Open curves stay in their domain; periodic ones wrap into `[0, 1)`.
+
+use crate::Vector;
+use crate::curve::Curve;
+use crate::tolerance::{NEWTON_MAX_ITERATIONS, PARAM_EPSILON, PROJECTION_SAMPLES_PER_SPAN};
+
+/// The closest point of a curve to a query point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Projection<const D: usize> {
+    /// Curve parameter of the foot point (in the domain; periodic: in `[0, 1)`).
+    pub t: f64,
+    /// The foot point `C(t)`.
+    pub point: Vector<D>,
+    /// `‖C(t) − P‖`.
+    pub distance: f64,
+}
+
+impl<const D: usize> Curve<D> {
+    /// The closest point of the curve to `p` (see the module docs for the method).
+    ///
+    /// ```
+    /// use ffdkit_spline::{Curve2, Vector};
+    /// let c = Curve2::clamped(1, vec![Vector::<2>::new(0.0, 0.0), Vector::<2>::new(4.0, 0.0)]).unwrap();
+    /// let f = c.project(&Vector::<2>::new(1.0, 3.0));
+    /// assert!((f.t - 0.25).abs() < 1e-12 && (f.distance - 3.0).abs() < 1e-12);
+    /// ```
+    pub fn project(&self, p: &Vector<D>) -> Projection<D> {
+        let spans = self.knots().breakpoints().len() - 1;
+        let m = PROJECTION_SAMPLES_PER_SPAN * spans;
+        let (a, b) = self.domain();
+        let step = (b - a) / m as f64;
+        let periodic = self.is_periodic();
+        // Open: samples 0..=m (both ends); periodic: 0..m, neighbours wrap.
+        let count = if periodic { m } else { m + 1 };
+        let ts: Vec<f64> = (0..count).map(|i| a + step * i as f64).collect();
+        let d2: Vec<f64> = ts
+            .iter()
+            .map(|&t| (self.eval(t) - p).norm_squared())
+            .collect();
+        let mut best = Projection {
+            t: a,
+            point: self.eval(a),
+            distance: f64::INFINITY,
+        };
+        for i in 0..count {
+            let (prev, next) = if periodic {
+                ((i + count - 1) % count, (i + 1) % count)
+            } else {
+                (i.saturating_sub(1), (i + 1).min(count - 1))
+            };
+            if d2[i] > d2[prev] || d2[i] > d2[next] {
+                continue;
+            }
+            let lo = if periodic || i > 0 {
+                ts[i] - step
+            } else {
+                ts[i]
+            };
+            let hi = if periodic || i + 1 < count {
+                ts[i] + step
+            } else {
+                ts[i]
+            };
+            let t = self.refine(p, lo, hi, ts[i]);
+            let point = self.eval(t);
+            let distance = (point - p).norm();
+            if distance < best.distance {
+                let t = if periodic { t - t.floor() } else { t };
+                best = Projection {
+                    t: if t >= 1.0 && periodic { 0.0 } else { t },
+                    point,
+                    distance,
+                };
+            }
+        }
+        best
+    }
+
+    /// Safeguarded Newton for `g(t) = 0` on `[lo, hi]` starting at `t`.
+    fn refine(&self, p: &Vector<D>, mut lo: f64, mut hi: f64, mut t: f64) -> f64 {
+        for _ in 0..NEWTON_MAX_ITERATIONS {
+            let [c, d1, d2] = self.derivs(t);
+            let r = c - p;
+            let g = d1.dot(&r);
+            if g == 0.0 {
+                break;
+            }
+            if g > 0.0 {
+                hi = t;
+            } else {
+                lo = t;
+            }
+            let h = d2.dot(&r) + d1.norm_squared();
+            let newton = t - g / h;
+            let next = if h > 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            let done = (next - t).abs() <= PARAM_EPSILON * (1.0 + t.abs());
+            t = next;
+            if done {
+                break;
+            }
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Curve2, Curve3, Vector};
+    use approx::assert_relative_eq;
+
+    fn wavy() -> Curve2 {
+        let ctrl = (0..9)
+            .map(|i| Vector::<2>::new(i as f64, if i % 2 == 0 { 0.0 } else { 1.5 }))
+            .collect();
+        Curve2::clamped(3, ctrl).unwrap()
+    }
+
+    /// A point offset along the normal at `t*` by less than the radius of curvature projects back
+    /// to `t*`; the distance is no larger than a 200 001-sample brute-force minimum.
+    #[test]
+    fn projection_finds_the_foot_point_and_beats_brute_force() {
+        let c = wavy();
+        for k in 1..40 {
+            let ts = k as f64 / 40.0;
+            let [_, d1, d2] = c.derivs(ts);
+            let normal = Vector::<2>::new(-d1.y, d1.x).normalize();
+            let speed = d1.norm();
+            let curvature = (d1.x * d2.y - d1.y * d2.x).abs() / speed.powi(3);
+            // Offset on the convex side, a quarter of the radius of curvature (capped).
+            let sign = if (d1.x * d2.y - d1.y * d2.x) > 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
+            let offset = (0.25 / curvature.max(1e-9)).min(0.1);
+            let q = c.eval(ts) + normal * (sign * offset);
+            let f = c.project(&q);
+            assert_relative_eq!(f.t, ts, epsilon = 1e-10);
+            assert_relative_eq!(f.distance, offset, epsilon = 1e-10);
+            let brute = (0..=200_000)
+                .map(|i| (c.eval(i as f64 / 200_000.0) - q).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(f.distance <= brute + 1e-12);
+        }
+    }
+
+    #[test]
+    fn projection_clamps_to_the_ends_of_open_curves() {
+        let c = wavy();
+        let f = c.project(&Vector::<2>::new(-3.0, -1.0));
+        assert_eq!(f.t, 0.0);
+        assert_eq!(f.point, Vector::<2>::new(0.0, 0.0));
+        let f = c.project(&Vector::<2>::new(12.0, 0.0));
+        assert_eq!(f.t, 1.0);
+    }
+
+    #[test]
+    fn projection_onto_a_periodic_circle_wraps() {
+        let n = 16;
+        let ctrl = (0..n)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / n as f64;
+                Vector::<3>::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        let c = Curve3::periodic(3, ctrl).unwrap();
+        for k in 0..50 {
+            let t = (k as f64 + 0.5) / 50.0;
+            let q = c.eval(t) * 1.05 + Vector::<3>::new(0.0, 0.0, 0.01);
+            let f = c.project(&q);
+            assert!((0.0..1.0).contains(&f.t));
+            // The near-circle is convex: the radial push keeps the foot point close to t.
+            assert!((f.t - t).abs() < 0.02, "t = {t}, got {}", f.t);
+            let brute = (0..100_000)
+                .map(|i| (c.eval(i as f64 / 100_000.0) - q).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(f.distance <= brute + 1e-12);
+        }
+    }
+}

@@ -1,0 +1,29 @@
+//! Tolerances used crate-wide. Every numerical threshold of the crate lives here.
+
+/// Relative parameter step below which Newton iterations (closest-point projection) stop:
+/// `|Δt| ≤ PARAM_EPSILON · (1 + |t|)`.
+pub const PARAM_EPSILON: f64 = 1e-13;
+
+/// Maximum number of safeguarded Newton steps in a closest-point projection.
+pub const NEWTON_MAX_ITERATIONS: usize = 100;
+
+/// Coarse samples per knot span used to seed closest-point projection.
+pub const PROJECTION_SAMPLES_PER_SPAN: usize = 8;
+
+/// Relative accuracy of adaptive Gauss–Legendre arc-length integration.
+pub const ARC_LENGTH_RELATIVE: f64 = 1e-13;
+
+/// Maximum bisection depth of adaptive arc-length integration.
+pub const ARC_LENGTH_MAX_DEPTH: usize = 30;
+
+/// Relative rank tolerance: a singular value (or pivot) `σ` counts as zero when
+/// `σ ≤ RANK_RELATIVE · σ_max`.
+pub const RANK_RELATIVE: f64 = 1e-10;
+
+/// Points count as coincident when all lie within `COINCIDENT_RELATIVE · (1 + max‖p‖)` of the first.
+pub const COINCIDENT_RELATIVE: f64 = 1e-12;
+
+/// Relative data weight of the least-squares-plus-fairing fallback of [`crate::Fairing::solve`]:
+/// the data term is weighted by `FALLBACK_DATA_WEIGHT · trace(G) / trace(CᵀC)` against the fairing
+/// energy `G`, so the fit dominates and fairing only fills the under-constrained directions.
+pub const FALLBACK_DATA_WEIGHT: f64 = 1e6;
