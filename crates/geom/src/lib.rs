@@ -4,12 +4,15 @@
 //! and are widened once on reading; writers narrow them back to the precision they were read at,
 //! so a binary round trip is exact. Nothing here knows about timbers or views.
 
+pub mod alpha_shape;
 pub mod cloud;
 pub mod error;
 pub mod io;
 pub mod knn;
 pub mod mesh;
 pub mod pca;
+pub mod plane;
+pub mod polygon;
 
 pub use cloud::{PointCloud, Property, PropertyValues, Scalar};
 pub use error::GeomError;
