@@ -6,13 +6,17 @@
 
 pub mod alpha_shape;
 pub mod cloud;
+pub mod contour;
 pub mod error;
+pub mod image;
 pub mod io;
 pub mod knn;
 pub mod mesh;
 pub mod pca;
 pub mod plane;
 pub mod polygon;
+pub mod primitives;
+pub mod raster;
 
 pub use cloud::{PointCloud, Property, PropertyValues, Scalar};
 pub use error::GeomError;
