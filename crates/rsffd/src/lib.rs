@@ -1,1 +1,19 @@
-//! Work in progress; see the crate description.
+//! Ruled-surface free-form deformation (RS-FFD) of timbers and their constrained non-rigid
+//! assembly, after "Virtual Restoration of Ancient Wooden Ships Through Non-rigid 3D Shape Assembly
+//! with Ruled-Surface FFD" (`shared/seeds/000_*.txt`, Sect. 3–4).
+//!
+//! A scanned timber is embedded in a ruled surface `r(β, γ) = d(β) + γ g(β)` (Eq. 1): a B-spline
+//! directrix `d` fitted to the cloud's medial skeleton plus a generator `g` along the timber's
+//! width. Moving the directrix's control points, twisting the generator and scaling
+//! anisotropically deforms the timber. Where the paper is loose, `DESIGN.md` ("RS-FFD: decisions
+//! where the paper is loose") settles the defaults.
+//!
+//! Modules:
+//! - [`synth`]: synthetic planks (bent, twisted, noisy, with holes) and their ground truth, for
+//!   tests and demos.
+//! - [`error`]: the crate's error type [`RsffdError`].
+
+pub mod error;
+pub mod synth;
+
+pub use error::RsffdError;
