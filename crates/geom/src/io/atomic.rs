@@ -22,9 +22,12 @@ where
         .tempfile_in(dir)
         .map_err(|e| GeomError::io(path, e))?;
     let mut w = BufWriter::with_capacity(1 << 20, tmp.as_file());
-    fill(&mut w).and_then(|()| w.flush()).map_err(|e| GeomError::io(path, e))?;
+    fill(&mut w)
+        .and_then(|()| w.flush())
+        .map_err(|e| GeomError::io(path, e))?;
     drop(w);
-    tmp.persist(path).map_err(|e| GeomError::io(path, e.error))?;
+    tmp.persist(path)
+        .map_err(|e| GeomError::io(path, e.error))?;
     Ok(())
 }
 
@@ -42,7 +45,11 @@ mod tests {
         });
         assert!(err.is_err());
         assert!(!out.exists());
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "temporary file left behind");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "temporary file left behind"
+        );
     }
 
     #[test]

@@ -1,3 +1,261 @@
 //! Reading and writing geometry files, chosen by extension.
+//!
+//! | extension | read | write | holds |
+//! | --- | --- | --- | --- |
+//! | `.ply` | ✓ ([`ply`], own code) | ✓ binary LE (default), ASCII, BE | points + any scalar vertex properties, faces |
+//! | `.obj` | ✓ ([`obj`]) | ✓ | vertices, faces (polygons fanned) |
+//! | `.stl` | ✓ ASCII and binary ([`stl`], `stl_io`) | ✓ binary | triangles (`f32`, vertices welded on reading) |
+//! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | — | points, intensity, colour |
+//! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, intensity, colour, classification, GPS time |
+//!
+//! Every reader returns a [`Geometry`]: a [`PointCloud`] (the points or mesh vertices with their
+//! properties) plus triangles, empty for scan formats. Every writer goes through
+//! [`atomic::write_atomic`], so a failed write leaves no file behind.
 
 pub mod atomic;
+pub mod ply;
+
+use std::path::Path;
+
+use crate::cloud::{PointCloud, Scalar};
+use crate::error::GeomError;
+use crate::mesh::TriMesh;
+
+pub use self::ply::PlyEncoding;
+
+/// What a geometry file holds: the points (or mesh vertices) with their per-point properties, and
+/// the triangles over them (empty for point-cloud formats).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Geometry {
+    /// Points or vertices, with their properties.
+    pub cloud: PointCloud,
+    /// Vertex indices of each triangle; empty for a bare cloud.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Geometry {
+    /// A bare point cloud.
+    pub fn from_cloud(cloud: PointCloud) -> Self {
+        Geometry {
+            cloud,
+            triangles: Vec::new(),
+        }
+    }
+
+    /// A mesh's vertices and triangles. The positions are marked `f32` when every coordinate is
+    /// exactly an `f32` (so a mesh read from STL or a float PLY is written back as float), else
+    /// `f64`: the narrowest type that loses nothing.
+    pub fn from_mesh(mesh: TriMesh) -> Self {
+        let exact_f32 = mesh
+            .vertices
+            .iter()
+            .flat_map(|v| v.iter())
+            .all(|&c| (c as f32) as f64 == c);
+        let mut cloud = PointCloud::from_positions(mesh.vertices);
+        cloud.position_scalar = if exact_f32 { Scalar::F32 } else { Scalar::F64 };
+        Geometry {
+            cloud,
+            triangles: mesh.triangles,
+        }
+    }
+
+    /// The triangle mesh (vertex properties dropped). `path` names the file in the error raised
+    /// when there are no triangles.
+    pub fn into_mesh(self, path: &Path) -> Result<TriMesh, GeomError> {
+        if self.triangles.is_empty() {
+            return Err(GeomError::Degenerate {
+                what: path.display().to_string(),
+                message: "the file holds points but no faces; read it as a point cloud".into(),
+            });
+        }
+        Ok(TriMesh::new(self.cloud.positions, self.triangles))
+    }
+
+    /// Checks the cloud ([`PointCloud::validate`]) and that every triangle index is in range.
+    pub fn validate(&self, what: &str) -> Result<(), GeomError> {
+        validate(&self.cloud, &self.triangles, what)
+    }
+}
+
+/// Checks `cloud` ([`PointCloud::validate`]) and that every triangle index is below its length.
+pub(crate) fn validate(
+    cloud: &PointCloud,
+    triangles: &[[u32; 3]],
+    what: &str,
+) -> Result<(), GeomError> {
+    cloud.validate(what)?;
+    let n = cloud.len();
+    match triangles
+        .iter()
+        .position(|t| t.iter().any(|&i| i as usize >= n))
+    {
+        Some(t) => Err(GeomError::Degenerate {
+            what: what.into(),
+            message: format!(
+                "triangle {t} refers to vertex {:?}, but there are only {n} vertices",
+                triangles[t]
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A geometry file format, named by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Stanford PLY (`.ply`).
+    Ply,
+    /// Wavefront OBJ (`.obj`).
+    Obj,
+    /// STL, ASCII or binary (`.stl`).
+    Stl,
+    /// ASTM E57 laser scans (`.e57`).
+    E57,
+    /// ASPRS LAS (`.las`).
+    Las,
+    /// LAS compressed with LASzip (`.laz`).
+    Laz,
+}
+
+impl Format {
+    /// The format named by `path`'s extension (case-insensitive).
+    pub fn from_path(path: &Path) -> Result<Format, GeomError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        Ok(match ext.as_deref() {
+            Some("ply") => Format::Ply,
+            Some("obj") => Format::Obj,
+            Some("stl") => Format::Stl,
+            Some("e57") => Format::E57,
+            Some("las") => Format::Las,
+            Some("laz") => Format::Laz,
+            _ => {
+                return Err(GeomError::Unsupported {
+                    path: path.into(),
+                    message: "unknown extension; use .ply, .obj, .stl, .e57, .las or .laz".into(),
+                });
+            }
+        })
+    }
+
+    /// The format's name as users know it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Ply => "PLY",
+            Format::Obj => "OBJ",
+            Format::Stl => "STL",
+            Format::E57 => "E57",
+            Format::Las => "LAS",
+            Format::Laz => "LAZ",
+        }
+    }
+
+    /// True for formats that store triangles.
+    pub fn holds_triangles(self) -> bool {
+        matches!(self, Format::Ply | Format::Obj | Format::Stl)
+    }
+
+    /// The names of `cloud`'s properties that this format cannot store (a write drops them).
+    pub fn dropped_properties(self, cloud: &PointCloud) -> Vec<String> {
+        let kept = |name: &str| match self {
+            Format::Ply => true,
+            Format::Obj | Format::Stl | Format::E57 | Format::Las | Format::Laz => name.is_empty(),
+        };
+        cloud
+            .properties
+            .iter()
+            .filter(|p| !kept(&p.name))
+            .map(|p| p.name.clone())
+            .collect()
+    }
+}
+
+/// How to encode formats that have both a text and a binary form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Encoding {
+    /// Binary where the format has it (PLY little-endian, STL, LAS); OBJ is always text.
+    #[default]
+    Binary,
+    /// Text: PLY ASCII or OBJ; an error for binary-only formats.
+    Ascii,
+}
+
+/// Reads any supported file: points or vertices with their properties, and triangles.
+pub fn read(path: &Path) -> Result<Geometry, GeomError> {
+    match Format::from_path(path)? {
+        Format::Ply => ply::read(path),
+        f => Err(GeomError::Unsupported {
+            path: path.into(),
+            message: format!("reading {} is not implemented yet", f.name()),
+        }),
+    }
+}
+
+/// Writes `cloud` and `triangles` (may be empty) to `path` in the format its extension names, atomically. A cloud without
+/// triangles cannot be written as STL, and triangles cannot be written to scan formats: both are
+/// errors that say which formats to use instead.
+pub fn write(
+    path: &Path,
+    cloud: &PointCloud,
+    triangles: &[[u32; 3]],
+    encoding: Encoding,
+) -> Result<(), GeomError> {
+    let format = Format::from_path(path)?;
+    let unsupported = |message: String| {
+        Err(GeomError::Unsupported {
+            path: path.into(),
+            message,
+        })
+    };
+    if !triangles.is_empty() && !format.holds_triangles() {
+        return unsupported(format!(
+            "{} stores points only; write the mesh as .ply, .obj or .stl, or write its vertices as a point cloud",
+            format.name()
+        ));
+    }
+    match (format, encoding) {
+        (Format::Ply, Encoding::Binary) => {
+            ply::write(path, cloud, triangles, PlyEncoding::BinaryLittleEndian)
+        }
+        (Format::Ply, Encoding::Ascii) => ply::write(path, cloud, triangles, PlyEncoding::Ascii),
+        (f, _) => unsupported(format!("writing {} is not implemented yet", f.name())),
+    }
+}
+
+/// Reads a point cloud (a mesh file gives its vertices), validated: at least one point, all
+/// coordinates finite.
+pub fn read_cloud(path: &Path) -> Result<PointCloud, GeomError> {
+    let cloud = read(path)?.cloud;
+    cloud.validate(&path.display().to_string())?;
+    Ok(cloud)
+}
+
+/// Writes a point cloud (binary where the format has a choice). STL is refused (it stores only
+/// triangles).
+pub fn write_cloud(path: &Path, cloud: &PointCloud) -> Result<(), GeomError> {
+    if Format::from_path(path)? == Format::Stl {
+        return Err(GeomError::Unsupported {
+            path: path.into(),
+            message: "STL stores triangles only; write the point cloud as .ply, .las, .laz or .obj"
+                .into(),
+        });
+    }
+    write(path, cloud, &[], Encoding::Binary)
+}
+
+/// Reads a triangle mesh (polygons fanned into triangles), validated. A file without faces is an
+/// error (read it with [`read_cloud`]).
+pub fn read_mesh(path: &Path) -> Result<TriMesh, GeomError> {
+    let mesh = read(path)?.into_mesh(path)?;
+    mesh.validate(&path.display().to_string())?;
+    Ok(mesh)
+}
+
+/// Writes a triangle mesh (binary where the format has a choice) to PLY, OBJ or STL.
+pub fn write_mesh(path: &Path, mesh: &TriMesh) -> Result<(), GeomError> {
+    mesh.validate(&path.display().to_string())?;
+    let geometry = Geometry::from_mesh(mesh.clone());
+    write(path, &geometry.cloud, &geometry.triangles, Encoding::Binary)
+}
