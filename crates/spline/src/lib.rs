@@ -7,6 +7,7 @@
 //! - [`Curve`]: open and periodic curves in `R^D`: evaluation, derivatives, arc length,
 //!   closest-point projection.
 //! - [`fit_curve`], [`fit_reparametrised`], [`fit_periodic`]: least-squares curve fitting.
+//! - [`Surface`]: tensor-product surfaces, partial derivatives, Jacobian determinant.
 //!
 //! References: "[RS-FFD, Eq. N]" is seed 000 ("Virtual Restoration of Ancient Wooden Ships Through
 //! Non-rigid 3D Shape Assembly with Ruled-Surface FFD"), "[VDM 2007, Eq. N]" is seed 001
@@ -20,6 +21,7 @@ pub mod knots;
 pub mod project;
 mod quadrature;
 pub mod reparam;
+pub mod surface;
 pub mod tolerance;
 
 pub use curve::{Curve, Curve2, Curve3};
@@ -28,6 +30,7 @@ pub use fit::{chord_length_params, fit_curve, fit_periodic};
 pub use knots::{KnotVector, MAX_DEGREE, MAX_ORDER};
 pub use project::Projection;
 pub use reparam::{FitOptions, FitResult, fit_reparametrised};
+pub use surface::{Surface, SurfacePartials};
 
 /// A point or vector in `R^D`.
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;
