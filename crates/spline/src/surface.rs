@@ -111,15 +111,17 @@ impl<const D: usize> Surface<D> {
             suv: z,
             svv: z,
         };
-        for a in 0..=p {
-            for b in 0..=q {
-                let c = self.ctrl[(su - p + a) * nv + sv - q + b];
-                out.s += c * (du[0][a] * dv[0][b]);
-                out.su += c * (du[1][a] * dv[0][b]);
-                out.sv += c * (du[0][a] * dv[1][b]);
-                out.suu += c * (du[2][a] * dv[0][b]);
-                out.suv += c * (du[1][a] * dv[1][b]);
-                out.svv += c * (du[0][a] * dv[2][b]);
+        let rows = self.ctrl[(su - p) * nv..].chunks(nv).take(p + 1);
+        for (a, row) in rows.enumerate() {
+            let (u0, u1, u2) = (du[0][a], du[1][a], du[2][a]);
+            for (b, &c) in row[sv - q..=sv].iter().enumerate() {
+                let (v0, v1, v2) = (dv[0][b], dv[1][b], dv[2][b]);
+                out.s += c * (u0 * v0);
+                out.su += c * (u1 * v0);
+                out.sv += c * (u0 * v1);
+                out.suu += c * (u2 * v0);
+                out.suv += c * (u1 * v1);
+                out.svv += c * (u0 * v2);
             }
         }
         out
