@@ -64,22 +64,18 @@ impl<const K: usize> Tree<K> {
             .nearest_n::<SquaredEuclidean<f64>>(asked)
             .execute();
         let k = k.get();
-        let mut out: Vec<(usize, f64)> =
-            if found.len() > k && found[k].distance > found[k - 1].distance {
-                found[..k]
-                    .iter()
-                    .map(|r| (r.item as usize, r.distance))
-                    .collect()
-            } else if found.len() > k {
-                let mut all = self.within_squared(q, found[k - 1].distance);
-                all.truncate(k);
-                all
-            } else {
-                found
-                    .iter()
-                    .map(|r| (r.item as usize, r.distance))
-                    .collect()
-            };
+        let tied_at_kth = found.len() > k && found[k].distance <= found[k - 1].distance;
+        let mut out: Vec<(usize, f64)> = if tied_at_kth {
+            let mut all = self.within_squared(q, found[k - 1].distance);
+            all.truncate(k);
+            all
+        } else {
+            found
+                .iter()
+                .take(k)
+                .map(|r| (r.item as usize, r.distance))
+                .collect()
+        };
         sort_by_distance_then_index(&mut out);
         out.iter_mut().for_each(|(_, d)| *d = d.sqrt());
         out
