@@ -1,1 +1,18 @@
-//! Work in progress; see the crate description.
+//! View-dependent models [VDM 2007]: a mesh that shows one silhouette from one view and another
+//! from an orthogonal view.
+//!
+//! The pipeline (seed 001, "Generation of view dependent models using free form deformation",
+//! Sect. 4): [`silhouette`] extraction of the base mesh from V1 and the target from V2,
+//! [`matching`] of the two outlines and sampling of constraint pairs, a [`fairmap`] — a planar
+//! thin-plate-fair B-spline map interpolating the pairs — [`extrude`]d along V1 into a 3D FFD of
+//! the base mesh; or the [`axis`]-restricted mode that moves vertices only along V2, keeping V2's
+//! silhouette exactly. [`metrics`] measures the result; [`pipeline`] runs it all.
+//!
+//! "[VDM 2007, Eq. N]" refers to seed 001.
+
+pub mod error;
+pub mod matching;
+pub mod silhouette;
+pub mod view;
+
+pub use error::VdmError;
