@@ -1,7 +1,7 @@
 //! Nearest-neighbour search in R³ and R² on an immutable kd-tree.
 //!
-//! [`KdTree3`] and [`KdTree2`] wrap `kiddo`'s immutable kd-tree [Bentley 1975] so callers never
-//! see its types. Both answer three queries about a fixed point set `P = {p_0 … p_{n-1}}`:
+//! [`KdTree`] (aliases [`KdTree3`], [`KdTree2`]) wraps `kiddo`'s immutable kd-tree
+//! [Bentley 1975] so callers never see its types. Both answer three queries about a fixed point set `P = {p_0 … p_{n-1}}`:
 //!
 //! ```text
 //! nearest(q)   = argmin_i ‖q − p_i‖                       (one index)
@@ -17,56 +17,101 @@
 use std::num::NonZeroUsize;
 
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use nalgebra::SVector;
 
-use crate::{Vec2, Vec3};
+/// A kd-tree over points in R³ (see [`KdTree`]).
+///
+/// ```
+/// use ffdkit_geom::{Vec3, knn::KdTree3};
+/// let pts = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0)];
+/// let tree = KdTree3::new(&pts);
+/// assert_eq!(tree.nearest(&Vec3::new(0.9, 0.0, 0.0)).0, 1);
+/// let two = tree.knn(&Vec3::new(0.0, 0.0, 0.0), 2);
+/// assert_eq!(two, vec![(0, 0.0), (1, 1.0)]);
+/// assert_eq!(tree.within(&Vec3::new(2.0, 0.0, 0.0), 1.0).len(), 2);
+/// ```
+pub type KdTree3 = KdTree<3>;
 
-/// A kd-tree over points in R^K, with the query logic shared by [`KdTree3`] and [`KdTree2`].
-/// `tree` is `None` for an empty point set (kiddo does not query empty trees).
-struct Tree<const K: usize> {
+/// A kd-tree over points in R² (see [`KdTree`]).
+///
+/// ```
+/// use ffdkit_geom::{Vec2, knn::KdTree2};
+/// let pts = [Vec2::new(0.0, 0.0), Vec2::new(0.0, 2.0)];
+/// let tree = KdTree2::new(&pts);
+/// assert_eq!(tree.nearest(&Vec2::new(0.0, 1.5)), (1, 0.5));
+/// ```
+pub type KdTree2 = KdTree<2>;
+
+/// A kd-tree over points in R^K (`K` = 2 or 3 in practice) for nearest, k-nearest and radius
+/// queries.
+///
+/// Built once from a slice; indices in results refer to that slice. Queries cost
+/// O(log n + output) on average. See the [module docs](self) for the exact result order.
+pub struct KdTree<const K: usize> {
+    /// `None` for an empty point set (kiddo does not query empty trees).
     tree: Option<ImmutableKdTree<f64, K>>,
     len: usize,
 }
 
-impl<const K: usize> Tree<K> {
-    fn new(points: &[[f64; K]]) -> Self {
+impl<const K: usize> KdTree<K> {
+    /// Builds the tree over `points` (finite coordinates; at most `u32::MAX` points).
+    pub fn new(points: &[SVector<f64, K>]) -> Self {
         assert!(
             u32::try_from(points.len()).is_ok(),
             "kd-tree: {} points exceed the u32 index range",
             points.len()
         );
-        let tree = (!points.is_empty()).then(|| {
-            ImmutableKdTree::new_from_slice(points)
+        let raw: Vec<[f64; K]> = points.iter().map(|&p| p.into()).collect();
+        let tree = (!raw.is_empty()).then(|| {
+            ImmutableKdTree::new_from_slice(&raw)
                 .expect("kd-tree: indices fit in u32, checked above")
         });
-        Tree {
+        KdTree {
             tree,
             len: points.len(),
         }
     }
 
-    fn nearest(&self, q: &[f64; K]) -> (usize, f64) {
-        assert!(self.len > 0, "kd-tree: nearest() on an empty tree");
-        self.knn(q, 1)[0]
+    /// Number of points in the tree.
+    pub fn len(&self) -> usize {
+        self.len
     }
 
-    fn knn(&self, q: &[f64; K], k: usize) -> Vec<(usize, f64)> {
+    /// Whether the tree holds no points.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The point nearest to `p`: `(index, distance)`, the lowest index among ties.
+    ///
+    /// # Panics
+    /// If the tree is empty (check [`is_empty`](Self::is_empty) first).
+    pub fn nearest(&self, p: &SVector<f64, K>) -> (usize, f64) {
+        assert!(self.len > 0, "kd-tree: nearest() on an empty tree");
+        self.knn(p, 1)[0]
+    }
+
+    /// The `min(k, len)` points nearest to `p` as `(index, distance)`, sorted by distance, ties by
+    /// index. Empty for `k = 0` or an empty tree.
+    pub fn knn(&self, p: &SVector<f64, K>, k: usize) -> Vec<(usize, f64)> {
         let Some(tree) = &self.tree else {
             return Vec::new();
         };
         let Some(k) = NonZeroUsize::new(k.min(self.len)) else {
             return Vec::new();
         };
+        let q: [f64; K] = (*p).into();
         // Ask for one more than needed: if the (k+1)-th is strictly farther than the k-th, the
         // k nearest are unambiguous; otherwise collect every point tied at the k-th distance.
         let asked = NonZeroUsize::new((k.get() + 1).min(self.len)).expect("k + 1 > 0");
         let found = tree
-            .query(q)
+            .query(&q)
             .nearest_n::<SquaredEuclidean<f64>>(asked)
             .execute();
         let k = k.get();
         let tied_at_kth = found.len() > k && found[k].distance <= found[k - 1].distance;
         let mut out: Vec<(usize, f64)> = if tied_at_kth {
-            let mut all = self.within_squared(q, found[k - 1].distance);
+            let mut all = self.within_squared(&q, found[k - 1].distance);
             all.truncate(k);
             all
         } else {
@@ -81,7 +126,9 @@ impl<const K: usize> Tree<K> {
         out
     }
 
-    fn within(&self, q: &[f64; K], r: f64) -> Vec<(usize, f64)> {
+    /// Every point at distance `≤ r` from `p` as `(index, distance)`, sorted by distance, ties by
+    /// index. Empty for negative or NaN `r`.
+    pub fn within(&self, p: &SVector<f64, K>, r: f64) -> Vec<(usize, f64)> {
         if r.is_nan() || r < 0.0 {
             return Vec::new();
         }
@@ -89,7 +136,7 @@ impl<const K: usize> Tree<K> {
         // then keep exactly the reported distances ≤ r, so the contract holds for what the
         // caller sees.
         let r2 = r * r * (1.0 + 8.0 * f64::EPSILON);
-        let mut out = self.within_squared(q, r2);
+        let mut out = self.within_squared(&(*p).into(), r2);
         out.iter_mut().for_each(|(_, d)| *d = d.sqrt());
         out.retain(|&(_, d)| d <= r);
         out
@@ -116,114 +163,4 @@ impl<const K: usize> Tree<K> {
 
 fn sort_by_distance_then_index(v: &mut [(usize, f64)]) {
     v.sort_unstable_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-}
-
-/// A kd-tree over points in R³ for nearest, k-nearest and radius queries.
-///
-/// Built once from a slice; indices in results refer to that slice. Queries cost
-/// O(log n + output) on average. See the [module docs](self) for the exact result order.
-///
-/// ```
-/// use ffdkit_geom::{Vec3, knn::KdTree3};
-/// let pts = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0)];
-/// let tree = KdTree3::new(&pts);
-/// assert_eq!(tree.nearest(&Vec3::new(0.9, 0.0, 0.0)).0, 1);
-/// let two = tree.knn(&Vec3::new(0.0, 0.0, 0.0), 2);
-/// assert_eq!(two, vec![(0, 0.0), (1, 1.0)]);
-/// assert_eq!(tree.within(&Vec3::new(2.0, 0.0, 0.0), 1.0).len(), 2);
-/// ```
-pub struct KdTree3 {
-    inner: Tree<3>,
-}
-
-impl KdTree3 {
-    /// Builds the tree over `points` (finite coordinates; at most `u32::MAX` points).
-    pub fn new(points: &[Vec3]) -> Self {
-        let raw: Vec<[f64; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
-        KdTree3 {
-            inner: Tree::new(&raw),
-        }
-    }
-
-    /// Number of points in the tree.
-    pub fn len(&self) -> usize {
-        self.inner.len
-    }
-
-    /// Whether the tree holds no points.
-    pub fn is_empty(&self) -> bool {
-        self.inner.len == 0
-    }
-
-    /// The point nearest to `p`: `(index, distance)`, the lowest index among ties.
-    ///
-    /// # Panics
-    /// If the tree is empty (check [`is_empty`](Self::is_empty) first).
-    pub fn nearest(&self, p: &Vec3) -> (usize, f64) {
-        self.inner.nearest(&[p.x, p.y, p.z])
-    }
-
-    /// The `min(k, len)` points nearest to `p` as `(index, distance)`, sorted by distance, ties by
-    /// index. Empty for `k = 0` or an empty tree.
-    pub fn knn(&self, p: &Vec3, k: usize) -> Vec<(usize, f64)> {
-        self.inner.knn(&[p.x, p.y, p.z], k)
-    }
-
-    /// Every point at distance `≤ r` from `p` as `(index, distance)`, sorted by distance, ties by
-    /// index. Empty for negative or NaN `r`.
-    pub fn within(&self, p: &Vec3, r: f64) -> Vec<(usize, f64)> {
-        self.inner.within(&[p.x, p.y, p.z], r)
-    }
-}
-
-/// A kd-tree over points in R², with the same queries and result order as [`KdTree3`].
-///
-/// ```
-/// use ffdkit_geom::{Vec2, knn::KdTree2};
-/// let pts = [Vec2::new(0.0, 0.0), Vec2::new(0.0, 2.0)];
-/// let tree = KdTree2::new(&pts);
-/// assert_eq!(tree.nearest(&Vec2::new(0.0, 1.5)), (1, 0.5));
-/// ```
-pub struct KdTree2 {
-    inner: Tree<2>,
-}
-
-impl KdTree2 {
-    /// Builds the tree over `points` (finite coordinates; at most `u32::MAX` points).
-    pub fn new(points: &[Vec2]) -> Self {
-        let raw: Vec<[f64; 2]> = points.iter().map(|p| [p.x, p.y]).collect();
-        KdTree2 {
-            inner: Tree::new(&raw),
-        }
-    }
-
-    /// Number of points in the tree.
-    pub fn len(&self) -> usize {
-        self.inner.len
-    }
-
-    /// Whether the tree holds no points.
-    pub fn is_empty(&self) -> bool {
-        self.inner.len == 0
-    }
-
-    /// The point nearest to `p`: `(index, distance)`, the lowest index among ties.
-    ///
-    /// # Panics
-    /// If the tree is empty (check [`is_empty`](Self::is_empty) first).
-    pub fn nearest(&self, p: &Vec2) -> (usize, f64) {
-        self.inner.nearest(&[p.x, p.y])
-    }
-
-    /// The `min(k, len)` points nearest to `p` as `(index, distance)`, sorted by distance, ties by
-    /// index. Empty for `k = 0` or an empty tree.
-    pub fn knn(&self, p: &Vec2, k: usize) -> Vec<(usize, f64)> {
-        self.inner.knn(&[p.x, p.y], k)
-    }
-
-    /// Every point at distance `≤ r` from `p` as `(index, distance)`, sorted by distance, ties by
-    /// index. Empty for negative or NaN `r`.
-    pub fn within(&self, p: &Vec2, r: f64) -> Vec<(usize, f64)> {
-        self.inner.within(&[p.x, p.y], r)
-    }
 }

@@ -6,7 +6,7 @@
 //! C = (1/n) Σ (p_i − c)(p_i − c)ᵀ        (3×3, symmetric, positive semi-definite)
 //! ```
 //!
-//! is diagonalised as `C = Σ_k λ_k a_k a_kᵀ`, `λ_0 ≥ λ_1 ≥ λ_2 ≥ 0` [Jolliffe 2002, Sect. 1.1].
+//! is diagonalised as `C = Σ_k λ_k a_k a_kᵀ`, `λ_0 ≥ λ_1 ≥ λ_2 ≥ 0` [Jolliffe 2002].
 //! The centroid is taken first and the outer products are summed about it (two passes), so
 //! scan coordinates with large offsets lose no precision.
 

@@ -3,7 +3,9 @@
 //! A polygon is a slice of vertices `b_0 … b_{m-1}` closed implicitly by the edge
 //! `b_{m-1} → b_0` (the first vertex is not repeated). It may be non-convex and may cross
 //! itself; the winding number then counts how often the boundary turns around a point, as in
-//! the overlap test of [Yoshimura et al. 2024, Sect. 4.1.1, Fig. 8].
+//! the overlap test of [RS-FFD, Sect. 4.1.1, Fig. 8]
+//! (seed 000, "Virtual Restoration of Ancient Wooden Ships Through Non-rigid 3D Shape Assembly
+//! with Ruled-Surface FFD").
 
 use crate::Vec2;
 
@@ -17,7 +19,7 @@ fn is_left(a: &Vec2, b: &Vec2, p: &Vec2) -> f64 {
     (b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y)
 }
 
-/// Winding number of the closed `polygon` around `p` [Sunday 2001; Sunday 2021, Ch. 5].
+/// Winding number of the closed `polygon` around `p` [Sunday 2001; Sunday 2021, cited by RS-FFD Sect. 4.1.1].
 ///
 /// Counts the signed crossings of the boundary with the horizontal ray from `p` to `+x`:
 /// an upward edge (`b_i.y ≤ p.y < b_{i+1}.y`) with `p` strictly to its left adds 1, a downward

@@ -1,27 +1,33 @@
-//! kd-tree queries against a brute-force linear scan over seeded random queries.
+//! kd-tree queries against a brute-force linear scan over seeded random queries, in R³ and R².
 
-use ffdkit_geom::knn::{KdTree2, KdTree3};
+use ffdkit_geom::knn::{KdTree, KdTree2, KdTree3};
 use ffdkit_geom::{Vec2, Vec3};
+use nalgebra::SVector;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// `(index, distance)` of every point sorted by distance then index: the oracle.
-fn brute_sorted(dist: impl Iterator<Item = f64>) -> Vec<(usize, f64)> {
-    let mut all: Vec<(usize, f64)> = dist.enumerate().collect();
+fn brute_sorted<const K: usize>(pts: &[SVector<f64, K>], p: &SVector<f64, K>) -> Vec<(usize, f64)> {
+    let mut all: Vec<(usize, f64)> = pts.iter().map(|x| (x - p).norm()).enumerate().collect();
     all.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     all
 }
 
-fn random_points3(rng: &mut ChaCha8Rng, n: usize) -> Vec<Vec3> {
+fn random_points<const K: usize>(rng: &mut ChaCha8Rng, n: usize) -> Vec<SVector<f64, K>> {
     (0..n)
-        .map(|_| Vec3::new(rng.random(), rng.random(), rng.random()) * 10.0)
+        .map(|_| SVector::from_fn(|_, _| 10.0 * rng.random::<f64>()))
         .collect()
 }
 
-fn random_points2(rng: &mut ChaCha8Rng, n: usize) -> Vec<Vec2> {
-    (0..n)
-        .map(|_| Vec2::new(rng.random(), rng.random()) * 10.0)
-        .collect()
+/// `base` followed by `copies` repeats of its first `distinct` points: ties at every distance.
+fn with_duplicates<const K: usize>(
+    base: Vec<SVector<f64, K>>,
+    distinct: usize,
+    copies: usize,
+) -> Vec<SVector<f64, K>> {
+    let mut pts = base.clone();
+    pts.extend((0..copies).map(|i| base[(i * 7) % distinct]));
+    pts
 }
 
 /// Same indices in the same order, distances equal to rounding.
@@ -35,73 +41,56 @@ fn assert_same(got: &[(usize, f64)], want: &[(usize, f64)]) {
     }
 }
 
-/// Points with many exact duplicates (ties at every distance) plus a random part.
-fn with_duplicates3(rng: &mut ChaCha8Rng) -> Vec<Vec3> {
-    let base = random_points3(rng, 300);
-    let mut pts = base.clone();
-    for i in 0..600 {
-        pts.push(base[(i * 7) % 50]);
+/// `queries` random queries, half of them exactly on a data point (distance 0, duplicates tie),
+/// for knn with several k, nearest, and within with several r (including 0).
+fn check_against_brute_force<const K: usize>(
+    rng: &mut ChaCha8Rng,
+    pts: &[SVector<f64, K>],
+    queries: usize,
+) {
+    let tree = KdTree::new(pts);
+    assert_eq!(tree.len(), pts.len());
+    for q in 0..queries {
+        let p = if q % 2 == 0 {
+            pts[rng.random_range(0..pts.len())]
+        } else {
+            random_points(rng, 1)[0]
+        };
+        let want = brute_sorted(pts, &p);
+        let k = [1, 2, 8, 17][q % 4];
+        assert_same(&tree.knn(&p, k), &want[..k]);
+        assert_same(&[tree.nearest(&p)], &want[..1]);
+        let r = [0.0, 0.3, 1.5][q % 3];
+        let want_r: Vec<_> = want.iter().copied().filter(|w| w.1 <= r).collect();
+        assert_same(&tree.within(&p, r), &want_r);
     }
-    pts
 }
 
 #[test]
-fn kdtree3_knn_nearest_within_match_brute_force() {
+fn kdtree3_matches_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    for pts in [random_points3(&mut rng, 2000), with_duplicates3(&mut rng)] {
-        let tree = KdTree3::new(&pts);
-        assert_eq!(tree.len(), pts.len());
-        for q in 0..1200 {
-            // Half the queries sit exactly on a data point (distance 0, duplicates tie).
-            let p = if q % 2 == 0 {
-                pts[rng.random_range(0..pts.len())]
-            } else {
-                random_points3(&mut rng, 1)[0]
-            };
-            let want = brute_sorted(pts.iter().map(|x| (x - p).norm()));
-            let k = [1, 2, 8, 17][q % 4];
-            assert_same(&tree.knn(&p, k), &want[..k]);
-            let (i, d) = tree.nearest(&p);
-            assert_same(&[(i, d)], &want[..1]);
-            let r = [0.0, 0.5, 1.5][q % 3];
-            let want_r: Vec<_> = want.iter().copied().filter(|w| w.1 <= r).collect();
-            assert_same(&tree.within(&p, r), &want_r);
-        }
-    }
+    let pts = random_points::<3>(&mut rng, 2000);
+    check_against_brute_force(&mut rng, &pts, 1200);
+    let dup = with_duplicates(random_points::<3>(&mut rng, 300), 50, 600);
+    check_against_brute_force(&mut rng, &dup, 1200);
 }
 
 #[test]
-fn kdtree2_knn_nearest_within_match_brute_force() {
+fn kdtree2_matches_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let base = random_points2(&mut rng, 1500);
-    let mut dup = base[..200].to_vec();
-    dup.extend_from_slice(&base[..100]);
-    for pts in [base, dup] {
-        let tree = KdTree2::new(&pts);
-        for q in 0..1200 {
-            let p = if q % 2 == 0 {
-                pts[rng.random_range(0..pts.len())]
-            } else {
-                random_points2(&mut rng, 1)[0]
-            };
-            let want = brute_sorted(pts.iter().map(|x| (x - p).norm()));
-            let k = [1, 3, 8, 16][q % 4];
-            assert_same(&tree.knn(&p, k), &want[..k]);
-            assert_same(&[tree.nearest(&p)], &want[..1]);
-            let r = [0.0, 0.3, 1.0][q % 3];
-            let want_r: Vec<_> = want.iter().copied().filter(|w| w.1 <= r).collect();
-            assert_same(&tree.within(&p, r), &want_r);
-        }
-    }
+    let pts = random_points::<2>(&mut rng, 1500);
+    check_against_brute_force(&mut rng, &pts, 1200);
+    let dup = with_duplicates(random_points::<2>(&mut rng, 200), 100, 100);
+    check_against_brute_force(&mut rng, &dup, 1200);
 }
 
 #[test]
 fn k_larger_than_n_returns_everything_sorted() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    let pts = random_points3(&mut rng, 5);
+    let pts = random_points::<3>(&mut rng, 5);
     let tree = KdTree3::new(&pts);
     let p = Vec3::new(1.0, 2.0, 3.0);
-    let want = brute_sorted(pts.iter().map(|x| (x - p).norm()));
+    let want = brute_sorted(&pts, &p);
     assert_same(&tree.knn(&p, 50), &want);
     assert!(tree.knn(&p, 0).is_empty());
     assert_same(&tree.within(&p, f64::INFINITY), &want);
@@ -120,11 +109,15 @@ fn ties_at_the_kth_distance_keep_lowest_indices() {
         Vec2::new(0.0, 0.0),
     ];
     let tree = KdTree2::new(&pts);
-    let got = tree.knn(&Vec2::zeros(), 3);
-    assert_eq!(got, vec![(4, 0.0), (0, 1.0), (1, 1.0)]);
+    assert_eq!(
+        tree.knn(&Vec2::zeros(), 3),
+        vec![(4, 0.0), (0, 1.0), (1, 1.0)]
+    );
     // Radius exactly 1 includes the ring (boundary inclusive); r = 0 only the centre.
     assert_eq!(tree.within(&Vec2::zeros(), 1.0).len(), 5);
     assert_eq!(tree.within(&Vec2::zeros(), 0.0), vec![(4, 0.0)]);
+    // The nearest of the ring to a point equidistant from two of its members: lowest index.
+    assert_eq!(tree.nearest(&Vec2::new(0.5, 0.5)).0, 0);
 }
 
 #[test]
