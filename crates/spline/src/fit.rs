@@ -76,6 +76,15 @@ fn check_data<const D: usize>(points: &[Vector<D>], unknowns: usize) -> Result<(
     Ok(())
 }
 
+/// Number of singular values above `RANK_RELATIVE ·` the largest.
+pub(crate) fn numerical_rank(svd: &nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>) -> usize {
+    let top = svd.singular_values.max();
+    svd.singular_values
+        .iter()
+        .filter(|&&s| s > RANK_RELATIVE * top)
+        .count()
+}
+
 /// Minimises `Σ_j ‖Σ_{(i,w) ∈ rows[j]} w·X_i − rhs_j‖²` over `n` unknown points `X` (SVD, rank-checked).
 fn least_squares<const D: usize>(
     rows: &[Vec<(usize, f64)>],
@@ -91,8 +100,7 @@ fn least_squares<const D: usize>(
     }
     let b = DMatrix::<f64>::from_fn(m, D, |j, d| rhs[j][d]);
     let svd = a.svd(true, true);
-    let s = &svd.singular_values;
-    if s.min() <= RANK_RELATIVE * s.max() {
+    if numerical_rank(&svd) < n {
         return Err(SplineError::SingularSystem {
             what: "curve fit",
             remedy: "some control point has no data under its basis function (Schoenberg–Whitney); \

@@ -8,6 +8,7 @@
 //!   closest-point projection.
 //! - [`fit_curve`], [`fit_reparametrised`], [`fit_periodic`]: least-squares curve fitting.
 //! - [`Surface`]: tensor-product surfaces, partial derivatives, Jacobian determinant.
+//! - [`Fairing`]: exact thin-plate energy and constrained fair surfaces (KKT with fallback).
 //!
 //! References: "[RS-FFD, Eq. N]" is seed 000 ("Virtual Restoration of Ancient Wooden Ships Through
 //! Non-rigid 3D Shape Assembly with Ruled-Surface FFD"), "[VDM 2007, Eq. N]" is seed 001
@@ -16,6 +17,7 @@
 pub mod arc_length;
 pub mod curve;
 pub mod error;
+pub mod fair;
 pub mod fit;
 pub mod knots;
 pub mod project;
@@ -26,6 +28,7 @@ pub mod tolerance;
 
 pub use curve::{Curve, Curve2, Curve3};
 pub use error::SplineError;
+pub use fair::{FairSolution, Fairing, SolvePath};
 pub use fit::{chord_length_params, fit_curve, fit_periodic};
 pub use knots::{KnotVector, MAX_DEGREE, MAX_ORDER};
 pub use project::Projection;

@@ -26,4 +26,4 @@ pub const COINCIDENT_RELATIVE: f64 = 1e-12;
 /// Relative data weight of the least-squares-plus-fairing fallback of [`crate::Fairing::solve`]:
 /// the data term is weighted by `FALLBACK_DATA_WEIGHT · trace(G) / trace(CᵀC)` against the fairing
 /// energy `G`, so the fit dominates and fairing only fills the under-constrained directions.
-pub const FALLBACK_DATA_WEIGHT: f64 = 1e6;
+pub const FALLBACK_DATA_WEIGHT: f64 = 1e4;
