@@ -13,7 +13,11 @@
 //! [`atomic::write_atomic`], so a failed write leaves no file behind.
 
 pub mod atomic;
+pub mod e57;
+pub mod las;
+pub mod obj;
 pub mod ply;
+pub mod stl;
 
 use std::path::Path;
 
@@ -161,7 +165,8 @@ impl Format {
     pub fn dropped_properties(self, cloud: &PointCloud) -> Vec<String> {
         let kept = |name: &str| match self {
             Format::Ply => true,
-            Format::Obj | Format::Stl | Format::E57 | Format::Las | Format::Laz => name.is_empty(),
+            Format::Las | Format::Laz => las::KEPT.contains(&name),
+            Format::Obj | Format::Stl | Format::E57 => false,
         };
         cloud
             .properties
@@ -186,11 +191,16 @@ pub enum Encoding {
 pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     match Format::from_path(path)? {
         Format::Ply => ply::read(path),
-        f => Err(GeomError::Unsupported {
-            path: path.into(),
-            message: format!("reading {} is not implemented yet", f.name()),
-        }),
+        Format::Obj => obj::parse(&read_bytes(path)?, path),
+        Format::Stl => stl::parse(&read_bytes(path)?, path),
+        Format::E57 => e57::read(path),
+        Format::Las | Format::Laz => las::read(path),
     }
+}
+
+/// The whole file at `path`.
+fn read_bytes(path: &Path) -> Result<Vec<u8>, GeomError> {
+    std::fs::read(path).map_err(|e| GeomError::io(path, e))
 }
 
 /// Writes `cloud` and `triangles` (may be empty) to `path` in the format its extension names, atomically. A cloud without
@@ -215,12 +225,29 @@ pub fn write(
             format.name()
         ));
     }
+    if format == Format::Stl && triangles.is_empty() {
+        return unsupported(
+            "STL stores triangles only; write the point cloud as .ply, .las, .laz or .obj".into(),
+        );
+    }
     match (format, encoding) {
         (Format::Ply, Encoding::Binary) => {
             ply::write(path, cloud, triangles, PlyEncoding::BinaryLittleEndian)
         }
         (Format::Ply, Encoding::Ascii) => ply::write(path, cloud, triangles, PlyEncoding::Ascii),
-        (f, _) => unsupported(format!("writing {} is not implemented yet", f.name())),
+        (Format::Obj, _) => obj::write(path, cloud, triangles),
+        (Format::Stl, Encoding::Binary) => stl::write(path, cloud, triangles),
+        (f @ (Format::Stl | Format::Las | Format::Laz | Format::E57), Encoding::Ascii) => {
+            unsupported(format!(
+                "ffdkit writes {} as binary only; drop the ASCII option",
+                f.name()
+            ))
+        }
+        (Format::Las, Encoding::Binary) => las::write(path, cloud, false),
+        (Format::Laz, Encoding::Binary) => las::write(path, cloud, true),
+        (Format::E57, Encoding::Binary) => unsupported(
+            "ffdkit reads E57 but does not write it; write the cloud as .ply, .las or .laz".into(),
+        ),
     }
 }
 

@@ -145,7 +145,7 @@ impl Faces {
 
     /// Adds corner `index` of face `face`.
     pub fn corner(&mut self, face: usize, index: f64) -> Result<(), String> {
-        if !(index >= 0.0 && index < self.vertices as f64 && index.fract() == 0.0) {
+        if index < 0.0 || index >= self.vertices as f64 || index.fract() != 0.0 {
             return Err(format!(
                 "face {face}: vertex index {index} is out of range (there are {} vertices)",
                 self.vertices

@@ -1,0 +1,311 @@
+//! OBJ, STL, LAS/LAZ and E57 through `ffdkit_geom::io`: round trips, files written by the
+//! format crates' own writers read back with ours, dispatch rules, malformed files.
+
+mod io_support;
+
+use std::path::{Path, PathBuf};
+
+use ffdkit_geom::io::{self, Format};
+use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, TriMesh, Vec3};
+use io_support::{octahedron, random_mesh, sample_cloud};
+use nalgebra::{UnitQuaternion, Vector3};
+
+fn temp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    (dir, path)
+}
+
+/// The triangles as corner positions, for comparing meshes whose vertices were renumbered.
+fn corner_soup(mesh: &TriMesh) -> Vec<[Vec3; 3]> {
+    (0..mesh.triangles.len()).map(|t| mesh.corners(t)).collect()
+}
+
+#[test]
+fn obj_round_trips_exactly() {
+    let (_dir, path) = temp("m.obj");
+    let mesh = random_mesh(11, 30);
+    io::write_mesh(&path, &mesh).unwrap();
+    assert_eq!(io::read_mesh(&path).unwrap(), mesh);
+    let cloud = PointCloud::from_positions(mesh.vertices.clone());
+    io::write_cloud(&path, &cloud).unwrap();
+    assert_eq!(io::read_cloud(&path).unwrap(), cloud);
+}
+
+#[test]
+fn stl_round_trips_and_welds() {
+    let (_dir, path) = temp("m.stl");
+    let mesh = octahedron();
+    io::write_mesh(&path, &mesh).unwrap();
+    let back = io::read_mesh(&path).unwrap();
+    assert_eq!(
+        back.vertices.len(),
+        mesh.vertices.len(),
+        "corners welded back into shared vertices"
+    );
+    assert_eq!(corner_soup(&back), corner_soup(&mesh));
+    // Read as a cloud, an STL gives its (welded) vertices, marked f32.
+    let cloud = io::read_cloud(&path).unwrap();
+    assert_eq!(cloud.len(), 6);
+    assert_eq!(cloud.position_scalar, Scalar::F32);
+}
+
+#[test]
+fn stl_truncated_is_an_error() {
+    let (_dir, path) = temp("m.stl");
+    io::write_mesh(&path, &octahedron()).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() - 7]).unwrap();
+    let e = io::read_mesh(&path).unwrap_err().to_string();
+    assert!(e.contains("m.stl") && e.contains("truncated"), "{e}");
+}
+
+/// A cloud carrying exactly the properties LAS stores, in LAS's own types.
+fn las_cloud() -> PointCloud {
+    let base = sample_cloud(5, 200, Scalar::F64);
+    let take = |name: &str| base.property(name).unwrap().clone();
+    let mut properties = vec![take("intensity")];
+    properties.push(Property {
+        name: "classification".into(),
+        values: PropertyValues::U8((0..200).map(|i| (i % 19) as u8).collect()),
+    });
+    properties.push(Property {
+        name: "gps_time".into(),
+        ..take("time")
+    });
+    for c in ["red", "green", "blue"] {
+        let PropertyValues::U8(v) = take(c).values else {
+            unreachable!()
+        };
+        properties.push(Property {
+            name: c.into(),
+            values: PropertyValues::U16(v.iter().map(|&x| x as u16 * 257).collect()),
+        });
+    }
+    PointCloud {
+        positions: base.positions,
+        properties,
+        position_scalar: Scalar::F64,
+    }
+}
+
+#[test]
+fn las_and_laz_round_trip() {
+    let cloud = las_cloud();
+    for name in ["c.las", "c.laz"] {
+        let (_dir, path) = temp(name);
+        io::write_cloud(&path, &cloud).unwrap();
+        let back = io::read_cloud(&path).unwrap();
+        assert_eq!(back.properties, cloud.properties, "{name}");
+        // Extent 100 m: half-extent 50 fits 2e9 steps of 1e-7 m, so positions are within 0.5e-7.
+        let worst = back
+            .positions
+            .iter()
+            .zip(&cloud.positions)
+            .map(|(a, b)| (a - b).amax())
+            .fold(0.0, f64::max);
+        assert!(worst <= 0.5e-7 + 1e-12, "{name}: {worst}");
+        assert_eq!(back.len(), cloud.len());
+    }
+}
+
+#[test]
+fn las_written_by_the_las_crate() {
+    let (_dir, path) = temp("by_las.las");
+    let mut builder = las::Builder::from((1, 2));
+    builder.point_format = las::point::Format::new(3).unwrap();
+    let mut writer = las::Writer::from_path(&path, builder.into_header().unwrap()).unwrap();
+    for i in 0..5 {
+        let point = las::Point {
+            x: i as f64,
+            y: 2.0 * i as f64,
+            z: -0.25 * i as f64,
+            intensity: 100 * i as u16,
+            classification: las::point::Classification::Ground,
+            gps_time: Some(1000.0 + i as f64),
+            color: Some(las::Color::new(i as u16, 2 * i as u16, 65535)),
+            ..Default::default()
+        };
+        writer.write_point(point).unwrap();
+    }
+    writer.close().unwrap();
+    drop(writer);
+    let cloud = io::read_cloud(&path).unwrap();
+    assert_eq!(cloud.positions[3], Vec3::new(3.0, 6.0, -0.75));
+    assert_eq!(
+        cloud.property("intensity").unwrap().values,
+        PropertyValues::U16(vec![0, 100, 200, 300, 400])
+    );
+    assert_eq!(
+        cloud.property("classification").unwrap().values,
+        PropertyValues::U8(vec![2; 5])
+    );
+    assert_eq!(
+        cloud.property("gps_time").unwrap().values.get_f64(4),
+        1004.0
+    );
+    assert_eq!(
+        cloud.property("green").unwrap().values,
+        PropertyValues::U16(vec![0, 2, 4, 6, 8])
+    );
+    // Truncated: an error, not a panic.
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() - 10]).unwrap();
+    let e = io::read_cloud(&path).unwrap_err().to_string();
+    assert!(e.contains("by_las.las"), "{e}");
+    std::fs::write(&path, &bytes[..100]).unwrap();
+    assert!(io::read_cloud(&path).is_err());
+}
+
+/// Two scans written with the `e57` crate's writer: the second posed (90° about z, then
+/// translated), with one invalid point; both with intensity and colour.
+fn write_e57(path: &Path) -> Vec<(Vec3, f32, [u8; 3])> {
+    use e57::{E57Writer, Quaternion, Record, RecordValue, Transform, Translation};
+    let mut writer = E57Writer::from_file(path, "file-guid").unwrap();
+    let prototype = vec![
+        Record::CARTESIAN_X_F64,
+        Record::CARTESIAN_Y_F64,
+        Record::CARTESIAN_Z_F64,
+        Record::CARTESIAN_INVALID_STATE,
+        Record::INTENSITY_U16,
+        Record::COLOR_RED_U8,
+        Record::COLOR_GREEN_U8,
+        Record::COLOR_BLUE_U8,
+    ];
+    let half = std::f64::consts::FRAC_PI_4;
+    let pose = Transform {
+        rotation: Quaternion {
+            w: half.cos(),
+            x: 0.0,
+            y: 0.0,
+            z: half.sin(),
+        },
+        translation: Translation {
+            x: 10.0,
+            y: 20.0,
+            z: 30.0,
+        },
+    };
+    let rotation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 2.0 * half);
+    let mut expected = Vec::new();
+    for (scan, transform) in [None, Some(pose)].into_iter().enumerate() {
+        let mut pc = writer
+            .add_pointcloud(&format!("scan-{scan}"), prototype.clone())
+            .unwrap();
+        let posed = transform.is_some();
+        pc.set_transform(transform);
+        for i in 0..4 {
+            let p = Vec3::new(i as f64, 1.0 + scan as f64, 0.5 * i as f64);
+            let invalid = i == 2;
+            let (intensity, colour) = (1000 * i as i64 + 1, [i as u8 * 10, 200, 255 - scan as u8]);
+            pc.add_point(vec![
+                RecordValue::Double(p.x),
+                RecordValue::Double(p.y),
+                RecordValue::Double(p.z),
+                RecordValue::Integer(if invalid { 2 } else { 0 }),
+                RecordValue::Integer(intensity),
+                RecordValue::Integer(colour[0] as i64),
+                RecordValue::Integer(colour[1] as i64),
+                RecordValue::Integer(colour[2] as i64),
+            ])
+            .unwrap();
+            if !invalid {
+                let world = if posed {
+                    rotation * p + Vec3::new(10.0, 20.0, 30.0)
+                } else {
+                    p
+                };
+                expected.push((world, intensity as f32 / 65535.0, colour));
+            }
+        }
+        pc.finalize().unwrap();
+    }
+    writer.finalize().unwrap();
+    expected
+}
+
+#[test]
+fn e57_every_scan_posed_with_intensity_and_colour() {
+    let (_dir, path) = temp("scans.e57");
+    let expected = write_e57(&path);
+    let cloud = io::read_cloud(&path).unwrap();
+    assert_eq!(cloud.len(), expected.len(), "invalid points skipped");
+    for (i, (p, intensity, colour)) in expected.iter().enumerate() {
+        assert!(
+            (cloud.positions[i] - p).amax() <= 1e-12,
+            "point {i}: {} vs {p}",
+            cloud.positions[i]
+        );
+        approx::assert_relative_eq!(
+            cloud.property("intensity").unwrap().values.get_f64(i),
+            *intensity as f64,
+            epsilon = 1e-7
+        );
+        for (name, &c) in ["red", "green", "blue"].iter().zip(colour) {
+            assert_eq!(
+                cloud.property(name).unwrap().values.get_f64(i),
+                c as f64,
+                "{name} of point {i}"
+            );
+        }
+    }
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let e = io::read_cloud(&path).unwrap_err().to_string();
+    assert!(e.contains("scans.e57"), "{e}");
+}
+
+#[test]
+fn dispatch_rules() {
+    let (_dir, path) = temp("x.stl");
+    let cloud = PointCloud::from_positions(vec![Vec3::zeros(); 3]);
+    let e = io::write_cloud(&path, &cloud).unwrap_err().to_string();
+    assert!(
+        e.contains("STL stores triangles only") && e.contains(".ply"),
+        "{e}"
+    );
+    let e = io::write_mesh(&path.with_extension("las"), &octahedron())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("LAS stores points only"), "{e}");
+    let e = io::write_cloud(&path.with_extension("e57"), &cloud)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("does not write"), "{e}");
+    let e = io::read_cloud(&path.with_extension("xyz"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown extension"), "{e}");
+    assert_eq!(Format::from_path(Path::new("A.PLY")).unwrap(), Format::Ply);
+    let e = io::read_cloud(&path.with_extension("ply"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("x.ply") && e.contains("No such file"), "{e}");
+
+    let ply = path.with_extension("ply");
+    io::write_cloud(&ply, &cloud).unwrap();
+    let e = io::read_mesh(&ply).unwrap_err().to_string();
+    assert!(e.contains("no faces"), "{e}");
+    let mut bad = cloud.clone();
+    bad.positions[1].y = f64::NAN;
+    let out = path.with_extension("obj");
+    assert!(
+        io::write_cloud(&out, &bad)
+            .unwrap_err()
+            .to_string()
+            .contains("not finite")
+    );
+    assert!(!out.exists());
+
+    assert_eq!(
+        Format::Las
+            .dropped_properties(&sample_cloud(1, 2, Scalar::F32))
+            .len(),
+        8
+    );
+    assert!(
+        Format::Ply
+            .dropped_properties(&sample_cloud(1, 2, Scalar::F32))
+            .is_empty()
+    );
+}
