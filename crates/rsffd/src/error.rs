@@ -33,17 +33,6 @@ pub enum RsffdError {
         /// Minimum number needed.
         need: usize,
     },
-    /// The cloud is not elongated, so it has no directrix direction (e.g. a ball of points).
-    #[error(
-        "the cloud has no dominant direction (variance ratio of its first two principal axes \
-         {ratio:.3} < {min}); RS-FFD needs an elongated timber"
-    )]
-    NoDominantDirection {
-        /// `λ_0 / λ_1` of the cloud's PCA.
-        ratio: f64,
-        /// The smallest accepted ratio.
-        min: f64,
-    },
     /// A parameter list has the wrong length.
     #[error("{item}: {got} values given, the ruled surface has {expected} control points")]
     ParameterCount {

@@ -12,8 +12,20 @@
 //! - [`synth`]: synthetic planks (bent, twisted, noisy, with holes) and their ground truth, for
 //!   tests and demos.
 //! - [`error`]: the crate's error type [`RsffdError`].
+//! - [`ruled`]: the rest ruled surface (directrix, generator, frames, rest length); [`file`] is
+//!   its JSON form.
+//! - [`embed`]: a cloud's foot-point parameters and local coordinates (embed once).
+//! - [`deform`]: deformation by control points, twist and anisotropy ([`twist`], [`carry`]).
+//! - [`flatten`]: straightening a timber's directrix (Exp. 2).
 
+pub mod carry;
+pub mod deform;
+pub mod embed;
 pub mod error;
+pub mod file;
+pub mod flatten;
+pub mod ruled;
 pub mod synth;
+pub mod twist;
 
 pub use error::RsffdError;

@@ -1,0 +1,159 @@
+//! The rotation that carries the generator when the control points move (DESIGN.md, "rigid-motion
+//! equivariance").
+//!
+//! With rest control points `p_i` and current ones `q_i` (centroids `p̄`, `q̄`), the Kabsch
+//! rotation maximises `tr(Rᵀ H)` for the cross-covariance
+//!
+//! ```text
+//! H = Σ_i (q_i − q̄)(p_i − p̄)ᵀ,      R_Kabsch = polar(H)   (the rotation factor of H)
+//! ```
+//!
+//! so a rigid motion `q_i = Q p_i + t` gives `R = Q`. But when the points are (nearly) collinear —
+//! a straight timber, or the flattened target of Exp. 2 — `H` has (nearly) rank one and the roll
+//! about the line is undetermined: a millimetre off the line would roll the whole timber. Any
+//! exactly equivariant rule has this singularity, so we damp it with a fixed-point iteration that
+//! starts at the identity:
+//!
+//! ```text
+//! R_0 = I,   R_{k+1} = polar(H + μ R_k),   μ = ROLL_DAMPING · ‖H‖_F,   k < ROLL_ITERATIONS
+//! ```
+//!
+//! A rigid motion is a fixed point (`polar(Q S + μ Q) = Q`), and the error in the roll shrinks by
+//! `μ / (σ_2 + σ_3 + μ)` per step (`σ_k` the singular values of `H`): exact (to rounding) for any
+//! control polygon that spans a plane, e.g. a 12 m plank bent by 0.6 m, and close to the rotation
+//! nearest the identity — the smallest swing, no roll — when the polygon is a line.
+
+use ffdkit_geom::Vec3;
+use nalgebra::Matrix3;
+
+/// Damping weight `μ / ‖H‖_F` of the roll about (nearly) collinear control polygons.
+pub const ROLL_DAMPING: f64 = 1e-4;
+
+/// Fixed number of damped polar steps (a fixed count keeps the rotation a smooth function of the
+/// control points, which finite-difference Jacobians rely on).
+pub const ROLL_ITERATIONS: usize = 8;
+
+/// The rotation carrying the rest control points `rest` onto `current` (same length, ≥ 2), damped
+/// about collinear configurations as described in the module documentation. Returns a proper
+/// rotation matrix (`RᵀR = I`, `det R = 1`).
+///
+/// ```
+/// use ffdkit_geom::Vec3;
+/// use ffdkit_rsffd::carry::carry_rotation;
+/// use nalgebra::Rotation3;
+/// let rest = [Vec3::zeros(), Vec3::new(1.0, 0.2, 0.0), Vec3::new(2.0, 0.2, 0.1), Vec3::new(3.0, 0.0, 0.0)];
+/// let q = Rotation3::from_euler_angles(0.4, -0.2, 1.0);
+/// let moved: Vec<Vec3> = rest.iter().map(|p| q * p + Vec3::new(5.0, 0.0, 1.0)).collect();
+/// assert!((carry_rotation(&rest, &moved) - q.matrix()).norm() < 1e-12);
+/// ```
+pub fn carry_rotation(rest: &[Vec3], current: &[Vec3]) -> Matrix3<f64> {
+    debug_assert_eq!(rest.len(), current.len());
+    let n = rest.len() as f64;
+    let p_bar = rest.iter().sum::<Vec3>() / n;
+    let q_bar = current.iter().sum::<Vec3>() / n;
+    let h = rest
+        .iter()
+        .zip(current)
+        .map(|(p, q)| (q - q_bar) * (p - p_bar).transpose())
+        .sum::<Matrix3<f64>>();
+    let mu = ROLL_DAMPING * h.norm();
+    let mut r = Matrix3::identity();
+    if mu == 0.0 {
+        return r;
+    }
+    for _ in 0..ROLL_ITERATIONS {
+        r = polar_rotation(&(h + r * mu));
+    }
+    r
+}
+
+/// The rotation factor of `m` (the proper rotation maximising `tr(Rᵀ m)`), by SVD with the
+/// determinant sign fixed on the smallest singular value.
+fn polar_rotation(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let svd = m.svd(true, true);
+    let (u, v_t) = (svd.u.expect("requested U"), svd.v_t.expect("requested Vᵀ"));
+    let mut u = u;
+    if (u * v_t).determinant() < 0.0 {
+        // nalgebra sorts singular values in decreasing order: flip the last column.
+        let i = (0..3)
+            .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+            .expect("three singular values");
+        u.column_mut(i).neg_mut();
+    }
+    u * v_t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::{Rotation3, Unit};
+    use proptest::prelude::*;
+
+    fn bent_plank() -> Vec<Vec3> {
+        // Control points of a 12 m cubic bent by 0.6 m (sagitta): 0.8 m = 4/3 · 0.6 at the middle two.
+        vec![
+            Vec3::new(-6.0, 0.0, 0.0),
+            Vec3::new(-2.0, 0.8, 0.0),
+            Vec3::new(2.0, 0.8, 0.0),
+            Vec3::new(6.0, 0.0, 0.0),
+        ]
+    }
+
+    fn is_rotation(r: &Matrix3<f64>) {
+        assert!((r.transpose() * r - Matrix3::identity()).norm() <= 1e-13);
+        assert_relative_eq!(r.determinant(), 1.0, epsilon = 1e-13);
+    }
+
+    #[test]
+    fn identity_for_unmoved_points() {
+        let p = bent_plank();
+        assert!((carry_rotation(&p, &p) - Matrix3::identity()).norm() <= 1e-14);
+    }
+
+    #[test]
+    fn flattened_target_gets_the_smallest_swing() {
+        // Rest bent in the xy plane, target on the x axis: the rotation is about z only (no roll).
+        let p = bent_plank();
+        let q: Vec<Vec3> = p.iter().map(|p| Vec3::new(p.x, 0.0, 0.0)).collect();
+        let r = carry_rotation(&p, &q);
+        is_rotation(&r);
+        assert!((r * Vec3::z() - Vec3::z()).norm() <= 1e-12);
+    }
+
+    #[test]
+    fn nearly_straight_polygons_do_not_roll() {
+        // A straight rod with 1e-6 m noise bent by 1 cm: undamped Kabsch would roll it by O(1).
+        let p: Vec<Vec3> = (0..4)
+            .map(|i| Vec3::new(4.0 * i as f64, 0.0, 1e-6 * (i % 2) as f64))
+            .collect();
+        let q: Vec<Vec3> = p
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p + Vec3::new(0.0, if i == 1 || i == 2 { 0.01 } else { 0.0 }, 0.0))
+            .collect();
+        let r = carry_rotation(&p, &q);
+        let roll = (r * Vec3::z()).dot(&Vec3::y()).abs();
+        assert!(roll < 1e-3, "roll {roll}");
+    }
+
+    proptest! {
+        #[test]
+        fn rigid_motions_are_recovered(
+            ax in -1.0f64..1.0, ay in -1.0f64..1.0, az in -1.0f64..1.0, angle in -3.1f64..3.1,
+            t in prop::array::uniform3(-10.0f64..10.0),
+            bend in 0.3f64..2.0, lift in -0.5f64..0.5,
+        ) {
+            prop_assume!(ax * ax + ay * ay + az * az > 1e-2);
+            let axis = Unit::new_normalize(Vec3::new(ax, ay, az));
+            let q = Rotation3::from_axis_angle(&axis, angle);
+            let mut p = bent_plank();
+            p[1].y = bend;
+            p[2].z = lift;
+            let moved: Vec<Vec3> = p.iter().map(|x| q * x + Vec3::from(t)).collect();
+            let r = carry_rotation(&p, &moved);
+            is_rotation(&r);
+            prop_assert!((r - q.matrix()).norm() < 1e-11, "{}", (r - q.matrix()).norm());
+        }
+    }
+}

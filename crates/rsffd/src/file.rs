@@ -1,0 +1,255 @@
+//! The JSON form of a ruled surface (`ffdkit fit --out RULED.json`) and of deformation targets.
+//!
+//! A target (`ffdkit deform --target TARGET.json`) has the same shape as the ruled surface with
+//! new `control_points` and `twist` (radians); a copy of the ruled surface is the identity.
+//!
+//! ```text
+//! { "degree": 3, "knots": [0,0,0,0,1,1,1,1], "control_points": [[x,y,z], …] (n×3),
+//!   "twist": [0,0,0,0] (n), "generator": [x,y,z], "discrete_points": 100, "length": ξ̃,
+//!   "anisotropy": [1,5,10], "twist_weights": "normalised" | "paper",
+//!   "skeleton_method": "l1" | "slices" | null, "skeleton": [[x,y,z], …] }
+//! ```
+
+use ffdkit_geom::Vec3;
+use ffdkit_spline::{Curve3, KnotVector};
+use serde::{Deserialize, Serialize};
+
+use crate::deform::Params;
+use crate::error::RsffdError;
+use crate::ruled::{RuledOptions, RuledSurface, SkeletonMethod};
+use crate::twist::TwistWeights;
+
+/// The serialised ruled surface (field meanings in the module documentation). `length` is
+/// informational: loading recomputes it from the control points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RuledSurfaceFile {
+    /// Directrix degree `p`.
+    pub degree: usize,
+    /// Directrix knot vector (`n + p + 1` values).
+    pub knots: Vec<f64>,
+    /// Directrix control points, `n × 3`.
+    pub control_points: Vec<[f64; 3]>,
+    /// Twist angle per control point, radians (zeros for a rest surface).
+    pub twist: Vec<f64>,
+    /// Unit generator direction `v` (world space).
+    pub generator: [f64; 3],
+    /// Number of discrete points `n_d`.
+    pub discrete_points: usize,
+    /// Directrix length over the discrete points (Eq. 14), input units.
+    pub length: f64,
+    /// Anisotropy `(r1, r2, r3)` of Eq. 11.
+    #[serde(default = "default_anisotropy")]
+    pub anisotropy: [f64; 3],
+    /// Twist weighting of Eq. 8.
+    #[serde(default)]
+    pub twist_weights: TwistWeights,
+    /// The skeleton method used by the fit.
+    #[serde(default)]
+    pub skeleton_method: Option<SkeletonMethod>,
+    /// The skeleton points the directrix was fitted to.
+    #[serde(default)]
+    pub skeleton: Vec<[f64; 3]>,
+}
+
+fn default_anisotropy() -> [f64; 3] {
+    RuledOptions::default().anisotropy
+}
+
+fn finite_points(item: &'static str, points: &[[f64; 3]]) -> Result<Vec<Vec3>, RsffdError> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| match p.iter().find(|c| !c.is_finite()) {
+            Some(&value) => Err(RsffdError::NonFiniteParameter {
+                item,
+                index: i,
+                value,
+            }),
+            None => Ok(Vec3::from(*p)),
+        })
+        .collect()
+}
+
+impl TryFrom<RuledSurfaceFile> for RuledSurface {
+    type Error = RsffdError;
+
+    fn try_from(f: RuledSurfaceFile) -> Result<RuledSurface, RsffdError> {
+        let ctrl = finite_points("control_points", &f.control_points)?;
+        if f.twist.len() != ctrl.len() {
+            return Err(RsffdError::ParameterCount {
+                item: "twist",
+                got: f.twist.len(),
+                expected: ctrl.len(),
+            });
+        }
+        if let Some((index, &value)) = f.twist.iter().enumerate().find(|(_, a)| **a != 0.0) {
+            return Err(RsffdError::invalid(
+                "twist of a rest ruled surface",
+                value,
+                format!(
+                    "twist[{index}] must be 0 in a rest surface (RULED.json); put twists in the target"
+                ),
+            ));
+        }
+        let directrix = Curve3::new(KnotVector::new(f.degree, f.knots)?, ctrl)?;
+        let options = RuledOptions {
+            anisotropy: f.anisotropy,
+            twist_weights: f.twist_weights,
+        };
+        let ruled = RuledSurface::new(
+            directrix,
+            Vec3::from(f.generator),
+            f.discrete_points,
+            options,
+        )?;
+        Ok(match f.skeleton_method {
+            Some(method) => ruled.with_skeleton(method, finite_points("skeleton", &f.skeleton)?),
+            None => ruled,
+        })
+    }
+}
+
+impl From<RuledSurface> for RuledSurfaceFile {
+    fn from(r: RuledSurface) -> RuledSurfaceFile {
+        r.to_file(&r.rest_params())
+    }
+}
+
+impl RuledSurface {
+    /// The JSON form of this surface with `params` (control points, twist) in place of the rest
+    /// ones: the file [`RuledSurface::params_from_file`] reads back. `params` must have one entry
+    /// per control point.
+    pub fn to_file(&self, params: &Params) -> RuledSurfaceFile {
+        let c = self.directrix();
+        let options = self.options();
+        RuledSurfaceFile {
+            degree: c.degree(),
+            knots: c.knots().knots().to_vec(),
+            control_points: params
+                .control_points
+                .iter()
+                .map(|p| [p.x, p.y, p.z])
+                .collect(),
+            twist: params.twist.clone(),
+            generator: self.generator().into(),
+            discrete_points: self.discrete_points(),
+            length: self.length(),
+            anisotropy: options.anisotropy,
+            twist_weights: options.twist_weights,
+            skeleton_method: self.skeleton_method(),
+            skeleton: self.skeleton().iter().map(|p| [p.x, p.y, p.z]).collect(),
+        }
+    }
+
+    /// The deformation parameters of a target file for this surface, validated by
+    /// [`Params::validate`].
+    ///
+    /// # Errors
+    /// [`RsffdError::InvalidParameter`] when the target's degree or knots differ from this surface's,
+    /// and every error of [`Params::validate`].
+    pub fn params_from_file(&self, target: &RuledSurfaceFile) -> Result<Params, RsffdError> {
+        let c = self.directrix();
+        if target.degree != c.degree() {
+            return Err(RsffdError::invalid(
+                "target degree",
+                target.degree as f64,
+                format!(
+                    "the ruled surface has degree {}; start the target from a copy of RULED.json",
+                    c.degree()
+                ),
+            ));
+        }
+        if target.knots.as_slice() != c.knots().knots() {
+            return Err(RsffdError::invalid(
+                "target knots",
+                target.knots.len() as f64,
+                "the target's knots must equal the ruled surface's; start from a copy of RULED.json",
+            ));
+        }
+        let params = Params {
+            control_points: finite_points("control_points", &target.control_points)?,
+            twist: target.twist.clone(),
+        };
+        params.validate(self)?;
+        Ok(params)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ruled() -> RuledSurface {
+        let c = Curve3::clamped(
+            3,
+            vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.3, 0.0),
+                Vec3::new(2.0, 0.3, 0.1),
+                Vec3::new(3.0, 0.0, 0.0),
+            ],
+        )
+        .unwrap();
+        RuledSurface::new(c, Vec3::new(0.0, 0.2, 1.0), 50, RuledOptions::default())
+            .unwrap()
+            .with_skeleton(SkeletonMethod::Slices, vec![Vec3::new(0.5, 0.1, 0.0)])
+    }
+
+    #[test]
+    fn json_round_trip_is_exact() {
+        let r = ruled();
+        let json = serde_json::to_string(&r).unwrap();
+        let back: RuledSurface = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, r);
+        let file: RuledSurfaceFile = serde_json::from_str(&json).unwrap();
+        assert_eq!(file.twist, vec![0.0; 4]);
+        assert_eq!(file.knots, vec![0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]);
+        assert_eq!(r.params_from_file(&file).unwrap(), r.rest_params());
+    }
+
+    #[test]
+    fn bad_targets_name_the_item() {
+        let r = ruled();
+        let good = RuledSurfaceFile::from(r.clone());
+        let mut t = good.clone();
+        t.control_points.pop();
+        assert!(matches!(
+            r.params_from_file(&t),
+            Err(RsffdError::ParameterCount {
+                item: "control_points",
+                got: 3,
+                expected: 4
+            })
+        ));
+        let mut t = good.clone();
+        t.control_points[2][1] = f64::NAN;
+        assert!(matches!(
+            r.params_from_file(&t),
+            Err(RsffdError::NonFiniteParameter {
+                item: "control_points",
+                index: 2,
+                ..
+            })
+        ));
+        let mut t = good.clone();
+        t.twist[1] = 3.5;
+        assert!(matches!(
+            r.params_from_file(&t),
+            Err(RsffdError::TwistOutOfRange { index: 1, .. })
+        ));
+        let mut t = good.clone();
+        t.twist[3] = f64::NAN;
+        assert!(matches!(
+            r.params_from_file(&t),
+            Err(RsffdError::NonFiniteParameter {
+                item: "twist",
+                index: 3,
+                ..
+            })
+        ));
+        // A twisted surface is not a rest surface.
+        let mut t = good;
+        t.twist[0] = 0.1;
+        assert!(RuledSurface::try_from(t).is_err());
+    }
+}

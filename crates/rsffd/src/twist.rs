@@ -1,0 +1,172 @@
+//! Twist of the generator about the directrix [RS-FFD, Eq. 8–10].
+//!
+//! The twist angle at a directrix point `d(β)` is an inverse-distance average of the angles `α_i`
+//! carried by the control points `p_i`:
+//!
+//! ```text
+//! d_i = ‖d(β) − p_i‖
+//! Normalised (default):  α(β) = Σ_i α_i d_i⁻¹ / Σ_j d_j⁻¹             (weights sum to 1)
+//! Paper (literal Eq. 8): α(β) = Σ_i α_i d_i⁻¹ / sqrt(Σ_j d_j⁻²)
+//! ```
+//!
+//! Both are evaluated as ratios `(d_min/d_i)` so that a directrix point on a control point (the
+//! clamped ends always are) gives the limit value instead of `∞/∞`. The twisted frame rotates the
+//! generator right-handed about the unit tangent `l1` (pointing towards increasing `β`):
+//!
+//! ```text
+//! l̂2 = cos α · l2 + sin α · l3,   l̂3 = l1 × l̂2 = cos α · l3 − sin α · l2      [Eq. 9–10]
+//! ```
+
+use ffdkit_geom::Vec3;
+use nalgebra::Matrix3;
+use serde::{Deserialize, Serialize};
+
+/// How the per-control-point twist angles are averaged along the directrix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TwistWeights {
+    /// Inverse-distance weights normalised to sum to one: equal angles give exactly that twist.
+    #[default]
+    Normalised,
+    /// The paper's literal Eq. 8, `d_i⁻¹ / sqrt(Σ_j d_j⁻²)`; the weights sum to more than one.
+    Paper,
+}
+
+/// The twist angle `α(β)` (radians) at the directrix point `at`, from the control points and
+/// their angles (same length, at least one) [Eq. 8].
+///
+/// ```
+/// use ffdkit_geom::Vec3;
+/// use ffdkit_rsffd::twist::{twist_angle, TwistWeights};
+/// let ctrl = [Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0)];
+/// // Equal angles and normalised weights: exactly that angle anywhere.
+/// let a = twist_angle(&Vec3::new(0.3, 0.2, 0.0), &ctrl, &[0.1; 3], TwistWeights::Normalised);
+/// assert!((a - 0.1).abs() < 1e-15);
+/// // On a control point the angle is that point's own.
+/// let b = twist_angle(&ctrl[0], &ctrl, &[0.5, 0.0, 0.0], TwistWeights::Paper);
+/// assert_eq!(b, 0.5);
+/// ```
+pub fn twist_angle(
+    at: &Vec3,
+    control_points: &[Vec3],
+    angles: &[f64],
+    weights: TwistWeights,
+) -> f64 {
+    debug_assert_eq!(control_points.len(), angles.len());
+    let d_min = control_points
+        .iter()
+        .map(|p| (at - p).norm())
+        .fold(f64::INFINITY, f64::min);
+    let (mut num, mut den) = (0.0, 0.0);
+    for (p, a) in control_points.iter().zip(angles) {
+        let d = (at - p).norm();
+        // Ratio d_min / d_i in (0, 1]; exactly 1 (and the rest 0) when at a control point.
+        let w = if d_min == 0.0 {
+            if d == 0.0 { 1.0 } else { 0.0 }
+        } else {
+            d_min / d
+        };
+        num += a * w;
+        den += match weights {
+            TwistWeights::Normalised => w,
+            TwistWeights::Paper => w * w,
+        };
+    }
+    match weights {
+        TwistWeights::Normalised => num / den,
+        TwistWeights::Paper => num / den.sqrt(),
+    }
+}
+
+/// The frame `frame` (rows `l1, l2, l3`) twisted by `alpha` radians right-handed about `l1`
+/// [Eq. 10]: rows `l1, cos α l2 + sin α l3, cos α l3 − sin α l2`.
+pub fn twist_frame(frame: &Matrix3<f64>, alpha: f64) -> Matrix3<f64> {
+    let (s, c) = alpha.sin_cos();
+    let l2 = frame.row(1);
+    let l3 = frame.row(2);
+    let mut out = *frame;
+    out.set_row(1, &(l2 * c + l3 * s));
+    out.set_row(2, &(l3 * c - l2 * s));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::{Rotation3, Unit};
+
+    fn ctrl() -> Vec<Vec3> {
+        vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.5, 0.0),
+            Vec3::new(2.0, 0.5, 0.2),
+            Vec3::new(3.0, 0.0, 0.0),
+        ]
+    }
+
+    #[test]
+    fn weights_match_the_direct_formulas_off_the_control_points() {
+        let c = ctrl();
+        let angles = [0.1, -0.2, 0.3, 0.05];
+        let at = Vec3::new(1.3, 0.1, -0.4);
+        let inv: Vec<f64> = c.iter().map(|p| 1.0 / (at - p).norm()).collect();
+        let sum: f64 = inv.iter().sum();
+        let sum2: f64 = inv.iter().map(|x| x * x).sum();
+        let direct_norm: f64 = angles.iter().zip(&inv).map(|(a, w)| a * w / sum).sum();
+        let direct_paper: f64 = angles
+            .iter()
+            .zip(&inv)
+            .map(|(a, w)| a * w / sum2.sqrt())
+            .sum();
+        assert_relative_eq!(
+            twist_angle(&at, &c, &angles, TwistWeights::Normalised),
+            direct_norm,
+            max_relative = 1e-14
+        );
+        assert_relative_eq!(
+            twist_angle(&at, &c, &angles, TwistWeights::Paper),
+            direct_paper,
+            max_relative = 1e-14
+        );
+    }
+
+    #[test]
+    fn paper_weights_overshoot_equal_angles() {
+        // Literal Eq. 8 weights sum to Σ d_i⁻¹ / sqrt(Σ d_i⁻²) > 1 away from the control points.
+        let c = ctrl();
+        let a = twist_angle(
+            &Vec3::new(1.5, 0.3, 0.0),
+            &c,
+            &[0.1; 4],
+            TwistWeights::Paper,
+        );
+        assert!(a > 0.1 * 1.2, "{a}");
+    }
+
+    #[test]
+    fn the_angle_is_continuous_towards_a_control_point() {
+        let c = ctrl();
+        let angles = [0.4, -0.2, 0.3, 0.05];
+        for w in [TwistWeights::Normalised, TwistWeights::Paper] {
+            let near = twist_angle(&(c[1] + Vec3::new(1e-9, 0.0, 0.0)), &c, &angles, w);
+            assert_relative_eq!(near, -0.2, epsilon = 1e-8);
+            assert_eq!(twist_angle(&c[1], &c, &angles, w), -0.2);
+        }
+    }
+
+    #[test]
+    fn twisting_is_a_right_handed_rotation_about_l1() {
+        let frame = Rotation3::from_euler_angles(0.3, -0.7, 1.1).into_inner();
+        let alpha = 0.37;
+        let twisted = twist_frame(&frame, alpha);
+        let axis = Unit::new_normalize(frame.row(0).transpose());
+        let rot = Rotation3::from_axis_angle(&axis, alpha);
+        for k in 0..3 {
+            let expected = rot * frame.row(k).transpose();
+            assert!((twisted.row(k).transpose() - expected).norm() <= 1e-15);
+        }
+        // l2 turns towards l3 for a positive angle.
+        assert!(twisted.row(1).dot(&frame.row(2)) > 0.0);
+    }
+}
