@@ -217,3 +217,51 @@ fn refuses_unwritable_property_names() {
     assert!(e.contains("'two words'"), "{e}");
     assert!(!path.exists());
 }
+
+/// Files written by plyfile (`scripts/ply_fixtures.py`), values recomputed from its formulas.
+#[test]
+fn reads_files_written_by_plyfile() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/ply");
+    for name in ["ascii", "binary_little_endian", "binary_big_endian"] {
+        let g = ply::read(&dir.join(format!("plyfile_{name}.ply"))).unwrap();
+        let c = &g.cloud;
+        assert_eq!(c.len(), 7, "{name}");
+        for i in 0..7 {
+            let want = Vec3::new(
+                (i as f32 * 0.1f32) as f64,
+                -(i as f64) / 3.0,
+                ((i * i) as f32 / 1024.0) as f64,
+            );
+            assert_eq!(c.positions[i], want, "{name} vertex {i}");
+        }
+        assert_eq!(
+            c.position_scalar,
+            Scalar::F64,
+            "mixed float/double positions widen to double"
+        );
+        assert_eq!(
+            c.property("red").unwrap().values,
+            PropertyValues::U8((0..7).map(|i| 30 * i).collect())
+        );
+        assert_eq!(
+            c.property("nx").unwrap().values,
+            PropertyValues::F32((0..7).map(|i| (i as f32 - 3.0) / 4.0).collect())
+        );
+        assert_eq!(
+            c.property("intensity").unwrap().values,
+            PropertyValues::U16((0..7).map(|i| 1000 * i + 7).collect())
+        );
+        assert_eq!(
+            g.triangles,
+            vec![
+                [0, 1, 2],
+                [0, 2, 3],
+                [2, 3, 4],
+                [4, 5, 6],
+                [4, 6, 0],
+                [4, 0, 1]
+            ],
+            "{name}"
+        );
+    }
+}
