@@ -60,6 +60,24 @@ pub fn winding_number(p: &Vec2, polygon: &[Vec2]) -> i32 {
     wn
 }
 
+/// Total winding number of several closed loops around `p`: `Σ_j n_w(p, loop_j)`.
+///
+/// For the loops of [`crate::alpha_shape::alpha_shape_boundaries`] (outer loops
+/// counter-clockwise, holes clockwise) this is 1 inside the shape and 0 outside or in a hole.
+///
+/// ```
+/// use ffdkit_geom::{Vec2, polygon::loops_winding_number};
+/// let square = |h: f64| vec![Vec2::new(-h, -h), Vec2::new(h, -h), Vec2::new(h, h), Vec2::new(-h, h)];
+/// let mut hole = square(1.0);
+/// hole.reverse();
+/// let loops = [square(2.0), hole];
+/// assert_eq!(loops_winding_number(&Vec2::new(1.5, 0.0), &loops), 1);
+/// assert_eq!(loops_winding_number(&Vec2::new(0.5, 0.0), &loops), 0);
+/// ```
+pub fn loops_winding_number(p: &Vec2, loops: &[Vec<Vec2>]) -> i32 {
+    loops.iter().map(|l| winding_number(p, l)).sum()
+}
+
 /// Signed area of the closed `polygon` by the shoelace formula, `> 0` for counter-clockwise:
 ///
 /// ```text

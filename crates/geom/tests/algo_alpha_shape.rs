@@ -4,16 +4,11 @@
 use std::f64::consts::PI;
 
 use ffdkit_geom::alpha_shape::{alpha_shape_boundaries, alpha_shape_polygons};
-use ffdkit_geom::polygon::{signed_area, winding_number};
+use ffdkit_geom::polygon::{loops_winding_number, signed_area};
 use ffdkit_geom::{GeomError, Vec2};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use spade::{DelaunayTriangulation, Point2, Triangulation};
-
-/// Sum of the winding numbers of all loops about `p`.
-fn total_winding(p: &Vec2, loops: &[Vec<Vec2>]) -> i32 {
-    loops.iter().map(|l| winding_number(p, l)).sum()
-}
 
 /// Grid points `(x, y)` for `x < nx`, `y < ny`, spacing `h`, index `y * nx + x`, except those
 /// for which `skip(x, y)` holds (which are left out of the vector, shifting later indices).
@@ -100,11 +95,11 @@ fn grid_with_a_gap_has_a_clockwise_hole() {
     let polys = alpha_shape_polygons(&pts, 1.0).unwrap();
     approx::assert_relative_eq!(signed_area(&polys[0]), 64.0);
     approx::assert_relative_eq!(signed_area(&polys[1]), -(16.0 - 4.0 * 0.5));
-    assert_eq!(total_winding(&Vec2::new(4.0, 4.0), &polys), 0);
-    assert_eq!(total_winding(&Vec2::new(2.2, 2.2), &polys), 1);
-    assert_eq!(total_winding(&Vec2::new(2.9, 2.9), &polys), 0);
-    assert_eq!(total_winding(&Vec2::new(1.5, 4.0), &polys), 1);
-    assert_eq!(total_winding(&Vec2::new(9.5, 4.0), &polys), 0);
+    assert_eq!(loops_winding_number(&Vec2::new(4.0, 4.0), &polys), 0);
+    assert_eq!(loops_winding_number(&Vec2::new(2.2, 2.2), &polys), 1);
+    assert_eq!(loops_winding_number(&Vec2::new(2.9, 2.9), &polys), 0);
+    assert_eq!(loops_winding_number(&Vec2::new(1.5, 4.0), &polys), 1);
+    assert_eq!(loops_winding_number(&Vec2::new(9.5, 4.0), &polys), 0);
 }
 
 #[test]
@@ -144,7 +139,7 @@ fn annulus_gives_one_ccw_outer_loop_and_one_cw_hole() {
         for k in 0..16 {
             let t = k as f64 * PI / 8.0;
             assert_eq!(
-                total_winding(&Vec2::new(r * t.cos(), r * t.sin()), &polys),
+                loops_winding_number(&Vec2::new(r * t.cos(), r * t.sin()), &polys),
                 expected,
                 "r = {r}"
             );
@@ -264,7 +259,7 @@ fn loops_wind_once_exactly_over_kept_triangles() {
                         && (a - c).perp(&(q - c)) > 0.0
                 });
                 assert_eq!(
-                    total_winding(&q, &polys),
+                    loops_winding_number(&q, &polys),
                     i32::from(inside),
                     "round {round}, α = {alpha}, q = {q:?}"
                 );

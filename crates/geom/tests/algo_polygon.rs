@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 
 use ffdkit_geom::Vec2;
-use ffdkit_geom::polygon::{point_in_polygon, signed_area, winding_number};
+use ffdkit_geom::polygon::{loops_winding_number, point_in_polygon, signed_area, winding_number};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
@@ -64,7 +64,7 @@ fn winding_number_matches_shapely_contains() {
         for (p, c) in points.iter().zip(contains) {
             let p = vec2(p);
             let c = c.as_bool().unwrap();
-            let wn: i32 = rings.iter().map(|r| winding_number(&p, r)).sum();
+            let wn = loops_winding_number(&p, &rings);
             assert_eq!(
                 wn,
                 if c { sign } else { 0 },
