@@ -19,8 +19,9 @@
 //! [ C  0  ] [ μ_d ] = [ q_d ]        (one LU factorisation for all D coordinates)
 //! ```
 //!
-//! When `C` has more rows than columns or is rank-deficient (duplicated or conflicting
-//! constraints) it falls back to least squares plus fairing, `(G + w CᵀC) x_d = w Cᵀ q_d`.
+//! When `C` has more rows than columns or is numerically rank-deficient (duplicated, conflicting
+//! or nearly dependent constraints; tolerance [`CONSTRAINT_RANK_RELATIVE`]) it falls back to least
+//! squares plus fairing, `(G + w CᵀC) x_d = w Cᵀ q_d`.
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -30,7 +31,7 @@ use crate::fit::numerical_rank;
 use crate::knots::{KnotVector, MAX_ORDER};
 use crate::quadrature::gauss_legendre;
 use crate::surface::Surface;
-use crate::tolerance::{FALLBACK_DATA_WEIGHT, RANK_RELATIVE};
+use crate::tolerance::{CONSTRAINT_RANK_RELATIVE, FALLBACK_DATA_WEIGHT, RANK_RELATIVE};
 
 /// Precomputed fairing energy of one control grid; solve many constraint sets against it.
 #[derive(Debug, Clone)]
@@ -176,7 +177,8 @@ impl Fairing {
     /// Minimises the fairing energy subject to `S(u_k, v_k) = Q_k` (`params[k] = (u_k, v_k)`,
     /// `targets[k] = Q_k`) through the KKT system; falls back to least squares plus fairing (and
     /// says why in [`SolvePath`]) when there are more constraints than control points or the
-    /// constraint matrix is rank-deficient (duplicated or conflicting constraints).
+    /// constraint matrix is numerically rank-deficient (duplicated, conflicting or nearly dependent
+    /// constraints, see [`CONSTRAINT_RANK_RELATIVE`]).
     ///
     /// Errors: length mismatch, non-finite input, or constraints that leave a zero-energy map
     /// undetermined (for `ν > 0`: fewer than three constraints not on one line).
@@ -220,7 +222,7 @@ impl Fairing {
             let pinned = if f == 0 {
                 0
             } else {
-                numerical_rank(&(&c * &self.null_space).svd(false, false))
+                numerical_rank(&(&c * &self.null_space).svd(false, false), RANK_RELATIVE)
             };
             if pinned < self.null_space.ncols() {
                 return Err(SplineError::SingularSystem {
@@ -233,9 +235,9 @@ impl Fairing {
         let fallback = if f > n {
             Some(format!("{f} constraints exceed the {n} control points"))
         } else {
-            let rank = numerical_rank(&c.clone().svd(false, false));
+            let rank = numerical_rank(&c.clone().svd(false, false), CONSTRAINT_RANK_RELATIVE);
             (rank < f).then(|| {
-                format!("constraint matrix has rank {rank} < {f} constraints (duplicated or conflicting)")
+                format!("constraint matrix has rank {rank} < {f} constraints (duplicated, conflicting or nearly dependent)")
             })
         };
         let (x, path) = match fallback {
@@ -321,6 +323,21 @@ mod tests {
         Vector::<2>::new(1.5 * p.0 - 0.4 * p.1 + 0.2, 0.3 * p.0 + 0.8 * p.1 - 1.0)
     }
 
+    /// One random point in each cell of an `nx × ny` grid (kept 20 % away from the cell borders).
+    fn spread_params(rng: &mut ChaCha8Rng, nx: usize, ny: usize) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for i in 0..nx {
+            for j in 0..ny {
+                let (a, b) = (
+                    0.2 + 0.6 * rng.random::<f64>(),
+                    0.2 + 0.6 * rng.random::<f64>(),
+                );
+                out.push(((i as f64 + a) / nx as f64, (j as f64 + b) / ny as f64));
+            }
+        }
+        out
+    }
+
     fn random_params(rng: &mut ChaCha8Rng, k: usize) -> Vec<(f64, f64)> {
         (0..k)
             .map(|_| (rng.random::<f64>(), rng.random::<f64>()))
@@ -376,7 +393,7 @@ mod tests {
         let (ku, kv) = grid(8);
         let fair = Fairing::new(ku, kv, NU);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let params = random_params(&mut rng, 40);
+        let params = spread_params(&mut rng, 6, 7);
         let targets: Vec<_> = params.iter().map(|&p| affine(p)).collect();
         let sol = fair.solve(&params, &targets).unwrap();
         assert_eq!(sol.path, SolvePath::Kkt);
@@ -549,5 +566,44 @@ mod tests {
             fair.solve::<2>(&[], &[]),
             Err(SplineError::SingularSystem { .. })
         ));
+    }
+
+    /// 100 samples of a circle on a 16×16 cubic grid: the constraint matrix is numerically
+    /// rank-deficient (σ_min/σ_max ≈ 1e-6), exact interpolation would be wild, so the solve
+    /// falls back and its energy stays near that of 50 well-separated samples (KKT path).
+    #[test]
+    fn nearly_dependent_constraints_on_a_curve_fall_back() {
+        let k = KnotVector::clamped(3, 16).unwrap();
+        let fair = Fairing::new(k.clone(), k, NU);
+        let circle_to_square = |f: usize| -> (Vec<(f64, f64)>, Vec<Vector<2>>) {
+            (0..f)
+                .map(|i| {
+                    let a = i as f64 * std::f64::consts::TAU / f as f64;
+                    let (c, s) = (a.cos(), a.sin());
+                    let m = c.abs().max(s.abs());
+                    (
+                        (0.5 + 0.35 * c, 0.5 + 0.35 * s),
+                        Vector::<2>::new(0.5 + 0.35 * c / m, 0.5 + 0.35 * s / m),
+                    )
+                })
+                .unzip()
+        };
+        let (p50, t50) = circle_to_square(50);
+        let sparse = fair.solve(&p50, &t50).unwrap();
+        assert_eq!(sparse.path, SolvePath::Kkt);
+        let (p100, t100) = circle_to_square(100);
+        let dense = fair.solve(&p100, &t100).unwrap();
+        assert!(
+            matches!(dense.path, SolvePath::LeastSquares { .. }),
+            "{:?}",
+            dense.path
+        );
+        assert!(
+            dense.energy < 2.0 * sparse.energy,
+            "{} vs {}",
+            dense.energy,
+            sparse.energy
+        );
+        assert!(dense.max_residual < 0.01, "{}", dense.max_residual);
     }
 }

@@ -76,12 +76,15 @@ fn check_data<const D: usize>(points: &[Vector<D>], unknowns: usize) -> Result<(
     Ok(())
 }
 
-/// Number of singular values above `RANK_RELATIVE ·` the largest.
-pub(crate) fn numerical_rank(svd: &nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>) -> usize {
+/// Number of singular values above `relative ·` the largest.
+pub(crate) fn numerical_rank(
+    svd: &nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    relative: f64,
+) -> usize {
     let top = svd.singular_values.max();
     svd.singular_values
         .iter()
-        .filter(|&&s| s > RANK_RELATIVE * top)
+        .filter(|&&s| s > relative * top)
         .count()
 }
 
@@ -100,7 +103,7 @@ fn least_squares<const D: usize>(
     }
     let b = DMatrix::<f64>::from_fn(m, D, |j, d| rhs[j][d]);
     let svd = a.svd(true, true);
-    if numerical_rank(&svd) < n {
+    if numerical_rank(&svd, RANK_RELATIVE) < n {
         return Err(SplineError::SingularSystem {
             what: "curve fit",
             remedy: "some control point has no data under its basis function (Schoenberg–Whitney); \
