@@ -20,6 +20,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Convert a geometry file to another format, chosen by the output's extension.
+    Convert(cmd::convert::Args),
     /// Print point/vertex counts, bounds and properties of a geometry file.
     Info(cmd::info::Args),
 }
@@ -27,6 +29,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Convert(args) => cmd::convert::run(args),
         Command::Info(args) => cmd::info::run(args),
     };
     match result {

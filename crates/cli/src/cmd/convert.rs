@@ -1,0 +1,79 @@
+//! `ffdkit convert IN OUT [--ascii]`: converts between geometry formats by extension.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::bail;
+use ffdkit_geom::io::{self, Encoding, Format};
+
+/// Arguments of `ffdkit convert`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The file to read (PLY, OBJ, STL, E57, LAS/LAZ).
+    pub input: PathBuf,
+    /// The file to write (PLY, OBJ, STL, LAS/LAZ); never the input.
+    pub output: PathBuf,
+    /// Write PLY as ASCII instead of binary little-endian.
+    #[arg(long)]
+    pub ascii: bool,
+}
+
+/// Reads `args.input` and writes it to `args.output` in the format its extension names, keeping
+/// every property the output format can store and warning about the others. Triangles are
+/// dropped, with a warning, when the output stores points only. The output appears only when the
+/// write succeeded.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if same_file(&args.input, &args.output) {
+        bail!(
+            "{}: refusing to overwrite the input; choose another output file",
+            args.output.display()
+        );
+    }
+    let format = Format::from_path(&args.output)?;
+    let encoding = if args.ascii {
+        Encoding::Ascii
+    } else {
+        Encoding::Binary
+    };
+    let geometry = io::read(&args.input)?;
+    let dropped = format.dropped_properties(&geometry.cloud);
+    if !dropped.is_empty() {
+        eprintln!(
+            "ffdkit: warning: {} cannot store {}; dropped",
+            format.name(),
+            dropped
+                .iter()
+                .map(|n| format!("'{n}'"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let triangles: &[[u32; 3]] = if format.holds_triangles() {
+        &geometry.triangles
+    } else {
+        if !geometry.triangles.is_empty() {
+            eprintln!(
+                "ffdkit: warning: {} stores points only; the {} triangles are dropped and the vertices written",
+                format.name(),
+                geometry.triangles.len()
+            );
+        }
+        &[]
+    };
+    io::write(&args.output, &geometry.cloud, triangles, encoding)?;
+    println!(
+        "{}: {} points, {} triangles ({})",
+        args.output.display(),
+        geometry.cloud.len(),
+        triangles.len(),
+        format.name()
+    );
+    Ok(())
+}
+
+/// True when `a` and `b` name the same existing file (after resolving links and `..`).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
