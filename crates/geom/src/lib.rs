@@ -17,6 +17,7 @@ pub mod plane;
 pub mod polygon;
 pub mod primitives;
 pub mod raster;
+pub mod render;
 
 pub use cloud::{PointCloud, Property, PropertyValues, Scalar};
 pub use error::GeomError;

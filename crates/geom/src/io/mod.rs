@@ -14,6 +14,7 @@
 
 pub mod atomic;
 pub mod e57;
+pub mod gltf;
 pub mod las;
 pub mod obj;
 pub mod ply;
