@@ -314,3 +314,28 @@ fn bad_alpha_and_coordinates_are_errors() {
             .is_empty()
     );
 }
+
+#[test]
+fn loops_do_not_depend_on_input_order() {
+    // Shuffling the points and mapping the loops back gives the same loops: the result is a
+    // function of the point set, not of the triangulation's insertion order.
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let pts: Vec<Vec2> = (0..500)
+        .map(|_| Vec2::new(rng.random(), rng.random()) * 3.0)
+        .collect();
+    let mut perm: Vec<usize> = (0..pts.len()).collect();
+    for i in (1..perm.len()).rev() {
+        perm.swap(i, rng.random_range(0..=i));
+    }
+    let shuffled: Vec<Vec2> = perm.iter().map(|&i| pts[i]).collect();
+    for alpha in [0.08, 0.15, f64::INFINITY] {
+        let want = alpha_shape_boundaries(&pts, alpha).unwrap();
+        let mut got: Vec<Vec<usize>> = alpha_shape_boundaries(&shuffled, alpha)
+            .unwrap()
+            .into_iter()
+            .map(|l| rotated_to_min(l.into_iter().map(|i| perm[i]).collect()))
+            .collect();
+        got.sort();
+        assert_eq!(got, want, "alpha = {alpha}");
+    }
+}
