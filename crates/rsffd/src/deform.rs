@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use crate::carry::carry_rotation;
 use crate::embed::{EmbeddedPoint, Embedding};
 use crate::error::RsffdError;
-use crate::ruled::{RuledSurface, check_frame, frame_from, polyline_length};
+use crate::ruled::{RuledSurface, check_frame, frame_axes, frame_from, polyline_length};
 use crate::twist::{twist_angle, twist_frame};
 
 /// Deformation parameters of one timber: one control point and one twist angle per rest control
@@ -189,9 +189,22 @@ impl<'a> DeformedModel<'a> {
     #[inline]
     pub fn point(&self, e: &EmbeddedPoint) -> Vec3 {
         let (d, d1) = e.directrix(self.curve.control_points(), self.curve.degree() + 1);
-        d + self
-            .twisted(&d, &d1)
-            .tr_mul(&self.scale.component_mul(&e.local))
+        let [l1, l2, l3] = frame_axes(&d1, &self.generator);
+        let w = self.scale.component_mul(&e.local);
+        // Eq. 10 folded in: t l̂2 + u l̂3 = (t cos α − u sin α) l2 + (t sin α + u cos α) l3.
+        let (c2, c3) = if self.twist_free {
+            (w.y, w.z)
+        } else {
+            let alpha = twist_angle(
+                &d,
+                self.curve.control_points(),
+                &self.twist,
+                self.ruled.options().twist_weights,
+            );
+            let (s, c) = alpha.sin_cos();
+            (w.y * c - w.z * s, w.y * s + w.z * c)
+        };
+        d + l1 * w.x + l2 * c2 + l3 * c3
     }
 
     /// Every point of `embedding`, deformed, in order (in parallel).

@@ -59,11 +59,17 @@ impl Default for RuledOptions {
 /// Degenerate (NaN) when `d' = 0` or `v ∥ d'`; callers validate at construction.
 #[inline]
 pub(crate) fn frame_from(derivative: &Vec3, v: &Vec3) -> Matrix3<f64> {
+    let [l1, l2, l3] = frame_axes(derivative, v);
+    Matrix3::from_rows(&[l1.transpose(), l2.transpose(), l3.transpose()])
+}
+
+/// The rows of [`frame_from`] as vectors `[l1, l2, l3]`.
+#[inline]
+pub(crate) fn frame_axes(derivative: &Vec3, v: &Vec3) -> [Vec3; 3] {
     let l1 = derivative / derivative.norm();
     let g = v - l1 * l1.dot(v);
     let l2 = g / g.norm();
-    let l3 = l1.cross(&l2);
-    Matrix3::from_rows(&[l1.transpose(), l2.transpose(), l3.transpose()])
+    [l1, l2, l1.cross(&l2)]
 }
 
 /// Checks a frame built by [`frame_from`]: finite, and the generator not within ~0.06° of the

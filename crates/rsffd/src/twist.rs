@@ -9,8 +9,8 @@
 //! Paper (literal Eq. 8): α(β) = Σ_i α_i d_i⁻¹ / sqrt(Σ_j d_j⁻²)
 //! ```
 //!
-//! Both are evaluated as ratios `(d_min/d_i)` so that a directrix point on a control point (the
-//! clamped ends always are) gives the limit value instead of `∞/∞`. The twisted frame rotates the
+//! A directrix point exactly on a control point (the clamped ends always are) gives that point's
+//! angle, the limit of both weightings. The twisted frame rotates the
 //! generator right-handed about the unit tangent `l1` (pointing towards increasing `β`):
 //!
 //! ```text
@@ -53,19 +53,14 @@ pub fn twist_angle(
     weights: TwistWeights,
 ) -> f64 {
     debug_assert_eq!(control_points.len(), angles.len());
-    let d_min = control_points
-        .iter()
-        .map(|p| (at - p).norm())
-        .fold(f64::INFINITY, f64::min);
     let (mut num, mut den) = (0.0, 0.0);
     for (p, a) in control_points.iter().zip(angles) {
         let d = (at - p).norm();
-        // Ratio d_min / d_i in (0, 1]; exactly 1 (and the rest 0) when at a control point.
-        let w = if d_min == 0.0 {
-            if d == 0.0 { 1.0 } else { 0.0 }
-        } else {
-            d_min / d
-        };
+        if d == 0.0 {
+            // The limit of both weightings on a control point: its own angle.
+            return *a;
+        }
+        let w = 1.0 / d;
         num += a * w;
         den += match weights {
             TwistWeights::Normalised => w,
