@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 
 use ffdkit_geom::io::{self, Format};
 use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, TriMesh, Vec3};
-use io_support::{octahedron, random_mesh, sample_cloud};
-use nalgebra::{UnitQuaternion, Vector3};
+use io_support::{octahedron, random_mesh, sample_cloud, write_e57};
 
 fn temp(name: &str) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
@@ -155,73 +154,6 @@ fn las_written_by_the_las_crate() {
     assert!(e.contains("by_las.las"), "{e}");
     std::fs::write(&path, &bytes[..100]).unwrap();
     assert!(io::read_cloud(&path).is_err());
-}
-
-/// Two scans written with the `e57` crate's writer: the second posed (90° about z, then
-/// translated), with one invalid point; both with intensity and colour.
-fn write_e57(path: &Path) -> Vec<(Vec3, f32, [u8; 3])> {
-    use e57::{E57Writer, Quaternion, Record, RecordValue, Transform, Translation};
-    let mut writer = E57Writer::from_file(path, "file-guid").unwrap();
-    let prototype = vec![
-        Record::CARTESIAN_X_F64,
-        Record::CARTESIAN_Y_F64,
-        Record::CARTESIAN_Z_F64,
-        Record::CARTESIAN_INVALID_STATE,
-        Record::INTENSITY_U16,
-        Record::COLOR_RED_U8,
-        Record::COLOR_GREEN_U8,
-        Record::COLOR_BLUE_U8,
-    ];
-    let half = std::f64::consts::FRAC_PI_4;
-    let pose = Transform {
-        rotation: Quaternion {
-            w: half.cos(),
-            x: 0.0,
-            y: 0.0,
-            z: half.sin(),
-        },
-        translation: Translation {
-            x: 10.0,
-            y: 20.0,
-            z: 30.0,
-        },
-    };
-    let rotation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 2.0 * half);
-    let mut expected = Vec::new();
-    for (scan, transform) in [None, Some(pose)].into_iter().enumerate() {
-        let mut pc = writer
-            .add_pointcloud(&format!("scan-{scan}"), prototype.clone())
-            .unwrap();
-        let posed = transform.is_some();
-        pc.set_transform(transform);
-        for i in 0..4 {
-            let p = Vec3::new(i as f64, 1.0 + scan as f64, 0.5 * i as f64);
-            let invalid = i == 2;
-            let (intensity, colour) = (1000 * i as i64 + 1, [i as u8 * 10, 200, 255 - scan as u8]);
-            pc.add_point(vec![
-                RecordValue::Double(p.x),
-                RecordValue::Double(p.y),
-                RecordValue::Double(p.z),
-                RecordValue::Integer(if invalid { 2 } else { 0 }),
-                RecordValue::Integer(intensity),
-                RecordValue::Integer(colour[0] as i64),
-                RecordValue::Integer(colour[1] as i64),
-                RecordValue::Integer(colour[2] as i64),
-            ])
-            .unwrap();
-            if !invalid {
-                let world = if posed {
-                    rotation * p + Vec3::new(10.0, 20.0, 30.0)
-                } else {
-                    p
-                };
-                expected.push((world, intensity as f32 / 65535.0, colour));
-            }
-        }
-        pc.finalize().unwrap();
-    }
-    writer.finalize().unwrap();
-    expected
 }
 
 #[test]
