@@ -1,5 +1,7 @@
 //! The crate's one error type.
 
+use std::path::PathBuf;
+
 /// Everything that can go wrong in `ffdkit-rsffd`. Each variant names the offending item and its
 /// value, and says what would be accepted, so the CLI can print it as one line.
 #[derive(Debug, thiserror::Error)]
@@ -70,6 +72,151 @@ pub enum RsffdError {
         /// Which part degenerates, and what to change.
         reason: &'static str,
     },
+    /// A timber's rest state cannot be measured by the constraints (Eq. 14–17).
+    #[error("rest state of the directrix, discrete point {point}: {message}")]
+    DegenerateRest {
+        /// Index of the offending discrete point (or the number of points when too few).
+        point: usize,
+        /// What is wrong and what is needed.
+        message: String,
+    },
+    /// The project file cannot be read.
+    #[error("{}: cannot read the project file: {source}", file.display())]
+    ProjectRead {
+        /// The project file.
+        file: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The project file is not valid TOML, has a value of the wrong type or an unknown key.
+    #[error("{}{}: {message}", file.display(), line_suffix(*line))]
+    ProjectSyntax {
+        /// The project file.
+        file: PathBuf,
+        /// 1-based line, when known.
+        line: Option<usize>,
+        /// The parser's message.
+        message: String,
+    },
+    /// A `[parameters]` value is out of range.
+    #[error("{}: [parameters] {key} = {value}: expected {expected}", file.display())]
+    ProjectParameter {
+        /// The project file.
+        file: PathBuf,
+        /// The key, e.g. `penalty`.
+        key: &'static str,
+        /// The offending value.
+        value: String,
+        /// The accepted range.
+        expected: &'static str,
+    },
+    /// The project has no `[[component]]`.
+    #[error("{}: no [[component]] entries; add at least two components", file.display())]
+    NoComponents {
+        /// The project file.
+        file: PathBuf,
+    },
+    /// A component name is empty or not usable as a file name.
+    #[error(
+        "{}:{line}: component name \"{name}\" must be non-empty and use only letters, digits, '_', '-', '.' (not first)",
+        file.display()
+    )]
+    InvalidComponentName {
+        /// The project file.
+        file: PathBuf,
+        /// 1-based line of the name.
+        line: usize,
+        /// The offending name.
+        name: String,
+    },
+    /// Two components share a name.
+    #[error("{}:{line}: component name \"{name}\" is used twice; names must be unique", file.display())]
+    DuplicateComponent {
+        /// The project file.
+        file: PathBuf,
+        /// 1-based line of the second use.
+        line: usize,
+        /// The repeated name.
+        name: String,
+    },
+    /// A component's cloud file does not exist.
+    #[error("{}:{line}: component \"{component}\": {what} file {} does not exist", file.display(), path.display())]
+    MissingFile {
+        /// The project file.
+        file: PathBuf,
+        /// 1-based line of the path.
+        line: usize,
+        /// The component.
+        component: String,
+        /// Which file (`points` or `rest`).
+        what: &'static str,
+        /// The resolved path that is missing.
+        path: PathBuf,
+    },
+    /// A group has a component marked fixed and another marked free.
+    #[error(
+        "{}: group \"{group}\" mixes fixed component \"{fixed}\" and free component \"{free}\"; a group moves as one piece, so mark all of it fixed or free",
+        file.display()
+    )]
+    MixedGroup {
+        /// The project file.
+        file: PathBuf,
+        /// The group.
+        group: String,
+        /// A member with `fixed = true`.
+        fixed: String,
+        /// A member with `fixed = false`.
+        free: String,
+    },
+    /// The project has no `[[correspondence]]`.
+    #[error("{}: no [[correspondence]] entries; the assembly needs corresponding points", file.display())]
+    NoCorrespondences {
+        /// The project file.
+        file: PathBuf,
+    },
+    /// A correspondence names a component that does not exist.
+    #[error("{}:{line}: correspondence names unknown component \"{name}\" (components: {known})", file.display())]
+    UnknownComponent {
+        /// The project file.
+        file: PathBuf,
+        /// 1-based line of the name.
+        line: usize,
+        /// The unknown name.
+        name: String,
+        /// The component names defined, comma-separated.
+        known: String,
+    },
+    /// A correspondence pairs a component with itself.
+    #[error("{}:{line}: correspondence pairs component \"{name}\" with itself; a and b must differ", file.display())]
+    SelfCorrespondence {
+        /// The project file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The component.
+        name: String,
+    },
+    /// Inline correspondence pairs are malformed.
+    #[error("{}:{line}: {message}", file.display())]
+    InlinePairs {
+        /// The project file.
+        file: PathBuf,
+        /// 1-based line of the `pairs` value.
+        line: usize,
+        /// What is wrong (names the pair and column).
+        message: String,
+    },
+    /// A pairs CSV file is unreadable or malformed.
+    #[error("{}:{line}: {message}", file.display())]
+    PairsFile {
+        /// The CSV file.
+        file: PathBuf,
+        /// 1-based line (0 when the file cannot be read).
+        line: usize,
+        /// What is wrong and what is expected.
+        message: String,
+    },
     /// A spline could not be built or fitted.
     #[error(transparent)]
     Spline(#[from] ffdkit_spline::SplineError),
@@ -87,4 +234,9 @@ impl RsffdError {
             remedy: remedy.into(),
         }
     }
+}
+
+/// `":N"` for a known line, empty otherwise.
+fn line_suffix(line: Option<usize>) -> String {
+    line.map(|n| format!(":{n}")).unwrap_or_default()
 }

@@ -11,6 +11,9 @@
 //! Modules:
 //! - [`synth`]: synthetic planks (bent, twisted, noisy, with holes) and their ground truth, for
 //!   tests and demos.
+//! - [`constraints`]: the physical constraint terms (total, uniform elasticity, bending, Eq. 14–21).
+//! - [`lm`]: Levenberg–Marquardt on the normal equations, for problems with sparse Jacobian rows.
+//! - [`project`]: the assembly project file (TOML): parameters, components, correspondences.
 //! - [`error`]: the crate's error type [`RsffdError`].
 //! - [`ruled`]: the rest ruled surface (directrix, generator, frames, rest length); [`file`] is
 //!   its JSON form.
@@ -19,11 +22,14 @@
 //! - [`flatten`]: straightening a timber's directrix (Exp. 2).
 
 pub mod carry;
+pub mod constraints;
 pub mod deform;
 pub mod embed;
 pub mod error;
 pub mod file;
 pub mod flatten;
+pub mod lm;
+pub mod project;
 pub mod ruled;
 pub mod synth;
 pub mod twist;

@@ -1,0 +1,540 @@
+//! Levenberg–Marquardt on the normal equations, for problems with sparse Jacobian rows.
+//!
+//! Minimises the sum of squares
+//! ```text
+//! F(x) = Σ_i r_i(x)²          x ∈ Rⁿ, r ∈ Rᵐ
+//! ```
+//! (the form of [Moré et al. 1981] and of Eq. 22 in [Ariga et al. 2024], whose terms are sums of
+//! squared residuals). Each iteration solves, by Cholesky,
+//! ```text
+//! (JᵀJ + μ D) δ = −Jᵀr          D = diag(JᵀJ), kept as a running maximum [Moré 1978]
+//! ```
+//! and accepts the trial `x + δ` when the gain ratio
+//! ```text
+//! ρ = (F(x) − F(x + δ)) / (F(x) − ‖r + Jδ‖²)
+//! ```
+//! exceeds 10⁻⁴. The damping follows [Nielsen 1999]: on acceptance `μ ← μ·max(1/3, 1 − (2ρ − 1)³)`,
+//! `ν ← 2`; on rejection `μ ← μ·ν`, `ν ← 2ν`. Stopping follows MINPACK's `lmder` tests (ftol on
+//! actual and predicted relative reduction, xtol on the scaled step, gtol on the scaled gradient
+//! cosine).
+//!
+//! No crate fits 400+ parameters with sparse rows (DESIGN.md), hence this one; JᵀJ is dense
+//! `n × n`, fine up to a few thousand parameters. Parameters held fixed are left out of the
+//! problem with [`ParamSubset`].
+
+mod jacobian;
+mod subset;
+
+use std::ops::ControlFlow;
+
+use nalgebra::DVector;
+use nalgebra::linalg::Cholesky;
+
+use crate::RsffdError;
+
+pub use jacobian::SparseJacobian;
+pub use subset::ParamSubset;
+
+/// A nonlinear least-squares problem: `m` residuals `r(x)` of `n` parameters and their
+/// Jacobian as sparse rows.
+pub trait LeastSquaresProblem {
+    /// Number of parameters `n`.
+    fn num_params(&self) -> usize;
+
+    /// Number of residuals `m`.
+    fn num_residuals(&self) -> usize;
+
+    /// Writes `r(x)` into `r` (length `m`). Non-finite values are allowed: the solver treats a
+    /// trial point with a non-finite residual as a failed step.
+    fn residuals(&mut self, x: &[f64], r: &mut [f64]);
+
+    /// Fills `jac` (`m × n`, already cleared) with `J[i][k] = ∂r_i/∂x_k` at `x`. The solver
+    /// always calls [`LeastSquaresProblem::residuals`] at the same `x` first, so a problem may
+    /// reuse what it computed there.
+    fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian);
+}
+
+/// Tolerances and limits of [`minimize`]. Defaults: MINPACK's `sqrt(ε_machine)` for ftol and
+/// xtol, gtol 0 (as MINPACK), the paper's 10 000 iterations [Ariga et al. 2024, Table 1].
+/// Tolerances below the machine epsilon ε act as ε (MINPACK's "no further improvement possible"
+/// tests, reported here as convergence).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LmOptions {
+    /// Stop when both the actual and the predicted relative reduction of `F` are `≤ ftol`.
+    pub ftol: f64,
+    /// Stop when the scaled step `‖D^½ δ‖ ≤ xtol · ‖D^½ x‖`.
+    pub xtol: f64,
+    /// Stop when `max_k |(Jᵀr)_k| / (sqrt((JᵀJ)_kk) · ‖r‖) ≤ gtol` (the cosine between `r` and
+    /// each column of `J`).
+    pub gtol: f64,
+    /// Maximum number of trial steps (each costs one residual evaluation).
+    pub max_iterations: usize,
+    /// Initial damping `μ₀` relative to `D` (dimensionless).
+    pub initial_damping: f64,
+}
+
+impl Default for LmOptions {
+    fn default() -> Self {
+        Self {
+            ftol: 1.490_116_119_384_765_6e-8,
+            xtol: 1.490_116_119_384_765_6e-8,
+            gtol: 0.0,
+            max_iterations: 10_000,
+            initial_damping: 1e-3,
+        }
+    }
+}
+
+/// Which convergence test stopped the solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConvergenceTest {
+    /// The relative reduction of `F`, actual and predicted, fell below ftol.
+    Ftol,
+    /// The scaled step fell below xtol relative to the scaled parameters.
+    Xtol,
+    /// The residual vector is (numerically) orthogonal to every Jacobian column.
+    Gtol,
+    /// The residuals vanished to working precision: `F ≤ ε² · F(x0)` (ε the machine epsilon).
+    ZeroResidual,
+}
+
+/// Why [`minimize`] stopped. In every case the report holds the best point found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// A convergence test passed.
+    Converged {
+        /// The test that passed.
+        which: ConvergenceTest,
+    },
+    /// [`LmOptions::max_iterations`] trial steps were taken.
+    MaxIterations,
+    /// The iteration callback asked to stop (Ctrl-C, a time limit).
+    Interrupted,
+    /// The Jacobian or gradient at the current point is not finite, or the damped system could
+    /// not be factored even with very large damping.
+    NumericalFailure,
+}
+
+/// What the iteration callback sees after every trial step (and once before the first, with
+/// `iteration == 0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterationInfo {
+    /// Trial steps taken so far.
+    pub iteration: usize,
+    /// `F` at the best point so far.
+    pub cost: f64,
+    /// `F` at this trial point (equal to `cost` at iteration 0).
+    pub trial_cost: f64,
+    /// Scaled step length `‖D^½ δ‖` of this trial (0 at iteration 0).
+    pub step_norm: f64,
+    /// Damping `μ` used for this trial.
+    pub mu: f64,
+    /// Gain ratio `ρ` of this trial (NaN at iteration 0).
+    pub gain_ratio: f64,
+    /// Whether the trial point was accepted.
+    pub accepted: bool,
+}
+
+/// The outcome of [`minimize`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LmReport {
+    /// The best parameters found (length `n`).
+    pub x: Vec<f64>,
+    /// `F(x)`.
+    pub cost: f64,
+    /// `F` at the starting point.
+    pub initial_cost: f64,
+    /// Trial steps taken.
+    pub iterations: usize,
+    /// Jacobian evaluations (one per accepted step, plus the first).
+    pub jacobian_evaluations: usize,
+    /// Why the solver stopped.
+    pub stop_reason: StopReason,
+}
+
+/// Damping beyond which the solver gives up on factoring `JᵀJ + μD`.
+const MAX_DAMPING: f64 = 1e32;
+/// Minimum gain ratio for a trial point to be accepted (MINPACK's `1e-4`).
+const ACCEPT_RATIO: f64 = 1e-4;
+
+/// Minimises `F(x) = Σ r_i(x)²` from `x0` by Levenberg–Marquardt (see the module docs).
+///
+/// `callback` runs before the first step and after every trial step; returning
+/// `ControlFlow::Break(())` stops the solver with [`StopReason::Interrupted`]. Only points that
+/// lower `F` are accepted, so the report's `x` is always the best point seen.
+///
+/// # Errors
+/// [`RsffdError::NonFiniteStart`] if the residuals at `x0` are not finite.
+///
+/// # Panics
+/// If `x0.len() != problem.num_params()` (a bug in the caller).
+pub fn minimize<P, F>(
+    problem: &mut P,
+    x0: &[f64],
+    options: &LmOptions,
+    mut callback: F,
+) -> Result<LmReport, RsffdError>
+where
+    P: LeastSquaresProblem + ?Sized,
+    F: FnMut(&IterationInfo) -> ControlFlow<()>,
+{
+    let n = problem.num_params();
+    let m = problem.num_residuals();
+    assert_eq!(x0.len(), n, "starting point length differs from num_params");
+
+    let mut x = DVector::from_column_slice(x0);
+    let mut r = vec![0.0; m];
+    problem.residuals(x.as_slice(), &mut r);
+    let mut cost = sum_of_squares(&r);
+    if !cost.is_finite() {
+        return Err(RsffdError::NonFiniteStart { cost });
+    }
+    let initial_cost = cost;
+    let report = |x: &DVector<f64>, cost, iterations, jacobian_evaluations, stop_reason| LmReport {
+        x: x.as_slice().to_vec(),
+        cost,
+        initial_cost,
+        iterations,
+        jacobian_evaluations,
+        stop_reason,
+    };
+
+    let mut jac = SparseJacobian::new(m, n);
+    let mut trial_r = vec![0.0; m];
+    let mut scale = DVector::<f64>::zeros(n);
+    let mut mu = options.initial_damping;
+    let mut nu = 2.0;
+    let mut iteration = 0;
+    let mut jacobian_evaluations = 0;
+
+    let start = IterationInfo {
+        iteration: 0,
+        cost,
+        trial_cost: cost,
+        step_norm: 0.0,
+        mu,
+        gain_ratio: f64::NAN,
+        accepted: false,
+    };
+    if callback(&start).is_break() {
+        return Ok(report(&x, cost, 0, 0, StopReason::Interrupted));
+    }
+    let zero_cost = f64::EPSILON * f64::EPSILON * initial_cost;
+    let (ftol, xtol, gtol) = (
+        options.ftol.max(f64::EPSILON),
+        options.xtol.max(f64::EPSILON),
+        options.gtol.max(f64::EPSILON),
+    );
+    if cost == 0.0 {
+        let which = ConvergenceTest::ZeroResidual;
+        return Ok(report(&x, cost, 0, 0, StopReason::Converged { which }));
+    }
+
+    loop {
+        // Linearise at the current (accepted) point.
+        jac.clear();
+        problem.jacobian(x.as_slice(), &mut jac);
+        jacobian_evaluations += 1;
+        let (jtj, jtr) = jac.normal_equations(&r);
+        if !jtr.iter().chain(jtj.iter()).all(|v| v.is_finite()) {
+            return Ok(report(
+                &x,
+                cost,
+                iteration,
+                jacobian_evaluations,
+                StopReason::NumericalFailure,
+            ));
+        }
+        for k in 0..n {
+            let d = jtj[(k, k)];
+            scale[k] = if jacobian_evaluations == 1 && d == 0.0 {
+                1.0
+            } else {
+                scale[k].max(d)
+            };
+        }
+        if gradient_cosine(&jtj, &jtr, cost) <= gtol {
+            let stop = StopReason::Converged {
+                which: ConvergenceTest::Gtol,
+            };
+            return Ok(report(&x, cost, iteration, jacobian_evaluations, stop));
+        }
+        let x_norm = scale.zip_map(&x, |d, xk| d * xk * xk).sum().sqrt();
+
+        // Trial steps with increasing damping until one is accepted.
+        loop {
+            if iteration >= options.max_iterations {
+                return Ok(report(
+                    &x,
+                    cost,
+                    iteration,
+                    jacobian_evaluations,
+                    StopReason::MaxIterations,
+                ));
+            }
+            let Some(step) = damped_step(&jtj, &jtr, &scale, &mut mu, &mut nu) else {
+                return Ok(report(
+                    &x,
+                    cost,
+                    iteration,
+                    jacobian_evaluations,
+                    StopReason::NumericalFailure,
+                ));
+            };
+            iteration += 1;
+            let trial = &x + &step;
+            problem.residuals(trial.as_slice(), &mut trial_r);
+            let trial_cost = sum_of_squares(&trial_r);
+            // Predicted reduction F(x) − ‖r + Jδ‖² = −δᵀg + μ δᵀDδ  (g = Jᵀr), from (JᵀJ + μD)δ = −g.
+            let scaled_step_sq = scale.zip_map(&step, |d, s| d * s * s).sum();
+            let predicted = -step.dot(&jtr) + mu * scaled_step_sq;
+            let actual = if trial_cost.is_finite() {
+                cost - trial_cost
+            } else {
+                f64::NEG_INFINITY
+            };
+            let gain_ratio = if predicted > 0.0 {
+                actual / predicted
+            } else {
+                f64::NEG_INFINITY
+            };
+            let accepted = gain_ratio > ACCEPT_RATIO;
+            let step_norm = scaled_step_sq.sqrt();
+            let info = IterationInfo {
+                iteration,
+                cost,
+                trial_cost,
+                step_norm,
+                mu,
+                gain_ratio,
+                accepted,
+            };
+            let cost_before = cost;
+            if accepted {
+                x = trial;
+                std::mem::swap(&mut r, &mut trial_r);
+                cost = trial_cost;
+                mu *= (1.0 - (2.0 * gain_ratio - 1.0).powi(3)).max(1.0 / 3.0);
+                nu = 2.0;
+            } else {
+                mu *= nu;
+                nu *= 2.0;
+            }
+            if callback(&IterationInfo { cost, ..info }).is_break() {
+                return Ok(report(
+                    &x,
+                    cost,
+                    iteration,
+                    jacobian_evaluations,
+                    StopReason::Interrupted,
+                ));
+            }
+            let converged = if cost <= zero_cost {
+                Some(ConvergenceTest::ZeroResidual)
+            } else if actual.abs() <= ftol * cost_before
+                && predicted <= ftol * cost_before
+                && gain_ratio <= 2.0
+            {
+                Some(ConvergenceTest::Ftol)
+            } else if step_norm <= xtol * x_norm {
+                Some(ConvergenceTest::Xtol)
+            } else {
+                None
+            };
+            if let Some(which) = converged {
+                let stop = StopReason::Converged { which };
+                return Ok(report(&x, cost, iteration, jacobian_evaluations, stop));
+            }
+            if accepted {
+                break;
+            }
+        }
+    }
+}
+
+/// `Σ r_i²`.
+fn sum_of_squares(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}
+
+/// MINPACK's gradient test value `max_k |g_k| / (sqrt(A_kk) · ‖r‖)` over columns with
+/// `A_kk > 0`, for `A = JᵀJ`, `g = Jᵀr`, `cost = ‖r‖²`.
+fn gradient_cosine(jtj: &nalgebra::DMatrix<f64>, jtr: &DVector<f64>, cost: f64) -> f64 {
+    let r_norm = cost.sqrt();
+    (0..jtr.len())
+        .filter(|&k| jtj[(k, k)] > 0.0)
+        .map(|k| jtr[k].abs() / (jtj[(k, k)].sqrt() * r_norm))
+        .fold(0.0, f64::max)
+}
+
+/// Solves `(A + μD) δ = −g` by Cholesky, raising `μ` (Nielsen's `ν` schedule) while the damped
+/// matrix is not numerically positive definite. `None` once `μ` exceeds [`MAX_DAMPING`].
+fn damped_step(
+    jtj: &nalgebra::DMatrix<f64>,
+    jtr: &DVector<f64>,
+    scale: &DVector<f64>,
+    mu: &mut f64,
+    nu: &mut f64,
+) -> Option<DVector<f64>> {
+    while *mu <= MAX_DAMPING {
+        let mut damped = jtj.clone();
+        for (k, d) in scale.iter().enumerate() {
+            damped[(k, k)] += *mu * d;
+        }
+        if let Some(chol) = Cholesky::new(damped) {
+            let step = -chol.solve(jtr);
+            if step.iter().all(|v| v.is_finite()) {
+                return Some(step);
+            }
+        }
+        *mu *= *nu;
+        *nu *= 2.0;
+    }
+    None
+}
+
+/// The dense `m × n` Jacobian of `problem` at `x` by central differences,
+/// `J[i][k] ≈ (r_i(x + h_k e_k) − r_i(x − h_k e_k)) / (2 h_k)` with `h_k = step · max(1, |x_k|)`.
+///
+/// An oracle for checking analytic Jacobians in tests, and a fallback for small problems; it costs
+/// `2n` residual evaluations, so the assembly never uses it on the whole parameter vector.
+pub fn central_difference_jacobian<P: LeastSquaresProblem + ?Sized>(
+    problem: &mut P,
+    x: &[f64],
+    step: f64,
+) -> nalgebra::DMatrix<f64> {
+    let (m, n) = (problem.num_residuals(), problem.num_params());
+    let mut jac = nalgebra::DMatrix::zeros(m, n);
+    let mut xp = x.to_vec();
+    let (mut rp, mut rm) = (vec![0.0; m], vec![0.0; m]);
+    for k in 0..n {
+        let h = step * x[k].abs().max(1.0);
+        xp[k] = x[k] + h;
+        problem.residuals(&xp, &mut rp);
+        xp[k] = x[k] - h;
+        problem.residuals(&xp, &mut rm);
+        xp[k] = x[k];
+        for i in 0..m {
+            jac[(i, k)] = (rp[i] - rm[i]) / (2.0 * h);
+        }
+    }
+    jac
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{
+        LeastSquaresProblem, LmOptions, ParamSubset, SparseJacobian, StopReason, minimize,
+    };
+    use approx::assert_relative_eq;
+    use std::ops::ControlFlow;
+
+    /// `r_i = x_i − t_i` for `i < n`, plus `r_n = x_0 · x_1 − t_0 t_1`: minimum 0 at `t`.
+    struct Shifted {
+        target: Vec<f64>,
+    }
+
+    impl LeastSquaresProblem for Shifted {
+        fn num_params(&self) -> usize {
+            self.target.len()
+        }
+        fn num_residuals(&self) -> usize {
+            self.target.len() + 1
+        }
+        fn residuals(&mut self, x: &[f64], r: &mut [f64]) {
+            let n = self.target.len();
+            for i in 0..n {
+                r[i] = x[i] - self.target[i];
+            }
+            r[n] = x[0] * x[1] - self.target[0] * self.target[1];
+        }
+        fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian) {
+            let n = self.target.len();
+            for i in 0..n {
+                jac.push(i, i, 1.0);
+            }
+            jac.push(n, 0, x[1]);
+            jac.push(n, 1, x[0]);
+        }
+    }
+
+    #[test]
+    fn subset_keeps_fixed_parameters_and_solves_the_rest() {
+        let mut problem = Shifted {
+            target: vec![1.0, 2.0, 3.0, 4.0],
+        };
+        let full = vec![1.0, 0.0, 3.0, 0.0];
+        let mut sub = ParamSubset::new(&mut problem, full, vec![1, 3]);
+        let x0 = sub.initial();
+        assert_eq!(x0, vec![0.0, 0.0]);
+        let rep = minimize(&mut sub, &x0, &LmOptions::default(), |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        let x = sub.expand(&rep.x);
+        assert_relative_eq!(
+            x.as_slice(),
+            [1.0, 2.0, 3.0, 4.0].as_slice(),
+            epsilon = 1e-8
+        );
+        assert!(rep.cost < 1e-16, "cost {}", rep.cost);
+    }
+
+    #[test]
+    fn callback_stops_early_and_best_state_is_returned() {
+        let mut problem = Shifted {
+            target: vec![10.0, -20.0],
+        };
+        let mut costs = Vec::new();
+        let rep = minimize(&mut problem, &[0.0, 0.0], &LmOptions::default(), |info| {
+            costs.push(info.cost);
+            if info.iteration == 2 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap();
+        assert_eq!(rep.stop_reason, StopReason::Interrupted);
+        assert_eq!(rep.iterations, 2);
+        assert_eq!(costs.len(), 3);
+        assert!(costs.windows(2).all(|w| w[1] <= w[0]), "costs {costs:?}");
+        let mut r = [0.0; 3];
+        problem.residuals(&rep.x, &mut r);
+        assert_eq!(rep.cost, r.iter().map(|v| v * v).sum::<f64>());
+        assert!(rep.cost < rep.initial_cost);
+    }
+
+    #[test]
+    fn max_iterations_is_honoured() {
+        let mut problem = Shifted {
+            target: vec![1e3, -2e3, 5.0],
+        };
+        let options = LmOptions {
+            max_iterations: 1,
+            ..LmOptions::default()
+        };
+        let rep = minimize(&mut problem, &[0.0; 3], &options, |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(rep.stop_reason, StopReason::MaxIterations);
+        assert_eq!(rep.iterations, 1);
+    }
+
+    #[test]
+    fn non_finite_start_is_an_error() {
+        let mut problem = Shifted {
+            target: vec![1.0, 2.0],
+        };
+        let err = minimize(
+            &mut problem,
+            &[f64::NAN, 0.0],
+            &LmOptions::default(),
+            |_| ControlFlow::Continue(()),
+        );
+        assert!(matches!(err, Err(crate::RsffdError::NonFiniteStart { .. })));
+    }
+}

@@ -1,0 +1,638 @@
+//! The assembly project file (TOML): parameters, components, correspondences (issue 4, item 1).
+//!
+//! ```toml
+//! [parameters]            # every key optional; defaults = Table 1 and Sect. 5.3
+//! degree = 3
+//! control_points = 4
+//! discrete_points = 100
+//! anisotropy = [1.0, 5.0, 10.0]
+//! lambda = 0.5            # neighbourhood radius for overlap detection, input units
+//! penalty = 5.0
+//! total_elasticity = 0.005
+//! uniform_elasticity = 0.05
+//! uniform_form = "relative"   # or "absolute" (the paper's literal Δζ); an ffdkit extension
+//! bending = 0.05          # radians
+//! sigmoid_a = 100.0
+//! weights = { total = 1.0, uniform = 1.0, bending = 1.0 }
+//! max_iterations = 10000
+//! constraints = true
+//! twist = true
+//! overlap = true
+//!
+//! [[component]]
+//! name = "p01"
+//! points = "components/p01.ply"   # relative to the project file
+//! fixed = false                   # optional; the first component's group is fixed if none is
+//! group = "bottom"                # optional; a group deforms and moves as one piece
+//! rest = "flat/p01.ply"           # optional rest state for the constraints
+//!
+//! [[correspondence]]
+//! a = "p01"
+//! b = "p02"
+//! pairs = "pairs/p01-p02.csv"     # header ax,ay,az,bx,by,bz; or inline [[ax, ay, az, bx, by, bz], …]
+//! ```
+//!
+//! [`Project::load`] parses and validates everything before anything runs; each problem is a
+//! typed [`RsffdError`] printing as one line that names the file and line or the component.
+//! Point clouds are not read here (their paths are kept and checked to exist).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use ffdkit_geom::Vec3;
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+use crate::RsffdError;
+use crate::constraints::{ConstraintParams, ConstraintWeights, UniformForm};
+
+/// The `[parameters]` table: the values in force for a run. Every key is optional; the defaults
+/// are the paper's [Ariga et al. 2024, Table 1 and Sect. 5.3]. Serialises (serde) as written in
+/// the project file, for the run report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Parameters {
+    /// Degree of the directrix B-spline (3, a clamped cubic; DESIGN.md "Spline order").
+    pub degree: usize,
+    /// Control points of the directrix (4).
+    pub control_points: usize,
+    /// Discrete points `n_d` on the directrix (100).
+    pub discrete_points: usize,
+    /// Anisotropy ratios `r1 : r2 : r3` (fibre, radial, tangential; `[1, 5, 10]`, Eq. 11).
+    pub anisotropy: [f64; 3],
+    /// `λ`, neighbourhood radius for plane fitting and overlap detection (0.5, input units).
+    pub lambda: f64,
+    /// `p`, distance penalty where overlap is detected (5, Eq. 12).
+    pub penalty: f64,
+    /// `ξ_th`, total elasticity threshold (0.005, Eq. 19).
+    pub total_elasticity: f64,
+    /// `ζ_th`, uniform elasticity threshold (0.05, Eq. 20).
+    pub uniform_elasticity: f64,
+    /// How `Δζ_j` is measured (relative by default; `"absolute"` is the paper's literal form).
+    pub uniform_form: UniformForm,
+    /// `θ_th`, bending threshold in radians (0.05, Eq. 21).
+    pub bending: f64,
+    /// `a`, sigmoid steepness (100).
+    pub sigmoid_a: f64,
+    /// Constraint weights `w_tel, w_uel, w_bnd` (1, 1, 1; Eq. 18).
+    pub weights: ConstraintWeights,
+    /// Maximum Levenberg–Marquardt iterations (10 000).
+    pub max_iterations: usize,
+    /// Whether the constraint terms are in the objective.
+    pub constraints: bool,
+    /// Whether twist angles are optimised.
+    pub twist: bool,
+    /// Whether overlaps are detected and penalised.
+    pub overlap: bool,
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        let c = ConstraintParams::default();
+        Self {
+            degree: 3,
+            control_points: 4,
+            discrete_points: 100,
+            anisotropy: [1.0, 5.0, 10.0],
+            lambda: 0.5,
+            penalty: 5.0,
+            total_elasticity: c.total_threshold,
+            uniform_elasticity: c.uniform_threshold,
+            uniform_form: c.uniform_form,
+            bending: c.bending_threshold,
+            sigmoid_a: c.sigmoid_a,
+            weights: c.weights,
+            max_iterations: 10_000,
+            constraints: true,
+            twist: true,
+            overlap: true,
+        }
+    }
+}
+
+impl Parameters {
+    /// The constraint thresholds, steepness and weights of these parameters.
+    pub fn constraint_params(&self) -> ConstraintParams {
+        ConstraintParams {
+            total_threshold: self.total_elasticity,
+            uniform_threshold: self.uniform_elasticity,
+            bending_threshold: self.bending,
+            sigmoid_a: self.sigmoid_a,
+            weights: self.weights,
+            uniform_form: self.uniform_form,
+        }
+    }
+
+    /// Checks every value's range; the first offender as `(key, value, expected)`.
+    fn check(&self) -> Result<(), (&'static str, String, &'static str)> {
+        let finite_at_least = |key, v: f64, min: f64, expected| {
+            if v.is_finite() && v >= min {
+                Ok(())
+            } else {
+                Err((key, v.to_string(), expected))
+            }
+        };
+        let positive = |key, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((key, v.to_string(), "a finite number > 0"))
+            }
+        };
+        let non_negative = |key, v| finite_at_least(key, v, 0.0, "a finite number ≥ 0");
+        if self.degree == 0 {
+            return Err(("degree", "0".into(), "an integer ≥ 1"));
+        }
+        if self.control_points <= self.degree {
+            return Err((
+                "control_points",
+                self.control_points.to_string(),
+                "an integer greater than degree",
+            ));
+        }
+        if self.discrete_points < 2 {
+            return Err((
+                "discrete_points",
+                self.discrete_points.to_string(),
+                "an integer ≥ 2",
+            ));
+        }
+        for r in self.anisotropy {
+            positive("anisotropy", r)?;
+        }
+        positive("lambda", self.lambda)?;
+        finite_at_least("penalty", self.penalty, 1.0, "a finite number ≥ 1")?;
+        non_negative("total_elasticity", self.total_elasticity)?;
+        non_negative("uniform_elasticity", self.uniform_elasticity)?;
+        non_negative("bending", self.bending)?;
+        positive("sigmoid_a", self.sigmoid_a)?;
+        non_negative("weights.total", self.weights.total)?;
+        non_negative("weights.uniform", self.weights.uniform)?;
+        non_negative("weights.bending", self.weights.bending)
+    }
+}
+
+/// Command-line overrides of the project's parameters (`--max-iterations`, `--no-constraints`,
+/// `--no-twist`, `--no-overlap`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Overrides {
+    /// Replaces `max_iterations` when given.
+    pub max_iterations: Option<usize>,
+    /// Turns the constraint terms off.
+    pub no_constraints: bool,
+    /// Turns twist off.
+    pub no_twist: bool,
+    /// Turns overlap detection off.
+    pub no_overlap: bool,
+}
+
+/// One `[[component]]`: a timber (or any deformable piece).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Component {
+    /// Unique name (letters, digits, `_`, `-`, `.`; used for output file names).
+    pub name: String,
+    /// The cloud file, resolved against the project file's directory.
+    pub points: PathBuf,
+    /// The optional rest-state cloud (same points, same order), resolved likewise.
+    pub rest: Option<PathBuf>,
+    /// Whether the component stays where it is (its group's setting).
+    pub fixed: bool,
+    /// Index into [`Project::groups`].
+    pub group: usize,
+}
+
+/// Components that deform and move as one piece. A component without `group` is a group of its
+/// own, named after it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// The group's name.
+    pub name: String,
+    /// Indices into [`Project::components`], in file order.
+    pub members: Vec<usize>,
+    /// Whether the group is fixed (the gauge).
+    pub fixed: bool,
+}
+
+/// One `[[correspondence]]`: pairs of points, the first on component `a`, the second on `b`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Correspondence {
+    /// Index of component `a` in [`Project::components`].
+    pub a: usize,
+    /// Index of component `b`.
+    pub b: usize,
+    /// `(x_a, x_b)` pairs, input units (at least one).
+    pub pairs: Vec<(Vec3, Vec3)>,
+    /// The CSV file the pairs came from, or `None` when inline.
+    pub source: Option<PathBuf>,
+}
+
+/// A validated project: parameters, components with resolved groups and gauge, correspondences.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Project {
+    /// The project file.
+    pub path: PathBuf,
+    /// The parameters in force (after [`Project::override_with`]).
+    pub parameters: Parameters,
+    /// The components in file order.
+    pub components: Vec<Component>,
+    /// The groups, in order of their first member.
+    pub groups: Vec<Group>,
+    /// The correspondences in file order.
+    pub correspondences: Vec<Correspondence>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawProject {
+    #[serde(default)]
+    parameters: Parameters,
+    #[serde(default, rename = "component")]
+    components: Vec<RawComponent>,
+    #[serde(default, rename = "correspondence")]
+    correspondences: Vec<RawCorrespondence>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawComponent {
+    name: Spanned<String>,
+    points: Spanned<PathBuf>,
+    fixed: Option<bool>,
+    group: Option<String>,
+    rest: Option<Spanned<PathBuf>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCorrespondence {
+    a: Spanned<String>,
+    b: Spanned<String>,
+    pairs: Spanned<toml::Value>,
+}
+
+/// The CSV header of a pairs file.
+const PAIRS_HEADER: [&str; 6] = ["ax", "ay", "az", "bx", "by", "bz"];
+
+/// 1-based line of byte offset `at` in `text`.
+fn line_of(text: &str, at: usize) -> usize {
+    text[..at.min(text.len())]
+        .bytes()
+        .filter(|&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// Whether `name` is safe as a file name on every platform we write to.
+fn valid_name(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+}
+
+impl Project {
+    /// Reads and validates the project file at `path`.
+    ///
+    /// # Errors
+    /// [`RsffdError::ProjectRead`] if it cannot be read; otherwise as [`Project::parse`].
+    pub fn load(path: impl AsRef<Path>) -> Result<Project, RsffdError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| RsffdError::ProjectRead {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses and validates project `text` as if read from `path` (relative paths inside resolve
+    /// against `path`'s directory; errors name `path`). Reads the pairs CSV files and checks that
+    /// every cloud file exists.
+    ///
+    /// # Errors
+    /// [`RsffdError::ProjectSyntax`] (TOML or type error, unknown key),
+    /// [`RsffdError::ProjectParameter`], [`RsffdError::NoComponents`],
+    /// [`RsffdError::InvalidComponentName`], [`RsffdError::DuplicateComponent`],
+    /// [`RsffdError::MissingFile`], [`RsffdError::MixedGroup`], [`RsffdError::NoCorrespondences`],
+    /// [`RsffdError::UnknownComponent`], [`RsffdError::SelfCorrespondence`],
+    /// [`RsffdError::InlinePairs`], [`RsffdError::PairsFile`].
+    pub fn parse(text: &str, path: &Path) -> Result<Project, RsffdError> {
+        let file = path.to_path_buf();
+        let raw: RawProject = toml::from_str(text).map_err(|e| RsffdError::ProjectSyntax {
+            file: file.clone(),
+            line: e.span().map(|s| line_of(text, s.start)),
+            message: e.message().trim().to_string(),
+        })?;
+        raw.parameters
+            .check()
+            .map_err(|(key, value, expected)| RsffdError::ProjectParameter {
+                file: file.clone(),
+                key,
+                value,
+                expected,
+            })?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        let line = |span: std::ops::Range<usize>| line_of(text, span.start);
+
+        if raw.components.is_empty() {
+            return Err(RsffdError::NoComponents { file });
+        }
+        let mut index: HashMap<&str, usize> = HashMap::new();
+        let mut components = Vec::with_capacity(raw.components.len());
+        let mut groups: Vec<Group> = Vec::new();
+        let mut group_index: HashMap<&str, usize> = HashMap::new();
+        // Per group: the first component that says fixed = true / fixed = false.
+        let mut said: Vec<[Option<usize>; 2]> = Vec::new();
+        for (i, c) in raw.components.iter().enumerate() {
+            let name = c.name.get_ref().as_str();
+            let at = line(c.name.span());
+            if !valid_name(name) {
+                return Err(RsffdError::InvalidComponentName {
+                    file,
+                    line: at,
+                    name: name.into(),
+                });
+            }
+            if index.insert(name, i).is_some() {
+                return Err(RsffdError::DuplicateComponent {
+                    file,
+                    line: at,
+                    name: name.into(),
+                });
+            }
+            let resolve = |p: &Spanned<PathBuf>, what: &'static str| {
+                let full = dir.join(p.get_ref());
+                if full.is_file() {
+                    Ok(full)
+                } else {
+                    Err(RsffdError::MissingFile {
+                        file: file.clone(),
+                        line: line(p.span()),
+                        component: name.into(),
+                        what,
+                        path: full,
+                    })
+                }
+            };
+            let points = resolve(&c.points, "points")?;
+            let rest = c.rest.as_ref().map(|r| resolve(r, "rest")).transpose()?;
+            let g = match &c.group {
+                Some(gname) => *group_index.entry(gname.as_str()).or_insert_with(|| {
+                    groups.push(Group {
+                        name: gname.clone(),
+                        members: Vec::new(),
+                        fixed: false,
+                    });
+                    said.push([None; 2]);
+                    groups.len() - 1
+                }),
+                None => {
+                    groups.push(Group {
+                        name: name.into(),
+                        members: Vec::new(),
+                        fixed: false,
+                    });
+                    said.push([None; 2]);
+                    groups.len() - 1
+                }
+            };
+            groups[g].members.push(i);
+            if let Some(fixed) = c.fixed {
+                said[g][usize::from(fixed)].get_or_insert(i);
+            }
+            components.push(Component {
+                name: name.into(),
+                points,
+                rest,
+                fixed: false,
+                group: g,
+            });
+        }
+
+        for (g, group) in groups.iter_mut().enumerate() {
+            if let [Some(free), Some(fixed)] = said[g] {
+                return Err(RsffdError::MixedGroup {
+                    file,
+                    group: group.name.clone(),
+                    fixed: components[fixed].name.clone(),
+                    free: components[free].name.clone(),
+                });
+            }
+            group.fixed = said[g][1].is_some();
+        }
+        // Gauge: without any fixed group the first component's group stays put.
+        if !groups.iter().any(|g| g.fixed) {
+            groups[components[0].group].fixed = true;
+        }
+        for c in &mut components {
+            c.fixed = groups[c.group].fixed;
+        }
+
+        if raw.correspondences.is_empty() {
+            return Err(RsffdError::NoCorrespondences { file });
+        }
+        let known = || {
+            components
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut correspondences = Vec::with_capacity(raw.correspondences.len());
+        for corr in &raw.correspondences {
+            let find = |n: &Spanned<String>| {
+                index.get(n.get_ref().as_str()).copied().ok_or_else(|| {
+                    RsffdError::UnknownComponent {
+                        file: file.clone(),
+                        line: line(n.span()),
+                        name: n.get_ref().clone(),
+                        known: known(),
+                    }
+                })
+            };
+            let (a, b) = (find(&corr.a)?, find(&corr.b)?);
+            if a == b {
+                return Err(RsffdError::SelfCorrespondence {
+                    file,
+                    line: line(corr.a.span()),
+                    name: components[a].name.clone(),
+                });
+            }
+            let at = line(corr.pairs.span());
+            let (pairs, source) = match corr.pairs.get_ref() {
+                toml::Value::String(p) => {
+                    let csv = dir.join(p);
+                    (read_pairs_csv(&csv)?, Some(csv))
+                }
+                toml::Value::Array(rows) => (inline_pairs(rows, &file, at)?, None),
+                other => {
+                    return Err(RsffdError::InlinePairs {
+                        file,
+                        line: at,
+                        message: format!(
+                            "pairs must be a CSV path or an array of [ax, ay, az, bx, by, bz] rows (found {})",
+                            other.type_str()
+                        ),
+                    });
+                }
+            };
+            correspondences.push(Correspondence {
+                a,
+                b,
+                pairs,
+                source,
+            });
+        }
+
+        Ok(Project {
+            path: file,
+            parameters: raw.parameters,
+            components,
+            groups,
+            correspondences,
+        })
+    }
+
+    /// Applies command-line overrides: `max_iterations` when given; the `no_*` flags switch the
+    /// corresponding feature off (they never switch one on).
+    pub fn override_with(&mut self, overrides: &Overrides) {
+        let p = &mut self.parameters;
+        if let Some(n) = overrides.max_iterations {
+            p.max_iterations = n;
+        }
+        p.constraints &= !overrides.no_constraints;
+        p.twist &= !overrides.no_twist;
+        p.overlap &= !overrides.no_overlap;
+    }
+
+    /// The index of the component called `name`.
+    pub fn component_index(&self, name: &str) -> Option<usize> {
+        self.components.iter().position(|c| c.name == name)
+    }
+}
+
+/// Six finite numbers as a pair of points.
+fn to_pair(v: [f64; 6]) -> (Vec3, Vec3) {
+    (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+}
+
+/// Inline `pairs = [[ax, ay, az, bx, by, bz], …]` (integers allowed).
+fn inline_pairs(
+    rows: &[toml::Value],
+    file: &Path,
+    line: usize,
+) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
+    let err = |message: String| RsffdError::InlinePairs {
+        file: file.to_path_buf(),
+        line,
+        message,
+    };
+    if rows.is_empty() {
+        return Err(err(
+            "pairs is empty; give at least one [ax, ay, az, bx, by, bz] row".into(),
+        ));
+    }
+    rows.iter()
+        .enumerate()
+        .map(|(r, row)| {
+            let values = row.as_array().filter(|v| v.len() == 6).ok_or_else(|| {
+                err(format!(
+                    "pair {} is not a row of 6 numbers [ax, ay, az, bx, by, bz]",
+                    r + 1
+                ))
+            })?;
+            let mut out = [0.0; 6];
+            for (k, (o, v)) in out.iter_mut().zip(values).enumerate() {
+                *o = match v {
+                    toml::Value::Float(x) => *x,
+                    toml::Value::Integer(i) => *i as f64,
+                    _ => {
+                        return Err(err(format!(
+                            "pair {}, column {}: not a number",
+                            r + 1,
+                            PAIRS_HEADER[k]
+                        )));
+                    }
+                };
+                if !o.is_finite() {
+                    return Err(err(format!(
+                        "pair {}, column {}: {} is not finite",
+                        r + 1,
+                        PAIRS_HEADER[k],
+                        o
+                    )));
+                }
+            }
+            Ok(to_pair(out))
+        })
+        .collect()
+}
+
+/// Reads a pairs CSV: the header `ax,ay,az,bx,by,bz`, then one pair a row (blank lines skipped).
+///
+/// # Errors
+/// [`RsffdError::PairsFile`] naming the file and line: unreadable, wrong header, wrong column
+/// count, a field that is not a finite number, or no rows.
+pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
+    let err = |line: usize, message: String| RsffdError::PairsFile {
+        file: path.to_path_buf(),
+        line,
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read: {e}")))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty());
+    let expected = PAIRS_HEADER.join(",");
+    match lines.next() {
+        Some((n, header)) => {
+            let fields: Vec<&str> = header
+                .trim_start_matches('\u{feff}')
+                .split(',')
+                .map(str::trim)
+                .collect();
+            if fields != PAIRS_HEADER {
+                return Err(err(
+                    n,
+                    format!("header is \"{header}\", expected \"{expected}\""),
+                ));
+            }
+        }
+        None => {
+            return Err(err(
+                1,
+                format!("file is empty; expected the header \"{expected}\" and rows"),
+            ));
+        }
+    }
+    let mut pairs = Vec::new();
+    for (n, l) in lines {
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        if fields.len() != 6 {
+            return Err(err(
+                n,
+                format!("{} columns, expected 6 ({expected})", fields.len()),
+            ));
+        }
+        let mut v = [0.0; 6];
+        for (k, (o, f)) in v.iter_mut().zip(&fields).enumerate() {
+            *o = f
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    err(
+                        n,
+                        format!("column {}: \"{f}\" is not a finite number", PAIRS_HEADER[k]),
+                    )
+                })?;
+        }
+        pairs.push(to_pair(v));
+    }
+    if pairs.is_empty() {
+        return Err(err(1, "no pairs after the header".into()));
+    }
+    Ok(pairs)
+}
