@@ -85,14 +85,18 @@ impl<const K: usize> KdTree<K> {
     /// The point nearest to `p`: `(index, distance)`, the lowest index among ties.
     ///
     /// # Panics
-    /// If the tree is empty (check [`is_empty`](Self::is_empty) first).
+    /// If the tree is empty (check [`is_empty`](Self::is_empty) first) or `p` has a NaN
+    /// coordinate (nothing is at a comparable distance).
     pub fn nearest(&self, p: &SVector<f64, K>) -> (usize, f64) {
         assert!(self.len > 0, "kd-tree: nearest() on an empty tree");
-        self.knn(p, 1)[0]
+        *self
+            .knn(p, 1)
+            .first()
+            .expect("kd-tree: nearest() of a NaN query point")
     }
 
     /// The `min(k, len)` points nearest to `p` as `(index, distance)`, sorted by distance, ties by
-    /// index. Empty for `k = 0` or an empty tree.
+    /// index. Empty for `k = 0`, an empty tree or a `p` with a NaN coordinate.
     pub fn knn(&self, p: &SVector<f64, K>, k: usize) -> Vec<(usize, f64)> {
         let Some(tree) = &self.tree else {
             return Vec::new();
@@ -127,7 +131,7 @@ impl<const K: usize> KdTree<K> {
     }
 
     /// Every point at distance `≤ r` from `p` as `(index, distance)`, sorted by distance, ties by
-    /// index. Empty for negative or NaN `r`.
+    /// index. Empty for negative or NaN `r`, or a `p` with a NaN coordinate.
     pub fn within(&self, p: &SVector<f64, K>, r: f64) -> Vec<(usize, f64)> {
         if r.is_nan() || r < 0.0 {
             return Vec::new();
