@@ -14,7 +14,7 @@ use ::e57::{CartesianCoordinate, E57Reader};
 
 use super::Geometry;
 use crate::Vec3;
-use crate::cloud::{PointCloud, Property, PropertyValues, Scalar};
+use crate::cloud::{Property, PropertyValues};
 use crate::error::GeomError;
 
 /// Reads every scan of an E57 file into one cloud.
@@ -54,18 +54,7 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
         });
     }
     if has_color {
-        for (name, values) in ["red", "green", "blue"].into_iter().zip(rgb) {
-            properties.push(Property {
-                name: name.into(),
-                values: PropertyValues::U8(values),
-            });
-        }
+        properties.extend(super::rgb_properties(rgb.map(PropertyValues::U8)));
     }
-    let geometry = Geometry::from_cloud(PointCloud {
-        positions,
-        properties,
-        position_scalar: Scalar::F64,
-    });
-    geometry.validate(&path.display().to_string())?;
-    Ok(geometry)
+    super::scan(path, positions, properties)
 }

@@ -19,7 +19,7 @@ use std::path::Path;
 use super::Geometry;
 use super::atomic::write_atomic;
 use crate::Vec3;
-use crate::cloud::{PointCloud, Property, PropertyValues, Scalar};
+use crate::cloud::{PointCloud, Property, PropertyValues};
 use crate::error::GeomError;
 
 /// The properties a LAS file stores.
@@ -89,17 +89,9 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
         properties.push(property("gps_time", PropertyValues::F64(gps_time)));
     }
     if format.has_color {
-        for (name, values) in ["red", "green", "blue"].into_iter().zip(rgb) {
-            properties.push(property(name, PropertyValues::U16(values)));
-        }
+        properties.extend(super::rgb_properties(rgb.map(PropertyValues::U16)));
     }
-    let geometry = Geometry::from_cloud(PointCloud {
-        positions,
-        properties,
-        position_scalar: Scalar::F64,
-    });
-    geometry.validate(&path.display().to_string())?;
-    Ok(geometry)
+    super::scan(path, positions, properties)
 }
 
 /// Writes `cloud` as LAS 1.4, LASzip-compressed when `compressed`, atomically.

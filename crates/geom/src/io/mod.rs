@@ -22,7 +22,8 @@ pub mod stl;
 
 use std::path::Path;
 
-use crate::cloud::{PointCloud, Scalar};
+use crate::Vec3;
+use crate::cloud::{PointCloud, Property, PropertyValues, Scalar};
 use crate::error::GeomError;
 use crate::mesh::TriMesh;
 
@@ -103,6 +104,32 @@ pub(crate) fn validate(
         }),
         None => Ok(()),
     }
+}
+
+/// The `red`, `green`, `blue` properties from three colour channels.
+pub(crate) fn rgb_properties(channels: [PropertyValues; 3]) -> impl Iterator<Item = Property> {
+    ["red", "green", "blue"]
+        .into_iter()
+        .zip(channels)
+        .map(|(name, values)| Property {
+            name: name.into(),
+            values,
+        })
+}
+
+/// A validated scan: `f64` positions and their properties, no triangles.
+pub(crate) fn scan(
+    path: &Path,
+    positions: Vec<Vec3>,
+    properties: Vec<Property>,
+) -> Result<Geometry, GeomError> {
+    let geometry = Geometry::from_cloud(PointCloud {
+        positions,
+        properties,
+        position_scalar: Scalar::F64,
+    });
+    geometry.validate(&path.display().to_string())?;
+    Ok(geometry)
 }
 
 /// A geometry file format, named by extension.
