@@ -208,7 +208,7 @@ pub fn write(
 }
 
 /// Encodes `cloud` and `triangles` as PLY into `w`. They must be valid ([`Geometry::validate`])
-/// and the property names single words other than `x`, `y`, `z` ([`write`] checks both).
+/// and the property names single words other than `x`, `y`, `z` ([`write()`] checks both).
 pub fn encode(
     cloud: &PointCloud,
     triangles: &[[u32; 3]],
