@@ -569,7 +569,7 @@ mod tests {
     }
 
     /// 100 samples of a circle on a 16×16 cubic grid: the constraint matrix is numerically
-    /// rank-deficient (σ_min/σ_max ≈ 1e-6), exact interpolation would be wild, so the solve
+    /// rank-deficient (σ_min/σ_max ≈ 1.3e-6), exact interpolation would be wild, so the solve
     /// falls back and its energy stays near that of 50 well-separated samples (KKT path).
     #[test]
     fn nearly_dependent_constraints_on_a_curve_fall_back() {

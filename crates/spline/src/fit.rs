@@ -54,9 +54,8 @@ pub fn chord_length_params<const D: usize>(points: &[Vector<D>]) -> Vec<f64> {
     }
 }
 
-/// Errors unless `points` has enough spread-out, finite points for `unknowns` control points.
+/// Errors unless the (finite) `points` are enough spread-out points for `unknowns` control points.
 fn check_data<const D: usize>(points: &[Vector<D>], unknowns: usize) -> Result<(), SplineError> {
-    check_finite("point", points)?;
     if points.len() < unknowns {
         return Err(SplineError::TooFewPoints {
             points: points.len(),
@@ -146,6 +145,7 @@ pub fn fit_curve<const D: usize>(
             got: params.len(),
         });
     }
+    check_finite("point", points)?;
     if let Some(index) = params.iter().position(|t| !t.is_finite()) {
         return Err(SplineError::NonFinite {
             what: "parameter",
@@ -208,6 +208,7 @@ pub fn fit_periodic<const D: usize>(
     n_ctrl: usize,
 ) -> Result<Curve<D>, SplineError> {
     let mut curve = Curve::periodic(degree, vec![Vector::<D>::zeros(); n_ctrl])?;
+    check_finite("point", closed_polyline)?;
     check_data(closed_polyline, n_ctrl)?;
     let (acc, total) = cumulative_lengths(closed_polyline, true);
     let rows: Vec<_> = acc.iter().map(|l| curve.basis_weights(l / total)).collect();

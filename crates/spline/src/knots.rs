@@ -151,6 +151,14 @@ impl KnotVector {
         (self.knots[self.degree], self.knots[self.num_basis()])
     }
 
+    /// Number of non-empty knot spans in the domain.
+    pub fn num_spans(&self) -> usize {
+        self.knots[self.degree..=self.num_basis()]
+            .windows(2)
+            .filter(|w| w[1] > w[0])
+            .count()
+    }
+
     /// Distinct knot values inside the domain, including both ends (the span break points).
     pub fn breakpoints(&self) -> Vec<f64> {
         let (a, b) = self.domain();
@@ -406,6 +414,7 @@ mod tests {
         assert_eq!(k.domain(), (0.0, 1.0));
         assert_relative_eq!(k.knots()[0], -0.5);
         assert_eq!(k.breakpoints().len(), 7);
+        assert_eq!(k.num_spans(), 6);
     }
 
     #[test]

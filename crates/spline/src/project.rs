@@ -26,7 +26,8 @@ pub struct Projection<const D: usize> {
 }
 
 impl<const D: usize> Curve<D> {
-    /// The closest point of the curve to `p` (see the module docs for the method).
+    /// The closest point of the curve to `p` (see the module docs for the method). Does not
+    /// allocate. A non-finite `p` gives `distance = NaN` at the domain start.
     ///
     /// ```
     /// use ffdkit_spline::{Curve2, Vector};
@@ -35,53 +36,52 @@ impl<const D: usize> Curve<D> {
     /// assert!((f.t - 0.25).abs() < 1e-12 && (f.distance - 3.0).abs() < 1e-12);
     /// ```
     pub fn project(&self, p: &Vector<D>) -> Projection<D> {
-        let spans = self.knots().breakpoints().len() - 1;
-        let m = PROJECTION_SAMPLES_PER_SPAN * spans;
         let (a, b) = self.domain();
+        if !p.iter().all(|c| c.is_finite()) {
+            return Projection {
+                t: a,
+                point: self.eval(a),
+                distance: f64::NAN,
+            };
+        }
+        let m = PROJECTION_SAMPLES_PER_SPAN * self.knots().num_spans();
         let step = (b - a) / m as f64;
         let periodic = self.is_periodic();
-        // Open: samples 0..=m (both ends); periodic: 0..m, neighbours wrap.
+        // Open: samples 0..=m (both ends); periodic: 0..m with wrapping neighbours.
         let count = if periodic { m } else { m + 1 };
-        let ts: Vec<f64> = (0..count).map(|i| a + step * i as f64).collect();
-        let d2: Vec<f64> = ts
-            .iter()
-            .map(|&t| (self.eval(t) - p).norm_squared())
-            .collect();
+        let d2 = |i: usize| (self.eval(a + step * i as f64) - p).norm_squared();
+        let first = d2(0);
+        let mut prev = if periodic { d2(count - 1) } else { first };
+        let mut cur = first;
         let mut best = Projection {
             t: a,
             point: self.eval(a),
             distance: f64::INFINITY,
         };
         for i in 0..count {
-            let (prev, next) = if periodic {
-                ((i + count - 1) % count, (i + 1) % count)
-            } else {
-                (i.saturating_sub(1), (i + 1).min(count - 1))
+            let next = match i + 1 {
+                j if j < count => d2(j),
+                _ if periodic => first,
+                _ => cur,
             };
-            if d2[i] > d2[prev] || d2[i] > d2[next] {
-                continue;
-            }
-            let lo = if periodic || i > 0 {
-                ts[i] - step
-            } else {
-                ts[i]
-            };
-            let hi = if periodic || i + 1 < count {
-                ts[i] + step
-            } else {
-                ts[i]
-            };
-            let t = self.refine(p, lo, hi, ts[i]);
-            let point = self.eval(t);
-            let distance = (point - p).norm();
-            if distance < best.distance {
-                let t = if periodic { t - t.floor() } else { t };
-                best = Projection {
-                    t: if t >= 1.0 && periodic { 0.0 } else { t },
-                    point,
-                    distance,
+            if cur <= prev && cur <= next {
+                let ti = a + step * i as f64;
+                let lo = if periodic || i > 0 { ti - step } else { ti };
+                let hi = if periodic || i + 1 < count {
+                    ti + step
+                } else {
+                    ti
                 };
+                let t = self.refine(p, lo, hi, ti);
+                let point = self.eval(t);
+                let distance = (point - p).norm();
+                if distance < best.distance {
+                    let t = if periodic { t - t.floor() } else { t };
+                    let t = if periodic && t >= 1.0 { 0.0 } else { t };
+                    best = Projection { t, point, distance };
+                }
             }
+            (prev, cur) = (cur, next);
         }
         best
     }
@@ -156,6 +156,12 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             assert!(f.distance <= brute + 1e-12);
         }
+    }
+
+    #[test]
+    fn projection_of_a_non_finite_point_is_nan() {
+        let f = wavy().project(&Vector::<2>::new(f64::NAN, 0.0));
+        assert!(f.distance.is_nan());
     }
 
     #[test]

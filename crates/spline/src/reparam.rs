@@ -183,5 +183,14 @@ mod tests {
             fit_reparametrised(&pts[..3], &FitOptions::new(3, 5)),
             Err(SplineError::TooFewPoints { .. })
         ));
+        let mut nan = pts.clone();
+        nan[7].z = f64::NAN;
+        assert!(matches!(
+            fit_reparametrised(&nan, &FitOptions::new(3, 5)),
+            Err(SplineError::NonFinite {
+                what: "point",
+                index: 7
+            })
+        ));
     }
 }

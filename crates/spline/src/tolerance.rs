@@ -23,10 +23,11 @@ pub const RANK_RELATIVE: f64 = 1e-10;
 /// Relative rank tolerance of the fairing constraint matrix `C`: constraints whose matrix has a
 /// singular value `≤ CONSTRAINT_RANK_RELATIVE · σ_max` count as dependent and send
 /// [`crate::Fairing::solve`] to its least-squares fallback. Looser than [`RANK_RELATIVE`] because
-/// exact interpolation of nearly dependent constraints (many samples of a curve per grid cell) is
-/// wild: 100 samples of a circle on a 16×16 cubic grid give `σ_min/σ_max ≈ 1e-6` and a KKT map
-/// with 70× the energy and folds.
-pub const CONSTRAINT_RANK_RELATIVE: f64 = 1e-4;
+/// exact interpolation amplifies data inconsistencies by `σ_max/σ_min`. On a 16×16 cubic grid:
+/// 100 samples of a circle mapped onto a square give `σ_min/σ_max ≈ 1.3e-6` and a KKT map with
+/// 70× the energy of the fallback's, and folds (falls back); 200 constraints jittered one per cell
+/// of a 20×10 grid under a smooth warp give `≈ 4.4e-5` and a fine KKT map (stays exact).
+pub const CONSTRAINT_RANK_RELATIVE: f64 = 1e-5;
 
 /// Points count as coincident when all lie within `COINCIDENT_RELATIVE · (1 + max‖p‖)` of the first.
 pub const COINCIDENT_RELATIVE: f64 = 1e-12;
