@@ -84,17 +84,17 @@ pub enum VdmError {
         /// Smallest allowed.
         min: usize,
     },
-    /// More constraint samples than the fair-map grid has control points near the outline.
+    /// More constraint samples than the fair-map grid has control points.
     #[error(
-        "{samples} samples are more than the {grid}×{grid} grid can take ({capacity} control points \
-         act on the outline); use at most {capacity} samples or a grid of at least {suggested_grid}"
+        "{samples} samples are more than the {grid}×{grid} grid can take ({capacity} control points); \
+         use at most {capacity} samples or a grid of at least {suggested_grid}"
     )]
     TooManySamples {
         /// The number of samples asked for.
         samples: usize,
         /// Grid size (control points per side).
         grid: usize,
-        /// How many control points influence the constraint positions.
+        /// Control points of the grid.
         capacity: usize,
         /// A grid size that would take the samples.
         suggested_grid: usize,

@@ -6,13 +6,21 @@
 //! [`matching`] of the two outlines and sampling of constraint pairs, a [`fairmap`] — a planar
 //! thin-plate-fair B-spline map interpolating the pairs — [`extrude`]d along V1 into a 3D FFD of
 //! the base mesh; or the [`axis`]-restricted mode that moves vertices only along V2, keeping V2's
-//! silhouette exactly. [`metrics`] measures the result; [`pipeline`] runs it all.
+//! silhouette exactly. [`metrics`] measures the result; [`pipeline::build`] runs it all.
 //!
 //! "[VDM 2007, Eq. N]" refers to seed 001.
 
+pub mod axis;
 pub mod error;
+pub mod extrude;
+pub mod fairmap;
 pub mod matching;
+pub mod metrics;
+pub mod pipeline;
 pub mod silhouette;
 pub mod view;
 
 pub use error::VdmError;
+pub use metrics::Metrics;
+pub use pipeline::{Mode, VdmOptions, VdmResult, build};
+pub use view::{ViewFrame, ViewPair, parse_view};

@@ -96,6 +96,12 @@ impl ArcPolyline {
     }
 }
 
+/// A constraint pair `(P1, P2)`: the point of C1 and the point of C2 it must map to.
+pub type Pair = (Vec2, Vec2);
+
+/// A monotone alignment path of sample index pairs `(i, j)`.
+type Path = Vec<(usize, usize)>;
+
 /// Parameters of [`match_curves`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MatchOptions {
@@ -103,6 +109,8 @@ pub struct MatchOptions {
     pub samples: usize,
     /// Weight `w_p` of the squared position difference against the tangent term.
     pub position_weight: f64,
+    /// Extra cost of a non-diagonal alignment step (a change of relative speed).
+    pub step_penalty: f64,
     /// The DP alignment tries offsets `s* − r … s* + r` (in samples).
     pub refine: usize,
 }
@@ -111,7 +119,8 @@ impl Default for MatchOptions {
     fn default() -> Self {
         MatchOptions {
             samples: 512,
-            position_weight: 1.0,
+            position_weight: 20.0,
+            step_penalty: 0.01,
             refine: 8,
         }
     }
@@ -170,10 +179,10 @@ pub fn match_curves(c1: &ArcPolyline, c2: &ArcPolyline, opts: &MatchOptions) -> 
         .map(|(s, _)| s)
         .expect("n ≥ 8");
     let r = opts.refine.min(n / 2) as isize;
-    let mut best: Option<(f64, usize, Vec<(usize, usize)>)> = None;
+    let mut best: Option<(f64, usize, Path)> = None;
     for d in -r..=r {
         let s = (seed as isize + d).rem_euclid(n as isize) as usize;
-        let (cost, path) = align(n, |i, j| local(i, j + s));
+        let (cost, path) = align(n, opts.step_penalty, |i, j| local(i, j + s));
         if best.as_ref().is_none_or(|b| cost < b.0) {
             best = Some((cost, s, path));
         }
@@ -204,32 +213,27 @@ pub fn match_curves(c1: &ArcPolyline, c2: &ArcPolyline, opts: &MatchOptions) -> 
 }
 
 /// Dynamic time warping of the index sequences `0 … n` against `0 … n` under `cost`, with the
-/// monotone steps (1, 0), (0, 1), (1, 1), from (0, 0) to (n, n). Returns the total cost and the
-/// path, each `i` and each `j` visited at least once.
-fn align(n: usize, cost: impl Fn(usize, usize) -> f64) -> (f64, Vec<(usize, usize)>) {
+/// monotone steps (1, 1), (1, 0), (0, 1), the last two charged `step_penalty` extra (so the path
+/// leaves the diagonal, i.e. the speeds differ, only where the features pay for it), from (0, 0)
+/// to (n, n). Returns the total cost and the path, each `i` and each `j` visited at least once.
+fn align(n: usize, step_penalty: f64, cost: impl Fn(usize, usize) -> f64) -> (f64, Path) {
     let m = n + 1;
     let mut acc = vec![f64::INFINITY; m * m];
+    // Accumulated cost of reaching (i, j) from each predecessor: diagonal, from i − 1, from j − 1.
+    let preds = |acc: &[f64], i: usize, j: usize| {
+        let get = |ok: bool, k: usize, extra: f64| if ok { acc[k] + extra } else { f64::INFINITY };
+        [
+            get(i > 0 && j > 0, (i.max(1) - 1) * m + j.max(1) - 1, 0.0),
+            get(i > 0, (i.max(1) - 1) * m + j, step_penalty),
+            get(j > 0, i * m + j.max(1) - 1, step_penalty),
+        ]
+    };
     for i in 0..m {
         for j in 0..m {
             let prev = if i == 0 && j == 0 {
                 0.0
             } else {
-                let diag = if i > 0 && j > 0 {
-                    acc[(i - 1) * m + j - 1]
-                } else {
-                    f64::INFINITY
-                };
-                let up = if i > 0 {
-                    acc[(i - 1) * m + j]
-                } else {
-                    f64::INFINITY
-                };
-                let left = if j > 0 {
-                    acc[i * m + j - 1]
-                } else {
-                    f64::INFINITY
-                };
-                diag.min(up).min(left)
+                preds(&acc, i, j).into_iter().fold(f64::INFINITY, f64::min)
             };
             acc[i * m + j] = prev + cost(i, j);
         }
@@ -237,21 +241,7 @@ fn align(n: usize, cost: impl Fn(usize, usize) -> f64) -> (f64, Vec<(usize, usiz
     let mut path = vec![(n, n)];
     let (mut i, mut j) = (n, n);
     while i > 0 || j > 0 {
-        let diag = if i > 0 && j > 0 {
-            acc[(i - 1) * m + j - 1]
-        } else {
-            f64::INFINITY
-        };
-        let up = if i > 0 {
-            acc[(i - 1) * m + j]
-        } else {
-            f64::INFINITY
-        };
-        let left = if j > 0 {
-            acc[i * m + j - 1]
-        } else {
-            f64::INFINITY
-        };
+        let [diag, up, left] = preds(&acc, i, j);
         if diag <= up && diag <= left {
             (i, j) = (i - 1, j - 1);
         } else if up <= left {
@@ -266,12 +256,7 @@ fn align(n: usize, cost: impl Fn(usize, usize) -> f64) -> (f64, Vec<(usize, usiz
 }
 
 /// The `f` constraint pairs `(C1(k/f), C2(φ(k/f)))`, `k = 0 … f − 1` [VDM 2007, Eq. 3].
-pub fn constraint_pairs(
-    c1: &ArcPolyline,
-    c2: &ArcPolyline,
-    m: &CurveMatch,
-    f: usize,
-) -> Vec<(Vec2, Vec2)> {
+pub fn constraint_pairs(c1: &ArcPolyline, c2: &ArcPolyline, m: &CurveMatch, f: usize) -> Vec<Pair> {
     (0..f)
         .map(|k| {
             let s = k as f64 / f as f64;

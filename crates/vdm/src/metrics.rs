@@ -1,0 +1,204 @@
+//! How well a view-dependent model does what it should, as numbers: silhouette IoU and contour
+//! Hausdorff distance from both views, constraint residual, fold-over, volume, watertightness and
+//! time per stage. Serialised as the run's JSON.
+
+use ffdkit_geom::Vec2;
+use ffdkit_geom::knn::KdTree2;
+use ffdkit_geom::raster::Mask;
+use serde::Serialize;
+
+use crate::pipeline::Mode;
+use crate::silhouette::{Framing, bounds2, from_mask};
+
+/// Two silhouettes rasterised on one common grid.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// `|A ∩ B| / |A ∪ B|` of the two coverage rasters.
+    pub iou: f64,
+    /// Symmetric Hausdorff distance between the two outer boundaries divided by the diagonal of
+    /// B's outline box (dimensionless).
+    pub hausdorff: f64,
+    /// The common grid.
+    pub framing: Framing,
+    /// Coverage of A.
+    pub a: Mask,
+    /// Coverage of B.
+    pub b: Mask,
+}
+
+/// Rasterises the projected meshes A (`a_points`, `a_triangles`) and B on one `resolution²`
+/// grid framing both, and compares them. `None` if either covers nothing.
+pub fn compare(
+    a_points: &[Vec2],
+    a_triangles: &[[u32; 3]],
+    b_points: &[Vec2],
+    b_triangles: &[[u32; 3]],
+    resolution: usize,
+) -> Option<Comparison> {
+    let (alo, ahi) = bounds2(a_points)?;
+    let (blo, bhi) = bounds2(b_points)?;
+    let framing = Framing::around(alo.inf(&blo), ahi.sup(&bhi), resolution);
+    let a = framing.rasterize(a_points, a_triangles);
+    let b = framing.rasterize(b_points, b_triangles);
+    let iou = a.iou(&b);
+    let sa = from_mask(a.clone(), framing)?;
+    let sb = from_mask(b.clone(), framing)?;
+    let diag = (sb.bounds.1 - sb.bounds.0).norm();
+    let hausdorff = hausdorff(&sa.outline, &sb.outline) / diag;
+    Some(Comparison {
+        iou,
+        hausdorff,
+        framing,
+        a,
+        b,
+    })
+}
+
+/// Symmetric Hausdorff distance `max(max_{p∈A} d(p, B), max_{q∈B} d(q, A))` between two point
+/// sets (here: densely traced contours, points at most a pixel apart, so the distance to the
+/// polyline is this within half a pixel). Both must be non-empty.
+pub fn hausdorff(a: &[Vec2], b: &[Vec2]) -> f64 {
+    let one_way = |from: &[Vec2], to: &[Vec2]| {
+        let tree = KdTree2::new(to);
+        from.iter().map(|p| tree.nearest(p).1).fold(0.0, f64::max)
+    };
+    one_way(a, b).max(one_way(b, a))
+}
+
+/// Wall-clock seconds per pipeline stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Seconds {
+    /// Long-edge subdivision of the base mesh.
+    pub subdivide: f64,
+    /// Rasterising and tracing the two input silhouettes, fitting their splines.
+    pub silhouettes: f64,
+    /// Curve matching and constraint sampling (free mode) or row tables (axis mode).
+    pub matching: f64,
+    /// Solving the fair map and its fold-over check (free mode).
+    pub fair_map: f64,
+    /// Applying the extruded FFD to the vertices.
+    pub deform: f64,
+    /// Computing these metrics.
+    pub metrics: f64,
+    /// Everything.
+    pub total: f64,
+}
+
+/// Everything measured about one view-dependent model.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Free (paper) or axis-restricted mode.
+    pub mode: Mode,
+    /// Unit view V1.
+    pub view1: [f64; 3],
+    /// Unit view V2.
+    pub view2: [f64; 3],
+    /// Raster resolution (pixels per side).
+    pub resolution: usize,
+    /// Fair-map grid (control points per side; unused in axis mode).
+    pub grid: usize,
+    /// Constraint samples `f` asked for (unused in axis mode).
+    pub samples: usize,
+    /// Constraint pairs the fair map interpolates: fewer than `samples` when all of them made the
+    /// map fold over (see `FairMap::solve_without_folds`); 0 in axis mode.
+    pub samples_used: usize,
+    /// IoU of the output seen from V1 against the target's silhouette from V2, normalised into
+    /// the output's box as the output is.
+    pub iou_view1: f64,
+    /// IoU of the output seen from V2 against the base's original silhouette from V2.
+    pub iou_view2: f64,
+    /// Symmetric Hausdorff distance of the V1 contours, relative to the target box diagonal.
+    pub hausdorff_view1: f64,
+    /// Symmetric Hausdorff distance of the V2 contours, relative to the original box diagonal.
+    pub hausdorff_view2: f64,
+    /// Largest distance between a mapped constraint point and its target (normalised units).
+    pub max_constraint_residual: f64,
+    /// Smallest Jacobian determinant of the planar map over the base silhouette, where the mesh
+    /// is (≤ 0: the mesh folds over).
+    pub min_jacobian_det: f64,
+    /// Smallest Jacobian determinant over the map's whole domain (folds outside the silhouette
+    /// move no vertex).
+    pub min_jacobian_det_domain: f64,
+    /// Whether the planar map folds over inside the base silhouette (`min_jacobian_det ≤ 0`).
+    pub folds: bool,
+    /// `"kkt"`, `"least-squares: REASON"` (free mode) or `"rows"` (axis mode).
+    pub solver: String,
+    /// Control points of the fair map that act on the constraint positions (free mode): with
+    /// more samples than this the KKT system cannot interpolate them all and least squares is
+    /// used.
+    pub outline_control_points: usize,
+    /// Raster rows (normalised heights) where a silhouette is not one interval (axis mode).
+    pub split_rows: Vec<f64>,
+    /// Holes in the base silhouette from V1 (ignored by the outline).
+    pub base_holes: usize,
+    /// Holes in the target silhouette from V2 (ignored by the outline).
+    pub target_holes: usize,
+    /// Separate parts of the base silhouette from V1 (only the largest is matched).
+    pub base_components: usize,
+    /// Separate parts of the target silhouette from V2 (only the largest is matched).
+    pub target_components: usize,
+    /// Enclosed volume of the output over the base's.
+    pub volume_ratio: f64,
+    /// Whether the output is watertight (closed, consistently oriented; the FFD keeps the base's
+    /// connectivity, so this is the base's watertightness, after subdivision).
+    pub watertight: bool,
+    /// Output vertex count.
+    pub vertices: usize,
+    /// Output triangle count.
+    pub triangles: usize,
+    /// Time per stage.
+    pub seconds: Seconds,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(lo: Vec2, side: f64) -> (Vec<Vec2>, Vec<[u32; 3]>) {
+        let p = vec![
+            lo,
+            lo + Vec2::new(side, 0.0),
+            lo + Vec2::new(side, side),
+            lo + Vec2::new(0.0, side),
+        ];
+        (p, vec![[0, 1, 2], [0, 2, 3]])
+    }
+
+    #[test]
+    fn shifted_squares_compare_as_expected() {
+        let (a, ta) = square(Vec2::new(0.0, 0.0), 1.0);
+        let (b, tb) = square(Vec2::new(0.5, 0.0), 1.0);
+        let c = compare(&a, &ta, &b, &tb, 512).unwrap();
+        // Overlap ½, union 3/2.
+        assert!((c.iou - 1.0 / 3.0).abs() < 0.01, "{}", c.iou);
+        // Farthest contour point from the other: a corner ½ away; diagonal √2.
+        assert!(
+            (c.hausdorff - 0.5 / 2f64.sqrt()).abs() < 0.01,
+            "{}",
+            c.hausdorff
+        );
+        let same = compare(&a, &ta, &a, &ta, 256).unwrap();
+        assert_eq!((same.iou, same.hausdorff), (1.0, 0.0));
+    }
+
+    #[test]
+    fn hausdorff_against_brute_force() {
+        let a: Vec<Vec2> = (0..50)
+            .map(|k| Vec2::new((k as f64 * 0.37).sin(), (k as f64 * 0.91).cos()))
+            .collect();
+        let b: Vec<Vec2> = (0..70)
+            .map(|k| Vec2::new((k as f64 * 0.53).cos() * 1.3, (k as f64 * 0.29).sin()))
+            .collect();
+        let d = |p: &Vec2, s: &[Vec2]| {
+            s.iter()
+                .map(|q| (p - q).norm())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let brute = a
+            .iter()
+            .map(|p| d(p, &b))
+            .fold(0.0, f64::max)
+            .max(b.iter().map(|q| d(q, &a)).fold(0.0, f64::max));
+        assert!((hausdorff(&a, &b) - brute).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,372 @@
+//! The whole view-dependent-model construction [VDM 2007, Sect. 4] with its options, checks and
+//! metrics.
+
+use std::fmt;
+use std::str::FromStr;
+use std::time::Instant;
+
+use ffdkit_geom::primitives::{is_watertight, signed_volume};
+use ffdkit_geom::raster::Mask;
+use ffdkit_geom::{TriMesh, Vec2, Vec3};
+use ffdkit_spline::SolvePath;
+use serde::Serialize;
+
+use crate::axis::AxisMap;
+use crate::error::VdmError;
+use crate::extrude::{extrude, output_box, subdivide_long_edges};
+use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
+use crate::matching::{
+    ArcPolyline, MatchOptions, Normalisation, Pair, constraint_pairs, match_curves,
+};
+use crate::metrics::{Metrics, Seconds, compare};
+use crate::silhouette::{MAX_RESOLUTION, MIN_RESOLUTION, Silhouette, extract, fit_outline};
+use crate::view::{ViewFrame, ViewPair};
+
+/// How vertices may move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// The paper's fair planar map: vertices move anywhere in V1's image plane.
+    Free,
+    /// Vertices move only along V2, keeping V2's silhouette exactly ([`crate::axis`]).
+    Axis,
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Mode::Free => "free",
+            Mode::Axis => "axis",
+        })
+    }
+}
+
+impl FromStr for Mode {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "free" => Ok(Mode::Free),
+            "axis" => Ok(Mode::Axis),
+            _ => Err(format!("unknown mode {s:?}; use free or axis")),
+        }
+    }
+}
+
+/// Smallest number of constraint samples.
+pub const MIN_SAMPLES: usize = 8;
+
+/// Parameters of [`build`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct VdmOptions {
+    /// Raster resolution, pixels per side (`[64, 16384]`, default 1024).
+    pub resolution: usize,
+    /// Fair-map control grid per side (default 16).
+    pub grid: usize,
+    /// Constraint samples `f` along the outlines (default 200).
+    pub samples: usize,
+    /// Free or axis-restricted.
+    pub mode: Mode,
+    /// Split edges longer than `1/N` of the base's bounding-box diagonal first.
+    pub subdivide: Option<usize>,
+    /// Accept views that are not orthogonal (free mode only).
+    pub allow_oblique: bool,
+    /// Thin-plate weights `(ν1, ν2, ν3)` (default `(1, 2, 1)`).
+    pub nu: [f64; 3],
+    /// Control points of the periodic outline splines (default 128).
+    pub outline_ctrl: usize,
+    /// Curve-matching parameters.
+    pub matching: MatchOptions,
+}
+
+impl Default for VdmOptions {
+    fn default() -> Self {
+        VdmOptions {
+            resolution: 1024,
+            grid: 16,
+            samples: 200,
+            mode: Mode::Free,
+            subdivide: None,
+            allow_oblique: false,
+            nu: [1.0, 2.0, 1.0],
+            outline_ctrl: 128,
+            matching: MatchOptions::default(),
+        }
+    }
+}
+
+impl VdmOptions {
+    /// Checks the ranges of the numeric options (before any work is done).
+    pub fn validate(&self) -> Result<(), VdmError> {
+        if !(MIN_RESOLUTION..=MAX_RESOLUTION).contains(&self.resolution) {
+            return Err(VdmError::Resolution {
+                value: self.resolution,
+                min: MIN_RESOLUTION,
+                max: MAX_RESOLUTION,
+            });
+        }
+        if !(MIN_GRID..=MAX_GRID).contains(&self.grid) {
+            return Err(VdmError::Grid {
+                value: self.grid,
+                min: MIN_GRID,
+                max: MAX_GRID,
+            });
+        }
+        if self.samples < MIN_SAMPLES {
+            return Err(VdmError::TooFewSamples {
+                value: self.samples,
+                min: MIN_SAMPLES,
+            });
+        }
+        let cells = self.grid * self.grid;
+        if self.samples > cells {
+            let suggested_grid = (self.samples as f64).sqrt().ceil() as usize;
+            return Err(VdmError::TooManySamples {
+                samples: self.samples,
+                grid: self.grid,
+                capacity: cells,
+                suggested_grid,
+            });
+        }
+        if self.subdivide == Some(0) {
+            return Err(VdmError::Subdivide { value: 0 });
+        }
+        Ok(())
+    }
+}
+
+/// The silhouettes of a run, as coverage rasters (for pictures).
+#[derive(Debug, Clone)]
+pub struct SilhouetteImages {
+    /// The base seen from V1.
+    pub base_view1: Mask,
+    /// The target seen from V2.
+    pub target_view2: Mask,
+    /// The output seen from V1 (on the grid it was compared with the target on).
+    pub output_view1: Mask,
+    /// The output seen from V2 (on the grid it was compared with the original on).
+    pub output_view2: Mask,
+}
+
+/// What [`build`] returns.
+#[derive(Debug, Clone)]
+pub struct VdmResult {
+    /// The view-dependent model.
+    pub mesh: TriMesh,
+    /// Its measurements.
+    pub metrics: Metrics,
+    /// Constraint pairs `(P1_k, P2_k)` in normalised coordinates (free mode; empty in axis mode).
+    pub constraints: Vec<Pair>,
+    /// The four silhouettes.
+    pub images: SilhouetteImages,
+}
+
+/// Builds the view-dependent model of `base` seen from `view1` looking like `target` seen from
+/// `view2` (while `base` still looks like itself from `view2`): silhouettes, matching and fair map
+/// (free mode) or row map (axis mode), extruded FFD, metrics.
+pub fn build(
+    base: &TriMesh,
+    target: &TriMesh,
+    view1: Vec3,
+    view2: Vec3,
+    opts: &VdmOptions,
+) -> Result<VdmResult, VdmError> {
+    let start = Instant::now();
+    let mut seconds = Seconds::default();
+    opts.validate()?;
+    base.validate("base mesh")?;
+    target.validate("target mesh")?;
+    let pair = ViewPair::new(view1, view2, opts.allow_oblique)?;
+    if opts.mode == Mode::Axis && !pair.is_orthogonal() {
+        return Err(VdmError::AxisNeedsOrthogonal { dot: pair.dot });
+    }
+    let (v1, v2) = (pair.v1, pair.v2);
+
+    let t = Instant::now();
+    let base = match opts.subdivide {
+        Some(n) => {
+            let (lo, hi) = base.bounds().expect("validated mesh has vertices");
+            subdivide_long_edges(base, (hi - lo).norm() / n as f64)
+        }
+        None => base.clone(),
+    };
+    seconds.subdivide = t.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let s1 = extract(&base, &v1, opts.resolution, "base mesh")?;
+    let s2 = extract(target, &v2, opts.resolution, "target mesh")?;
+    let (n1, n2) = (
+        Normalisation::of_box(s1.bounds.0, s1.bounds.1),
+        Normalisation::of_box(s2.bounds.0, s2.bounds.1),
+    );
+    let out_box = output_box(s1.bounds, s2.bounds);
+    seconds.silhouettes = t.elapsed().as_secs_f64();
+
+    let (mesh, planar) = match opts.mode {
+        Mode::Free => {
+            let t = Instant::now();
+            let c1 = dense_outline(&s1, &n1, opts.outline_ctrl)?;
+            let c2 = dense_outline(&s2, &n2, opts.outline_ctrl)?;
+            let m = match_curves(&c1, &c2, &opts.matching);
+            let pairs = constraint_pairs(&c1, &c2, &m, opts.samples);
+            seconds.matching = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let capacity = capacity(opts.grid, &pairs.iter().map(|p| p.0).collect::<Vec<_>>())?;
+            let interior = interior_sample(&s1, &n1);
+            let Unfolded {
+                map: fm,
+                pairs,
+                min_det,
+            } = FairMap::solve_without_folds(&pairs, opts.grid, opts.nu, &interior)?;
+            seconds.fair_map = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let mesh = extrude(&base, &v1, |p| out_box.invert(fm.map(n1.apply(p))));
+            seconds.deform = t.elapsed().as_secs_f64();
+            let solver = match &fm.path {
+                SolvePath::Kkt => "kkt".to_string(),
+                SolvePath::LeastSquares { reason, .. } => format!("least-squares: {reason}"),
+            };
+            let planar = Planar {
+                constraints: pairs,
+                residual: fm.max_residual,
+                min_det,
+                min_det_domain: fm.min_jacobian.0,
+                solver,
+                capacity,
+                split_rows: Vec::new(),
+            };
+            (mesh, planar)
+        }
+        Mode::Axis => {
+            let t = Instant::now();
+            let map = AxisMap::new(&s1, &s2, out_box);
+            seconds.matching = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let mesh = extrude(&base, &v1, |p| map.map(p));
+            seconds.deform = t.elapsed().as_secs_f64();
+            let min_det = map.slopes().into_iter().fold(f64::INFINITY, f64::min);
+            let planar = Planar {
+                constraints: Vec::new(),
+                residual: map.max_residual(),
+                min_det,
+                min_det_domain: min_det,
+                solver: "rows".to_string(),
+                capacity: 0,
+                split_rows: map.split_rows(),
+            };
+            (mesh, planar)
+        }
+    };
+
+    let t = Instant::now();
+    let project =
+        |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
+    let target_in_out: Vec<Vec2> = project(target, &v2)
+        .into_iter()
+        .map(|p| out_box.invert(n2.apply(p)))
+        .collect();
+    let zero = |what: &str, v: &ViewFrame| VdmError::ZeroArea {
+        what: what.to_string(),
+        view: v.to_string(),
+    };
+    let cmp1 = compare(
+        &project(&mesh, &v1),
+        &mesh.triangles,
+        &target_in_out,
+        &target.triangles,
+        opts.resolution,
+    )
+    .ok_or_else(|| zero("output mesh", &v1))?;
+    let cmp2 = compare(
+        &project(&mesh, &v2),
+        &mesh.triangles,
+        &project(&base, &v2),
+        &base.triangles,
+        opts.resolution,
+    )
+    .ok_or_else(|| zero("output mesh", &v2))?;
+    let metrics = Metrics {
+        mode: opts.mode,
+        view1: v1.toward.into(),
+        view2: v2.toward.into(),
+        resolution: opts.resolution,
+        grid: opts.grid,
+        samples: opts.samples,
+        samples_used: planar.constraints.len(),
+        iou_view1: cmp1.iou,
+        iou_view2: cmp2.iou,
+        hausdorff_view1: cmp1.hausdorff,
+        hausdorff_view2: cmp2.hausdorff,
+        max_constraint_residual: planar.residual,
+        min_jacobian_det: planar.min_det,
+        min_jacobian_det_domain: planar.min_det_domain,
+        folds: planar.min_det <= 0.0,
+        solver: planar.solver,
+        outline_control_points: planar.capacity,
+        split_rows: planar.split_rows,
+        base_holes: s1.holes,
+        target_holes: s2.holes,
+        base_components: s1.components,
+        target_components: s2.components,
+        volume_ratio: signed_volume(&mesh) / signed_volume(&base),
+        watertight: is_watertight(&mesh),
+        vertices: mesh.vertices.len(),
+        triangles: mesh.triangles.len(),
+        seconds,
+    };
+    let mut result = VdmResult {
+        mesh,
+        metrics,
+        constraints: planar.constraints,
+        images: SilhouetteImages {
+            base_view1: s1.mask,
+            target_view2: s2.mask,
+            output_view1: cmp1.a,
+            output_view2: cmp2.a,
+        },
+    };
+    result.metrics.seconds.metrics = t.elapsed().as_secs_f64();
+    result.metrics.seconds.total = start.elapsed().as_secs_f64();
+    Ok(result)
+}
+
+/// What the planar-map stage reports, in either mode.
+struct Planar {
+    constraints: Vec<Pair>,
+    residual: f64,
+    min_det: f64,
+    min_det_domain: f64,
+    solver: String,
+    capacity: usize,
+    split_rows: Vec<f64>,
+}
+
+/// Pixels per side of the interior sample for the fold-over check.
+const FOLD_CHECK_PIXELS: usize = 192;
+
+/// Normalised centres of a `FOLD_CHECK_PIXELS²`-ish subsample of the covered pixels of `s`.
+fn interior_sample(s: &Silhouette, norm: &Normalisation) -> Vec<Vec2> {
+    let step = (s.mask.width / FOLD_CHECK_PIXELS).max(1);
+    let mut out = Vec::new();
+    for j in (0..s.mask.height).step_by(step) {
+        for i in (0..s.mask.width).step_by(step) {
+            if s.mask.data[j * s.mask.width + i] {
+                let c = Vec2::new(i as f64 + 0.5, j as f64 + 0.5);
+                out.push(norm.apply(s.framing.to_plane(c)));
+            }
+        }
+    }
+    out
+}
+
+/// The silhouette's outline normalised by `norm`, fitted by the periodic cubic spline, sampled
+/// densely (8 points per control point) as an arc-length polyline.
+fn dense_outline(
+    s: &Silhouette,
+    norm: &Normalisation,
+    n_ctrl: usize,
+) -> Result<ArcPolyline, VdmError> {
+    let normalised: Vec<Vec2> = s.outline.iter().map(|&p| norm.apply(p)).collect();
+    let curve = fit_outline(&normalised, n_ctrl)?;
+    Ok(ArcPolyline::ccw(&curve.sample(8 * n_ctrl)))
+}

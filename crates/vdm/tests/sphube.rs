@@ -1,0 +1,48 @@
+//! The paper's sphube (Fig. 8): a sphere that looks like a cube from V1, from built-ins, at the
+//! issue's 1024² resolution, in free and axis mode.
+
+use ffdkit_geom::Vec3;
+use ffdkit_geom::primitives::Primitive;
+use ffdkit_vdm::{Mode, VdmOptions, build};
+
+fn sphube(mode: Mode) -> ffdkit_vdm::VdmResult {
+    let sphere = Primitive::Sphere.mesh(64).unwrap();
+    let cube = Primitive::Cube.mesh(8).unwrap();
+    let opts = VdmOptions {
+        mode,
+        ..VdmOptions::default()
+    };
+    build(&sphere, &cube, Vec3::z(), Vec3::x(), &opts).unwrap()
+}
+
+#[test]
+fn free_mode_sphube_looks_like_a_cube_from_v1() {
+    let r = sphube(Mode::Free);
+    let m = &r.metrics;
+    assert_eq!(m.resolution, 1024);
+    assert!(m.iou_view1 >= 0.97, "IoU from V1 {}", m.iou_view1);
+    assert!(
+        !m.folds && m.min_jacobian_det > 0.0,
+        "min det {}",
+        m.min_jacobian_det
+    );
+    assert_eq!(m.solver, "kkt");
+    assert!(m.max_constraint_residual < 1e-9);
+    assert!(m.samples_used >= 8 && m.samples_used <= 200);
+    assert!(m.watertight);
+}
+
+#[test]
+fn axis_mode_sphube_keeps_the_side_view() {
+    let r = sphube(Mode::Axis);
+    let m = &r.metrics;
+    assert!(m.iou_view1 >= 0.97, "IoU from V1 {}", m.iou_view1);
+    assert!(
+        m.iou_view2 >= 0.99,
+        "IoU from V2 against the original {}",
+        m.iou_view2
+    );
+    assert!(m.min_jacobian_det > 0.0 && !m.folds);
+    assert!(m.split_rows.is_empty());
+    assert!(m.watertight);
+}
