@@ -165,6 +165,32 @@ const ACCEPT_RATIO: f64 = 1e-4;
 /// `ControlFlow::Break(())` stops the solver with [`StopReason::Interrupted`]. Only points that
 /// lower `F` are accepted, so the report's `x` is always the best point seen.
 ///
+/// ```
+/// use std::ops::ControlFlow;
+/// use ffdkit_rsffd::lm::{LeastSquaresProblem, LmOptions, SparseJacobian, minimize};
+///
+/// /// Rosenbrock as least squares: r = (10 (x1 − x0²), 1 − x0), minimum 0 at (1, 1).
+/// struct Rosenbrock;
+/// impl LeastSquaresProblem for Rosenbrock {
+///     fn num_params(&self) -> usize { 2 }
+///     fn num_residuals(&self) -> usize { 2 }
+///     fn residuals(&mut self, x: &[f64], r: &mut [f64]) {
+///         r[0] = 10.0 * (x[1] - x[0] * x[0]);
+///         r[1] = 1.0 - x[0];
+///     }
+///     fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian) {
+///         jac.push(0, 0, -20.0 * x[0]);
+///         jac.push(0, 1, 10.0);
+///         jac.push(1, 0, -1.0);
+///     }
+/// }
+/// let report = minimize(&mut Rosenbrock, &[-1.2, 1.0], &LmOptions::default(), |info| {
+///     if info.iteration > 1000 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+/// })
+/// .unwrap();
+/// assert!((report.x[0] - 1.0).abs() < 1e-8 && (report.x[1] - 1.0).abs() < 1e-8);
+/// ```
+///
 /// # Errors
 /// [`RsffdError::NonFiniteStart`] if the residuals at `x0` are not finite.
 ///
@@ -192,14 +218,12 @@ where
         return Err(RsffdError::NonFiniteStart { cost });
     }
     let initial_cost = cost;
-    let report = |x: &DVector<f64>, cost, iterations, jacobian_evaluations, stop_reason| LmReport {
-        x: x.as_slice().to_vec(),
-        cost,
-        initial_cost,
-        iterations,
-        jacobian_evaluations,
-        stop_reason,
-    };
+    let zero_cost = f64::EPSILON * f64::EPSILON * initial_cost;
+    let (ftol, xtol, gtol) = (
+        options.ftol.max(f64::EPSILON),
+        options.xtol.max(f64::EPSILON),
+        options.gtol.max(f64::EPSILON),
+    );
 
     let mut jac = SparseJacobian::new(m, n);
     let mut trial_r = vec![0.0; m];
@@ -218,140 +242,118 @@ where
         gain_ratio: f64::NAN,
         accepted: false,
     };
-    if callback(&start).is_break() {
-        return Ok(report(&x, cost, 0, 0, StopReason::Interrupted));
-    }
-    let zero_cost = f64::EPSILON * f64::EPSILON * initial_cost;
-    let (ftol, xtol, gtol) = (
-        options.ftol.max(f64::EPSILON),
-        options.xtol.max(f64::EPSILON),
-        options.gtol.max(f64::EPSILON),
-    );
-    if cost == 0.0 {
-        let which = ConvergenceTest::ZeroResidual;
-        return Ok(report(&x, cost, 0, 0, StopReason::Converged { which }));
-    }
-
-    loop {
-        // Linearise at the current (accepted) point.
-        jac.clear();
-        problem.jacobian(x.as_slice(), &mut jac);
-        jacobian_evaluations += 1;
-        let (jtj, jtr) = jac.normal_equations(&r);
-        if !jtr.iter().chain(jtj.iter()).all(|v| v.is_finite()) {
-            return Ok(report(
-                &x,
-                cost,
-                iteration,
-                jacobian_evaluations,
-                StopReason::NumericalFailure,
-            ));
+    let stop_reason = 'solve: {
+        if callback(&start).is_break() {
+            break 'solve StopReason::Interrupted;
         }
-        for k in 0..n {
-            let d = jtj[(k, k)];
-            scale[k] = if jacobian_evaluations == 1 && d == 0.0 {
-                1.0
-            } else {
-                scale[k].max(d)
+        if cost == 0.0 {
+            break 'solve StopReason::Converged {
+                which: ConvergenceTest::ZeroResidual,
             };
         }
-        if gradient_cosine(&jtj, &jtr, cost) <= gtol {
-            let stop = StopReason::Converged {
-                which: ConvergenceTest::Gtol,
-            };
-            return Ok(report(&x, cost, iteration, jacobian_evaluations, stop));
-        }
-        let x_norm = scale.zip_map(&x, |d, xk| d * xk * xk).sum().sqrt();
-
-        // Trial steps with increasing damping until one is accepted.
         loop {
-            if iteration >= options.max_iterations {
-                return Ok(report(
-                    &x,
-                    cost,
+            // Linearise at the current (accepted) point.
+            jac.clear();
+            problem.jacobian(x.as_slice(), &mut jac);
+            jacobian_evaluations += 1;
+            let (jtj, jtr) = jac.normal_equations(&r);
+            if !jtr.iter().chain(jtj.iter()).all(|v| v.is_finite()) {
+                break 'solve StopReason::NumericalFailure;
+            }
+            for k in 0..n {
+                let d = jtj[(k, k)];
+                scale[k] = if jacobian_evaluations == 1 && d == 0.0 {
+                    1.0
+                } else {
+                    scale[k].max(d)
+                };
+            }
+            if gradient_cosine(&jtj, &jtr, cost) <= gtol {
+                break 'solve StopReason::Converged {
+                    which: ConvergenceTest::Gtol,
+                };
+            }
+            let x_norm = scale.zip_map(&x, |d, xk| d * xk * xk).sum().sqrt();
+
+            // Trial steps with increasing damping until one is accepted.
+            loop {
+                if iteration >= options.max_iterations {
+                    break 'solve StopReason::MaxIterations;
+                }
+                let Some(step) = damped_step(&jtj, &jtr, &scale, &mut mu, &mut nu) else {
+                    break 'solve StopReason::NumericalFailure;
+                };
+                iteration += 1;
+                let trial = &x + &step;
+                problem.residuals(trial.as_slice(), &mut trial_r);
+                let trial_cost = sum_of_squares(&trial_r);
+                // Predicted reduction F(x) − ‖r + Jδ‖² = −δᵀg + μ δᵀDδ (g = Jᵀr), as (JᵀJ + μD)δ = −g.
+                let scaled_step_sq = scale.zip_map(&step, |d, s| d * s * s).sum();
+                let predicted = -step.dot(&jtr) + mu * scaled_step_sq;
+                let actual = if trial_cost.is_finite() {
+                    cost - trial_cost
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let gain_ratio = if predicted > 0.0 {
+                    actual / predicted
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let accepted = gain_ratio > ACCEPT_RATIO;
+                let step_norm = scaled_step_sq.sqrt();
+                let cost_before = cost;
+                let info = IterationInfo {
                     iteration,
-                    jacobian_evaluations,
-                    StopReason::MaxIterations,
-                ));
-            }
-            let Some(step) = damped_step(&jtj, &jtr, &scale, &mut mu, &mut nu) else {
-                return Ok(report(
-                    &x,
                     cost,
-                    iteration,
-                    jacobian_evaluations,
-                    StopReason::NumericalFailure,
-                ));
-            };
-            iteration += 1;
-            let trial = &x + &step;
-            problem.residuals(trial.as_slice(), &mut trial_r);
-            let trial_cost = sum_of_squares(&trial_r);
-            // Predicted reduction F(x) − ‖r + Jδ‖² = −δᵀg + μ δᵀDδ  (g = Jᵀr), from (JᵀJ + μD)δ = −g.
-            let scaled_step_sq = scale.zip_map(&step, |d, s| d * s * s).sum();
-            let predicted = -step.dot(&jtr) + mu * scaled_step_sq;
-            let actual = if trial_cost.is_finite() {
-                cost - trial_cost
-            } else {
-                f64::NEG_INFINITY
-            };
-            let gain_ratio = if predicted > 0.0 {
-                actual / predicted
-            } else {
-                f64::NEG_INFINITY
-            };
-            let accepted = gain_ratio > ACCEPT_RATIO;
-            let step_norm = scaled_step_sq.sqrt();
-            let info = IterationInfo {
-                iteration,
-                cost,
-                trial_cost,
-                step_norm,
-                mu,
-                gain_ratio,
-                accepted,
-            };
-            let cost_before = cost;
-            if accepted {
-                x = trial;
-                std::mem::swap(&mut r, &mut trial_r);
-                cost = trial_cost;
-                mu *= (1.0 - (2.0 * gain_ratio - 1.0).powi(3)).max(1.0 / 3.0);
-                nu = 2.0;
-            } else {
-                mu *= nu;
-                nu *= 2.0;
-            }
-            if callback(&IterationInfo { cost, ..info }).is_break() {
-                return Ok(report(
-                    &x,
-                    cost,
-                    iteration,
-                    jacobian_evaluations,
-                    StopReason::Interrupted,
-                ));
-            }
-            let converged = if cost <= zero_cost {
-                Some(ConvergenceTest::ZeroResidual)
-            } else if actual.abs() <= ftol * cost_before
-                && predicted <= ftol * cost_before
-                && gain_ratio <= 2.0
-            {
-                Some(ConvergenceTest::Ftol)
-            } else if step_norm <= xtol * x_norm {
-                Some(ConvergenceTest::Xtol)
-            } else {
-                None
-            };
-            if let Some(which) = converged {
-                let stop = StopReason::Converged { which };
-                return Ok(report(&x, cost, iteration, jacobian_evaluations, stop));
-            }
-            if accepted {
-                break;
+                    trial_cost,
+                    step_norm,
+                    mu,
+                    gain_ratio,
+                    accepted,
+                };
+                if accepted {
+                    x = trial;
+                    std::mem::swap(&mut r, &mut trial_r);
+                    cost = trial_cost;
+                    mu *= (1.0 - (2.0 * gain_ratio - 1.0).powi(3)).max(1.0 / 3.0);
+                    nu = 2.0;
+                } else {
+                    mu *= nu;
+                    nu *= 2.0;
+                }
+                if callback(&IterationInfo { cost, ..info }).is_break() {
+                    break 'solve StopReason::Interrupted;
+                }
+                let which = if cost <= zero_cost {
+                    Some(ConvergenceTest::ZeroResidual)
+                } else if actual.abs() <= ftol * cost_before
+                    && predicted <= ftol * cost_before
+                    && gain_ratio <= 2.0
+                {
+                    Some(ConvergenceTest::Ftol)
+                } else if step_norm <= xtol * x_norm {
+                    Some(ConvergenceTest::Xtol)
+                } else {
+                    None
+                };
+                if let Some(which) = which {
+                    break 'solve StopReason::Converged { which };
+                }
+                if accepted {
+                    break;
+                }
             }
         }
-    }
+    };
+    Ok(LmReport {
+        x: x.as_slice().to_vec(),
+        cost,
+        initial_cost,
+        iterations: iteration,
+        jacobian_evaluations,
+        stop_reason,
+    })
 }
 
 /// `Σ r_i²`.
