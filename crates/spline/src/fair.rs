@@ -182,6 +182,20 @@ impl Fairing {
     ///
     /// Errors: length mismatch, non-finite input, or constraints that leave a zero-energy map
     /// undetermined (for `ν > 0`: fewer than three constraints not on one line).
+    ///
+    /// ```
+    /// use ffdkit_spline::{Fairing, KnotVector, SolvePath, Vector};
+    /// let k = KnotVector::clamped(3, 6).unwrap();
+    /// let fair = Fairing::new(k.clone(), k, [1.0, 2.0, 1.0]);
+    /// // Constraints taken from the affine map (u, v) ↦ (2u + 1, u + v).
+    /// let params = [(0.1, 0.2), (0.8, 0.3), (0.4, 0.9), (0.6, 0.6)];
+    /// let targets: Vec<Vector<2>> =
+    ///     params.iter().map(|&(u, v)| Vector::<2>::new(2.0 * u + 1.0, u + v)).collect();
+    /// let sol = fair.solve(&params, &targets).unwrap();
+    /// assert_eq!(sol.path, SolvePath::Kkt);
+    /// assert!(sol.max_residual < 1e-12 && sol.energy.abs() < 1e-9);
+    /// assert!((sol.surface.eval(0.5, 0.5) - Vector::<2>::new(2.0, 1.0)).norm() < 1e-10);
+    /// ```
     pub fn solve<const D: usize>(
         &self,
         params: &[(f64, f64)],

@@ -54,6 +54,19 @@ pub fn chord_length_params<const D: usize>(points: &[Vector<D>]) -> Vec<f64> {
     }
 }
 
+/// Closed chord-length parameters of a closed polyline (first point not repeated):
+/// `t_j = L_j / L` with `L` including the closing segment, so `t_0 = 0` and all `t_j < 1`.
+/// A polyline of zero length gets uniform parameters `j / m`.
+pub fn closed_chord_length_params<const D: usize>(points: &[Vector<D>]) -> Vec<f64> {
+    let (acc, total) = cumulative_lengths(points, true);
+    let m = points.len();
+    if total > 0.0 {
+        acc.iter().map(|l| l / total).collect()
+    } else {
+        (0..m).map(|j| j as f64 / m as f64).collect()
+    }
+}
+
 /// Errors unless the (finite) `points` are enough spread-out points for `unknowns` control points.
 fn check_data<const D: usize>(points: &[Vector<D>], unknowns: usize) -> Result<(), SplineError> {
     if points.len() < unknowns {
@@ -200,8 +213,18 @@ pub fn fit_curve<const D: usize>(
 }
 
 /// Least-squares fit of a closed (periodic, uniform) curve with `n_ctrl` control points to an
-/// ordered closed polyline (first point not repeated at the end), at closed chord-length
-/// parameters `t_j = L_j / L` (`L` including the closing segment), so `t ∈ [0, 1)`.
+/// ordered closed polyline (first point not repeated at the end), at the
+/// [`closed_chord_length_params`] `t_j = L_j / L` (`L` including the closing segment).
+///
+/// ```
+/// use ffdkit_spline::{fit_periodic, Vector};
+/// let square = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+/// let pts: Vec<Vector<2>> = square.iter().map(|&(x, y)| Vector::<2>::new(x, y)).collect();
+/// let c = fit_periodic(&pts, 3, 4).unwrap();
+/// // Four points, four control points: the cubic interpolates the corners.
+/// assert!((c.eval(0.25) - pts[1]).norm() < 1e-14);
+/// assert!(c.is_periodic() && (c.eval(0.0) - c.eval(1.0)).norm() < 1e-15);
+/// ```
 pub fn fit_periodic<const D: usize>(
     closed_polyline: &[Vector<D>],
     degree: usize,
@@ -210,8 +233,10 @@ pub fn fit_periodic<const D: usize>(
     let mut curve = Curve::periodic(degree, vec![Vector::<D>::zeros(); n_ctrl])?;
     check_finite("point", closed_polyline)?;
     check_data(closed_polyline, n_ctrl)?;
-    let (acc, total) = cumulative_lengths(closed_polyline, true);
-    let rows: Vec<_> = acc.iter().map(|l| curve.basis_weights(l / total)).collect();
+    let rows: Vec<_> = closed_chord_length_params(closed_polyline)
+        .into_iter()
+        .map(|t| curve.basis_weights(t))
+        .collect();
     let ctrl = least_squares(&rows, n_ctrl, closed_polyline)?;
     curve.set_control_points(ctrl)?;
     Ok(curve)

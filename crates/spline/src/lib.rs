@@ -29,7 +29,7 @@ pub mod tolerance;
 pub use curve::{Curve, Curve2, Curve3};
 pub use error::SplineError;
 pub use fair::{FairSolution, Fairing, SolvePath};
-pub use fit::{chord_length_params, fit_curve, fit_periodic};
+pub use fit::{chord_length_params, closed_chord_length_params, fit_curve, fit_periodic};
 pub use knots::{KnotVector, MAX_DEGREE, MAX_ORDER};
 pub use project::Projection;
 pub use reparam::{FitOptions, FitResult, fit_reparametrised};

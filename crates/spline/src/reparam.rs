@@ -70,6 +70,15 @@ fn rms_error<const D: usize>(curve: &Curve<D>, points: &[Vector<D>], params: &[f
 ///
 /// Errors as [`fit_curve`] for the first fit; a later refit whose system turns singular ends the
 /// iteration with the best curve so far.
+///
+/// ```
+/// use ffdkit_spline::{fit_reparametrised, FitOptions, Vector};
+/// // Samples of the parabola (x, x²) bunched towards x = 0: chord length is a poor start.
+/// let pts: Vec<Vector<2>> =
+///     (0..40).map(|j| (j as f64 / 39.0).powi(3)).map(|x| Vector::<2>::new(x, x * x)).collect();
+/// let fit = fit_reparametrised(&pts, &FitOptions::new(2, 3)).unwrap();
+/// assert!(fit.rms < 0.1 * fit.rms_history[0]);
+/// ```
 pub fn fit_reparametrised<const D: usize>(
     points: &[Vector<D>],
     options: &FitOptions<D>,

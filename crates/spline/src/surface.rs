@@ -139,6 +139,14 @@ impl<const D: usize> Surface<D> {
 impl Surface<2> {
     /// The identity map: control points at the Greville abscissae `P_{i,j} = (ξ_i, η_j)`, so
     /// `S(u, v) = (u, v)` exactly (linear precision of B-splines).
+    ///
+    /// ```
+    /// use ffdkit_spline::{KnotVector, Surface};
+    /// let s = Surface::identity(KnotVector::clamped(3, 7).unwrap(), KnotVector::clamped(2, 4).unwrap());
+    /// let p = s.eval(0.3, 0.8);
+    /// assert!((p.x - 0.3).abs() < 1e-15 && (p.y - 0.8).abs() < 1e-15);
+    /// assert!((s.jacobian_det(0.3, 0.8) - 1.0).abs() < 1e-13);
+    /// ```
     pub fn identity(ku: KnotVector, kv: KnotVector) -> Self {
         let (gu, gv) = (ku.greville(), kv.greville());
         let ctrl = gu
