@@ -461,6 +461,55 @@ impl TimberConstraints {
         }
     }
 
+    /// The Jacobian of [`TimberConstraints::residuals`] with respect to the timber's parameters
+    /// (control points, twist angles), by the chain rule through the state:
+    /// ```text
+    /// ∂r_i/∂q_k = Σ_s ∂r_i/∂state_s · dstate[(s, k)]
+    /// ```
+    /// `dstate` is `12 n_d × p` (rows as in [`STATE_PER_POINT`], e.g. from differencing the
+    /// deformed discrete frames), `columns[k]` the global column of parameter `k`; `rows` (one per
+    /// residual, cleared first) receive `(columns[k], ∂r_i/∂q_k)` for the non-zero entries.
+    ///
+    /// # Panics
+    /// If the shapes disagree (bugs in the caller).
+    pub fn param_jacobian(
+        &self,
+        current: &[FramePoint],
+        params: &ConstraintParams,
+        dstate: &nalgebra::DMatrix<f64>,
+        columns: &[usize],
+        rows: &mut [Vec<(usize, f64)>],
+    ) {
+        assert_eq!(
+            dstate.nrows(),
+            STATE_PER_POINT * self.num_points(),
+            "dstate must have 12 rows per point"
+        );
+        assert_eq!(
+            dstate.ncols(),
+            columns.len(),
+            "one global column per parameter"
+        );
+        self.jacobian(current, params, rows);
+        let mut acc = vec![0.0; columns.len()];
+        for row in rows.iter_mut() {
+            acc.iter_mut().for_each(|v| *v = 0.0);
+            for &(s, v) in row.iter() {
+                for (a, d) in acc.iter_mut().zip(dstate.row(s).iter()) {
+                    *a += v * d;
+                }
+            }
+            row.clear();
+            row.extend(
+                columns
+                    .iter()
+                    .zip(&acc)
+                    .filter(|(_, v)| **v != 0.0)
+                    .map(|(&c, &v)| (c, v)),
+            );
+        }
+    }
+
     /// The constraint terms of `current`: `f_tel`, `f_uel`, `f_bnd`, `ε_cons`, the largest
     /// deviations and the number of violated thresholds.
     pub fn summary(&self, current: &[FramePoint], params: &ConstraintParams) -> ConstraintSummary {

@@ -363,3 +363,52 @@ fn degenerate_rest_states_are_errors() {
         Err(RsffdError::DegenerateRest { point: 4, .. })
     ));
 }
+
+#[test]
+fn param_jacobian_is_the_chain_rule_through_the_state() {
+    // The state an affine function of 5 parameters: state(q) = s0 + A q.
+    let rest = timber(6, 0.3, 0.2);
+    let tc = TimberConstraints::new(&rest).unwrap();
+    let p = ConstraintParams {
+        sigmoid_a: 20.0,
+        ..ConstraintParams::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let s0 = flatten(&timber(6, 0.45, 0.35));
+    let a = nalgebra::DMatrix::<f64>::from_fn(s0.len(), 5, |_, _| rng.random_range(-0.05..0.05));
+    let q0 = [0.1, -0.2, 0.3, 0.05, -0.1];
+    let state = |q: &[f64]| -> Vec<FramePoint> {
+        let dq = nalgebra::DVector::from_column_slice(q);
+        let s: Vec<f64> = (&a * dq).iter().zip(&s0).map(|(d, s)| s + d).collect();
+        unflatten(&s)
+    };
+    let columns = [40, 41, 7, 8, 100];
+    let mut rows = vec![Vec::new(); tc.num_residuals()];
+    tc.param_jacobian(&state(&q0), &p, &a, &columns, &mut rows);
+    let h = 1e-6;
+    let mut checked = 0;
+    for k in 0..5 {
+        let (mut qp, mut qm) = (q0, q0);
+        qp[k] += h;
+        qm[k] -= h;
+        let (rp, rm) = (
+            residuals(&tc, &state(&qp), &p),
+            residuals(&tc, &state(&qm), &p),
+        );
+        for (i, row) in rows.iter().enumerate() {
+            let an: f64 = row
+                .iter()
+                .filter(|(c, _)| *c == columns[k])
+                .map(|(_, v)| v)
+                .sum();
+            let fd = (rp[i] - rm[i]) / (2.0 * h);
+            assert!(
+                (fd - an).abs() <= 1e-6 * (1.0 + an.abs()),
+                "row {i} param {k}: analytic {an}, fd {fd}"
+            );
+            checked += usize::from(an.abs() > 1e-3);
+        }
+    }
+    assert!(checked > 20, "too few non-trivial derivatives ({checked})");
+    assert!(rows.iter().flatten().all(|(c, _)| columns.contains(c)));
+}
