@@ -7,10 +7,13 @@
 //! | `.stl` | ✓ ASCII and binary ([`stl`], `stl_io`) | ✓ binary | triangles (`f32`, vertices welded on reading) |
 //! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | — | points, intensity, colour |
 //! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, intensity, colour, classification, GPS time |
+//! | `.glb` | — | ✓ ([`gltf`], export only, not dispatched here) | points or triangles, colour |
 //!
 //! Every reader returns a [`Geometry`]: a [`PointCloud`] (the points or mesh vertices with their
 //! properties) plus triangles, empty for scan formats. Every writer goes through
-//! [`atomic::write_atomic`], so a failed write leaves no file behind.
+//! [`atomic::write_atomic`], so a failed write leaves no file behind. [`Format::dropped_properties`]
+//! says what a format cannot store; LAS keeps positions to within half its chosen scale
+//! (see [`las`]), every other format exactly.
 
 pub mod atomic;
 pub mod e57;
