@@ -12,8 +12,8 @@
 //! Every reader returns a [`Geometry`]: a [`PointCloud`] (the points or mesh vertices with their
 //! properties) plus triangles, empty for scan formats. Every writer goes through
 //! [`atomic::write_atomic`], so a failed write leaves no file behind. [`Format::dropped_properties`]
-//! says what a format cannot store; LAS keeps positions to within half its chosen scale
-//! (see [`las`]), every other format exactly.
+//! says what a format cannot store. Positions survive exactly in PLY (at their stored precision)
+//! and OBJ, at `f32` in STL, to within half the chosen scale in LAS (see [`las`]).
 
 pub mod atomic;
 pub mod e57;
