@@ -119,7 +119,11 @@ pub struct PointCloud {
 impl PointCloud {
     /// A cloud of bare positions, stored as `f64`.
     pub fn from_positions(positions: Vec<Vec3>) -> Self {
-        PointCloud { positions, properties: Vec::new(), position_scalar: Scalar::F64 }
+        PointCloud {
+            positions,
+            properties: Vec::new(),
+            position_scalar: Scalar::F64,
+        }
     }
 
     /// Number of points.
@@ -141,11 +145,18 @@ impl PointCloud {
     /// as the positions. `what` names the data in the error (usually the file path).
     pub fn validate(&self, what: &str) -> Result<(), GeomError> {
         if self.positions.is_empty() {
-            return Err(GeomError::Degenerate { what: what.into(), message: "the cloud has no points".into() });
+            return Err(GeomError::Degenerate {
+                what: what.into(),
+                message: "the cloud has no points".into(),
+            });
         }
         for (index, p) in self.positions.iter().enumerate() {
             if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
-                return Err(GeomError::NonFinite { what: what.into(), index, value });
+                return Err(GeomError::NonFinite {
+                    what: what.into(),
+                    index,
+                    value,
+                });
             }
         }
         for prop in &self.properties {
@@ -173,5 +184,9 @@ impl PointCloud {
 /// Axis-aligned bounding box `(min, max)` of `points`, or `None` when there are none.
 pub fn bounds_of(points: &[Vec3]) -> Option<(Vec3, Vec3)> {
     let first = *points.first()?;
-    Some(points.iter().fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))))
+    Some(
+        points
+            .iter()
+            .fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))),
+    )
 }

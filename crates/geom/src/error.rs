@@ -54,11 +54,17 @@ pub enum GeomError {
 impl GeomError {
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        GeomError::Io { path: path.into(), source }
+        GeomError::Io {
+            path: path.into(),
+            source,
+        }
     }
 
     /// A format error in `path`.
     pub fn parse(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
-        GeomError::Parse { path: path.into(), message: message.into() }
+        GeomError::Parse {
+            path: path.into(),
+            message: message.into(),
+        }
     }
 }

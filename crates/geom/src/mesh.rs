@@ -16,24 +16,41 @@ pub struct TriMesh {
 impl TriMesh {
     /// A mesh from its parts (not validated; see [`TriMesh::validate`]).
     pub fn new(vertices: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Self {
-        TriMesh { vertices, triangles }
+        TriMesh {
+            vertices,
+            triangles,
+        }
     }
 
     /// Checks: at least one triangle, finite vertices, indices in range. `what` names the data.
     pub fn validate(&self, what: &str) -> Result<(), GeomError> {
         if self.triangles.is_empty() {
-            return Err(GeomError::Degenerate { what: what.into(), message: "the mesh has no triangles".into() });
+            return Err(GeomError::Degenerate {
+                what: what.into(),
+                message: "the mesh has no triangles".into(),
+            });
         }
         for (index, p) in self.vertices.iter().enumerate() {
             if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
-                return Err(GeomError::NonFinite { what: what.into(), index, value });
+                return Err(GeomError::NonFinite {
+                    what: what.into(),
+                    index,
+                    value,
+                });
             }
         }
         let n = self.vertices.len();
-        if let Some((t, tri)) = self.triangles.iter().enumerate().find(|(_, tri)| tri.iter().any(|&i| i as usize >= n)) {
+        if let Some((t, tri)) = self
+            .triangles
+            .iter()
+            .enumerate()
+            .find(|(_, tri)| tri.iter().any(|&i| i as usize >= n))
+        {
             return Err(GeomError::Degenerate {
                 what: what.into(),
-                message: format!("triangle {t} refers to vertex {tri:?}, but there are only {n} vertices"),
+                message: format!(
+                    "triangle {t} refers to vertex {tri:?}, but there are only {n} vertices"
+                ),
             });
         }
         Ok(())
