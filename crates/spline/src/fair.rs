@@ -285,7 +285,12 @@ impl Fairing {
     /// KKT solve with `G` scaled to unit max entry (`C` has entries in `[0, 1]`).
     fn solve_kkt(&self, c: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, SplineError> {
         let (n, f, d) = (self.gram.nrows(), c.nrows(), q.ncols());
-        let scale = self.gram.amax();
+        // ν = 0 gives G = 0: nothing to scale.
+        let scale = if self.gram.amax() > 0.0 {
+            self.gram.amax()
+        } else {
+            1.0
+        };
         let mut k = DMatrix::<f64>::zeros(n + f, n + f);
         k.view_mut((0, 0), (n, n)).copy_from(&(&self.gram / scale));
         k.view_mut((n, 0), (f, n)).copy_from(c);
@@ -299,14 +304,21 @@ impl Fairing {
         Ok(sol.rows(0, n).into_owned())
     }
 
-    /// `(G / w + CᵀC) x = Cᵀ q` with `w = FALLBACK_DATA_WEIGHT · trace(G) / trace(CᵀC)`.
+    /// `(G / w + CᵀC) x = Cᵀ q` with `w = FALLBACK_DATA_WEIGHT · trace(G) / trace(CᵀC)`
+    /// (`w = 1` when `G = 0`).
     fn solve_least_squares(
         &self,
         c: &DMatrix<f64>,
         q: &DMatrix<f64>,
     ) -> Result<(DMatrix<f64>, f64), SplineError> {
         let ctc = c.transpose() * c;
-        let weight = FALLBACK_DATA_WEIGHT * self.gram.trace() / ctc.trace();
+        // G = 0 (ν = 0): plain least squares, any positive weight.
+        let trace_g = self.gram.trace();
+        let weight = if trace_g > 0.0 {
+            FALLBACK_DATA_WEIGHT * trace_g / ctc.trace()
+        } else {
+            1.0
+        };
         let a = &self.gram / weight + ctc;
         let chol = a.cholesky().ok_or(SplineError::SingularSystem {
             what: "fairing least squares",
@@ -548,6 +560,26 @@ mod tests {
             bilinear((0.3, 0.9)).as_slice(),
             epsilon = 1e-10
         );
+    }
+
+    /// `ν = 0` leaves no energy: with more constraints than control points the fallback is plain
+    /// least squares, which still reproduces affine data exactly.
+    #[test]
+    fn zero_energy_weights_reduce_to_plain_least_squares() {
+        let (ku, kv) = grid(4);
+        let fair = Fairing::new(ku, kv, [0.0; 3]);
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let params = spread_params(&mut rng, 6, 6);
+        let targets: Vec<_> = params.iter().map(|&p| affine(p)).collect();
+        let sol = fair.solve(&params, &targets).unwrap();
+        assert_eq!(
+            sol.path,
+            SolvePath::LeastSquares {
+                reason: "36 constraints exceed the 16 control points".into(),
+                weight: 1.0
+            }
+        );
+        assert_is_affine(&sol.surface);
     }
 
     #[test]
