@@ -18,10 +18,12 @@
 //! R_0 = I,   R_{k+1} = polar(H + μ R_k),   μ = ROLL_DAMPING · ‖H‖_F,   k < ROLL_ITERATIONS
 //! ```
 //!
-//! A rigid motion is a fixed point (`polar(Q S + μ Q) = Q`), and the error in the roll shrinks by
-//! `μ / (σ_2 + σ_3 + μ)` per step (`σ_k` the singular values of `H`): exact (to rounding) for any
-//! control polygon that spans a plane, e.g. a 12 m plank bent by 0.6 m, and close to the rotation
-//! nearest the identity — the smallest swing, no roll — when the polygon is a line.
+//! A rigid motion is a fixed point (`polar(Q S + μ Q) = Q`), and the error in the roll about the
+//! polygon's long axis shrinks by `r = 2μ / (σ_2 + σ_3 + 2μ)` per step (`σ_k` the singular values
+//! of `H`), so `r^ROLL_ITERATIONS` of it remains. A 12 m plank bent by 0.6 m has `r ≈ 0.024`:
+//! rigid motions are exact to ~1e-13. A straighter one, bent by 6 cm (`r ≈ 0.71`), follows 93 %
+//! of a rigid roll about its chord (tested) and leaves the rest to the twist angles. A straight
+//! polygon gets the rotation nearest the identity — the smallest swing, no roll.
 
 use ffdkit_geom::Vec3;
 use nalgebra::Matrix3;
@@ -135,6 +137,31 @@ mod tests {
         let r = carry_rotation(&p, &q);
         let roll = (r * Vec3::z()).dot(&Vec3::y()).abs();
         assert!(roll < 1e-3, "roll {roll}");
+    }
+
+    /// Roll angle about x that `carry_rotation` recovers for a rigid roll `psi` of `p` about x.
+    fn recovered_roll(p: &[Vec3], psi: f64) -> f64 {
+        let q = Rotation3::from_axis_angle(&Vec3::x_axis(), psi);
+        let moved: Vec<Vec3> = p.iter().map(|x| q * x).collect();
+        let r = carry_rotation(p, &moved);
+        (r * Vec3::y()).z.atan2((r * Vec3::y()).y)
+    }
+
+    #[test]
+    fn rigid_rolls_are_followed_as_far_as_the_bend_determines_them() {
+        let sagitta = |s: f64| -> Vec<Vec3> {
+            bent_plank()
+                .iter()
+                .map(|p| Vec3::new(p.x, p.y * s / 0.6, 0.0))
+                .collect()
+        };
+        // Bent by 0.6 m: r ≈ 0.024, r⁸ ≈ 1e-13.
+        assert!((recovered_roll(&sagitta(0.6), 0.5) - 0.5).abs() < 1e-12);
+        // Bent by 6 cm: r ≈ 0.71, r⁸ ≈ 7 % of the roll is left to the twist angles.
+        let left = 1.0 - recovered_roll(&sagitta(0.06), 0.5) / 0.5;
+        assert!(left > 0.05 && left < 0.08, "{left}");
+        // Straight: no roll at all.
+        assert!(recovered_roll(&sagitta(0.0), 0.5).abs() < 1e-12);
     }
 
     proptest! {
