@@ -244,6 +244,24 @@ fn relative_rotation(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {
 ///
 /// Residual layout (`1 + 4 (n_d − 1)` rows): the total-elasticity term, then the `n_d − 1`
 /// uniform-elasticity terms, then for each segment `j` its three bending terms `l = 1, 2, 3`.
+///
+/// ```
+/// use ffdkit_geom::Vec3;
+/// use ffdkit_rsffd::constraints::{ConstraintParams, TimberConstraints, sigmoid};
+/// use nalgebra::Matrix3;
+///
+/// // A straight timber of 4 m, stretched by 1 %: Δξ = 0.01 exceeds ξ_th = 0.005.
+/// let rest: Vec<_> = (0..5).map(|j| (Vec3::new(j as f64, 0.0, 0.0), Matrix3::identity())).collect();
+/// let stretched: Vec<_> = rest.iter().map(|(c, l)| (c * 1.01, *l)).collect();
+/// let tc = TimberConstraints::new(&rest).unwrap();
+/// let p = ConstraintParams::default();
+/// let s = tc.summary(&stretched, &p);
+/// assert_eq!(s.total_violations, 1);
+/// assert!((s.f_tel - sigmoid(p.sigmoid_a, 0.01 - p.total_threshold)).abs() < 1e-9);
+/// let mut r = vec![0.0; tc.num_residuals()];
+/// tc.residuals(&stretched, &p, &mut r);
+/// assert!((r.iter().map(|v| v * v).sum::<f64>() - s.cost).abs() < 1e-12);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimberConstraints {
     rest_length: f64,
