@@ -527,6 +527,21 @@ mod tests {
     }
 
     #[test]
+    fn all_parameters_fixed_converges_at_once() {
+        let mut problem = Shifted {
+            target: vec![1.0, 2.0],
+        };
+        let mut sub = ParamSubset::new(&mut problem, vec![0.0, 0.0], Vec::new());
+        let rep = minimize(&mut sub, &[], &LmOptions::default(), |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        let which = super::ConvergenceTest::Gtol;
+        assert_eq!(rep.stop_reason, StopReason::Converged { which });
+        assert_eq!((rep.iterations, rep.cost), (0, 1.0 + 4.0 + 4.0));
+    }
+
+    #[test]
     fn non_finite_start_is_an_error() {
         let mut problem = Shifted {
             target: vec![1.0, 2.0],
