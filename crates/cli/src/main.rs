@@ -25,6 +25,8 @@ enum Command {
     Convert(cmd::convert::Args),
     /// Print point/vertex counts, bounds and properties of a geometry file.
     Info(cmd::info::Args),
+    /// Make a view-dependent model: M1 deformed to show M2's silhouette from V1 (VDM 2007).
+    Vdm(cmd::vdm::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Convert(args) => cmd::convert::run(args),
         Command::Info(args) => cmd::info::run(args),
+        Command::Vdm(args) => cmd::vdm::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,214 @@
+//! `ffdkit vdm --base M1 --view1 +z --target M2 --view2 +x --out OUT.obj`: a view-dependent
+//! model [VDM 2007] — M1 deformed so that from V1 it shows M2's silhouette seen from V2, while
+//! from V2 it still shows its own.
+//!
+//! Writes `OUT` (OBJ, PLY or STL by extension), `OUT.json` (parameters and metrics), and PNG
+//! silhouettes `OUT.base-view1.png`, `OUT.target-view2.png`, `OUT.output-view1.png`,
+//! `OUT.output-view2.png` beside it. Everything is computed before anything is written; on a
+//! failure the files already written by this run are removed.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use ffdkit_geom::TriMesh;
+use ffdkit_geom::image::Image;
+use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_geom::io::{self, Encoding, Format, Geometry};
+use ffdkit_geom::primitives::Primitive;
+use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
+use serde::Serialize;
+
+/// Arguments of `ffdkit vdm`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The mesh to deform (M1): a PLY/OBJ/STL file or `builtin:NAME[?res=N]` (sphere, cube,
+    /// cylinder, cone, torus, tri-prism).
+    #[arg(long)]
+    pub base: String,
+    /// The view the output shows the target's silhouette from: +x -x +y -y +z -z or a,b,c.
+    #[arg(long, default_value = "+z", allow_hyphen_values = true)]
+    pub view1: String,
+    /// The mesh whose silhouette the output takes on (M2), a file or `builtin:NAME[?res=N]`.
+    #[arg(long)]
+    pub target: String,
+    /// The view the target is seen from, and from which the output keeps M1's own silhouette.
+    #[arg(long, default_value = "+x", allow_hyphen_values = true)]
+    pub view2: String,
+    /// Output mesh (.obj, .ply or .stl); OUT.json and the PNGs go beside it.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Silhouette raster resolution, pixels per side, in [64, 16384].
+    #[arg(long, default_value_t = 1024)]
+    pub resolution: usize,
+    /// Fair-map control grid, control points per side.
+    #[arg(long, default_value_t = 16)]
+    pub grid: usize,
+    /// Constraint samples along the outlines.
+    #[arg(long, default_value_t = 200)]
+    pub samples: usize,
+    /// `free`: the paper's fair planar map; `axis`: vertices move only along V2, so the view
+    /// from V2 stays exactly as it was.
+    #[arg(long, default_value = "free")]
+    pub mode: Mode,
+    /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming.
+    #[arg(long, value_name = "N")]
+    pub subdivide: Option<usize>,
+    /// Accept views that are not orthogonal (free mode only).
+    #[arg(long)]
+    pub allow_oblique: bool,
+    /// Resolution of built-in shapes without `?res=N`.
+    #[arg(long, default_value_t = Primitive::DEFAULT_RESOLUTION)]
+    pub builtin_resolution: usize,
+}
+
+/// What `OUT.json` holds.
+#[derive(Serialize)]
+struct RunRecord<'a> {
+    base: &'a str,
+    target: &'a str,
+    output: String,
+    images: [String; 4],
+    metrics: &'a Metrics,
+}
+
+/// Builds the model and writes its files.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let format = Format::from_path(&args.out)?;
+    if !format.holds_triangles() {
+        bail!(
+            "{}: {} stores points only; write the model as .obj, .ply or .stl",
+            args.out.display(),
+            format.name()
+        );
+    }
+    for input in [&args.base, &args.target] {
+        if !input.starts_with("builtin:") && same_file(Path::new(input), &args.out) {
+            bail!(
+                "{}: refusing to overwrite an input; choose another --out",
+                args.out.display()
+            );
+        }
+    }
+    let view1 = parse_view(&args.view1, "view1")?;
+    let view2 = parse_view(&args.view2, "view2")?;
+    let opts = VdmOptions {
+        resolution: args.resolution,
+        grid: args.grid,
+        samples: args.samples,
+        mode: args.mode,
+        subdivide: args.subdivide,
+        allow_oblique: args.allow_oblique,
+        ..VdmOptions::default()
+    };
+    opts.validate()?;
+    let base = load(&args.base, args.builtin_resolution)?;
+    let target = load(&args.target, args.builtin_resolution)?;
+    let result = build(&base, &target, view1, view2, &opts)?;
+
+    let json_path = args.out.with_extension("json");
+    let names = ["base-view1", "target-view2", "output-view1", "output-view2"];
+    let png_paths = names.map(|n| args.out.with_extension(format!("{n}.png")));
+    let im = &result.images;
+    let pngs = [
+        &im.base_view1,
+        &im.target_view2,
+        &im.output_view1,
+        &im.output_view2,
+    ]
+    .map(|m| Image::from_mask(m, 0, 255).encode_png());
+    let record = RunRecord {
+        base: &args.base,
+        target: &args.target,
+        output: file_name(&args.out),
+        images: png_paths.clone().map(|p| file_name(&p)),
+        metrics: &result.metrics,
+    };
+    let json = serde_json::to_string_pretty(&record)? + "\n";
+
+    let mut written: Vec<PathBuf> = Vec::new();
+    let outcome = (|| -> anyhow::Result<()> {
+        let geometry = Geometry::from_mesh(result.mesh.clone());
+        io::write(
+            &args.out,
+            &geometry.cloud,
+            &geometry.triangles,
+            Encoding::Binary,
+        )?;
+        written.push(args.out.clone());
+        write_atomic(&json_path, |w| w.write_all(json.as_bytes()))?;
+        written.push(json_path.clone());
+        for (path, png) in png_paths.iter().zip(pngs) {
+            let bytes = png.with_context(|| format!("{}: encoding PNG", path.display()))?;
+            write_atomic(path, |w| w.write_all(&bytes))?;
+            written.push(path.clone());
+        }
+        Ok(())
+    })();
+    if let Err(e) = outcome {
+        for p in &written {
+            let _ = std::fs::remove_file(p);
+        }
+        return Err(e);
+    }
+    let m = &result.metrics;
+    println!(
+        "{}: {} vertices, {} triangles ({} mode, {:.2} s)",
+        args.out.display(),
+        m.vertices,
+        m.triangles,
+        m.mode,
+        m.seconds.total
+    );
+    println!(
+        "IoU from V1 vs target {:.4}, from V2 vs original {:.4}; Hausdorff {:.4} / {:.4} of the diagonal; min det {:.3}{}",
+        m.iou_view1,
+        m.iou_view2,
+        m.hausdorff_view1,
+        m.hausdorff_view2,
+        m.min_jacobian_det,
+        if m.folds { " (folds over!)" } else { "" }
+    );
+    println!("{}", json_path.display());
+    for p in &png_paths {
+        println!("{}", p.display());
+    }
+    Ok(())
+}
+
+/// A mesh from a file or from `builtin:NAME[?res=N]`.
+fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
+    let Some(rest) = spec.strip_prefix("builtin:") else {
+        let path = Path::new(spec);
+        return Ok(io::read(path)?.into_mesh(path)?);
+    };
+    let (name, res) = match rest.split_once('?') {
+        None => (rest, default_res),
+        Some((name, query)) => {
+            let value = query
+                .strip_prefix("res=")
+                .and_then(|v| v.parse::<usize>().ok());
+            match value {
+                Some(r) => (name, r),
+                None => bail!(
+                    "{spec}: cannot read {query:?}; write builtin:{name}?res=N with N a whole number"
+                ),
+            }
+        }
+    };
+    Ok(name.parse::<Primitive>()?.mesh(res)?)
+}
+
+/// The last component of `p`, for the JSON record.
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// True when `a` and `b` name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}

@@ -1,0 +1,233 @@
+//! `ffdkit vdm` run as a user would: outputs and metrics, one-line errors with exit code 2, and
+//! nothing written on failure.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use ffdkit_geom::Vec3;
+use ffdkit_geom::io;
+use ffdkit_geom::primitives::is_watertight;
+
+fn ffdkit(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
+        .current_dir(dir)
+        .arg("vdm")
+        .args(args)
+        .output()
+        .expect("running ffdkit")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn sphube_from_builtins_writes_mesh_metrics_and_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = ffdkit(
+        dir.path(),
+        &[
+            "--base",
+            "builtin:sphere?res=64",
+            "--view1",
+            "+z",
+            "--target",
+            "builtin:cube",
+            "--view2",
+            "+x",
+            "--out",
+            "s.obj",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        files_in(dir.path()),
+        [
+            "s.base-view1.png",
+            "s.json",
+            "s.obj",
+            "s.output-view1.png",
+            "s.output-view2.png",
+            "s.target-view2.png"
+        ]
+    );
+    let record = json(&dir.path().join("s.json"));
+    let m = &record["metrics"];
+    assert_eq!(m["resolution"], 1024);
+    assert_eq!(m["mode"], "free");
+    assert!(m["iou_view1"].as_f64().unwrap() >= 0.97, "{m}");
+    assert_eq!(m["folds"], false);
+    let mesh = io::read(&dir.path().join("s.obj"))
+        .unwrap()
+        .into_mesh(Path::new("s.obj"))
+        .unwrap();
+    assert_eq!(mesh.vertices.len() as u64, m["vertices"].as_u64().unwrap());
+    assert!(is_watertight(&mesh));
+    // The picture of the output from V1 is a PNG of the raster size.
+    let png = std::fs::read(dir.path().join("s.output-view1.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 1024);
+}
+
+#[test]
+fn axis_mode_keeps_the_view_from_v2_and_reads_files() {
+    let dir = tempfile::tempdir().unwrap();
+    // The base from a file (a builtin written as PLY), the output as STL.
+    let cyl = ffdkit_geom::primitives::Primitive::Cylinder
+        .mesh(48)
+        .unwrap();
+    let g = io::Geometry::from_mesh(cyl);
+    io::write(
+        &dir.path().join("cyl.ply"),
+        &g.cloud,
+        &g.triangles,
+        io::Encoding::Binary,
+    )
+    .unwrap();
+    let out = ffdkit(
+        dir.path(),
+        &[
+            "--base",
+            "cyl.ply",
+            "--view1",
+            "-y",
+            "--target",
+            "builtin:tri-prism",
+            "--view2",
+            "+z",
+            "--out",
+            "a.stl",
+            "--mode",
+            "axis",
+            "--resolution",
+            "512",
+            "--subdivide",
+            "8",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let m = json(&dir.path().join("a.json"))["metrics"].clone();
+    assert_eq!(m["mode"], "axis");
+    assert!(m["iou_view2"].as_f64().unwrap() >= 0.99, "{m}");
+    assert!(m["iou_view1"].as_f64().unwrap() >= 0.95, "{m}");
+    let mesh = io::read(&dir.path().join("a.stl"))
+        .unwrap()
+        .into_mesh(Path::new("a.stl"))
+        .unwrap();
+    assert!(
+        is_watertight(&mesh),
+        "STL round trip (welded on reading) keeps the mesh closed"
+    );
+    // Axis mode moves vertices only along V2 = z: x and y of every vertex stay on the cylinder's
+    // subdivided surface, i.e. within its radius.
+    assert!(
+        mesh.vertices
+            .iter()
+            .all(|v| Vec3::new(v.x, v.y, 0.0).norm() <= 1.0 + 1e-5)
+    );
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("points.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
+    std::fs::write(
+        dir.path().join("nan.obj"),
+        "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    // Each case: options replacing the defaults below (by name), and a phrase the error must hold.
+    let defaults = [
+        ("--base", "builtin:sphere"),
+        ("--target", "builtin:cube"),
+        ("--out", "o.obj"),
+    ];
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--view1", "0,0,0"], "cannot be normalised"),
+        (vec!["--view2", "+w"], "cannot read view"),
+        (vec!["--view2", "1,0,0.2"], "--allow-oblique"),
+        (
+            vec!["--view2", "1,0,0.2", "--allow-oblique", "--mode", "axis"],
+            "axis mode needs orthogonal views",
+        ),
+        (vec!["--view2", "-z"], "parallel"),
+        (vec!["--resolution", "32"], "outside [64, 16384]"),
+        (vec!["--resolution", "20000"], "outside [64, 16384]"),
+        (
+            vec!["--samples", "300"],
+            "use at most 256 samples or a grid of at least 18",
+        ),
+        (vec!["--grid", "2"], "grid 2"),
+        (vec!["--subdivide", "0"], "subdivide"),
+        (
+            vec!["--view1", "+x", "--target", "points.obj"],
+            "points.obj",
+        ),
+        (vec!["--target", "nan.obj"], "not finite"),
+        (vec!["--target", "builtin:teapot"], "unknown built-in shape"),
+        (vec!["--target", "builtin:cube?res=x"], "res=N"),
+        (vec!["--out", "o.las"], "points only"),
+    ];
+    for (extra, needle) in cases {
+        let mut args: Vec<&str> = Vec::new();
+        for (name, value) in defaults {
+            if !extra.contains(&name) {
+                args.extend([name, value]);
+            }
+        }
+        args.extend(&extra);
+        let out = ffdkit(dir.path(), &args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{extra:?}: one line: {err}"
+        );
+        assert!(err.contains(needle), "{extra:?}: {err:?} lacks {needle:?}");
+        assert_eq!(
+            files_in(dir.path()),
+            ["nan.obj", "points.obj"],
+            "{extra:?} left files"
+        );
+    }
+}
+
+#[test]
+fn flat_target_seen_edge_on_has_zero_area() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("flat.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let out = ffdkit(
+        dir.path(),
+        &[
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "flat.obj",
+            "--view2",
+            "+x",
+            "--out",
+            "o.obj",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("zero area"), "{}", stderr(&out));
+    assert_eq!(files_in(dir.path()), ["flat.obj"]);
+}
