@@ -1,5 +1,6 @@
 //! Arc length of curves: `L(a, b) = ∫_a^b ‖C'(t)‖ dt`, by adaptive Gauss–Legendre quadrature on
-//! each knot span (the integrand is smooth inside a span).
+//! each knot span (the integrand is smooth inside a span), to a relative accuracy of
+//! [`ARC_LENGTH_RELATIVE`] per span.
 
 use crate::curve::Curve;
 use crate::quadrature::{gauss_legendre, integrate};
@@ -28,7 +29,15 @@ impl<const D: usize> Curve<D> {
         cuts.windows(2)
             .map(|w| {
                 let whole = integrate(&rule, w[0], w[1], speed);
-                adaptive(&rule, &speed, w[0], w[1], whole, ARC_LENGTH_MAX_DEPTH)
+                let tol = ARC_LENGTH_RELATIVE * whole.abs();
+                adaptive(
+                    &rule,
+                    &speed,
+                    (w[0], w[1]),
+                    whole,
+                    tol,
+                    ARC_LENGTH_MAX_DEPTH,
+                )
             })
             .sum()
     }
@@ -61,23 +70,25 @@ impl<const D: usize> Curve<D> {
     }
 }
 
-/// Bisects `[a, b]` until the two halves agree with the whole to [`ARC_LENGTH_RELATIVE`].
+/// Bisects `[a, b]` until the two halves agree with the whole to `tol` (each half then gets
+/// `tol / 2`, so the error bound of the pieces adds up to the span's).
 fn adaptive(
     rule: &(Vec<f64>, Vec<f64>),
     f: &impl Fn(f64) -> f64,
-    a: f64,
-    b: f64,
+    (a, b): (f64, f64),
     whole: f64,
+    tol: f64,
     depth: usize,
 ) -> f64 {
     let m = 0.5 * (a + b);
     let left = integrate(rule, a, m, f);
     let right = integrate(rule, m, b, f);
     let both = left + right;
-    if depth == 0 || (both - whole).abs() <= ARC_LENGTH_RELATIVE * both.abs() {
+    if depth == 0 || (both - whole).abs() <= tol {
         return both;
     }
-    adaptive(rule, f, a, m, left, depth - 1) + adaptive(rule, f, m, b, right, depth - 1)
+    adaptive(rule, f, (a, m), left, 0.5 * tol, depth - 1)
+        + adaptive(rule, f, (m, b), right, 0.5 * tol, depth - 1)
 }
 
 #[cfg(test)]
@@ -143,5 +154,18 @@ mod tests {
             c.arc_length_between(0.9, 1.0) + c.arc_length_between(0.0, 0.1),
             max_relative = 1e-12
         );
+    }
+
+    /// The curve turns back inside its span (`‖C'‖` has a kink, adaptive bisection must
+    /// converge onto it): the quadratic Bézier (0,0), (−⅓,0), (⅓,0) is `x(t) = t² − ⅔t`, whose
+    /// length is `∫₀¹ |2t − ⅔| dt = 5/9` (the turn at `t = ⅓` is no bisection point).
+    #[test]
+    fn turning_back_inside_a_span_converges() {
+        let ctrl = [0.0, -1.0 / 3.0, 1.0 / 3.0]
+            .iter()
+            .map(|&x| Vector::<2>::new(x, 0.0))
+            .collect();
+        let c = Curve2::clamped(2, ctrl).unwrap();
+        assert_relative_eq!(c.arc_length(), 5.0 / 9.0, max_relative = 1e-12);
     }
 }

@@ -14,7 +14,7 @@ pub const PROJECTION_SAMPLES_PER_SPAN: usize = 8;
 pub const ARC_LENGTH_RELATIVE: f64 = 1e-13;
 
 /// Maximum bisection depth of adaptive arc-length integration.
-pub const ARC_LENGTH_MAX_DEPTH: usize = 30;
+pub const ARC_LENGTH_MAX_DEPTH: usize = 24;
 
 /// Relative rank tolerance: a singular value (or pivot) `σ` counts as zero when
 /// `σ ≤ RANK_RELATIVE · σ_max`.
