@@ -1,4 +1,4 @@
-//! The physical constraints on a timber's deformation [Ariga et al. 2024, Sect. 4.2–4.3,
+//! The physical constraints on a timber's deformation [RS-FFD, Sect. 4.2–4.3,
 //! Eq. 14–21]: total elasticity, uniform elasticity and bending, each turned into least-squares
 //! residuals through a sigmoid.
 //!
@@ -20,7 +20,10 @@
 //! rotation of Eq. 16 about frame `j`'s own axes is `L_j L_{j+1}ᵀ` (entry `(a, b) = l_{j,a}·l_{j+1,b}`)
 //! — the paper's formula read with the basis vectors as columns. Unlike the world-frame product
 //! `L_jᵀ L_{j+1}`, it does not change when the whole timber moves rigidly, so a rigid move costs
-//! nothing (a test below). Angle differences are wrapped to `(−π, π]`.
+//! nothing (`tests/constraints.rs`). Angle differences are wrapped to `(−π, π]`.
+//!
+//! References: "[RS-FFD, Eq. N]" is seed 000, "Virtual Restoration of Ancient Wooden Ships Through
+//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (`shared/seeds/000_*.txt`).
 
 use ffdkit_geom::Vec3;
 use nalgebra::Matrix3;
@@ -28,7 +31,7 @@ use nalgebra::Matrix3;
 use crate::RsffdError;
 
 /// A discrete directrix point `c_j` and its frame `L_j`, whose ROWS are `l1` (tangent), `l2`
-/// (generator), `l3 = l1 × l2` [Ariga et al. 2024, Eq. 6].
+/// (generator), `l3 = l1 × l2` [RS-FFD, Eq. 6].
 pub type FramePoint = (Vec3, Matrix3<f64>);
 
 /// Number of state entries per discrete point in [`TimberConstraints::jacobian`]'s columns: the
@@ -102,7 +105,7 @@ impl Default for ConstraintParams {
     }
 }
 
-/// `ς_a(x) = 1/(1 + e^(−ax))` [Ariga et al. 2024, Sect. 4.3], evaluated without overflow for any
+/// `ς_a(x) = 1/(1 + e^(−ax))` [RS-FFD, Sect. 4.3], evaluated without overflow for any
 /// `a·x`.
 pub fn sigmoid(a: f64, x: f64) -> f64 {
     let z = a * x;
@@ -130,7 +133,7 @@ pub fn sigmoid_residual(w: f64, a: f64, x: f64) -> (f64, f64) {
 }
 
 /// The 3-2-1 Euler angles `[θ1, θ2, θ3]` of a rotation `m = R_3(θ3) R_2(θ2) R_1(θ1)`, where
-/// `R_k(θ)` turns by `θ` about the `k`-th coordinate axis [Ariga et al. 2024, Eq. 16]:
+/// `R_k(θ)` turns by `θ` about the `k`-th coordinate axis [RS-FFD, Eq. 16]:
 /// ```text
 /// θ1 = atan2(m21, m22) ∈ (−π, π]     θ2 = −asin(m20) ∈ [−π/2, π/2]     θ3 = atan2(m10, m00) ∈ (−π, π]
 /// ```

@@ -4,7 +4,7 @@
 //! ```text
 //! F(x) = Σ_i r_i(x)²          x ∈ Rⁿ, r ∈ Rᵐ
 //! ```
-//! (the form of [Moré et al. 1981] and of Eq. 22 in [Ariga et al. 2024], whose terms are sums of
+//! (the form of [Moré et al. 1981] and of Eq. 22 in [RS-FFD], whose terms are sums of
 //! squared residuals). Each iteration solves, by Cholesky,
 //! ```text
 //! (JᵀJ + μ D) δ = −Jᵀr          D = diag(JᵀJ), kept as a running maximum [Moré 1978]
@@ -21,6 +21,11 @@
 //! No crate fits 400+ parameters with sparse rows (DESIGN.md), hence this one; JᵀJ is dense
 //! `n × n`, fine up to a few thousand parameters. Parameters held fixed are left out of the
 //! problem with [`ParamSubset`].
+//!
+//! References: [Moré et al. 1981] Moré, Garbow & Hillstrom, "Testing unconstrained optimization
+//! software", ACM TOMS 7(1); [Moré 1978] "The Levenberg–Marquardt algorithm: implementation and
+//! theory", LNM 630; [Nielsen 1999] "Damping parameter in Marquardt's method", IMM-REP-1999-05;
+//! [RS-FFD] seed 000 (`shared/seeds/000_*.txt`).
 
 mod jacobian;
 mod subset;
@@ -55,7 +60,7 @@ pub trait LeastSquaresProblem {
 }
 
 /// Tolerances and limits of [`minimize`]. Defaults: MINPACK's `sqrt(ε_machine)` for ftol and
-/// xtol, gtol 0 (as MINPACK), the paper's 10 000 iterations [Ariga et al. 2024, Table 1].
+/// xtol, gtol 0 (as MINPACK), the paper's 10 000 iterations [RS-FFD, Table 1].
 /// Tolerances below the machine epsilon ε act as ε (MINPACK's "no further improvement possible"
 /// tests, reported here as convergence).
 #[derive(Debug, Clone, PartialEq)]

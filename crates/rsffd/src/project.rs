@@ -39,6 +39,9 @@
 //! [`Project::load`] parses and validates everything before anything runs; each problem is a
 //! typed [`RsffdError`] printing as one line that names the file and line or the component.
 //! Point clouds are not read here (their paths are kept and checked to exist).
+//!
+//! References: "[RS-FFD, Eq. N]" is seed 000, "Virtual Restoration of Ancient Wooden Ships Through
+//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (`shared/seeds/000_*.txt`).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -56,7 +59,7 @@ use pairs::inline_pairs;
 pub use pairs::read_pairs_csv;
 
 /// The `[parameters]` table: the values in force for a run. Every key is optional; the defaults
-/// are the paper's [Ariga et al. 2024, Table 1 and Sect. 5.3]. Serialises (serde) as written in
+/// are the paper's [RS-FFD, Table 1 and Sect. 5.3]. Serialises (serde) as written in
 /// the project file, for the run report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
