@@ -218,50 +218,18 @@ impl Fairing {
             });
         }
         check_finite("target", targets)?;
-        let n = self.gram.nrows();
-        let f = params.len();
-        let mut surface = Surface::new(
-            self.ku.clone(),
-            self.kv.clone(),
-            vec![Vector::<D>::zeros(); n],
-        )?;
-        let mut c = DMatrix::<f64>::zeros(f, n);
-        for (k, &(u, v)) in params.iter().enumerate() {
-            for (i, w) in surface.basis_weights(u, v) {
-                c[(k, i)] += w;
-            }
-        }
-        let q = DMatrix::<f64>::from_fn(f, D, |k, d| targets[k][d]);
-        if self.null_space.ncols() > 0 {
-            let pinned = if f == 0 {
-                0
-            } else {
-                numerical_rank(&(&c * &self.null_space).svd(false, false), RANK_RELATIVE)
-            };
-            if pinned < self.null_space.ncols() {
-                return Err(SplineError::SingularSystem {
-                    what: "fairing solve",
-                    remedy: "the constraints leave a zero-energy (affine) map free; add at least \
-                             three constraints that do not lie on one line",
-                });
-            }
-        }
-        let fallback = if f > n {
-            Some(format!("{f} constraints exceed the {n} control points"))
-        } else {
-            let rank = numerical_rank(&c.clone().svd(false, false), CONSTRAINT_RANK_RELATIVE);
-            (rank < f).then(|| {
-                format!("constraint matrix has rank {rank} < {f} constraints (duplicated, conflicting or nearly dependent)")
-            })
-        };
-        let (x, path) = match fallback {
+        let c = self.constraint_matrix(params);
+        let q = DMatrix::<f64>::from_fn(params.len(), D, |k, d| targets[k][d]);
+        self.check_zero_energy_pinned(&c)?;
+        let (x, path) = match fallback_reason(&c) {
             None => (self.solve_kkt(&c, &q)?, SolvePath::Kkt),
             Some(reason) => {
                 let (x, weight) = self.solve_least_squares(&c, &q)?;
                 (x, SolvePath::LeastSquares { reason, weight })
             }
         };
-        surface = Surface::new(
+        let n = c.ncols();
+        let surface = Surface::new(
             self.ku.clone(),
             self.kv.clone(),
             (0..n)
@@ -280,6 +248,42 @@ impl Fairing {
             max_residual,
             energy,
         })
+    }
+
+    /// `C[k][i·nv + j] = N_i(u_k) N_j(v_k)`, shape `f × N`.
+    fn constraint_matrix(&self, params: &[(f64, f64)]) -> DMatrix<f64> {
+        let n = self.gram.nrows();
+        let template = Surface::new(
+            self.ku.clone(),
+            self.kv.clone(),
+            vec![Vector::<1>::zeros(); n],
+        )
+        .expect("a zero grid on valid knot vectors");
+        let mut c = DMatrix::<f64>::zeros(params.len(), n);
+        for (k, &(u, v)) in params.iter().enumerate() {
+            for (i, w) in template.basis_weights(u, v) {
+                c[(k, i)] += w;
+            }
+        }
+        c
+    }
+
+    /// Errors unless the constraints determine every zero-energy map: `C · Z` of full column rank.
+    fn check_zero_energy_pinned(&self, c: &DMatrix<f64>) -> Result<(), SplineError> {
+        let k = self.null_space.ncols();
+        let pinned = if k == 0 || c.nrows() == 0 {
+            0
+        } else {
+            numerical_rank(&(c * &self.null_space).svd(false, false), RANK_RELATIVE)
+        };
+        if pinned < k {
+            return Err(SplineError::SingularSystem {
+                what: "fairing solve",
+                remedy: "the constraints leave a zero-energy (affine) map free; add at least \
+                         three constraints that do not lie on one line",
+            });
+        }
+        Ok(())
     }
 
     /// KKT solve with `G` scaled to unit max entry (`C` has entries in `[0, 1]`).
@@ -326,6 +330,22 @@ impl Fairing {
         })?;
         Ok((chol.solve(&(c.transpose() * q)), weight))
     }
+}
+
+/// Why the KKT system cannot be used for constraint matrix `c` (`f × N`), if it cannot: more
+/// constraints than control points, or numerical rank below `f` at [`CONSTRAINT_RANK_RELATIVE`].
+fn fallback_reason(c: &DMatrix<f64>) -> Option<String> {
+    let (f, n) = c.shape();
+    if f > n {
+        return Some(format!("{f} constraints exceed the {n} control points"));
+    }
+    let rank = numerical_rank(&c.clone().svd(false, false), CONSTRAINT_RANK_RELATIVE);
+    (rank < f).then(|| {
+        format!(
+            "constraint matrix has rank {rank} < {f} constraints \
+             (duplicated, conflicting or nearly dependent)"
+        )
+    })
 }
 
 #[cfg(test)]
