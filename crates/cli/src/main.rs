@@ -23,6 +23,12 @@ struct Cli {
 enum Command {
     /// Convert a geometry file to another format, chosen by the output's extension.
     Convert(cmd::convert::Args),
+    /// Deform a timber by new directrix control points and twist angles (RS-FFD).
+    Deform(cmd::deform::Args),
+    /// Fit a timber's ruled surface (directrix + generator) and write it as JSON (RS-FFD).
+    Fit(cmd::fit::Args),
+    /// Straighten a timber's directrix, keeping its length by default (RS-FFD, Exp. 2).
+    Flatten(cmd::flatten::Args),
     /// Print point/vertex counts, bounds and properties of a geometry file.
     Info(cmd::info::Args),
     /// Make a view-dependent model: M1 deformed to show M2's silhouette from V1 (VDM 2007).
@@ -33,6 +39,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Convert(args) => cmd::convert::run(args),
+        Command::Deform(args) => cmd::deform::run(args),
+        Command::Fit(args) => cmd::fit::run(args),
+        Command::Flatten(args) => cmd::flatten::run(args),
         Command::Info(args) => cmd::info::run(args),
         Command::Vdm(args) => cmd::vdm::run(args),
     };

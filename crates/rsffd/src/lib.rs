@@ -15,8 +15,8 @@
 //! - [`lm`]: Levenberg–Marquardt on the normal equations, for problems with sparse Jacobian rows.
 //! - [`project`]: the assembly project file (TOML): parameters, components, correspondences.
 //! - [`error`]: the crate's error type [`RsffdError`].
-//! - [`ruled`]: the rest ruled surface (directrix, generator, frames, rest length); [`file`] is
-//!   its JSON form.
+//! - [`ruled`]: the rest ruled surface (directrix, generator, frames, rest length);
+//!   [`fit`] estimates it from a cloud; [`file`] is its JSON form.
 //! - [`embed`]: a cloud's foot-point parameters and local coordinates (embed once).
 //! - [`deform`]: deformation by control points, twist and anisotropy ([`twist`], [`carry`]).
 //! - [`flatten`]: straightening a timber's directrix (Exp. 2).
@@ -27,6 +27,7 @@ pub mod deform;
 pub mod embed;
 pub mod error;
 pub mod file;
+pub mod fit;
 pub mod flatten;
 pub mod lm;
 pub mod project;

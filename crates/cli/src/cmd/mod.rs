@@ -1,5 +1,8 @@
 //! One module per subcommand, each with an `Args` (clap) and a `run`.
 
 pub mod convert;
+pub mod deform;
+pub mod fit;
+pub mod flatten;
 pub mod info;
 pub mod vdm;

@@ -1,0 +1,124 @@
+//! `ffdkit fit CLOUD --out RULED.json`: fits a timber's rest ruled surface (RS-FFD, Sect. 3.1).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use ffdkit_geom::io::{self, atomic::write_atomic};
+use ffdkit_rsffd::fit::FitSettings;
+use ffdkit_rsffd::ruled::{RuledOptions, RuledSurface, SkeletonMethod};
+use ffdkit_rsffd::twist::TwistWeights;
+
+/// Skeleton choice on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Skeleton {
+    /// L1-medial skeleton (the paper's).
+    L1,
+    /// Slice centroids along the principal axis (fast, gently bent planks only).
+    Slices,
+}
+
+/// Twist weighting on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Weights {
+    /// Inverse-distance weights summing to one (default).
+    Normalised,
+    /// The paper's literal Eq. 8 (weights sum to more than one).
+    Paper,
+}
+
+/// Fit options shared by `ffdkit fit` and `ffdkit flatten`.
+#[derive(clap::Args, Debug)]
+pub struct FitArgs {
+    /// Directrix degree.
+    #[arg(long, default_value_t = 3)]
+    pub degree: usize,
+    /// Directrix control points.
+    #[arg(long, default_value_t = 4)]
+    pub control_points: usize,
+    /// Discrete points along the directrix (lengths and constraints).
+    #[arg(long, default_value_t = 100)]
+    pub discrete_points: usize,
+    /// Medial skeleton the directrix is fitted to.
+    #[arg(long, value_enum, default_value_t = Skeleton::L1)]
+    pub skeleton: Skeleton,
+    /// Expansion rates r1,r2,r3 along the fibre, radial and tangential directions (Eq. 11).
+    #[arg(long, value_name = "R1,R2,R3", value_delimiter = ',', default_values_t = [1.0, 5.0, 10.0])]
+    pub anisotropy: Vec<f64>,
+    /// How the control points' twist angles are averaged along the directrix (Eq. 8).
+    #[arg(long, value_enum, default_value_t = Weights::Normalised)]
+    pub twist_weights: Weights,
+}
+
+impl FitArgs {
+    /// The library settings for these options.
+    pub fn settings(&self) -> anyhow::Result<FitSettings> {
+        let &[r1, r2, r3] = self.anisotropy.as_slice() else {
+            anyhow::bail!(
+                "--anisotropy takes three comma-separated rates R1,R2,R3, got {}",
+                self.anisotropy.len()
+            );
+        };
+        Ok(FitSettings {
+            degree: self.degree,
+            control_points: self.control_points,
+            discrete_points: self.discrete_points,
+            skeleton: match self.skeleton {
+                Skeleton::L1 => SkeletonMethod::L1,
+                Skeleton::Slices => SkeletonMethod::Slices,
+            },
+            options: RuledOptions {
+                anisotropy: [r1, r2, r3],
+                twist_weights: match self.twist_weights {
+                    Weights::Normalised => TwistWeights::Normalised,
+                    Weights::Paper => TwistWeights::Paper,
+                },
+            },
+            ..FitSettings::default()
+        })
+    }
+}
+
+/// Arguments of `ffdkit fit`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The timber's point cloud (PLY, OBJ, STL, E57, LAS/LAZ).
+    pub cloud: PathBuf,
+    /// The ruled surface to write (JSON).
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub fit: FitArgs,
+}
+
+/// Reads `path` and fits its ruled surface.
+pub fn fit_cloud(
+    path: &Path,
+    fit: &FitArgs,
+) -> anyhow::Result<(ffdkit_geom::PointCloud, RuledSurface)> {
+    let settings = fit.settings()?;
+    let cloud = io::read_cloud(path)?;
+    let ruled = RuledSurface::fit(&cloud.positions, &settings)
+        .with_context(|| format!("{}", path.display()))?;
+    Ok((cloud, ruled))
+}
+
+/// Writes `json` to `path` atomically.
+pub fn write_json(path: &Path, json: &impl serde::Serialize) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(json)?;
+    write_atomic(path, |w| w.write_all(text.as_bytes()))?;
+    Ok(())
+}
+
+/// Fits the ruled surface of `args.cloud` and writes it to `args.out`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
+    write_json(&args.out, &ruled)?;
+    eprintln!(
+        "ffdkit: fitted {} points: directrix length {:.6}, {} control points, {} skeleton points",
+        cloud.len(),
+        ruled.length(),
+        ruled.directrix().control_points().len(),
+        ruled.skeleton().len()
+    );
+    Ok(())
+}

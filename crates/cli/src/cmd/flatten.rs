@@ -1,0 +1,53 @@
+//! `ffdkit flatten CLOUD --out OUT [--ruled-out RULED.json] [--projection]`: straightens a
+//! timber's directrix (RS-FFD, Exp. 2), keeping its length unless `--projection`.
+
+use std::path::PathBuf;
+
+use ffdkit_geom::io;
+use ffdkit_rsffd::flatten::{FlattenMode, flatten};
+
+use super::deform::deform_cloud;
+use super::fit::{FitArgs, fit_cloud, write_json};
+
+/// Arguments of `ffdkit flatten`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The timber's point cloud (PLY, OBJ, STL, E57, LAS/LAZ).
+    pub cloud: PathBuf,
+    /// The flattened cloud to write (same points, order and properties; normals rotated).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also write the fitted rest ruled surface (JSON).
+    #[arg(long)]
+    pub ruled_out: Option<PathBuf>,
+    /// The paper's plain projection of the control points onto the line (shortens bent timbers)
+    /// instead of keeping the directrix length.
+    #[arg(long)]
+    pub projection: bool,
+    #[command(flatten)]
+    pub fit: FitArgs,
+}
+
+/// Fits, flattens and writes `args.out` (and `args.ruled_out`), reporting the length change.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
+    let mode = if args.projection {
+        FlattenMode::Projection
+    } else {
+        FlattenMode::KeepLength
+    };
+    let flat = flatten(&ruled, mode)?;
+    let out = deform_cloud(&cloud, &ruled, &flat.params)?;
+    if let Some(path) = &args.ruled_out {
+        write_json(path, &ruled)?;
+    }
+    io::write_cloud(&args.out, &out)?;
+    eprintln!(
+        "ffdkit: flattened {} points: directrix length {:.6} -> {:.6} ({:+.4} %)",
+        cloud.len(),
+        flat.length_before,
+        flat.length_after,
+        100.0 * flat.length_change()
+    );
+    Ok(())
+}
