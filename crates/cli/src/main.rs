@@ -5,6 +5,7 @@
 
 mod cmd;
 mod plot;
+mod report;
 
 use std::process::ExitCode;
 
@@ -31,6 +32,8 @@ enum Command {
     Flatten(cmd::flatten::Args),
     /// Print point/vertex counts, bounds and properties of a geometry file.
     Info(cmd::info::Args),
+    /// Write RUN_DIR/report.html for an assembly or vdm run (self-contained, works offline).
+    Report(cmd::report::Args),
     /// Make a view-dependent model: M1 deformed to show M2's silhouette from V1 (VDM 2007).
     Vdm(cmd::vdm::Args),
 }
@@ -43,6 +46,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => cmd::fit::run(args),
         Command::Flatten(args) => cmd::flatten::run(args),
         Command::Info(args) => cmd::info::run(args),
+        Command::Report(args) => cmd::report::run(args),
         Command::Vdm(args) => cmd::vdm::run(args),
     };
     match result {

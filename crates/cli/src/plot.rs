@@ -12,10 +12,9 @@
 //! Bars and histograms are drawn as rectangles on `f64` axes, so only `line_series` is needed
 //! besides the two backends.
 
-use std::path::Path;
 use std::sync::Once;
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use ffdkit_geom::image::{Channels, Image};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -122,16 +121,6 @@ impl Plot<'_> {
         })
     }
 
-    /// Writes `STEM.svg` and `STEM.png`.
-    pub fn write(&self, stem: &Path) -> Result<()> {
-        let text = self.svg()?;
-        let svg = stem.with_extension("svg");
-        ffdkit_geom::io::atomic::write_atomic(&svg, |w| w.write_all(text.as_bytes()))
-            .with_context(|| format!("writing {}", svg.display()))?;
-        self.png()?.write_png(&stem.with_extension("png"))?;
-        Ok(())
-    }
-
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         root.fill(&WHITE)?;
         match *self {
@@ -184,14 +173,11 @@ fn convergence<DB: DrawingBackend>(
 ) -> Drawn<DB> {
     let (top, bottom) = root.split_vertically(SIZE.1 / 2);
     let last = rows.iter().map(|r| r.iteration).max().unwrap_or(1).max(1) as f64;
-    let panels: [(
-        &DrawingArea<DB, Shift>,
-        &str,
-        fn(&HistoryRow) -> f64,
-        RGBColor,
-    ); 2] = [
-        (&top, "ε_reg (mean distance)", |r| r.mean_distance, AFTER),
-        (&bottom, "constraint cost", |r| r.constraint_cost, OUTSIDE),
+    let mean: fn(&HistoryRow) -> f64 = |r| r.mean_distance;
+    let cost: fn(&HistoryRow) -> f64 = |r| r.constraint_cost;
+    let panels = [
+        (&top, "ε_reg (mean distance)", mean, AFTER),
+        (&bottom, "constraint cost", cost, OUTSIDE),
     ];
     for (area, name, value, colour) in panels {
         let (lo, hi) = span(rows.iter().map(value), true);
@@ -434,7 +420,7 @@ mod tests {
     }
 
     #[test]
-    fn png_plots_are_not_blank_and_files_are_written() {
+    fn png_plots_are_not_blank() {
         let h = history();
         let c = changes();
         let d = [0.1, 0.2];
@@ -460,19 +446,6 @@ mod tests {
                 .count();
             assert!(dark > 500, "{plot:?}: too little text/axis ink ({dark} px)");
         }
-        let dir = tempfile::tempdir().unwrap();
-        let stem = dir.path().join("conv");
-        Plot::Convergence(&h).write(&stem).unwrap();
-        assert!(
-            std::fs::read(stem.with_extension("png"))
-                .unwrap()
-                .starts_with(b"\x89PNG")
-        );
-        assert!(
-            std::fs::read_to_string(stem.with_extension("svg"))
-                .unwrap()
-                .contains("ε_reg")
-        );
     }
 
     #[test]

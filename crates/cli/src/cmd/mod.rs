@@ -5,4 +5,5 @@ pub mod deform;
 pub mod fit;
 pub mod flatten;
 pub mod info;
+pub mod report;
 pub mod vdm;

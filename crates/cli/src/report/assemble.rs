@@ -1,0 +1,400 @@
+//! The report of an `ffdkit assemble` run directory.
+//!
+//! Reads (issue 4, item 3): `report.json` (`components` with `name`, `points`, `initial_length`,
+//! `final_length`, `length_change_pct`; `mean_distance_initial/final`, `overlaps_initial/final`,
+//! `iterations`, `converged`, `stop_reason`, `seconds`, `parameters`), `history.csv`
+//! (`iteration,mean_distance,constraint_cost,overlaps`) and `components/NAME.ply`. Optional keys
+//! of `report.json` widen the report: `project` (the project file, absolute or relative to the
+//! run directory: its component clouds are the "before" state, its pairs the initial distances),
+//! `distances_initial` and `distances_final` (one distance per correspondence pair, input units:
+//! the Fig. 15 histogram).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use ffdkit_geom::PointCloud;
+use ffdkit_geom::render::{Item, Paint, Preset, Shape, palette};
+use ffdkit_rsffd::project::Project;
+use serde_json::Value;
+
+use super::{
+    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_json, fmt_num,
+    read_json, render_png, timings_of, viewer,
+};
+use crate::plot::{HistoryRow, LengthChange, Plot};
+
+/// Keys of `report.json` shown elsewhere than in the results table.
+const STRUCTURED: [&str; 6] = [
+    "components",
+    "parameters",
+    "seconds",
+    "project",
+    "distances_initial",
+    "distances_final",
+];
+
+/// The paper's ξ_th in percent, used when `parameters.total_elasticity` is absent.
+const DEFAULT_THRESHOLD_PCT: f64 = 0.5;
+
+/// Whether `dir` holds an assembly run (`report.json` with a `components` list).
+pub fn is_assembly(dir: &Path) -> bool {
+    read_json(&dir.join("report.json"))
+        .map(|v| v.get("components").is_some_and(Value::is_array))
+        .unwrap_or(false)
+}
+
+/// One row of the component table.
+struct ComponentRow {
+    name: String,
+    cells: Vec<String>,
+    change_pct: f64,
+}
+
+fn component_rows(report: &Value, path: &Path) -> Result<Vec<ComponentRow>> {
+    let list = report["components"]
+        .as_array()
+        .expect("checked by is_assembly");
+    list.iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let name = c["name"]
+                .as_str()
+                .with_context(|| format!("{}: components[{i}] has no name", path.display()))?
+                .to_string();
+            let cells = [
+                "points",
+                "initial_length",
+                "final_length",
+                "length_change_pct",
+            ]
+            .iter()
+            .map(|k| c.get(*k).map(fmt_json).unwrap_or_else(|| "–".into()))
+            .collect();
+            let change_pct = c["length_change_pct"].as_f64().unwrap_or(f64::NAN);
+            Ok(ComponentRow {
+                name,
+                cells,
+                change_pct,
+            })
+        })
+        .collect()
+}
+
+/// Parses `history.csv` (columns found by header name).
+pub fn read_history(path: &Path) -> Result<Vec<HistoryRow>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines().enumerate();
+    let header: Vec<&str> = match lines.next() {
+        Some((_, h)) => h.split(',').map(str::trim).collect(),
+        None => bail!("{}: empty file; expected a header line", path.display()),
+    };
+    let col = |name: &str| {
+        header.iter().position(|h| *h == name).with_context(|| {
+            format!(
+                "{}: no `{name}` column in the header `{}`",
+                path.display(),
+                header.join(",")
+            )
+        })
+    };
+    let (it, md, cc, ov) = (
+        col("iteration")?,
+        col("mean_distance")?,
+        col("constraint_cost")?,
+        col("overlaps")?,
+    );
+    lines
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, line)| {
+            let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+            let bad = || {
+                format!(
+                    "{}:{}: expected {} numeric columns",
+                    path.display(),
+                    n + 1,
+                    header.len()
+                )
+            };
+            let num = |k: usize| {
+                cells
+                    .get(k)
+                    .and_then(|c| c.parse::<f64>().ok())
+                    .with_context(bad)
+            };
+            Ok(HistoryRow {
+                iteration: num(it)? as usize,
+                mean_distance: num(md)?,
+                constraint_cost: num(cc)?,
+                overlaps: num(ov)? as usize,
+            })
+        })
+        .collect()
+}
+
+/// A list of numbers under `key`, if present.
+fn numbers(report: &Value, key: &str) -> Option<Vec<f64>> {
+    report
+        .get(key)?
+        .as_array()?
+        .iter()
+        .map(Value::as_f64)
+        .collect()
+}
+
+/// The project file named by `report.json`, resolved against the run directory.
+fn project_path(dir: &Path, report: &Value) -> Option<PathBuf> {
+    let p = PathBuf::from(report.get("project")?.as_str()?);
+    Some(if p.is_absolute() { p } else { dir.join(p) })
+}
+
+/// The palette colour of component `name` (its index in the table).
+fn colour(rows: &[ComponentRow], name: &str) -> [u8; 3] {
+    palette(rows.iter().position(|r| r.name == name).unwrap_or(0))
+}
+
+/// Render items: every cloud as points in its component's colour.
+fn items<'a>(clouds: &'a [(String, PointCloud)], rows: &[ComponentRow]) -> Vec<Item<'a>> {
+    clouds
+        .iter()
+        .map(|(name, c)| Item {
+            shape: Shape::Points(&c.positions),
+            paint: Paint::Solid(colour(rows, name)),
+        })
+        .collect()
+}
+
+/// Viewer objects: every cloud as points in its component's colour.
+fn objects<'a>(clouds: &'a [(String, PointCloud)], rows: &[ComponentRow]) -> Vec<SceneObject<'a>> {
+    clouds
+        .iter()
+        .map(|(name, c)| (name.clone(), colour(rows, name), &c.positions[..], &[][..]))
+        .collect()
+}
+
+/// Reads the assembly run in `dir`.
+pub fn collect(dir: &Path) -> Result<ReportData> {
+    let report_path = dir.join("report.json");
+    let report = read_json(&report_path)?;
+    let mut notes = Vec::new();
+    let rows = component_rows(&report, &report_path)?;
+
+    let mut summary = Vec::new();
+    if let (Some(a), Some(b)) = (
+        report["mean_distance_initial"].as_f64(),
+        report["mean_distance_final"].as_f64(),
+    ) && a > 0.0
+    {
+        summary.push((
+            "ε_reg reduction".into(),
+            format!("{} %", fmt_num(100.0 * (1.0 - b / a))),
+        ));
+    }
+    if let Value::Object(map) = &report {
+        for (k, v) in map
+            .iter()
+            .filter(|(k, _)| !STRUCTURED.contains(&k.as_str()))
+        {
+            flatten_json(k, v, &mut summary);
+        }
+    }
+    let mut parameters = Vec::new();
+    flatten_json("", &report["parameters"], &mut parameters);
+    parameters.retain(|(k, _)| !k.is_empty());
+    let threshold_pct = report["parameters"]["total_elasticity"]
+        .as_f64()
+        .map_or(DEFAULT_THRESHOLD_PCT, |x| 100.0 * x);
+
+    let table = Table {
+        caption: format!(
+            "Components (length change band ±{} %)",
+            fmt_num(threshold_pct)
+        ),
+        header: [
+            "component",
+            "points",
+            "initial length",
+            "final length",
+            "change %",
+        ]
+        .map(String::from)
+        .to_vec(),
+        flagged: rows
+            .iter()
+            .map(|r| r.change_pct.abs() > threshold_pct)
+            .collect(),
+        rows: rows
+            .iter()
+            .map(|r| {
+                std::iter::once(r.name.clone())
+                    .chain(r.cells.clone())
+                    .collect()
+            })
+            .collect(),
+    };
+
+    // Clouds after (the run's output) and before (the project's inputs).
+    let mut after = Vec::new();
+    for r in &rows {
+        let p = dir.join("components").join(format!("{}.ply", r.name));
+        match ffdkit_geom::io::read_cloud(&p) {
+            Ok(c) => after.push((r.name.clone(), c)),
+            Err(e) => notes.push(format!("component {} not shown: {e}", r.name)),
+        }
+    }
+    let project = match project_path(dir, &report) {
+        Some(p) => match Project::load(&p) {
+            Ok(project) => Some(project),
+            Err(e) => {
+                notes.push(format!("before state not shown: {e}"));
+                None
+            }
+        },
+        None => {
+            notes.push(
+                "report.json names no `project`: before state and initial distances not shown"
+                    .into(),
+            );
+            None
+        }
+    };
+    let mut before: Vec<(String, PointCloud)> = Vec::new();
+    if let Some(project) = &project {
+        for c in &project.components {
+            match ffdkit_geom::io::read_cloud(&c.points) {
+                Ok(cloud) => before.push((c.name.clone(), cloud)),
+                Err(e) => notes.push(format!("input of {} not shown: {e}", c.name)),
+            }
+        }
+    }
+
+    let mut figures = Vec::new();
+    for (label, clouds) in [("before", &before), ("after", &after)] {
+        if clouds.is_empty() {
+            continue;
+        }
+        for preset in [Preset::ThreeQuarter, Preset::Top] {
+            figures.push(Figure {
+                name: format!("{label}-{preset}"),
+                caption: format!("{label}, {preset} view (one colour per component)"),
+                body: FigureBody::Png(render_png(&items(clouds, &rows), preset)?),
+            });
+        }
+    }
+    // Displacement of every point, where before and after hold the same points.
+    let moved: Vec<(&PointCloud, Vec<f64>)> = after
+        .iter()
+        .filter_map(|(name, a)| {
+            let (_, b) = before.iter().find(|(n, _)| n == name)?;
+            (b.len() == a.len()).then(|| {
+                (
+                    a,
+                    a.positions
+                        .iter()
+                        .zip(&b.positions)
+                        .map(|(p, q)| (p - q).norm())
+                        .collect(),
+                )
+            })
+        })
+        .collect();
+    if !moved.is_empty() {
+        let disp: Vec<Item> = moved
+            .iter()
+            .map(|(c, d)| Item {
+                shape: Shape::Points(&c.positions),
+                paint: Paint::Scalar(d),
+            })
+            .collect();
+        let max = moved
+            .iter()
+            .flat_map(|(_, d)| d)
+            .fold(0.0f64, |m, &x| m.max(x));
+        let min = moved
+            .iter()
+            .flat_map(|(_, d)| d)
+            .fold(f64::INFINITY, |m, &x| m.min(x));
+        figures.push(Figure {
+            name: "displacement".into(),
+            caption: format!(
+                "displacement per point, three-quarter view (viridis, {} to {} input units, bar at the right)",
+                fmt_num(min),
+                fmt_num(max)
+            ),
+            body: FigureBody::Png(render_png(&disp, Preset::ThreeQuarter)?),
+        });
+    }
+
+    let history_path = dir.join("history.csv");
+    match read_history(&history_path) {
+        Ok(h) => figures.push(Figure::plot(
+            "convergence",
+            "ε_reg (Eq. 13) and constraint cost per iteration (cf. the paper's Fig. 13 / 16)",
+            Plot::Convergence(&h),
+        )?),
+        Err(e) => notes.push(format!("no convergence plot: {e:#}")),
+    }
+    let initial = numbers(&report, "distances_initial").or_else(|| {
+        let p = project.as_ref()?;
+        Some(
+            p.correspondences
+                .iter()
+                .flat_map(|c| c.pairs.iter().map(|(a, b)| (a - b).norm()))
+                .collect(),
+        )
+    });
+    match (initial, numbers(&report, "distances_final")) {
+        (Some(before), Some(after)) => figures.push(Figure::plot(
+            "distances",
+            "correspondence distances before and after (cf. Fig. 15)",
+            Plot::Distances {
+                before: &before,
+                after: &after,
+            },
+        )?),
+        _ => notes.push(
+            "no distance histogram: report.json lacks `distances_final` (or the initial distances)"
+                .into(),
+        ),
+    }
+    let changes: Vec<LengthChange> = rows
+        .iter()
+        .map(|r| LengthChange {
+            name: r.name.clone(),
+            change_pct: r.change_pct,
+        })
+        .collect();
+    figures.push(Figure::plot(
+        "length-change",
+        "length change per component against the ±ξ_th band (cf. Table 2)",
+        Plot::LengthChanges {
+            components: &changes,
+            threshold_pct,
+        },
+    )?);
+
+    let mut states = Vec::new();
+    if !before.is_empty() {
+        states.push(("before".to_string(), objects(&before, &rows)));
+    }
+    if !after.is_empty() {
+        states.push(("after".to_string(), objects(&after, &rows)));
+    }
+
+    Ok(ReportData {
+        title: format!(
+            "ffdkit assembly: {}",
+            dir.file_name()
+                .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into())
+        ),
+        kind: RunKind::Assembly,
+        run_dir: dir.to_path_buf(),
+        summary,
+        parameters,
+        figures,
+        table: Some(table),
+        timings: timings_of(report.get("seconds")),
+        viewer: (!states.is_empty()).then(|| viewer(states)),
+        notes,
+    })
+}

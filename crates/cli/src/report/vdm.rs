@@ -1,0 +1,247 @@
+//! The report of an `ffdkit vdm` result (issue 5, item 8): `NAME.json` beside the output mesh
+//! `NAME.obj|.ply|.stl` and the silhouette pictures `NAME*.png` (`NAME.base-view1.png`, …).
+//!
+//! `NAME.json` is `{base, target, output, images, metrics: {mode, view1, view2, …, seconds}}`
+//! as `ffdkit vdm` writes it; a bare metrics object is read too. `view1`, `view2` (unit vectors)
+//! give renders along both views, and `base` (a mesh path, as given or relative to the
+//! directory, or `builtin:NAME[?res=N]`) the viewer's "base" state.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use ffdkit_geom::primitives::Primitive;
+use ffdkit_geom::render::{self, Item, Paint, Preset, RenderOptions, Shape, View, palette};
+use ffdkit_geom::{TriMesh, Vec3};
+use serde_json::Value;
+
+use super::{
+    Figure, FigureBody, ReportData, RunKind, flatten_json, png_bytes, read_json, render_png,
+    timings_of, viewer,
+};
+
+/// Mesh extensions a vdm result may have.
+const MESH_EXTENSIONS: [&str; 3] = ["obj", "ply", "stl"];
+/// Metrics keys that describe the run's set-up rather than its outcome.
+const PARAMETER_KEYS: [&str; 9] = [
+    "mode",
+    "view1",
+    "view2",
+    "resolution",
+    "grid",
+    "samples",
+    "subdivide",
+    "base",
+    "target",
+];
+
+/// The output mesh beside `dir/STEM.json`, if any.
+fn mesh_of(dir: &Path, stem: &str) -> Option<PathBuf> {
+    MESH_EXTENSIONS
+        .iter()
+        .map(|e| dir.join(format!("{stem}.{e}")))
+        .find(|p| p.is_file())
+}
+
+/// The stem of the one vdm result in `dir` (a JSON object `STEM.json` beside a mesh `STEM.*`),
+/// `None` when there is none.
+///
+/// # Errors
+/// When `dir` cannot be listed, or holds several results (name them).
+pub fn find_result(dir: &Path) -> Result<Option<String>> {
+    let mut stems = Vec::new();
+    for entry in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
+        let path = entry
+            .with_context(|| format!("listing {}", dir.display()))?
+            .path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let Some(stem) = path.file_stem().and_then(|s| s.to_str()) else {
+            continue;
+        };
+        if mesh_of(dir, stem).is_some() && read_json(&path).is_ok_and(|v| v.is_object()) {
+            stems.push(stem.to_string());
+        }
+    }
+    stems.sort();
+    match stems.len() {
+        0 => Ok(None),
+        1 => Ok(stems.pop()),
+        _ => bail!(
+            "{}: holds several vdm results ({}); give each its own directory",
+            dir.display(),
+            stems.join(", ")
+        ),
+    }
+}
+
+/// A unit vector under `key` (`[x, y, z]`).
+fn vector(metrics: &Value, key: &str) -> Option<Vec3> {
+    let v: Vec<f64> = metrics
+        .get(key)?
+        .as_array()?
+        .iter()
+        .map(Value::as_f64)
+        .collect::<Option<_>>()?;
+    (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
+}
+
+/// The base mesh named by `record.base`.
+fn base_mesh(dir: &Path, record: &Value) -> Option<Result<TriMesh>> {
+    let name = record.get("base")?.as_str()?;
+    Some(match name.strip_prefix("builtin:") {
+        Some(spec) => {
+            let (shape, res) = match spec.split_once("?res=") {
+                Some((s, r)) => (s, r.parse().unwrap_or(Primitive::DEFAULT_RESOLUTION)),
+                None => (spec, Primitive::DEFAULT_RESOLUTION),
+            };
+            shape
+                .parse::<Primitive>()
+                .and_then(|p| p.mesh(res))
+                .map_err(Into::into)
+        }
+        None => {
+            let given = PathBuf::from(name);
+            let path = if given.is_file() {
+                given
+            } else {
+                dir.join(name)
+            };
+            ffdkit_geom::io::read_mesh(&path).map_err(Into::into)
+        }
+    })
+}
+
+/// Reads the vdm result `dir/STEM.json`.
+pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
+    let record = read_json(&dir.join(format!("{stem}.json")))?;
+    let metrics = record
+        .get("metrics")
+        .filter(|m| m.is_object())
+        .unwrap_or(&record);
+    let mesh_path = mesh_of(dir, stem).context("the result's mesh vanished")?;
+    let output = ffdkit_geom::io::read_mesh(&mesh_path)?;
+    let mut notes = Vec::new();
+
+    let (mut summary, mut parameters) = (Vec::new(), Vec::new());
+    if let Value::Object(map) = &record {
+        for (k, v) in map
+            .iter()
+            .filter(|(k, _)| !matches!(k.as_str(), "metrics" | "images"))
+        {
+            flatten_json(k, v, &mut parameters);
+        }
+    }
+    if let Value::Object(map) = metrics {
+        for (k, v) in map.iter().filter(|(k, _)| k.as_str() != "seconds") {
+            let into = if PARAMETER_KEYS.contains(&k.as_str()) {
+                &mut parameters
+            } else {
+                &mut summary
+            };
+            flatten_json(k, v, into);
+        }
+    }
+
+    let mut figures = Vec::new();
+    let mut pngs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("listing {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().and_then(|e| e.to_str()) == Some("png")
+                && p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with(stem))
+        })
+        .collect();
+    pngs.sort();
+    for p in &pngs {
+        let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
+        let name = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        let label = name
+            .strip_prefix(stem)
+            .unwrap_or(name)
+            .trim_matches(|c| c == '_' || c == '-' || c == '.');
+        figures.push(Figure {
+            name: format!("silhouette-{label}"),
+            caption: format!("silhouette {}", label.replace(['_', '-'], " ")),
+            body: FigureBody::Png(bytes),
+        });
+    }
+    if pngs.is_empty() {
+        notes.push(format!(
+            "no silhouette pictures {stem}*.png beside the result"
+        ));
+    }
+    let item = [Item {
+        shape: Shape::Mesh(&output),
+        paint: Paint::Solid(palette(0)),
+    }];
+    figures.push(Figure {
+        name: "output-three-quarter".into(),
+        caption: "output, three-quarter view".into(),
+        body: FigureBody::Png(render_png(&item, Preset::ThreeQuarter)?),
+    });
+    for key in ["view1", "view2"] {
+        if let Some(d) = vector(metrics, key) {
+            let view = View::along(d, Vec3::z())?;
+            let opts = RenderOptions {
+                width: 480,
+                height: 480,
+                ..RenderOptions::default()
+            };
+            let img = render::render(&item, &view, &opts)?;
+            figures.push(Figure {
+                name: format!("output-{key}"),
+                caption: format!(
+                    "output seen along {key} ({:.3}, {:.3}, {:.3})",
+                    d.x, d.y, d.z
+                ),
+                body: FigureBody::Png(png_bytes(&img)?),
+            });
+        }
+    }
+
+    let base = match base_mesh(dir, &record) {
+        Some(Ok(m)) => Some(m),
+        Some(Err(e)) => {
+            notes.push(format!("base mesh not shown: {e:#}"));
+            None
+        }
+        None => None,
+    };
+    let mut states = Vec::new();
+    if let Some(b) = &base {
+        states.push((
+            "base".to_string(),
+            vec![(
+                "base".to_string(),
+                palette(1),
+                &b.vertices[..],
+                &b.triangles[..],
+            )],
+        ));
+    }
+    states.push((
+        "output".to_string(),
+        vec![(
+            "output".to_string(),
+            palette(0),
+            &output.vertices[..],
+            &output.triangles[..],
+        )],
+    ));
+
+    Ok(ReportData {
+        title: format!("ffdkit view-dependent model: {stem}"),
+        kind: RunKind::Vdm,
+        run_dir: dir.to_path_buf(),
+        summary,
+        parameters,
+        figures,
+        table: None,
+        timings: timings_of(metrics.get("seconds")),
+        viewer: Some(viewer(states)),
+        notes,
+    })
+}

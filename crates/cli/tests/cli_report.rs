@@ -1,0 +1,317 @@
+//! `ffdkit report RUN_DIR` on synthetic run directories laid out as `ffdkit assemble` (issue 4,
+//! item 3) and `ffdkit vdm` (issue 5, item 8) write them, and the checks
+//! `scripts/browser_check.sh` runs on a headless browser's output (`#[ignore]`d here).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use base64::Engine;
+use ffdkit_geom::image::Image;
+use ffdkit_geom::primitives::Primitive;
+use ffdkit_geom::raster::Mask;
+use ffdkit_geom::{PointCloud, Vec3, io};
+
+fn ffdkit(args: &[&Path]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
+        .args(args)
+        .output()
+        .expect("running ffdkit")
+}
+
+/// A bent plank-like cloud of `n × 5` points along x, offset by `dy`.
+fn plank(n: usize, dy: f64, bend: f64) -> PointCloud {
+    let positions = (0..n)
+        .flat_map(|i| {
+            (0..5).map(move |k| {
+                let x = i as f64 * 0.1;
+                Vec3::new(x, dy + k as f64 * 0.05, bend * (x - 1.0).powi(2))
+            })
+        })
+        .collect();
+    PointCloud::from_positions(positions)
+}
+
+/// An assembly run directory beside its project: two components, inputs bent, outputs
+/// straight; p02 outside the ±0.5 % band.
+fn assembly_run(root: &Path) -> PathBuf {
+    let proj = root.join("project");
+    std::fs::create_dir_all(proj.join("components")).unwrap();
+    for (name, dy) in [("p01", 0.0), ("p02", 0.3)] {
+        io::write_cloud(
+            &proj.join(format!("components/{name}.ply")),
+            &plank(21, dy, 0.1),
+        )
+        .unwrap();
+    }
+    std::fs::write(
+        proj.join("project.toml"),
+        "[[component]]\nname = \"p01\"\npoints = \"components/p01.ply\"\n\
+         [[component]]\nname = \"p02\"\npoints = \"components/p02.ply\"\n\
+         [[correspondence]]\na = \"p01\"\nb = \"p02\"\npairs = [[0.5, 0.2, 0.0, 0.5, 0.3, 0.1], [1.5, 0.2, 0.0, 1.5, 0.3, 0.2]]\n",
+    )
+    .unwrap();
+    let run = root.join("run");
+    std::fs::create_dir_all(run.join("components")).unwrap();
+    for (name, dy) in [("p01", 0.0), ("p02", 0.3)] {
+        io::write_cloud(
+            &run.join(format!("components/{name}.ply")),
+            &plank(21, dy, 0.0),
+        )
+        .unwrap();
+    }
+    let report = serde_json::json!({
+        "project": "../project/project.toml",
+        "components": [
+            {"name": "p01", "points": 105, "initial_length": 2.0, "final_length": 2.004, "length_change_pct": 0.2},
+            {"name": "p02", "points": 105, "initial_length": 2.0, "final_length": 2.016, "length_change_pct": 0.8},
+        ],
+        "mean_distance_initial": 0.15, "mean_distance_final": 0.01,
+        "overlaps_initial": 12, "overlaps_final": 3,
+        "iterations": 3, "converged": true, "stop_reason": "small step",
+        "seconds": {"setup": 0.5, "solve": 2.25, "write": 0.1},
+        "parameters": {"penalty": 5.0, "total_elasticity": 0.005, "weights": {"total": 1.0}},
+        "distances_final": [0.01, 0.012],
+    });
+    std::fs::write(
+        run.join("report.json"),
+        serde_json::to_string_pretty(&report).unwrap(),
+    )
+    .unwrap();
+    std::fs::write(
+        run.join("history.csv"),
+        "iteration,mean_distance,constraint_cost,overlaps\n0,0.15,0,12\n1,0.06,0.01,6\n2,0.02,0.015,4\n3,0.01,0.016,3\n",
+    )
+    .unwrap();
+    std::fs::write(run.join("params.json"), "{}").unwrap();
+    run
+}
+
+/// A vdm result directory as `ffdkit vdm --out DIR/OUT.obj` writes it.
+fn vdm_run(root: &Path) -> PathBuf {
+    let dir = root.join("vdm");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mesh = Primitive::Cube.mesh(8).unwrap();
+    io::write_mesh(&dir.join("OUT.obj"), &mesh).unwrap();
+    let names = ["base-view1", "target-view2", "output-view1", "output-view2"];
+    for (k, n) in names.iter().enumerate() {
+        let mut mask = Mask::new(64, 64);
+        for j in 8..40 + 4 * k {
+            for i in 8..48 {
+                mask.data[j * 64 + i] = true;
+            }
+        }
+        Image::from_mask(&mask, 0, 255)
+            .write_png(&dir.join(format!("OUT.{n}.png")))
+            .unwrap();
+    }
+    let record = serde_json::json!({
+        "base": "builtin:sphere?res=16", "target": "builtin:cube", "output": "OUT.obj",
+        "images": names.map(|n| format!("OUT.{n}.png")),
+        "metrics": {
+            "mode": "free", "view1": [0.0, 0.0, 1.0], "view2": [1.0, 0.0, 0.0], "resolution": 256,
+            "iou_view1": 0.987, "iou_view2": 0.91, "watertight": true,
+            "seconds": {"silhouettes": 0.02, "fair_map": 0.1, "total": 0.2},
+        },
+    });
+    std::fs::write(
+        dir.join("OUT.json"),
+        serde_json::to_string_pretty(&record).unwrap(),
+    )
+    .unwrap();
+    dir
+}
+
+/// The PNGs embedded in a page, decoded to RGB(A)/gray bytes.
+fn embedded_pngs(html: &str) -> Vec<Vec<u8>> {
+    html.split("data:image/png;base64,")
+        .skip(1)
+        .map(|rest| {
+            let b64 = &rest[..rest.find('"').expect("closing quote")];
+            let bytes = base64::engine::general_purpose::STANDARD
+                .decode(b64)
+                .unwrap();
+            let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+                .read_info()
+                .unwrap();
+            let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            buf.truncate(info.buffer_size());
+            buf
+        })
+        .collect()
+}
+
+/// True when the bytes are not all one value per channel (a picture, not a blank sheet).
+fn non_uniform(pixels: &[u8]) -> bool {
+    pixels.iter().any(|&b| b != pixels[0])
+}
+
+fn run_report(dir: &Path) -> String {
+    let out = ffdkit(&[Path::new("report"), dir]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let path = dir.join("report.html");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        path.display().to_string()
+    );
+    std::fs::read_to_string(path).unwrap()
+}
+
+#[test]
+fn assembly_report_shows_table_plots_renders_and_viewer() {
+    let root = tempfile::tempdir().unwrap();
+    let run = assembly_run(root.path());
+    let html = run_report(&run);
+    // Table 2: both components, p02 flagged (0.8 % > 0.5 %), p01 not.
+    assert!(
+        html.contains(
+            "<tr><td>p01</td><td>105</td><td>2.000</td><td>2.004</td><td>0.2000</td></tr>"
+        ),
+        "p01 row"
+    );
+    assert!(
+        html.contains("<tr class=\"flag\"><td>p02</td>"),
+        "p02 not flagged"
+    );
+    assert!(html.contains("ε_reg reduction</td><td>93.33 %"));
+    assert!(html.contains("<td>weights.total</td><td>1.000</td>"));
+    assert!(html.contains("<td>solve</td><td>2.250 s</td>"));
+    // Plots inline: convergence, histogram (initial distances from the project's pairs), bars.
+    assert_eq!(html.matches("<svg").count(), 3);
+    assert!(
+        html.contains("constraint cost")
+            && html.contains("before")
+            && html.contains("+ξ_th = 0.50 %")
+    );
+    // Renders: before and after from two views each, and the displacement map.
+    let pngs = embedded_pngs(&html);
+    assert_eq!(pngs.len(), 5);
+    assert!(pngs.iter().all(|p| non_uniform(p)), "a blank render");
+    assert!(html.contains("displacement per point"));
+    // Viewer with both states, and no network reference in the page's own code.
+    assert!(html.contains("\"name\":\"before\"") && html.contains("\"name\":\"after\""));
+    assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
+}
+
+#[test]
+fn assembly_report_without_project_says_what_it_left_out() {
+    let root = tempfile::tempdir().unwrap();
+    let run = assembly_run(root.path());
+    std::fs::remove_dir_all(root.path().join("project")).unwrap();
+    let html = run_report(&run);
+    assert!(html.contains("before state not shown"), "missing note");
+    assert!(html.contains("no distance histogram"));
+    assert_eq!(embedded_pngs(&html).len(), 2, "after renders only");
+}
+
+#[test]
+fn vdm_report_shows_silhouettes_metrics_and_viewer() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = vdm_run(root.path());
+    let html = run_report(&dir);
+    for needle in [
+        "silhouette base view1",
+        "silhouette output view2",
+        "iou_view1</td><td>0.9870",
+        "<td>fair_map</td><td>0.1000 s</td>",
+        "output seen along view2",
+    ] {
+        assert!(html.contains(needle), "missing {needle}");
+    }
+    // Four silhouettes, a three-quarter render, renders along both views.
+    let pngs = embedded_pngs(&html);
+    assert_eq!(pngs.len(), 7);
+    assert!(pngs.iter().all(|p| non_uniform(p)));
+    assert!(html.contains("\"name\":\"base\"") && html.contains("\"name\":\"output\""));
+}
+
+#[test]
+fn bad_run_directories_fail_with_one_line() {
+    let root = tempfile::tempdir().unwrap();
+    for dir in [root.path().to_path_buf(), root.path().join("missing")] {
+        let out = ffdkit(&[Path::new("report"), &dir]);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!dir.join("report.html").exists());
+    }
+    // Two vdm results in one directory: name them.
+    let dir = vdm_run(root.path());
+    std::fs::copy(dir.join("OUT.json"), dir.join("B.json")).unwrap();
+    std::fs::copy(dir.join("OUT.obj"), dir.join("B.obj")).unwrap();
+    let out = ffdkit(&[Path::new("report"), &dir]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("several vdm results (B, OUT)"));
+}
+
+/// Run by `scripts/browser_check.sh` after headless Chromium loaded `FFDKIT_REPORT`, dumped its
+/// DOM to `FFDKIT_DOM` and took the screenshot `FFDKIT_SCREENSHOT`: every image decoded in the
+/// browser and is non-blank, and the viewer's canvas shows more than a uniform background.
+#[test]
+#[ignore = "needs a headless browser's output: run scripts/browser_check.sh REPORT.html"]
+fn browser_output_shows_images_and_viewer() {
+    let var = |k: &str| std::env::var(k).unwrap_or_else(|_| panic!("{k} is not set"));
+    let (report, dom, shot) = (
+        var("FFDKIT_REPORT"),
+        var("FFDKIT_DOM"),
+        var("FFDKIT_SCREENSHOT"),
+    );
+    let html = std::fs::read_to_string(report).unwrap();
+    let dom = std::fs::read_to_string(dom).unwrap();
+    let pngs = embedded_pngs(&html);
+    assert!(!pngs.is_empty(), "the report embeds no image");
+    assert!(
+        pngs.iter().all(|p| non_uniform(p)),
+        "an embedded image is blank"
+    );
+    let attr = |name: &str| -> String {
+        let at = dom
+            .find(&format!("{name}=\""))
+            .unwrap_or_else(|| panic!("the DOM has no {name}"));
+        let rest = &dom[at + name.len() + 2..];
+        rest[..rest.find('"').unwrap()].to_string()
+    };
+    assert_eq!(
+        attr("data-images"),
+        format!("{0}/{0}", pngs.len()),
+        "images the browser decoded"
+    );
+    assert!(
+        attr("data-drawn").parse::<usize>().unwrap() > 0,
+        "the viewer drew nothing"
+    );
+    let rect: Vec<usize> = attr("data-rect")
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let mut reader = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(shot).unwrap()))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let (x0, y0, w, h) = (rect[0], rect[1], rect[2], rect[3]);
+    assert!(
+        x0 + w <= info.width as usize && y0 + h <= info.height as usize,
+        "the canvas is off the screenshot"
+    );
+    // Count distinct colours inside the canvas (inset by 2 px to skip its border).
+    let mut colours: Vec<&[u8]> = (y0 + 2..y0 + h - 2)
+        .flat_map(|y| (x0 + 2..x0 + w - 2).map(move |x| (y, x)))
+        .map(|(y, x)| {
+            let at = (y * info.width as usize + x) * channels;
+            &buf[at..at + 3]
+        })
+        .collect();
+    colours.sort();
+    colours.dedup();
+    assert!(
+        colours.len() >= 3,
+        "the canvas is uniform: {} colours",
+        colours.len()
+    );
+}
