@@ -206,16 +206,22 @@ mod tests {
         assert!((m.min_jacobian_at(&[Vec2::new(0.3, 0.6)]) - 0.78).abs() < 1e-8);
     }
 
-    #[test]
-    fn fold_over_check_catches_a_folding_map() {
-        // Outer ring fixed, inner ring mirrored left-right: orientation flips inside, so S folds.
-        let c = Vec2::new(0.5, 0.5);
+    /// Outer ring fixed, inner ring mirrored left-right: the orientation flips inside, so any
+    /// interpolating map folds.
+    fn folding_pairs(c: Vec2) -> Vec<Pair> {
         let mut pairs: Vec<Pair> = circle(40, c, 0.45).into_iter().map(|p| (p, p)).collect();
         pairs.extend(
             circle(24, c, 0.2)
                 .into_iter()
                 .map(|p| (p, Vec2::new(1.0 - p.x, p.y))),
         );
+        pairs
+    }
+
+    #[test]
+    fn fold_over_check_catches_a_folding_map() {
+        let c = Vec2::new(0.5, 0.5);
+        let pairs = folding_pairs(c);
         let m = FairMap::solve(&pairs, 16, [1.0, 2.0, 1.0]).unwrap();
         assert!(m.max_residual < 1e-6, "{:?}", m.path);
         assert!(m.min_jacobian.0 <= 0.0, "min det {:?}", m.min_jacobian);
@@ -231,12 +237,7 @@ mod tests {
         // (the fold is in the data), so the best map is returned with its negative determinant;
         // an affine set is kept whole.
         let c = Vec2::new(0.5, 0.5);
-        let mut pairs: Vec<Pair> = circle(40, c, 0.45).into_iter().map(|p| (p, p)).collect();
-        pairs.extend(
-            circle(24, c, 0.2)
-                .into_iter()
-                .map(|p| (p, Vec2::new(1.0 - p.x, p.y))),
-        );
+        let pairs = folding_pairs(c);
         let inside: Vec<Vec2> = (0..=40)
             .flat_map(|i| (0..=40).map(move |j| Vec2::new(i as f64 / 40.0, j as f64 / 40.0)))
             .filter(|p| (p - c).norm() < 0.45)

@@ -8,7 +8,7 @@ use ffdkit_geom::raster::Mask;
 use serde::Serialize;
 
 use crate::pipeline::Mode;
-use crate::silhouette::{Framing, bounds2, from_mask};
+use crate::silhouette::{Framing, bounds2, outline_of};
 
 /// Two silhouettes rasterised on one common grid.
 #[derive(Debug, Clone)]
@@ -41,10 +41,10 @@ pub fn compare(
     let a = framing.rasterize(a_points, a_triangles);
     let b = framing.rasterize(b_points, b_triangles);
     let iou = a.iou(&b);
-    let sa = from_mask(a.clone(), framing)?;
-    let sb = from_mask(b.clone(), framing)?;
-    let diag = (sb.bounds.1 - sb.bounds.0).norm();
-    let hausdorff = hausdorff(&sa.outline, &sb.outline) / diag;
+    let oa = outline_of(&a, &framing)?;
+    let ob = outline_of(&b, &framing)?;
+    let diag = (ob.bounds.1 - ob.bounds.0).norm();
+    let hausdorff = hausdorff(&oa.points, &ob.points) / diag;
     Some(Comparison {
         iou,
         hausdorff,

@@ -126,27 +126,56 @@ pub fn extract(
     from_mask(mask, framing).ok_or_else(zero)
 }
 
-/// The silhouette of an already rasterised `mask` placed by `framing`; `None` when the mask's
-/// largest boundary encloses no area.
-pub fn from_mask(mask: Mask, framing: Framing) -> Option<Silhouette> {
-    let contours = trace_contours(&mask);
+/// The outer boundary of a raster, in image-plane coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outline {
+    /// The largest outer boundary, counter-clockwise.
+    pub points: Vec<Vec2>,
+    /// Its bounding box `(lo, hi)`.
+    pub bounds: (Vec2, Vec2),
+    /// Number of holes (clockwise boundaries) in the raster.
+    pub holes: usize,
+    /// Number of separate outer boundaries.
+    pub components: usize,
+}
+
+/// The largest outer boundary of `mask` placed by `framing`; `None` when it encloses no area.
+pub fn outline_of(mask: &Mask, framing: &Framing) -> Option<Outline> {
+    let contours = trace_contours(mask);
     let holes = contours.iter().filter(|c| c.is_hole()).count();
     let components = contours.len() - holes;
     let outer = contours
         .into_iter()
         .filter(|c| !c.is_hole())
         .max_by(|a, b| a.area.total_cmp(&b.area))?;
-    let outline: Vec<Vec2> = outer.points.iter().map(|&p| framing.to_plane(p)).collect();
-    let bounds = bounds2(&outline)?;
+    let points: Vec<Vec2> = outer.points.iter().map(|&p| framing.to_plane(p)).collect();
+    let bounds = bounds2(&points)?;
     let ext = bounds.1 - bounds.0;
     if ext.min() <= 0.0 {
         return None;
     }
+    Some(Outline {
+        points,
+        bounds,
+        holes,
+        components,
+    })
+}
+
+/// The silhouette of an already rasterised `mask` placed by `framing`; `None` when the mask's
+/// largest boundary encloses no area.
+pub fn from_mask(mask: Mask, framing: Framing) -> Option<Silhouette> {
+    let Outline {
+        points,
+        bounds,
+        holes,
+        components,
+    } = outline_of(&mask, &framing)?;
     let area = mask.count() as f64 / (framing.scale * framing.scale);
     Some(Silhouette {
         framing,
         mask,
-        outline,
+        outline: points,
         bounds,
         area,
         holes,
