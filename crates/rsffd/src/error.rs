@@ -223,6 +223,25 @@ pub enum RsffdError {
     /// A geometric operation failed (PCA, skeleton, …).
     #[error(transparent)]
     Geom(#[from] ffdkit_geom::GeomError),
+    /// Setting up one assembly component (or group) failed.
+    #[error("component \"{component}\": {source}")]
+    ComponentSetup {
+        /// The component's (or group's) name.
+        component: String,
+        /// What went wrong.
+        #[source]
+        source: Box<RsffdError>,
+    },
+    /// A rest cloud does not have the component's point count.
+    #[error("rest cloud of component \"{component}\" has {got} points, the scanned cloud {expected}; give the same points in the same order")]
+    RestPointCount {
+        /// The component's name.
+        component: String,
+        /// Points in the rest cloud.
+        got: usize,
+        /// Points in the scanned cloud.
+        expected: usize,
+    },
 }
 
 impl RsffdError {

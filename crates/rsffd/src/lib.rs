@@ -9,6 +9,8 @@
 //! where the paper is loose") settles the defaults.
 //!
 //! Modules:
+//! - [`assembly`]: the non-rigid assembly of many timbers (Sect. 4): setup, overlap, solver,
+//!   report.
 //! - [`synth`]: synthetic planks (bent, twisted, noisy, with holes) and their ground truth, for
 //!   tests and demos.
 //! - [`constraints`]: the physical constraint terms (total, uniform elasticity, bending, Eq. 14–21).
@@ -21,6 +23,7 @@
 //! - [`deform`]: deformation by control points, twist and anisotropy ([`twist`], [`carry`]).
 //! - [`flatten`]: straightening a timber's directrix (Exp. 2).
 
+pub mod assembly;
 pub mod carry;
 pub mod constraints;
 pub mod deform;

@@ -1,0 +1,207 @@
+//! Non-rigid assembly of many timbers with RS-FFD [RS-FFD, Sect. 4, Eq. 12–22].
+//!
+//! 1. [`Assembly::setup`]: one [`Piece`] per group (a component without a group is a group of
+//!    one): ruled surface, embedding, constraint rest state; every correspondence's pairs embedded
+//!    in their pieces ([`PairSet`]).
+//! 2. [`Assembly::start`]: the starting parameters, the scanned state (Exp. 1) or every free piece
+//!    flattened (Exp. 2, [RS-FFD, Sect. 5.5]), with the pieces whose flat state already breaks a
+//!    constraint threshold.
+//! 3. [`solve::solve`]: Levenberg–Marquardt rounds on [`problem::AssemblyProblem`] with overlap
+//!    flags ([`overlap`]) re-detected between rounds.
+//! 4. [`report`]: the run report (Table 2 lengths, Eq. 13 distances, overlaps, stop reason),
+//!    the history and the parameter files.
+//!
+//! ```text
+//! {P̃, Ã} = argmin Σ_s Σ_k ‖w_sk (x̂_a,k − x̂_b,k)‖² / (n_p n_s) + ε_cons      [Eq. 22, DESIGN.md]
+//! ```
+
+pub mod component;
+pub mod overlap;
+pub mod problem;
+pub mod report;
+pub mod solve;
+
+use ffdkit_geom::{PointCloud, Vec3};
+
+pub use component::{MemberCloud, Piece};
+pub use problem::PairSet;
+pub use solve::{Solution, SolveSettings, solve};
+
+use crate::RsffdError;
+use crate::deform::{DeformedModel, Params};
+use crate::fit::FitSettings;
+use crate::flatten::{FlattenMode, flatten};
+use crate::project::{Parameters, Project};
+use crate::ruled::RuledOptions;
+
+/// Most overlap rounds of a run.
+pub const MAX_ROUNDS: usize = 20;
+
+/// The set-up assembly: pieces and embedded correspondences.
+#[derive(Debug, Clone)]
+pub struct Assembly {
+    /// One piece per group, in the order of [`Project::groups`].
+    pub pieces: Vec<Piece>,
+    /// One set per correspondence, in project order.
+    pub sets: Vec<PairSet>,
+}
+
+/// A project's clouds as read from disk, in component order: the scanned cloud and the
+/// optional rest cloud.
+pub type ProjectClouds = Vec<(PointCloud, Option<PointCloud>)>;
+
+/// Reads every component's cloud (and rest cloud) of `project`.
+///
+/// # Errors
+/// [`RsffdError::ComponentSetup`] naming the component, wrapping the reader's
+/// [`RsffdError::Geom`] error (which names the file).
+pub fn read_clouds(project: &Project) -> Result<ProjectClouds, RsffdError> {
+    project
+        .components
+        .iter()
+        .map(|c| {
+            let wrap = |e: ffdkit_geom::GeomError| RsffdError::ComponentSetup {
+                component: c.name.clone(),
+                source: Box::new(e.into()),
+            };
+            let cloud = ffdkit_geom::io::read_cloud(&c.points).map_err(wrap)?;
+            let rest = match &c.rest {
+                Some(p) => Some(ffdkit_geom::io::read_cloud(p).map_err(wrap)?),
+                None => None,
+            };
+            Ok((cloud, rest))
+        })
+        .collect()
+}
+
+/// The ruled-surface fit settings of a project's parameters (degree, control points, discrete
+/// points, anisotropy; the rest at their defaults).
+pub fn fit_settings(parameters: &Parameters) -> FitSettings {
+    FitSettings {
+        degree: parameters.degree,
+        control_points: parameters.control_points,
+        discrete_points: parameters.discrete_points,
+        options: RuledOptions {
+            anisotropy: parameters.anisotropy,
+            ..RuledOptions::default()
+        },
+        ..FitSettings::default()
+    }
+}
+
+/// The solver settings of a project's parameters.
+pub fn solve_settings(parameters: &Parameters) -> SolveSettings {
+    SolveSettings {
+        max_iterations: parameters.max_iterations,
+        constraints: parameters
+            .constraints
+            .then(|| parameters.constraint_params()),
+        twist: parameters.twist,
+        overlap_radius: parameters.overlap.then_some(parameters.lambda),
+        penalty: parameters.penalty,
+        max_rounds: MAX_ROUNDS,
+    }
+}
+
+impl Assembly {
+    /// Sets up the pieces of `project` from `clouds` (one per component, in order; positions
+    /// only are used) and embeds its correspondences.
+    ///
+    /// # Errors
+    /// Those of [`Piece::new`], naming the piece.
+    ///
+    /// # Panics
+    /// If `clouds` does not have one entry per component (a bug in the caller).
+    pub fn setup(project: &Project, clouds: &ProjectClouds) -> Result<Assembly, RsffdError> {
+        assert_eq!(
+            clouds.len(),
+            project.components.len(),
+            "one cloud per component"
+        );
+        let settings = fit_settings(&project.parameters);
+        let pieces = project
+            .groups
+            .iter()
+            .map(|g| {
+                let members = g
+                    .members
+                    .iter()
+                    .map(|&i| MemberCloud {
+                        name: project.components[i].name.clone(),
+                        points: clouds[i].0.positions.clone(),
+                        rest: clouds[i].1.as_ref().map(|r| r.positions.clone()),
+                    })
+                    .collect();
+                Piece::new(&g.name, members, g.fixed, &settings)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let sets = project
+            .correspondences
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let (a, b) = (project.components[c.a].group, project.components[c.b].group);
+                PairSet::new(i, &pieces, a, b, &c.pairs)
+            })
+            .collect();
+        Ok(Assembly { pieces, sets })
+    }
+
+    /// The starting parameters: every piece as scanned, or with `from_flat` every free piece
+    /// flattened ([`FlattenMode::KeepLength`]). Also returns the names of the free pieces whose
+    /// flat state exceeds a constraint threshold of `parameters` relative to the rest state
+    /// (Exp. 2 checks the flat state is within range).
+    ///
+    /// # Errors
+    /// Those of [`flatten`] and [`DeformedModel::new`], naming the piece.
+    pub fn start(
+        &self,
+        from_flat: bool,
+        parameters: &Parameters,
+    ) -> Result<(Vec<Params>, Vec<String>), RsffdError> {
+        let mut violations = Vec::new();
+        let cp = parameters.constraint_params();
+        let params = self
+            .pieces
+            .iter()
+            .map(|p| {
+                if !from_flat || p.fixed {
+                    return Ok(p.ruled.rest_params());
+                }
+                let wrap = |source| RsffdError::ComponentSetup {
+                    component: p.name.clone(),
+                    source: Box::new(source),
+                };
+                let flat = flatten(&p.ruled, FlattenMode::KeepLength).map_err(wrap)?;
+                let frames = DeformedModel::new(&p.ruled, &flat.params)
+                    .map_err(wrap)?
+                    .discrete_frames();
+                if p.constraints.summary(&frames, &cp).violated() {
+                    violations.push(p.name.clone());
+                }
+                Ok(flat.params)
+            })
+            .collect::<Result<Vec<_>, RsffdError>>()?;
+        Ok((params, violations))
+    }
+
+    /// Every member's full cloud deformed by `params` (one per piece), as `(name, points)` in
+    /// project component order of the groups.
+    ///
+    /// # Errors
+    /// Those of [`DeformedModel::new`].
+    pub fn deformed_members(
+        &self,
+        params: &[Params],
+    ) -> Result<Vec<(String, Vec<Vec3>)>, RsffdError> {
+        let mut out = Vec::new();
+        for (piece, p) in self.pieces.iter().zip(params) {
+            let model = DeformedModel::new(&piece.ruled, p)?;
+            let all = model.deform(&piece.embedding);
+            for m in &piece.members {
+                out.push((m.name.clone(), all[m.range.clone()].to_vec()));
+            }
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,458 @@
+//! The assembly as one least-squares problem [RS-FFD, Sect. 4.4, Eq. 22].
+//!
+//! Parameters: per piece `P` (component or group) its block of `4 n_c` values, the `n_c`
+//! control points then the `n_c` twist angles ([`super::component::params_to_block`]), blocks in
+//! piece order. Fixed pieces and, with `twist = false`, the twist angles are held out of the
+//! solver with [`crate::lm::ParamSubset`].
+//!
+//! Residuals, in this order (DESIGN.md, "Alignment term", "Constraints"):
+//!
+//! ```text
+//! alignment, per correspondence set s (n_p sets) and pair k (n_s pairs), 3 rows:
+//!     r = w_sk (x̂_a,k − x̂_b,k) / sqrt(n_p n_s),   w_sk = p where overlap was flagged, else 1
+//! constraints, per free piece, 1 + 4 (n_d − 1) rows:  sqrt(w ς_a(Δ − th))   [Eq. 19–21]
+//! ```
+//!
+//! so `Σ r² = (1/n_p) Σ_s (1/n_s) Σ_k w_sk² ‖x̂_a,k − x̂_b,k‖² + ε_cons`. A residual touches one
+//! or two pieces; the Jacobian is formed piece by piece, by central differences on that piece's
+//! own `≤ 4 n_c` parameters (`2 · 4 n_c` deformations of its few correspondence points and
+//! discrete frames), never over the whole parameter vector.
+
+use std::sync::Mutex;
+
+use ffdkit_geom::Vec3;
+use rayon::prelude::*;
+
+use super::component::{Piece, block_to_params};
+use crate::constraints::{ConstraintParams, sigmoid_residual};
+use crate::deform::DeformedModel;
+use crate::embed::{EmbeddedPoint, embed_point};
+use crate::lm::{LeastSquaresProblem, SparseJacobian};
+
+/// Relative central-difference step: `h = FD_STEP · max(1, |x_k|)`.
+pub const FD_STEP: f64 = 1e-6;
+
+/// Smoothing of the deviations' kink at zero, as a fraction of each threshold (see
+/// [`smoothed_constraint_residuals`]).
+pub const KINK_FRACTION: f64 = 0.02;
+
+/// The constraint residuals of [`crate::constraints::TimberConstraints::residuals`] (same
+/// layout, `1 + 4 (n_d − 1)` rows) with each deviation's kink at zero rounded off:
+///
+/// ```text
+/// r = sqrt(w ς_a(|Δ|_ε − th)),   |Δ|_ε = sqrt(Δ² + ε²) − ε,   ε = KINK_FRACTION · th
+/// ```
+///
+/// The scanned state has every `Δ = 0` exactly, where `|Δ|` has no derivative: there a
+/// Gauss–Newton model sees no cost in any non-rigid move, proposes one, and every such step is
+/// rejected by the first-order rise of `|Δ|`, so the solver stalls at the start (found on a
+/// two-plank test). With `|Δ|_ε` the rise is quadratic within `ε` of zero, so small steps are
+/// accepted and the Jacobian learns the constraint directions; beyond `ε` it is `|Δ| − ε` to
+/// within `ε²/(2|Δ|)`.
+pub fn smoothed_constraint_residuals(
+    piece: &Piece,
+    frames: &[crate::constraints::FramePoint],
+    cp: &ConstraintParams,
+) -> Vec<f64> {
+    let dev = piece.constraints.deviations(frames, cp.uniform_form);
+    let smooth = |d: f64, th: f64| {
+        let eps = KINK_FRACTION * th;
+        if eps > 0.0 {
+            (d * d + eps * eps).sqrt() - eps
+        } else {
+            d
+        }
+    };
+    let (a, w) = (cp.sigmoid_a, &cp.weights);
+    let term = |weight, d, th| sigmoid_residual(weight, a, smooth(d, th) - th).0;
+    std::iter::once(term(w.total, dev.total, cp.total_threshold))
+        .chain(
+            dev.uniform
+                .iter()
+                .map(|&d| term(w.uniform, d, cp.uniform_threshold)),
+        )
+        .chain(
+            dev.bending
+                .iter()
+                .flatten()
+                .map(|&d| term(w.bending, d, cp.bending_threshold)),
+        )
+        .collect()
+}
+
+/// One correspondence between two pieces: its pairs embedded in each side's ruled surface.
+#[derive(Debug, Clone)]
+pub struct PairSet {
+    /// Index of the correspondence in the project.
+    pub correspondence: usize,
+    /// Piece holding the `a` points.
+    pub a: usize,
+    /// Piece holding the `b` points.
+    pub b: usize,
+    /// The `a` points embedded in piece `a`, `n_s`.
+    pub ea: Vec<EmbeddedPoint>,
+    /// The `b` points embedded in piece `b`, `n_s`.
+    pub eb: Vec<EmbeddedPoint>,
+}
+
+impl PairSet {
+    /// Embeds the pairs `(x_a, x_b)` of correspondence `correspondence` in pieces `a` and `b`.
+    pub fn new(
+        correspondence: usize,
+        pieces: &[Piece],
+        a: usize,
+        b: usize,
+        pairs: &[(Vec3, Vec3)],
+    ) -> PairSet {
+        PairSet {
+            correspondence,
+            a,
+            b,
+            ea: pairs
+                .iter()
+                .map(|(x, _)| embed_point(&pieces[a].ruled, x))
+                .collect(),
+            eb: pairs
+                .iter()
+                .map(|(_, y)| embed_point(&pieces[b].ruled, y))
+                .collect(),
+        }
+    }
+
+    /// Number of pairs `n_s`.
+    pub fn len(&self) -> usize {
+        self.ea.len()
+    }
+
+    /// Whether the set has no pairs.
+    pub fn is_empty(&self) -> bool {
+        self.ea.is_empty()
+    }
+}
+
+/// The measures of the last residual evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Evaluation {
+    /// `ε_reg` of Eq. 13 without the penalty: `(1/n_p) Σ_s (1/n_s) Σ_k ‖x̂_a,k − x̂_b,k‖`.
+    pub mean_distance: f64,
+    /// `ε_cons` of Eq. 18 over the free pieces (0 without constraints).
+    pub constraint_cost: f64,
+}
+
+/// Deformed correspondence points of one piece (per touching set side) and its constraint
+/// residuals.
+#[derive(Debug, Clone, Default)]
+struct PieceEval {
+    points: Vec<Vec<Vec3>>,
+    constraints: Vec<f64>,
+}
+
+/// Which side of a set a piece holds.
+#[derive(Debug, Clone, Copy)]
+enum Side {
+    A,
+    B,
+}
+
+/// The assembly residuals for fixed overlap weights (module documentation).
+pub struct AssemblyProblem<'a> {
+    pieces: &'a [Piece],
+    sets: &'a [PairSet],
+    /// Per set, per pair: `w_sk` (1 or the penalty `p`).
+    weights: Vec<Vec<f64>>,
+    constraints: Option<ConstraintParams>,
+    twist: bool,
+    /// Per piece: the set sides it holds, `(set, side)`.
+    touches: Vec<Vec<(usize, Side)>>,
+    /// Per set: the slot of its `a` and `b` side in their pieces' `touches`.
+    slots: Vec<(usize, usize)>,
+    /// First parameter of each piece's block.
+    col0: Vec<usize>,
+    /// First alignment row (divided by 3) of each set.
+    pair0: Vec<usize>,
+    /// First constraint row of each piece (free pieces with constraints only).
+    row0: Vec<Option<usize>>,
+    num_params: usize,
+    num_residuals: usize,
+    last: Vec<PieceEval>,
+    stats: &'a Mutex<Evaluation>,
+}
+
+impl<'a> AssemblyProblem<'a> {
+    /// The problem over `pieces` and `sets` with overlap weights `weights` (per set, per pair),
+    /// constraint terms `constraints` (`None`: left out) and twist on or off. Each residual
+    /// evaluation stores its [`Evaluation`] in `stats`.
+    ///
+    /// # Panics
+    /// If `weights` does not match `sets` or a set names a piece out of range (bugs in the
+    /// caller).
+    pub fn new(
+        pieces: &'a [Piece],
+        sets: &'a [PairSet],
+        weights: Vec<Vec<f64>>,
+        constraints: Option<ConstraintParams>,
+        twist: bool,
+        stats: &'a Mutex<Evaluation>,
+    ) -> Self {
+        assert_eq!(weights.len(), sets.len(), "one weight list per set");
+        let mut touches = vec![Vec::new(); pieces.len()];
+        let mut slots = Vec::with_capacity(sets.len());
+        let mut pair0 = Vec::with_capacity(sets.len());
+        let mut pairs = 0;
+        for (s, set) in sets.iter().enumerate() {
+            assert_eq!(weights[s].len(), set.len(), "one weight per pair");
+            touches[set.a].push((s, Side::A));
+            let sa = touches[set.a].len() - 1;
+            touches[set.b].push((s, Side::B));
+            let sb = touches[set.b].len() - 1;
+            slots.push((sa, sb));
+            pair0.push(pairs);
+            pairs += set.len();
+        }
+        let mut col0 = Vec::with_capacity(pieces.len());
+        let mut num_params = 0;
+        let mut row0 = Vec::with_capacity(pieces.len());
+        let mut rows = 3 * pairs;
+        for p in pieces {
+            col0.push(num_params);
+            num_params += 4 * p.num_control_points();
+            if constraints.is_some() && !p.fixed {
+                row0.push(Some(rows));
+                rows += p.constraints.num_residuals();
+            } else {
+                row0.push(None);
+            }
+        }
+        AssemblyProblem {
+            pieces,
+            sets,
+            weights,
+            constraints,
+            twist,
+            touches,
+            slots,
+            col0,
+            pair0,
+            row0,
+            num_params,
+            num_residuals: rows,
+            last: vec![PieceEval::default(); pieces.len()],
+            stats,
+        }
+    }
+
+    /// The full parameter vector of `params` (one block per piece).
+    pub fn layout(&self, params: &[crate::deform::Params]) -> Vec<f64> {
+        params
+            .iter()
+            .flat_map(super::component::params_to_block)
+            .collect()
+    }
+
+    /// The per-piece parameters of the full parameter vector `x` (inverse of
+    /// [`AssemblyProblem::layout`]).
+    pub fn split(&self, x: &[f64]) -> Vec<crate::deform::Params> {
+        (0..self.pieces.len())
+            .map(|c| block_to_params(self.block(x, c)))
+            .collect()
+    }
+
+    /// The indices of the parameters the solver varies: the blocks of free pieces, without
+    /// their twist angles when twist is off.
+    pub fn free_parameters(&self) -> Vec<usize> {
+        let mut free = Vec::new();
+        for (c, p) in self.pieces.iter().enumerate() {
+            if p.fixed {
+                continue;
+            }
+            let n_c = p.num_control_points();
+            let width = if self.twist { 4 * n_c } else { 3 * n_c };
+            free.extend(self.col0[c]..self.col0[c] + width);
+        }
+        free
+    }
+
+    fn record(&self, e: Evaluation) {
+        *self.stats.lock().unwrap_or_else(|p| p.into_inner()) = e;
+    }
+
+    /// The block of piece `c` in `x`.
+    fn block<'x>(&self, x: &'x [f64], c: usize) -> &'x [f64] {
+        &x[self.col0[c]..self.col0[c] + 4 * self.pieces[c].num_control_points()]
+    }
+
+    /// Deforms piece `c`'s correspondence points and measures its constraints at `block`;
+    /// `None` where the parameters are invalid (a twist beyond ±π, a degenerate frame).
+    fn eval_piece(&self, c: usize, block: &[f64]) -> Option<PieceEval> {
+        let piece = &self.pieces[c];
+        let model = DeformedModel::new(&piece.ruled, &block_to_params(block)).ok()?;
+        let points = self.touches[c]
+            .iter()
+            .map(|&(s, side)| {
+                let set = &self.sets[s];
+                let e = match side {
+                    Side::A => &set.ea,
+                    Side::B => &set.eb,
+                };
+                e.iter().map(|e| model.point(e)).collect()
+            })
+            .collect();
+        let constraints = match (&self.constraints, self.row0[c]) {
+            (Some(cp), Some(_)) => {
+                smoothed_constraint_residuals(piece, &model.discrete_frames(), cp)
+            }
+            _ => Vec::new(),
+        };
+        Some(PieceEval {
+            points,
+            constraints,
+        })
+    }
+
+    /// The deformed `(a, b)` points of pair `k` of set `s`.
+    fn pair_points<'e>(&self, evals: &'e [PieceEval], s: usize, k: usize) -> (&'e Vec3, &'e Vec3) {
+        let set = &self.sets[s];
+        let (sa, sb) = self.slots[s];
+        (&evals[set.a].points[sa][k], &evals[set.b].points[sb][k])
+    }
+
+    /// `1/sqrt(n_p n_s)` for set `s`.
+    fn set_scale(&self, s: usize) -> f64 {
+        1.0 / ((self.sets.len() * self.sets[s].len()) as f64).sqrt()
+    }
+}
+
+impl LeastSquaresProblem for AssemblyProblem<'_> {
+    fn num_params(&self) -> usize {
+        self.num_params
+    }
+
+    fn num_residuals(&self) -> usize {
+        self.num_residuals
+    }
+
+    fn residuals(&mut self, x: &[f64], r: &mut [f64]) {
+        let evals: Option<Vec<PieceEval>> = (0..self.pieces.len())
+            .into_par_iter()
+            .map(|c| self.eval_piece(c, self.block(x, c)))
+            .collect();
+        let Some(evals) = evals else {
+            r.fill(f64::NAN);
+            self.record(Evaluation {
+                mean_distance: f64::NAN,
+                constraint_cost: f64::NAN,
+            });
+            return;
+        };
+        let mut mean_distance = 0.0;
+        for (s, set) in self.sets.iter().enumerate() {
+            let scale = self.set_scale(s);
+            let mut sum = 0.0;
+            for k in 0..set.len() {
+                let (xa, xb) = self.pair_points(&evals, s, k);
+                let d = xa - xb;
+                sum += d.norm();
+                let row = 3 * (self.pair0[s] + k);
+                let w = self.weights[s][k] * scale;
+                r[row..row + 3].copy_from_slice((d * w).as_slice());
+            }
+            mean_distance += sum / set.len() as f64;
+        }
+        let mut constraint_cost = 0.0;
+        for (c, e) in evals.iter().enumerate() {
+            if let Some(row) = self.row0[c] {
+                r[row..row + e.constraints.len()].copy_from_slice(&e.constraints);
+                constraint_cost += e.constraints.iter().map(|v| v * v).sum::<f64>();
+            }
+        }
+        self.record(Evaluation {
+            mean_distance: mean_distance / self.sets.len() as f64,
+            constraint_cost,
+        });
+        self.last = evals;
+    }
+
+    fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian) {
+        // Per free piece and free column: (d points per slot, d constraint residuals).
+        type Column = (usize, PieceEval);
+        let width = |p: &Piece| {
+            let n_c = p.num_control_points();
+            if self.twist { 4 * n_c } else { 3 * n_c }
+        };
+        let columns: Vec<Vec<Column>> = (0..self.pieces.len())
+            .into_par_iter()
+            .map(|c| {
+                let piece = &self.pieces[c];
+                if piece.fixed {
+                    return Vec::new();
+                }
+                let mut block = self.block(x, c).to_vec();
+                (0..width(piece))
+                    .filter_map(|j| {
+                        let v = block[j];
+                        let h = FD_STEP * v.abs().max(1.0);
+                        block[j] = v + h;
+                        let plus = self.eval_piece(c, &block);
+                        block[j] = v - h;
+                        let minus = self.eval_piece(c, &block);
+                        block[j] = v;
+                        // One-sided at the edge of the valid region (a twist at ±π).
+                        let base = &self.last[c];
+                        let (hi, lo, span) = match (plus, minus) {
+                            (Some(p), Some(m)) => (p, m, 2.0 * h),
+                            (Some(p), None) => (p, base.clone(), h),
+                            (None, Some(m)) => (base.clone(), m, h),
+                            (None, None) => return None,
+                        };
+                        let points = hi
+                            .points
+                            .iter()
+                            .zip(&lo.points)
+                            .map(|(a, b)| a.iter().zip(b).map(|(p, q)| (p - q) / span).collect())
+                            .collect();
+                        let constraints = hi
+                            .constraints
+                            .iter()
+                            .zip(&lo.constraints)
+                            .map(|(p, q)| (p - q) / span)
+                            .collect();
+                        Some((
+                            self.col0[c] + j,
+                            PieceEval {
+                                points,
+                                constraints,
+                            },
+                        ))
+                    })
+                    .collect()
+            })
+            .collect();
+        for (s, set) in self.sets.iter().enumerate() {
+            let scale = self.set_scale(s);
+            let (sa, sb) = self.slots[s];
+            for k in 0..set.len() {
+                let w = self.weights[s][k] * scale;
+                let row = 3 * (self.pair0[s] + k);
+                for d in 0..3 {
+                    let entries = jac.row_mut(row + d);
+                    for (col, de) in &columns[set.a] {
+                        entries.push((*col, w * de.points[sa][k][d]));
+                    }
+                    for (col, de) in &columns[set.b] {
+                        entries.push((*col, -w * de.points[sb][k][d]));
+                    }
+                }
+            }
+        }
+        for (c, cols) in columns.iter().enumerate() {
+            let Some(row) = self.row0[c] else { continue };
+            for (col, de) in cols {
+                for (i, v) in de.constraints.iter().enumerate() {
+                    if *v != 0.0 {
+                        jac.push(row + i, *col, *v);
+                    }
+                }
+            }
+        }
+    }
+}

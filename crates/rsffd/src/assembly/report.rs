@@ -1,0 +1,201 @@
+//! The run report of an assembly (issue 4, item 3): `report.json`, `history.csv`,
+//! `params.json`.
+//!
+//! Lengths are the paper's Table 2 [RS-FFD, Sect. 5.5]: per component the directrix length
+//! `ξ` (Eq. 14) of its piece at the constraint rest state and at the end,
+//! `length_change_pct = 100 (ξ_final / ξ_rest − 1)`. Members of a group share their group's
+//! directrix, so they report the group's lengths. Distances are Eq. 13 without the penalty, in
+//! input units.
+
+use std::io::Write;
+
+use serde::Serialize;
+
+use super::Assembly;
+use super::solve::{HistoryRow, Solution};
+use crate::RsffdError;
+use crate::deform::{DeformedModel, Params};
+use crate::file::RuledSurfaceFile;
+use crate::lm::StopReason;
+use crate::project::Parameters;
+
+/// One row of the Table 2 list.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComponentReport {
+    /// Component name.
+    pub name: String,
+    /// The piece (group) it deforms with.
+    pub piece: String,
+    /// Number of points.
+    pub points: usize,
+    /// Whether it was held fixed.
+    pub fixed: bool,
+    /// Directrix length at the constraint rest state, input units.
+    pub initial_length: f64,
+    /// Directrix length at the end.
+    pub final_length: f64,
+    /// `100 (final / initial − 1)`.
+    pub length_change_pct: f64,
+}
+
+/// Seconds per stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Seconds {
+    /// Reading, ruled-surface fits, embeddings.
+    pub setup: f64,
+    /// The solver, overlap rounds included.
+    pub solve: f64,
+    /// Writing the outputs.
+    pub writing: f64,
+}
+
+/// `report.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Table 2: one entry per component, in project order of the groups.
+    pub components: Vec<ComponentReport>,
+    /// `ε_reg` at the start (Eq. 13, no penalty).
+    pub mean_distance_initial: f64,
+    /// `ε_reg` at the end.
+    pub mean_distance_final: f64,
+    /// `ε_cons` at the start (free pieces; 0 without constraints).
+    pub constraint_cost_initial: f64,
+    /// `ε_cons` at the end.
+    pub constraint_cost_final: f64,
+    /// Flagged pairs at the start.
+    pub overlaps_initial: usize,
+    /// Flagged pairs at the end.
+    pub overlaps_final: usize,
+    /// Trial steps over all rounds.
+    pub iterations: usize,
+    /// Overlap rounds.
+    pub rounds: usize,
+    /// Whether a convergence test stopped the last round.
+    pub converged: bool,
+    /// `converged`, `max_iterations`, `interrupted` or `numerical_failure`.
+    pub stop_reason: String,
+    /// The convergence test that passed, if any (`ftol`, `xtol`, `gtol`, `zero_residual`).
+    pub convergence_test: Option<String>,
+    /// Whether the run started from the flattened state (Exp. 2).
+    pub from_flat: bool,
+    /// With `from_flat`: the pieces whose flat state exceeds a constraint threshold.
+    pub flat_violations: Vec<String>,
+    /// Seconds per stage.
+    pub seconds: Seconds,
+    /// The parameters in force.
+    pub parameters: Parameters,
+}
+
+/// The stop reason as `(reason, convergence test)` strings.
+fn stop_strings(reason: StopReason) -> (String, Option<String>) {
+    let json = serde_json::to_value(reason).unwrap_or_default();
+    match json {
+        serde_json::Value::String(s) => (s, None),
+        serde_json::Value::Object(map) => {
+            let (key, inner) = map.into_iter().next().unwrap_or_default();
+            let test = inner
+                .get("which")
+                .and_then(|w| w.as_str())
+                .map(str::to_string);
+            (key, test)
+        }
+        _ => (format!("{reason:?}"), None),
+    }
+}
+
+impl Report {
+    /// The report of `solution` on `assembly`.
+    ///
+    /// # Errors
+    /// Those of [`DeformedModel::new`] for the final parameters.
+    pub fn new(
+        assembly: &Assembly,
+        solution: &Solution,
+        parameters: &Parameters,
+        from_flat: bool,
+        flat_violations: Vec<String>,
+        seconds: Seconds,
+    ) -> Result<Report, RsffdError> {
+        let mut components = Vec::new();
+        for (piece, p) in assembly.pieces.iter().zip(&solution.params) {
+            let initial = piece.constraints.rest_length();
+            let fin = DeformedModel::new(&piece.ruled, p)?.length();
+            for m in &piece.members {
+                components.push(ComponentReport {
+                    name: m.name.clone(),
+                    piece: piece.name.clone(),
+                    points: m.range.len(),
+                    fixed: piece.fixed,
+                    initial_length: initial,
+                    final_length: fin,
+                    length_change_pct: 100.0 * (fin / initial - 1.0),
+                });
+            }
+        }
+        let (stop_reason, convergence_test) = stop_strings(solution.stop_reason);
+        Ok(Report {
+            components,
+            mean_distance_initial: solution.initial.mean_distance,
+            mean_distance_final: solution.last.mean_distance,
+            constraint_cost_initial: solution.initial.constraint_cost,
+            constraint_cost_final: solution.last.constraint_cost,
+            overlaps_initial: solution.overlaps_initial,
+            overlaps_final: solution.overlaps_final,
+            iterations: solution.iterations,
+            rounds: solution.rounds,
+            converged: matches!(solution.stop_reason, StopReason::Converged { .. }),
+            stop_reason,
+            convergence_test,
+            from_flat,
+            flat_violations,
+            seconds,
+            parameters: parameters.clone(),
+        })
+    }
+}
+
+/// Writes `history.csv`: header `iteration,mean_distance,constraint_cost,overlaps`, one row per
+/// [`HistoryRow`], floats in shortest round-trip form.
+///
+/// # Errors
+/// The writer's I/O errors.
+pub fn write_history(mut w: impl Write, rows: &[HistoryRow]) -> std::io::Result<()> {
+    writeln!(w, "iteration,mean_distance,constraint_cost,overlaps")?;
+    for r in rows {
+        writeln!(
+            w,
+            "{},{},{},{}",
+            r.iteration, r.mean_distance, r.constraint_cost, r.overlaps
+        )?;
+    }
+    Ok(())
+}
+
+/// One piece's entry of `params.json`: its rest ruled surface and the final target, each a
+/// [`RuledSurfaceFile`] (`ffdkit deform CLOUD --ruled R --target T` takes them as files).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PieceParams {
+    /// The piece (group) name.
+    pub name: String,
+    /// Its members' component names.
+    pub members: Vec<String>,
+    /// The rest ruled surface (rest control points, zero twist).
+    pub ruled: RuledSurfaceFile,
+    /// The final control points and twist angles on the same surface.
+    pub target: RuledSurfaceFile,
+}
+
+/// The `params.json` entries of `params` (one per piece).
+pub fn piece_params(assembly: &Assembly, params: &[Params]) -> Vec<PieceParams> {
+    assembly
+        .pieces
+        .iter()
+        .zip(params)
+        .map(|(piece, p)| PieceParams {
+            name: piece.name.clone(),
+            members: piece.members.iter().map(|m| m.name.clone()).collect(),
+            ruled: piece.ruled.to_file(&piece.ruled.rest_params()),
+            target: piece.ruled.to_file(p),
+        })
+        .collect()
+}

@@ -1,0 +1,381 @@
+//! Solving the assembly: Levenberg–Marquardt rounds with overlap flags re-detected between them
+//! [RS-FFD, Sect. 4.1–4.4, Eq. 12, 22].
+//!
+//! ```text
+//! flags₀ = detect(start)
+//! round r: minimise Σ r² with weights w_sk = p if flags_r[s][k] else 1   (from the best state)
+//!          flags_{r+1} = detect(result)
+//! stop when flags_{r+1} = flags_r, the iterations run out, the callback stops, or after
+//! `max_rounds` rounds
+//! ```
+//!
+//! Iterations count trial steps over all rounds together; the history has one row per trial
+//! step (and one for the start) with the measures of the best state so far.
+
+use std::ops::ControlFlow;
+use std::sync::Mutex;
+
+use ffdkit_geom::Vec3;
+
+use super::component::Piece;
+use super::overlap::{OverlapScene, detect};
+use super::problem::{AssemblyProblem, Evaluation, PairSet};
+use crate::RsffdError;
+use crate::constraints::ConstraintParams;
+use crate::deform::{DeformedModel, Params};
+use crate::lm::{LmOptions, LmReport, ParamSubset, StopReason, minimize};
+
+/// What [`solve`] does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveSettings {
+    /// Most Levenberg–Marquardt trial steps over all rounds (Table 1: 10 000).
+    pub max_iterations: usize,
+    /// The constraint terms, or `None` to leave them out (`--no-constraints`).
+    pub constraints: Option<ConstraintParams>,
+    /// Whether twist angles vary (`--no-twist` holds them at their start values).
+    pub twist: bool,
+    /// The overlap radius `λ` (input units), or `None` to skip overlap detection
+    /// (`--no-overlap`).
+    pub overlap_radius: Option<f64>,
+    /// The penalty `p > 1` of Eq. 12 on flagged pairs.
+    pub penalty: f64,
+    /// Most overlap rounds.
+    pub max_rounds: usize,
+}
+
+/// One row of the run's history.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HistoryRow {
+    /// Trial steps so far (0 = the start).
+    pub iteration: usize,
+    /// `ε_reg` (Eq. 13, no penalty) of the best state so far, input units.
+    pub mean_distance: f64,
+    /// `ε_cons` (Eq. 18) of the best state so far.
+    pub constraint_cost: f64,
+    /// Flagged pairs in force during this iteration.
+    pub overlaps: usize,
+}
+
+/// The outcome of [`solve`]: the best state found and how it was reached.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// Final parameters, one per piece.
+    pub params: Vec<Params>,
+    /// One row per trial step, plus the start.
+    pub history: Vec<HistoryRow>,
+    /// Trial steps over all rounds.
+    pub iterations: usize,
+    /// Overlap rounds run.
+    pub rounds: usize,
+    /// Why the last round stopped.
+    pub stop_reason: StopReason,
+    /// Measures at the start.
+    pub initial: Evaluation,
+    /// Measures at the end.
+    pub last: Evaluation,
+    /// Flagged pairs at the start.
+    pub overlaps_initial: usize,
+    /// Flagged pairs at the end (detected on the final state).
+    pub overlaps_final: usize,
+}
+
+/// What the progress callback sees after each trial step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Overlap round (0-based).
+    pub round: usize,
+    /// The history row of this step.
+    pub row: HistoryRow,
+}
+
+/// The deformed `b` points of every set at `params`.
+fn partner_points(pieces: &[Piece], sets: &[PairSet], params: &[Params]) -> Vec<Vec<Vec3>> {
+    sets.iter()
+        .map(
+            |set| match DeformedModel::new(&pieces[set.b].ruled, &params[set.b]) {
+                Ok(model) => set.eb.iter().map(|e| model.point(e)).collect(),
+                Err(_) => Vec::new(),
+            },
+        )
+        .collect()
+}
+
+/// The overlap flags at `params` (all `false` without overlap detection).
+fn flags(
+    pieces: &[Piece],
+    sets: &[PairSet],
+    params: &[Params],
+    radius: Option<f64>,
+) -> Result<Vec<Vec<bool>>, RsffdError> {
+    match radius {
+        None => Ok(sets.iter().map(|s| vec![false; s.len()]).collect()),
+        Some(lambda) => {
+            let scene = OverlapScene::new(pieces, params)?;
+            Ok(detect(
+                &scene,
+                sets,
+                &partner_points(pieces, sets, params),
+                lambda,
+            ))
+        }
+    }
+}
+
+fn count(flags: &[Vec<bool>]) -> usize {
+    flags.iter().flatten().filter(|f| **f).count()
+}
+
+/// Assembles `pieces` by moving their parameters from `start` (one per piece) to bring the
+/// pairs of `sets` together (module documentation). `callback` runs after every trial step;
+/// `ControlFlow::Break` stops with [`StopReason::Interrupted`] and the best state so far.
+///
+/// # Errors
+/// [`RsffdError::NonFiniteStart`] when the residuals at `start` are not finite, and the errors
+/// of [`DeformedModel::new`] for invalid start parameters.
+///
+/// # Panics
+/// If `start` does not have one entry per piece (a bug in the caller).
+pub fn solve(
+    pieces: &[Piece],
+    sets: &[PairSet],
+    start: Vec<Params>,
+    settings: &SolveSettings,
+    mut callback: impl FnMut(&Progress) -> ControlFlow<()>,
+) -> Result<Solution, RsffdError> {
+    assert_eq!(start.len(), pieces.len(), "one start state per piece");
+    if pieces.iter().all(|p| p.fixed) {
+        return Err(RsffdError::invalid(
+            "free components",
+            0.0,
+            "every component is fixed; leave at least one component or group free",
+        ));
+    }
+    let stats = Mutex::new(Evaluation::default());
+    let mut params = start;
+    let mut current = flags(pieces, sets, &params, settings.overlap_radius)?;
+    let overlaps_initial = count(&current);
+    let mut history = Vec::new();
+    let mut iterations = 0;
+    let mut rounds = 0;
+    let mut stop_reason;
+    loop {
+        let weights = current
+            .iter()
+            .map(|f| {
+                f.iter()
+                    .map(|&o| if o { settings.penalty } else { 1.0 })
+                    .collect()
+            })
+            .collect();
+        let mut problem = AssemblyProblem::new(
+            pieces,
+            sets,
+            weights,
+            settings.constraints,
+            settings.twist,
+            &stats,
+        );
+        let full = problem.layout(&params);
+        let free = problem.free_parameters();
+        let options = LmOptions {
+            max_iterations: settings.max_iterations - iterations,
+            ..LmOptions::default()
+        };
+        let overlaps = count(&current);
+        let mut best = Evaluation::default();
+        let mut interrupted = false;
+        let (round, offset) = (rounds, iterations);
+        let report = {
+            let mut sub = ParamSubset::new(&mut problem, full, free);
+            let x0 = sub.initial();
+            let report = minimize(&mut sub, &x0, &options, |info| {
+                if info.iteration == 0 || info.accepted {
+                    best = *stats.lock().unwrap_or_else(|e| e.into_inner());
+                }
+                if info.iteration == 0 && offset > 0 {
+                    return ControlFlow::Continue(());
+                }
+                let row = HistoryRow {
+                    iteration: offset + info.iteration,
+                    mean_distance: best.mean_distance,
+                    constraint_cost: best.constraint_cost,
+                    overlaps,
+                };
+                history.push(row);
+                let flow = callback(&Progress { round, row });
+                interrupted |= flow.is_break();
+                flow
+            })?;
+            LmReport {
+                x: sub.expand(&report.x),
+                ..report
+            }
+        };
+        rounds += 1;
+        iterations += report.iterations;
+        stop_reason = report.stop_reason;
+        params = problem.split(&report.x);
+        let next = flags(pieces, sets, &params, settings.overlap_radius)?;
+        let changed = next != current;
+        current = next;
+        if interrupted
+            || !changed
+            || iterations >= settings.max_iterations
+            || rounds >= settings.max_rounds
+            || matches!(stop_reason, StopReason::NumericalFailure)
+        {
+            break;
+        }
+    }
+    let initial = history
+        .first()
+        .map_or(Evaluation::default(), |h| Evaluation {
+            mean_distance: h.mean_distance,
+            constraint_cost: h.constraint_cost,
+        });
+    let last = history
+        .last()
+        .map_or(Evaluation::default(), |h| Evaluation {
+            mean_distance: h.mean_distance,
+            constraint_cost: h.constraint_cost,
+        });
+    Ok(Solution {
+        params,
+        overlaps_final: count(&current),
+        history,
+        iterations,
+        rounds,
+        stop_reason,
+        initial,
+        last,
+        overlaps_initial,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assembly::component::MemberCloud;
+    use crate::fit::FitSettings;
+    use crate::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+
+    /// Two 4 m planks side by side (edges at y = 0.2); `b` as scanned is shifted by `shift` and
+    /// bent by `sagitta` relative to its true place. Pairs: 9 points along the seam.
+    fn toy(shift: Vec3, sagitta: f64) -> (Vec<Piece>, Vec<PairSet>) {
+        let dims = PlankDims {
+            length: 4.0,
+            width: 0.4,
+            thickness: 0.04,
+        };
+        let opts = |seed| SampleOptions {
+            density: 1500.0,
+            seed,
+            ..SampleOptions::default()
+        };
+        let flat = PlankShape::new(dims, Bend::Straight, Twist::None).unwrap();
+        let bent = PlankShape::new(dims, Bend::Arc { sagitta }, Twist::None).unwrap();
+        let a = sample_plank(flat.clone(), &opts(1)).unwrap();
+        let b = sample_plank(flat.clone(), &opts(2)).unwrap();
+        let side = Vec3::new(0.0, 0.4, 0.0);
+        let b_scanned: Vec<Vec3> = bent
+            .place(&b.local)
+            .iter()
+            .map(|p| p + side + shift)
+            .collect();
+        let seam: Vec<Vec3> = (0..9)
+            .map(|i| Vec3::new(0.5 * i as f64, 0.2, 0.02))
+            .collect();
+        let pairs: Vec<(Vec3, Vec3)> = seam
+            .iter()
+            .map(|x| {
+                let local_b = Vec3::new(x.x, -0.2, 0.02);
+                (
+                    flat.place_point(&x),
+                    bent.place_point(&local_b) + side + shift,
+                )
+            })
+            .collect();
+        let settings = FitSettings::default();
+        let member = |name: &str, points| MemberCloud {
+            name: name.into(),
+            points,
+            rest: None,
+        };
+        let pieces = vec![
+            Piece::new("a", vec![member("a", a.points)], true, &settings).unwrap(),
+            Piece::new("b", vec![member("b", b_scanned)], false, &settings).unwrap(),
+        ];
+        let sets = vec![PairSet::new(0, &pieces, 0, 1, &pairs)];
+        (pieces, sets)
+    }
+
+    fn settings(constraints: bool) -> SolveSettings {
+        SolveSettings {
+            max_iterations: 500,
+            constraints: constraints.then(ConstraintParams::default),
+            twist: true,
+            overlap_radius: Some(0.5),
+            penalty: 5.0,
+            max_rounds: MAX_TEST_ROUNDS,
+        }
+    }
+
+    const MAX_TEST_ROUNDS: usize = 5;
+
+    #[test]
+    fn a_rigid_gap_closes_at_no_constraint_cost() {
+        let (pieces, sets) = toy(Vec3::new(0.03, 0.05, -0.02), 0.0);
+        let start: Vec<Params> = pieces.iter().map(|p| p.ruled.rest_params()).collect();
+        let sol = solve(&pieces, &sets, start, &settings(true), |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert!(sol.initial.mean_distance > 0.05);
+        assert!(
+            sol.last.mean_distance < 0.05 * sol.initial.mean_distance,
+            "{} -> {}",
+            sol.initial.mean_distance,
+            sol.last.mean_distance
+        );
+        // A rigid move costs no constraint; the solver's small non-rigid moves cost little.
+        assert!(
+            sol.last.constraint_cost < 1.01 * sol.initial.constraint_cost,
+            "{} -> {}",
+            sol.initial.constraint_cost,
+            sol.last.constraint_cost
+        );
+        assert_eq!(sol.overlaps_final, 0);
+        // The history never increases (best state so far) and starts at the start.
+        assert_eq!(sol.history[0].iteration, 0);
+        assert!(
+            sol.history
+                .windows(2)
+                .all(|w| w[1].mean_distance <= w[0].mean_distance
+                    || w[1].constraint_cost < w[0].constraint_cost)
+        );
+    }
+
+    #[test]
+    fn a_bend_is_undone_without_constraints_and_the_callback_stops() {
+        let (pieces, sets) = toy(Vec3::zeros(), 0.04);
+        let start: Vec<Params> = pieces.iter().map(|p| p.ruled.rest_params()).collect();
+        let free = solve(&pieces, &sets, start.clone(), &settings(false), |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert!(free.last.mean_distance < 0.05 * free.initial.mean_distance);
+        let mut calls = 0;
+        let stopped = solve(&pieces, &sets, start, &settings(false), |p| {
+            calls += 1;
+            if p.row.iteration >= 3 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap();
+        assert_eq!(stopped.stop_reason, StopReason::Interrupted);
+        assert_eq!(stopped.iterations, 3);
+        assert!(stopped.last.mean_distance <= stopped.initial.mean_distance);
+    }
+}
