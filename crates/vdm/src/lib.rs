@@ -9,6 +9,17 @@
 //! silhouette exactly. [`metrics`] measures the result; [`pipeline::build`] runs it all.
 //!
 //! "[VDM 2007, Eq. N]" refers to seed 001.
+//!
+//! ```
+//! use ffdkit_geom::{Vec3, primitives::Primitive};
+//! use ffdkit_vdm::{VdmOptions, build};
+//! // The paper's sphube: a sphere that shows a square from +z.
+//! let sphere = Primitive::Sphere.mesh(32).unwrap();
+//! let cube = Primitive::Cube.mesh(4).unwrap();
+//! let opts = VdmOptions { resolution: 256, ..VdmOptions::default() };
+//! let r = build(&sphere, &cube, Vec3::z(), Vec3::x(), &opts).unwrap();
+//! assert!(r.metrics.iou_view1 > 0.95 && !r.metrics.folds);
+//! ```
 
 pub mod axis;
 pub mod error;

@@ -46,3 +46,23 @@ fn axis_mode_sphube_keeps_the_side_view() {
     assert!(m.split_rows.is_empty());
     assert!(m.watertight);
 }
+
+#[test]
+fn same_inputs_give_identical_outputs() {
+    let sphere = Primitive::Sphere.mesh(24).unwrap();
+    let cube = Primitive::Cube.mesh(4).unwrap();
+    for mode in [Mode::Free, Mode::Axis] {
+        let opts = VdmOptions {
+            mode,
+            resolution: 256,
+            ..VdmOptions::default()
+        };
+        let a = build(&sphere, &cube, Vec3::z(), Vec3::x(), &opts).unwrap();
+        let b = build(&sphere, &cube, Vec3::z(), Vec3::x(), &opts).unwrap();
+        assert_eq!(a.mesh, b.mesh, "{mode}");
+        assert_eq!(a.images.output_view1, b.images.output_view1, "{mode}");
+        let mut mb = b.metrics.clone();
+        mb.seconds = a.metrics.seconds;
+        assert_eq!(a.metrics, mb, "{mode}: metrics other than timings");
+    }
+}
