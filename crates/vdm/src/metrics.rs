@@ -111,7 +111,9 @@ pub struct Metrics {
     pub hausdorff_view1: f64,
     /// Symmetric Hausdorff distance of the V2 contours, relative to the original box diagonal.
     pub hausdorff_view2: f64,
-    /// Largest distance between a mapped constraint point and its target (normalised units).
+    /// Largest distance between a mapped constraint point and its target (normalised units),
+    /// over all `samples` pairs, also those left out by the thinning (free mode); over the row
+    /// ends in axis mode.
     pub max_constraint_residual: f64,
     /// Smallest Jacobian determinant of the planar map over the base silhouette, where the mesh
     /// is (≤ 0: the mesh folds over).

@@ -215,9 +215,14 @@ pub fn build(
             let interior = interior_sample(&s1, &n1);
             let Unfolded {
                 map: fm,
-                pairs,
+                pairs: used,
                 min_det,
             } = FairMap::solve_without_folds(&pairs, opts.grid, opts.nu, &interior)?;
+            // Measured on every requested pair, also those the thinning left out.
+            let residual = pairs
+                .iter()
+                .map(|(p, q)| (fm.map(*p) - q).norm())
+                .fold(0.0, f64::max);
             seconds.fair_map = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| out_box.invert(fm.map(n1.apply(p))));
@@ -227,8 +232,8 @@ pub fn build(
                 SolvePath::LeastSquares { reason, .. } => format!("least-squares: {reason}"),
             };
             let planar = Planar {
-                constraints: pairs,
-                residual: fm.max_residual,
+                constraints: used,
+                residual,
                 min_det,
                 min_det_domain: fm.min_jacobian.0,
                 solver,
