@@ -60,7 +60,7 @@ impl Primitive {
     }
 
     /// The mesh at resolution `res` (segments around `z`, rounded up to a multiple of the sides of
-    /// a polygonal prism; about `res / 2` steps along the profile). Needs `res ≥ 3`.
+    /// a polygonal prism; about `res / 2` steps along the profile), `res ∈ [3, 4096]`.
     pub fn mesh(self, res: usize) -> Result<TriMesh, GeomError> {
         if !(3..=4096).contains(&res) {
             return Err(GeomError::Degenerate {
