@@ -28,7 +28,11 @@ fn free_mode_sphube_looks_like_a_cube_from_v1() {
     );
     assert_eq!(m.solver, "kkt");
     // The interpolated pairs are met exactly; the ones left out to avoid folds nearly so.
-    assert!(m.max_constraint_residual < 0.02, "{}", m.max_constraint_residual);
+    assert!(
+        m.max_constraint_residual < 0.02,
+        "{}",
+        m.max_constraint_residual
+    );
     assert!(m.samples_used >= 8 && m.samples_used <= 200);
     assert!(m.watertight);
 }
