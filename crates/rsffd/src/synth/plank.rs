@@ -6,6 +6,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use ffdkit_geom::Vec3;
+use ffdkit_spline::Curve3;
 
 use crate::RsffdError;
 
@@ -38,6 +39,17 @@ pub enum Bend {
     SCurve {
         /// Signed sagitta of the first half.
         sagitta: f64,
+    },
+    /// Any open curve, used where it lies (world coordinates). The plank follows it by arc
+    /// length, centred on it (the curve must be at least `L` long); its untwisted width starts
+    /// as `width` made perpendicular to the curve's first tangent and is carried along without
+    /// turning about the tangent (a rotation-minimising frame, by double reflection
+    /// [Wang et al. 2008, "Computation of rotation minimizing frames", ACM TOG 27(1)]).
+    Curve {
+        /// The centreline, any parametrisation.
+        curve: Curve3,
+        /// Initial width direction (need not be unit or perpendicular, must not be tangent).
+        width: Vec3,
     },
 }
 
@@ -105,8 +117,31 @@ pub struct Frame {
 #[derive(Debug, Clone)]
 pub struct PlankShape {
     dims: PlankDims,
-    arcs: Vec<ArcPiece>,
+    line: Centreline,
     twist: Twist,
+}
+
+/// The untwisted centreline: position, unit tangent and untwisted width at arc length `x`.
+#[derive(Debug, Clone)]
+enum Centreline {
+    /// Consecutive planar pieces in the world `xz` plane, width world `+y`.
+    Arcs(Vec<ArcPiece>),
+    /// A caller's curve with a rotation-minimising width.
+    Curve(CurveLine),
+}
+
+impl Centreline {
+    fn at(&self, x: f64) -> (Vec3, Vec3, Vec3) {
+        match self {
+            Centreline::Arcs(arcs) => {
+                let k = arcs.partition_point(|a| a.start <= x).saturating_sub(1);
+                let arc = &arcs[k];
+                let (origin, psi) = arc.at(x - arc.start);
+                (origin, Vec3::new(psi.cos(), 0.0, psi.sin()), Vec3::y())
+            }
+            Centreline::Curve(line) => line.at(x),
+        }
+    }
 }
 
 /// One planar circular (or straight) piece of the centreline in the world `xz` plane, starting at
@@ -184,6 +219,151 @@ fn arc_pieces(h: f64, len: f64, pieces: usize) -> Vec<ArcPiece> {
     out
 }
 
+/// Number of stations of a [`CurveLine`]: every evaluation starts from the nearest station
+/// below (one arc-length solve and one double reflection from there).
+const CURVE_STATIONS: usize = 513;
+
+/// A station of a [`CurveLine`]: arc length `x` on the plank, curve parameter `t`, position,
+/// unit tangent and untwisted width.
+#[derive(Debug, Clone, Copy)]
+struct Station {
+    x: f64,
+    t: f64,
+    p: Vec3,
+    tangent: Vec3,
+    w0: Vec3,
+}
+
+/// A caller's curve as the centreline: the plank's `x = 0` lies `(curve length − L)/2` along the
+/// curve, and stations every `L / (CURVE_STATIONS − 1)` carry the rotation-minimising width.
+#[derive(Debug, Clone)]
+struct CurveLine {
+    curve: Curve3,
+    stations: Vec<Station>,
+}
+
+impl CurveLine {
+    fn new(curve: Curve3, len: f64, width: Vec3) -> Result<CurveLine, RsffdError> {
+        let total = curve.arc_length();
+        if curve.is_periodic() || total.is_nan() || total < len * (1.0 - 1e-12) {
+            let why = if curve.is_periodic() {
+                "open (not periodic) and "
+            } else {
+                ""
+            };
+            return Err(RsffdError::invalid(
+                "plank bend curve length",
+                total,
+                format!("the centreline curve must be {why}at least as long as the plank ({len})"),
+            ));
+        }
+        let (a, _) = curve.domain();
+        let t0 = param_at(&curve, a, 0.5 * (total - len).max(0.0));
+        let (p, tangent) = point_tangent(&curve, t0);
+        let across = width - width.dot(&tangent) * tangent;
+        if across.norm().is_nan() || across.norm() <= 1e-9 * width.norm() {
+            return Err(RsffdError::invalid(
+                "plank bend width hint",
+                width.norm(),
+                "the width direction must be finite and not tangent to the curve at its start",
+            ));
+        }
+        let mut stations = vec![Station {
+            x: 0.0,
+            t: t0,
+            p,
+            tangent,
+            w0: across.normalize(),
+        }];
+        let step = len / (CURVE_STATIONS - 1) as f64;
+        for k in 1..CURVE_STATIONS {
+            let prev = stations[k - 1];
+            let t = param_at(&curve, prev.t, step);
+            let (p, tangent) = point_tangent(&curve, t);
+            let w0 = double_reflection(&prev, p, tangent);
+            stations.push(Station {
+                x: k as f64 * step,
+                t,
+                p,
+                tangent,
+                w0,
+            });
+        }
+        Ok(CurveLine { curve, stations })
+    }
+
+    /// Position, tangent and untwisted width at plank arc length `x`; past the curve's ends,
+    /// straight along the end tangent.
+    fn at(&self, x: f64) -> (Vec3, Vec3, Vec3) {
+        let step = self.stations[1].x;
+        let k = ((x / step).floor().max(0.0) as usize).min(self.stations.len() - 2);
+        let from = &self.stations[k];
+        let t = param_at(&self.curve, from.t, x - from.x);
+        let (p, tangent) = point_tangent(&self.curve, t);
+        let w0 = double_reflection(from, p, tangent);
+        let reached = from.x + self.curve.arc_length_between(from.t, t);
+        (p + (x - reached) * tangent, tangent, w0)
+    }
+}
+
+/// Curve point and unit tangent at `t`.
+fn point_tangent(curve: &Curve3, t: f64) -> (Vec3, Vec3) {
+    let [p, d, _] = curve.derivs(t);
+    (p, d.normalize())
+}
+
+/// The parameter `t` with `arc_length_between(from, t) = ds`, clamped to the domain: Newton on
+/// `s(t)` (`s' = ‖C'(t)‖`) kept inside a bisection bracket.
+fn param_at(curve: &Curve3, from: f64, ds: f64) -> f64 {
+    let (a, b) = curve.domain();
+    let (mut lo, mut hi) = if ds >= 0.0 { (from, b) } else { (a, from) };
+    let g = |t: f64| curve.arc_length_between(from, t) - ds;
+    if g(hi) <= 0.0 {
+        return hi;
+    }
+    if g(lo) >= 0.0 {
+        return lo;
+    }
+    let mut t = from + ds / curve.derivs(from)[1].norm().max(f64::MIN_POSITIVE);
+    for _ in 0..100 {
+        if t <= lo || t >= hi || t.is_nan() {
+            t = 0.5 * (lo + hi);
+        }
+        let r = g(t);
+        if r.abs() <= 1e-13 * (1.0 + ds.abs()) {
+            break;
+        }
+        if r < 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(1.0) {
+            break;
+        }
+        t -= r / curve.derivs(t)[1].norm();
+    }
+    t
+}
+
+/// The width carried from `from` to the point `p` with unit tangent `tangent` without turning
+/// about the curve: two reflections, in the bisector plane of the chord and then of the
+/// tangents [Wang et al. 2008, Sect. 4]. Re-orthonormalised against `tangent`.
+fn double_reflection(from: &Station, p: Vec3, tangent: Vec3) -> Vec3 {
+    let reflect = |v: Vec3, n: Vec3| {
+        let c = n.norm_squared();
+        if c > 0.0 {
+            v - (2.0 / c) * n.dot(&v) * n
+        } else {
+            v
+        }
+    };
+    let v1 = p - from.p;
+    let (r_l, t_l) = (reflect(from.w0, v1), reflect(from.tangent, v1));
+    let r = reflect(r_l, tangent - t_l);
+    (r - r.dot(&tangent) * tangent).normalize()
+}
+
 /// Checks that `value` is finite and positive.
 fn positive(name: &'static str, value: f64) -> Result<f64, RsffdError> {
     if value.is_finite() && value > 0.0 {
@@ -210,8 +390,9 @@ impl PlankShape {
     ///
     /// # Errors
     /// [`RsffdError::InvalidParameter`] for a non-positive or non-finite dimension, a sagitta
-    /// beyond a half circle (`L/π` for an arc, `L/2π` for an S-curve) or non-finite, and a twist
-    /// that is not finite on `[0, L]`.
+    /// beyond a half circle (`L/π` for an arc, `L/2π` for an S-curve) or non-finite, a curve
+    /// that is periodic or shorter than `L`, a width hint tangent to the curve, and a twist that
+    /// is not finite on `[0, L]`.
     pub fn new(dims: PlankDims, bend: Bend, twist: Twist) -> Result<PlankShape, RsffdError> {
         let len = positive("plank length", dims.length)?;
         positive("plank width", dims.width)?;
@@ -220,6 +401,10 @@ impl PlankShape {
             Bend::Straight => (0.0, 1),
             Bend::Arc { sagitta } => (sagitta, 1),
             Bend::SCurve { sagitta } => (sagitta, 2),
+            Bend::Curve { curve, width } => {
+                let line = Centreline::Curve(CurveLine::new(curve, len, width)?);
+                return PlankShape::checked(PlankShape { dims, line, twist });
+            }
         };
         let max = len / (pieces as f64 * std::f64::consts::PI);
         if !(sagitta.is_finite() && sagitta.abs() <= max) {
@@ -235,7 +420,16 @@ impl PlankShape {
         for arc in &mut arcs {
             arc.origin -= centre;
         }
-        let shape = PlankShape { dims, arcs, twist };
+        PlankShape::checked(PlankShape {
+            dims,
+            line: Centreline::Arcs(arcs),
+            twist,
+        })
+    }
+
+    /// `shape` if its twist is finite on `[0, L]`.
+    fn checked(shape: PlankShape) -> Result<PlankShape, RsffdError> {
+        let len = shape.dims.length;
         for k in 0..=1000 {
             let x = len * k as f64 / 1000.0;
             let phi = shape.twist_angle(x);
@@ -267,14 +461,7 @@ impl PlankShape {
     /// The frame at arc length `x` along the centreline. `x` outside `[0, L]` extends the first
     /// or last piece of the centreline (noise can push points slightly past the ends).
     pub fn frame(&self, x: f64) -> Frame {
-        let k = self
-            .arcs
-            .partition_point(|a| a.start <= x)
-            .saturating_sub(1);
-        let arc = &self.arcs[k];
-        let (origin, psi) = arc.at(x - arc.start);
-        let tangent = Vec3::new(psi.cos(), 0.0, psi.sin());
-        let w0 = Vec3::y();
+        let (origin, tangent, w0) = self.line.at(x);
         let n0 = tangent.cross(&w0);
         let (sin, cos) = self.twist_angle(x).sin_cos();
         Frame {
@@ -447,5 +634,133 @@ mod tests {
         assert!(bad(DIMS, Bend::SCurve { sagitta: 2.0 }, Twist::None).contains("sagitta"));
         let blow_up = Twist::Profile(Arc::new(|x: f64| 1.0 / (x - 6.0)));
         assert!(bad(DIMS, Bend::Straight, blow_up).contains("plank twist"));
+    }
+
+    fn space_curve() -> Curve3 {
+        let ctrl = [
+            [0.0, 0.0, 0.0],
+            [3.0, 1.5, 0.8],
+            [6.0, -1.5, 2.4],
+            [9.0, 0.8, 0.0],
+            [13.0, 0.0, -1.6],
+        ];
+        Curve3::clamped(3, ctrl.iter().map(|c| Vec3::from(*c)).collect()).unwrap()
+    }
+
+    #[test]
+    fn a_straight_curve_is_followed_by_arc_length() {
+        // Collinear, unevenly spaced control points: the speed varies, the arc length does not.
+        let u = Vec3::new(1.0, 2.0, 2.0) / 3.0;
+        let ctrl = [0.0, 0.1, 2.5, 3.0].iter().map(|&a| a * u).collect();
+        let curve = Curve3::clamped(3, ctrl).unwrap();
+        let dims = PlankDims {
+            length: 2.0,
+            ..DIMS
+        };
+        let bend = Bend::Curve {
+            curve,
+            width: Vec3::z(),
+        };
+        let shape = PlankShape::new(dims, bend, Twist::None).unwrap();
+        let w = (Vec3::z() - u.z * u).normalize();
+        for k in 0..=20 {
+            let x = 0.1 * k as f64;
+            // Centred on the 3-long curve: x = 0 sits 0.5 along it.
+            let p = shape.place_point(&Vec3::new(x, 0.2, 0.0));
+            assert!(
+                (p - ((0.5 + x) * u + 0.2 * w)).norm() < 1e-10,
+                "at {x}: {p}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_planar_curve_keeps_its_width_normal_to_the_plane() {
+        let ctrl = [
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 1.5],
+            [8.0, 0.0, -1.0],
+            [13.0, 0.0, 0.5],
+        ];
+        let curve = Curve3::clamped(3, ctrl.iter().map(|c| Vec3::from(*c)).collect()).unwrap();
+        let bend = Bend::Curve {
+            curve,
+            width: 2.0 * Vec3::y(),
+        };
+        let shape = PlankShape::new(DIMS, bend, Twist::None).unwrap();
+        assert_relative_eq!(
+            polyline_length(&shape.directrix(20_001)),
+            12.0,
+            max_relative = 1e-8
+        );
+        for k in 0..=48 {
+            let f = shape.frame(0.25 * k as f64);
+            assert!((f.width - Vec3::y()).norm() < 1e-12, "{k}: {}", f.width);
+            assert!(f.tangent.y.abs() < 1e-15 && f.origin.y.abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn a_space_curve_carries_a_rotation_minimising_frame() {
+        let bend = Bend::Curve {
+            curve: space_curve(),
+            width: Vec3::y(),
+        };
+        let plain = PlankShape::new(DIMS, bend.clone(), Twist::None).unwrap();
+        let twisted = PlankShape::new(DIMS, bend, Twist::Linear { total: 0.7 }).unwrap();
+        assert_relative_eq!(
+            polyline_length(&plain.directrix(20_001)),
+            12.0,
+            max_relative = 1e-8
+        );
+        let e = 1e-4;
+        for k in 1..24 {
+            let x = 0.5 * k as f64 + 0.01;
+            let f = plain.frame(x);
+            // No turning about the tangent: the width's derivative has no thickness component.
+            let dw = (plain.frame(x + e).width - plain.frame(x - e).width) / (2.0 * e);
+            assert!(
+                dw.dot(&f.thickness).abs() < 1e-5,
+                "at {x}: {}",
+                dw.dot(&f.thickness)
+            );
+            // Unit speed and tangent, by central differences.
+            let d = (plain.frame(x + e).origin - plain.frame(x - e).origin) / (2.0 * e);
+            assert!((d - f.tangent).norm() < 1e-7, "at {x}");
+            // The twist turns the rotation-minimising width by φ(x) about the tangent.
+            let w = twisted.frame(x).width;
+            let phi = w.dot(&f.thickness).atan2(w.dot(&f.width));
+            assert_relative_eq!(phi, 0.7 * x / 12.0, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn bad_curves_are_refused() {
+        let err = |bend| {
+            PlankShape::new(DIMS, bend, Twist::None)
+                .unwrap_err()
+                .to_string()
+        };
+        let short = Curve3::clamped(1, vec![Vec3::zeros(), Vec3::x()]).unwrap();
+        let msg = err(Bend::Curve {
+            curve: short,
+            width: Vec3::y(),
+        });
+        assert!(
+            msg.contains("plank bend curve length = ") && msg.contains("as long as the plank (12)")
+        );
+        let fine = Bend::Curve {
+            curve: space_curve(),
+            width: Vec3::y(),
+        };
+        let start = PlankShape::new(DIMS, fine, Twist::None)
+            .unwrap()
+            .frame(0.0)
+            .tangent;
+        let msg = err(Bend::Curve {
+            curve: space_curve(),
+            width: -3.0 * start,
+        });
+        assert!(msg.contains("not tangent"), "{msg}");
     }
 }

@@ -1,0 +1,55 @@
+//! Skeletons of a 30 k-point curved plank (12 m × 0.5 m × 0.06 m, arc of sagitta 0.6 m, twisted
+//! by 0.3 rad, outer face, 2 mm noise): the L1-medial skeleton and the slice skeleton of
+//! `ffdkit-geom`. The skeleton is part of the `ffdkit fit` budget (≤ 0.5 s on one core for the
+//! whole fit). Divan reports the time per run and, from the item counter, input points/s.
+//!
+//! Lives in `ffdkit-rsffd` (not `ffdkit-geom`) to build its cloud with the synthetic plank
+//! generator. Run: `cargo bench -p ffdkit-rsffd --bench skeleton`.
+
+use divan::Bencher;
+use divan::counter::ItemsCount;
+use ffdkit_geom::Vec3;
+use ffdkit_geom::skeleton::{L1Options, l1_medial_skeleton, slice_skeleton};
+use ffdkit_rsffd::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+
+fn main() {
+    divan::main();
+}
+
+/// 30 000 points: 2 500 points/m² on the 6 m² outer face.
+fn plank() -> Vec<Vec3> {
+    let dims = PlankDims {
+        length: 12.0,
+        width: 0.5,
+        thickness: 0.06,
+    };
+    let shape = PlankShape::new(
+        dims,
+        Bend::Arc { sagitta: 0.6 },
+        Twist::Linear { total: 0.3 },
+    )
+    .unwrap();
+    let opts = SampleOptions {
+        density: 2500.0,
+        noise: 0.002,
+        seed: 1,
+        ..Default::default()
+    };
+    sample_plank(shape, &opts).unwrap().points
+}
+
+#[divan::bench(sample_count = 20)]
+fn l1_medial(bencher: Bencher) {
+    let points = plank();
+    bencher
+        .counter(ItemsCount::new(points.len()))
+        .bench(|| l1_medial_skeleton(divan::black_box(&points), &L1Options::default()).unwrap());
+}
+
+#[divan::bench(sample_count = 50)]
+fn slices_60(bencher: Bencher) {
+    let points = plank();
+    bencher
+        .counter(ItemsCount::new(points.len()))
+        .bench(|| slice_skeleton(divan::black_box(&points), 60).unwrap());
+}
