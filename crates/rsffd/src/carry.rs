@@ -15,7 +15,7 @@
 //! starts at the identity:
 //!
 //! ```text
-//! R_0 = I,   R_{k+1} = polar(H + μ R_k),   μ = ROLL_DAMPING · ‖H‖_F,   k < ROLL_ITERATIONS
+//! R_0 = I,   R_{k+1} = polar(H + μ R_k),   μ = ρ ‖H‖_F,   k < ROLL_ITERATIONS
 //! ```
 //!
 //! A rigid motion is a fixed point (`polar(Q S + μ Q) = Q`), and the error in the roll about the
@@ -23,12 +23,18 @@
 //! of `H`), so `r^ROLL_ITERATIONS` of it remains. A 12 m plank bent by 0.6 m has `r ≈ 0.024`:
 //! rigid motions are exact to ~1e-13. A straighter one, bent by 6 cm (`r ≈ 0.71`), follows 93 %
 //! of a rigid roll about its chord (tested) and leaves the rest to the twist angles. A straight
-//! polygon gets the rotation nearest the identity — the smallest swing, no roll.
+//! polygon gets the rotation nearest the identity — the smallest swing, no roll. (Figures for the
+//! default `ρ =` [`ROLL_DAMPING`].)
+//!
+//! Near a straight polygon the roll stays sensitive: from a flattened 12 m plank (rest bent by
+//! 0.6 m across its face), moving the middle control points 1 mm sideways turns the generator by
+//! 0.39 rad, 1 cm by 1.5 rad — the Kabsch rotation aligns the rest bend with the new one. A larger
+//! `ρ` (e.g. 1e-2) trades rigid-roll exactness for smoothness there.
 
 use ffdkit_geom::Vec3;
 use nalgebra::Matrix3;
 
-/// Damping weight `μ / ‖H‖_F` of the roll about (nearly) collinear control polygons.
+/// Default damping weight `ρ = μ / ‖H‖_F` of the roll about (nearly) collinear control polygons.
 pub const ROLL_DAMPING: f64 = 1e-4;
 
 /// Fixed number of damped polar steps (a fixed count keeps the rotation a smooth function of the
@@ -36,19 +42,20 @@ pub const ROLL_DAMPING: f64 = 1e-4;
 pub const ROLL_ITERATIONS: usize = 8;
 
 /// The rotation carrying the rest control points `rest` onto `current` (same length, ≥ 2), damped
-/// about collinear configurations as described in the module documentation. Returns a proper
-/// rotation matrix (`RᵀR = I`, `det R = 1`).
+/// with weight `damping = ρ ≥ 0` about collinear configurations as described in the module
+/// documentation (`ρ = 0` is plain Kabsch). Returns a proper rotation matrix (`RᵀR = I`,
+/// `det R = 1`).
 ///
 /// ```
 /// use ffdkit_geom::Vec3;
-/// use ffdkit_rsffd::carry::carry_rotation;
+/// use ffdkit_rsffd::carry::{ROLL_DAMPING, carry_rotation};
 /// use nalgebra::Rotation3;
 /// let rest = [Vec3::zeros(), Vec3::new(1.0, 0.2, 0.0), Vec3::new(2.0, 0.2, 0.1), Vec3::new(3.0, 0.0, 0.0)];
 /// let q = Rotation3::from_euler_angles(0.4, -0.2, 1.0);
 /// let moved: Vec<Vec3> = rest.iter().map(|p| q * p + Vec3::new(5.0, 0.0, 1.0)).collect();
-/// assert!((carry_rotation(&rest, &moved) - q.matrix()).norm() < 1e-12);
+/// assert!((carry_rotation(&rest, &moved, ROLL_DAMPING) - q.matrix()).norm() < 1e-12);
 /// ```
-pub fn carry_rotation(rest: &[Vec3], current: &[Vec3]) -> Matrix3<f64> {
+pub fn carry_rotation(rest: &[Vec3], current: &[Vec3], damping: f64) -> Matrix3<f64> {
     debug_assert_eq!(rest.len(), current.len());
     let n = rest.len() as f64;
     let p_bar = rest.iter().sum::<Vec3>() / n;
@@ -58,10 +65,13 @@ pub fn carry_rotation(rest: &[Vec3], current: &[Vec3]) -> Matrix3<f64> {
         .zip(current)
         .map(|(p, q)| (q - q_bar) * (p - p_bar).transpose())
         .sum::<Matrix3<f64>>();
-    let mu = ROLL_DAMPING * h.norm();
+    let mu = damping * h.norm();
     let mut r = Matrix3::identity();
-    if mu == 0.0 {
+    if h.norm() == 0.0 {
         return r;
+    }
+    if mu == 0.0 {
+        return polar_rotation(&h);
     }
     for _ in 0..ROLL_ITERATIONS {
         r = polar_rotation(&(h + r * mu));
@@ -110,7 +120,7 @@ mod tests {
     #[test]
     fn identity_for_unmoved_points() {
         let p = bent_plank();
-        assert!((carry_rotation(&p, &p) - Matrix3::identity()).norm() <= 1e-14);
+        assert!((carry_rotation(&p, &p, ROLL_DAMPING) - Matrix3::identity()).norm() <= 1e-14);
     }
 
     #[test]
@@ -118,7 +128,7 @@ mod tests {
         // Rest bent in the xy plane, target on the x axis: the rotation is about z only (no roll).
         let p = bent_plank();
         let q: Vec<Vec3> = p.iter().map(|p| Vec3::new(p.x, 0.0, 0.0)).collect();
-        let r = carry_rotation(&p, &q);
+        let r = carry_rotation(&p, &q, ROLL_DAMPING);
         is_rotation(&r);
         assert!((r * Vec3::z() - Vec3::z()).norm() <= 1e-12);
     }
@@ -134,7 +144,7 @@ mod tests {
             .enumerate()
             .map(|(i, p)| p + Vec3::new(0.0, if i == 1 || i == 2 { 0.01 } else { 0.0 }, 0.0))
             .collect();
-        let r = carry_rotation(&p, &q);
+        let r = carry_rotation(&p, &q, ROLL_DAMPING);
         let roll = (r * Vec3::z()).dot(&Vec3::y()).abs();
         assert!(roll < 1e-3, "roll {roll}");
     }
@@ -143,7 +153,7 @@ mod tests {
     fn recovered_roll(p: &[Vec3], psi: f64) -> f64 {
         let q = Rotation3::from_axis_angle(&Vec3::x_axis(), psi);
         let moved: Vec<Vec3> = p.iter().map(|x| q * x).collect();
-        let r = carry_rotation(p, &moved);
+        let r = carry_rotation(p, &moved, ROLL_DAMPING);
         (r * Vec3::y()).z.atan2((r * Vec3::y()).y)
     }
 
@@ -178,7 +188,7 @@ mod tests {
             p[1].y = bend;
             p[2].z = lift;
             let moved: Vec<Vec3> = p.iter().map(|x| q * x + Vec3::from(t)).collect();
-            let r = carry_rotation(&p, &moved);
+            let r = carry_rotation(&p, &moved, ROLL_DAMPING);
             is_rotation(&r);
             prop_assert!((r - q.matrix()).norm() < 1e-11, "{}", (r - q.matrix()).norm());
         }

@@ -109,8 +109,11 @@ impl<'a> DeformedModel<'a> {
         params.validate(ruled)?;
         let rest = ruled.directrix();
         let curve = Curve3::new(rest.knots().clone(), params.control_points.clone())?;
-        let generator =
-            carry_rotation(rest.control_points(), &params.control_points) * ruled.generator();
+        let generator = carry_rotation(
+            rest.control_points(),
+            &params.control_points,
+            ruled.options().roll_damping,
+        ) * ruled.generator();
         for j in 0..ruled.discrete_points() {
             let beta = ruled.discrete_param(j);
             check_frame(&curve.derivative(beta, 1), &generator, beta)?;

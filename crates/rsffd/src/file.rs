@@ -6,7 +6,7 @@
 //! ```text
 //! { "degree": 3, "knots": [0,0,0,0,1,1,1,1], "control_points": [[x,y,z], …] (n×3),
 //!   "twist": [0,0,0,0] (n), "generator": [x,y,z], "discrete_points": 100, "length": ξ̃,
-//!   "anisotropy": [1,5,10], "twist_weights": "normalised" | "paper",
+//!   "anisotropy": [1,5,10], "twist_weights": "normalised" | "paper", "roll_damping": 1e-4,
 //!   "skeleton_method": "l1" | "slices" | null, "skeleton": [[x,y,z], …] }
 //! ```
 
@@ -43,6 +43,9 @@ pub struct RuledSurfaceFile {
     /// Twist weighting of Eq. 8.
     #[serde(default)]
     pub twist_weights: TwistWeights,
+    /// Roll damping of the carried generator ([`crate::carry`]).
+    #[serde(default = "default_roll_damping")]
+    pub roll_damping: f64,
     /// The skeleton method used by the fit.
     #[serde(default)]
     pub skeleton_method: Option<SkeletonMethod>,
@@ -53,6 +56,10 @@ pub struct RuledSurfaceFile {
 
 fn default_anisotropy() -> [f64; 3] {
     RuledOptions::default().anisotropy
+}
+
+fn default_roll_damping() -> f64 {
+    RuledOptions::default().roll_damping
 }
 
 fn finite_points(item: &'static str, points: &[[f64; 3]]) -> Result<Vec<Vec3>, RsffdError> {
@@ -95,6 +102,7 @@ impl TryFrom<RuledSurfaceFile> for RuledSurface {
         let options = RuledOptions {
             anisotropy: f.anisotropy,
             twist_weights: f.twist_weights,
+            roll_damping: f.roll_damping,
         };
         let ruled = RuledSurface::new(
             directrix,
@@ -136,6 +144,7 @@ impl RuledSurface {
             length: self.length(),
             anisotropy: options.anisotropy,
             twist_weights: options.twist_weights,
+            roll_damping: options.roll_damping,
             skeleton_method: self.skeleton_method(),
             skeleton: self.skeleton().iter().map(|p| [p.x, p.y, p.z]).collect(),
         }

@@ -165,6 +165,43 @@ mod tests {
         assert_relative_eq!(f.length_after, direct, max_relative = 1e-12);
     }
 
+    /// Angle the carried generator turns when the middle control points of the flat state move
+    /// `d` sideways (along the width), with roll damping `rho`.
+    fn sideways_turn(rho: f64, d: f64) -> f64 {
+        let c = Curve3::clamped(
+            3,
+            vec![
+                Vec3::new(-6.0, 0.0, 0.0),
+                Vec3::new(-2.0, 0.0, 0.8),
+                Vec3::new(2.0, 0.0, 0.8),
+                Vec3::new(6.0, 0.0, 0.0),
+            ],
+        )
+        .unwrap();
+        let options = RuledOptions {
+            roll_damping: rho,
+            ..RuledOptions::default()
+        };
+        let r = RuledSurface::new(c, Vec3::y(), 100, options).unwrap();
+        let mut p = flatten(&r, FlattenMode::KeepLength).unwrap().params;
+        let g0 = DeformedModel::new(&r, &p).unwrap().generator();
+        p.control_points[1].y += d;
+        p.control_points[2].y += d;
+        DeformedModel::new(&r, &p)
+            .unwrap()
+            .generator()
+            .dot(&g0)
+            .clamp(-1.0, 1.0)
+            .acos()
+    }
+
+    #[test]
+    fn the_roll_near_the_flat_state_is_as_sensitive_as_documented() {
+        // See `carry`: default damping, 1 mm sideways turns the generator by ≈ 0.39 rad.
+        assert!((sideways_turn(crate::carry::ROLL_DAMPING, 1e-3) - 0.39).abs() < 0.01);
+        assert!(sideways_turn(1e-2, 1e-3) < 0.03);
+    }
+
     #[test]
     fn a_straight_timber_is_left_as_it_is() {
         let c = Curve3::clamped(

@@ -17,6 +17,7 @@ use ffdkit_spline::Curve3;
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 
+use crate::carry::ROLL_DAMPING;
 use crate::deform::Params;
 use crate::error::RsffdError;
 use crate::twist::TwistWeights;
@@ -43,6 +44,9 @@ pub struct RuledOptions {
     pub anisotropy: [f64; 3],
     /// How the control-point twist angles are averaged [Eq. 8].
     pub twist_weights: TwistWeights,
+    /// Damping `ρ ≥ 0` of the generator's roll about (nearly) straight control polygons
+    /// ([`crate::carry`]; 0 = plain Kabsch).
+    pub roll_damping: f64,
 }
 
 impl Default for RuledOptions {
@@ -50,6 +54,7 @@ impl Default for RuledOptions {
         RuledOptions {
             anisotropy: [1.0, 5.0, 10.0],
             twist_weights: TwistWeights::Normalised,
+            roll_damping: ROLL_DAMPING,
         }
     }
 }
@@ -153,6 +158,13 @@ impl RuledSurface {
                     value: *r,
                 });
             }
+        }
+        if options.roll_damping < 0.0 || !options.roll_damping.is_finite() {
+            return Err(RsffdError::invalid(
+                "roll_damping",
+                options.roll_damping,
+                "use a finite damping >= 0 (default 1e-4, 0 = plain Kabsch)",
+            ));
         }
         for (k, c) in generator.iter().enumerate() {
             if !c.is_finite() {

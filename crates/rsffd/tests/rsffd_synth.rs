@@ -187,7 +187,7 @@ fn a_flattened_bent_plank_is_the_straight_plank() {
         .deform(&embed(&r, &plank.points));
     let centroid = |p: &[Vec3]| p.iter().sum::<Vec3>() / p.len() as f64;
     let (cs, cf) = (centroid(&straight), centroid(&flat));
-    let rot = carry_rotation(&straight, &flat);
+    let rot = carry_rotation(&straight, &flat, 0.0);
     let rms = (straight
         .iter()
         .zip(&flat)
@@ -196,7 +196,7 @@ fn a_flattened_bent_plank_is_the_straight_plank() {
         / flat.len() as f64)
         .sqrt();
     // Before flattening the same comparison is off by the bend.
-    let rot0 = carry_rotation(&straight, &plank.points);
+    let rot0 = carry_rotation(&straight, &plank.points, 0.0);
     let c0 = centroid(&plank.points);
     let rms0 = (straight
         .iter()

@@ -47,6 +47,9 @@ pub struct FitArgs {
     /// How the control points' twist angles are averaged along the directrix (Eq. 8).
     #[arg(long, value_enum, default_value_t = Weights::Normalised)]
     pub twist_weights: Weights,
+    /// Damping of the generator's roll about nearly straight control polygons (0 = plain Kabsch).
+    #[arg(long, default_value_t = ffdkit_rsffd::carry::ROLL_DAMPING)]
+    pub roll_damping: f64,
 }
 
 impl FitArgs {
@@ -72,6 +75,7 @@ impl FitArgs {
                     Weights::Normalised => TwistWeights::Normalised,
                     Weights::Paper => TwistWeights::Paper,
                 },
+                roll_damping: self.roll_damping,
             },
             ..FitSettings::default()
         })
