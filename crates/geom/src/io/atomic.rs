@@ -16,9 +16,12 @@ where
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let tmp = tempfile::Builder::new()
-        .prefix(".ffdkit-")
-        .suffix(".tmp")
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".ffdkit-").suffix(".tmp");
+    // tempfile creates 0600 files; outputs are ordinary files, readable like any other (0644).
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let tmp = builder
         .tempfile_in(dir)
         .map_err(|e| GeomError::io(path, e))?;
     let mut w = BufWriter::with_capacity(1 << 20, tmp.as_file());
@@ -59,5 +62,16 @@ mod tests {
         std::fs::write(&out, b"old").unwrap();
         write_atomic(&out, |w| w.write_all(b"new")).unwrap();
         assert_eq!(std::fs::read(&out).unwrap(), b"new");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn outputs_are_world_readable() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out.txt");
+        write_atomic(&out, |w| w.write_all(b"x")).unwrap();
+        let mode = std::fs::metadata(&out).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644);
     }
 }
