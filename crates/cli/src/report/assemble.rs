@@ -206,10 +206,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         .map_or(DEFAULT_THRESHOLD_PCT, |x| 100.0 * x);
 
     let table = Table {
-        caption: format!(
-            "Components (length change band ±{} %)",
-            fmt_num(threshold_pct)
-        ),
+        caption: format!("Components (length change band ±{threshold_pct:.2} %)"),
         header: [
             "component",
             "points",

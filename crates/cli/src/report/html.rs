@@ -12,7 +12,7 @@ const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em auto;max-w
 h1{font-size:1.6em}h2{font-size:1.2em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}\
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}\
 th{background:#f2f2f2}td:first-child,th:first-child{text-align:left}tr.flag td{background:#fde2e2}\
-.figs{display:flex;flex-wrap:wrap;gap:1em}figure{margin:0;max-width:100%}figure img,figure svg{max-width:100%;height:auto;border:1px solid #ddd}\
+.figs{display:flex;flex-wrap:wrap;gap:1em}figure{margin:0;flex:0 1 560px;min-width:0}figure img,figure svg{width:100%;height:auto;border:1px solid #ddd}\
 figcaption{font-size:.9em;color:#555}#ffdkit-viewer{width:100%;height:560px;border:1px solid #ccc;display:block;cursor:grab}\
 #ffdkit-viewer-states button{margin:.3em .3em .3em 0}.note{color:#8a5a00}";
 

@@ -6,8 +6,8 @@
 // Data: <script type="application/json" id="ffdkit-viewer-data"> holds
 // {states: [{name, objects: [{name, colour: [r, g, b], positions: base64 f32 LE xyz,
 //  triangles: base64 u32 LE (empty for points)}]}]}, positions centred on the scene's box.
-// After every draw the canvas gets data-drawn="N" (N = vertices drawn) and data-rect="x,y,w,h"
-// (page pixels); failures go to console.error and the page, so the headless browser check
+// After every draw the canvas's dataset gets `drawn` (vertices drawn) and `rect` (x,y,w,h in
+// page pixels); failures go to console.error and the page, so the headless browser check
 // (scripts/browser_check.sh) sees them.
 (function () {
   "use strict";
@@ -142,7 +142,7 @@
       gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
       gl.enable(gl.DEPTH_TEST);
       const aspect = canvas.width / Math.max(1, canvas.height);
-      const half = (1.05 * radius) / camera.zoom;
+      const half = (0.85 * radius) / camera.zoom;
       gl.uniformMatrix4fv(loc.projection, false, ortho(half * Math.max(aspect, 1), half / Math.min(aspect, 1), 2 * radius));
       gl.uniformMatrix4fv(loc.view, false, multiply(rotationX(camera.pitch), rotationZ(camera.yaw)));
       gl.uniform1f(loc.pointSize, 2.0);
