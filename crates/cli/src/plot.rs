@@ -16,7 +16,9 @@ use std::sync::Once;
 
 use anyhow::{Result, anyhow};
 use ffdkit_geom::image::{Channels, Image};
+use ffdkit_rsffd::assembly::solve::HistoryRow;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// The bundled font (see the module docs).
@@ -31,19 +33,6 @@ fn register_font() {
         plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
             .unwrap_or_else(|_| panic!("the bundled font parses"));
     });
-}
-
-/// One row of an assembly's `history.csv`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HistoryRow {
-    /// LM iteration (0 = the initial state).
-    pub iteration: usize,
-    /// ε_reg: mean correspondence distance (Eq. 13, input units).
-    pub mean_distance: f64,
-    /// Sum of the sigmoid constraint terms.
-    pub constraint_cost: f64,
-    /// Number of points flagged as overlapping.
-    pub overlaps: usize,
 }
 
 /// One bar of the length-change plot.
@@ -163,6 +152,23 @@ fn span(values: impl Iterator<Item = f64>, include_zero: bool) -> (f64, f64) {
     )
 }
 
+/// A chart on `f64` axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws the series legend boxed at `position`.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+) -> Drawn<DB> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(label_font())
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .draw()
+}
+
 fn label_font() -> TextStyle<'static> {
     (FAMILY, 15).into_font().into()
 }
@@ -201,12 +207,7 @@ fn convergence<DB: DrawingBackend>(
             ))?
             .label(name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .label_font(label_font())
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
     }
     Ok(())
 }
@@ -263,12 +264,7 @@ fn distances<DB: DrawingBackend>(
                 Rectangle::new([(x, y - 5), (x + 16, y + 5)], colour.mix(0.55).filled())
             });
     }
-    chart
-        .configure_series_labels()
-        .label_font(label_font())
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
@@ -341,13 +337,7 @@ fn length_changes<DB: DrawingBackend>(
             .label(label)
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RGBColor(40, 120, 40)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(label_font())
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use ffdkit_geom::PointCloud;
 use ffdkit_geom::render::{Item, Paint, Preset, Shape, palette};
+use ffdkit_rsffd::assembly::solve::HistoryRow;
 use ffdkit_rsffd::project::Project;
 use serde_json::Value;
 
@@ -21,7 +22,7 @@ use super::{
     Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_json, fmt_num,
     read_json, render_png, timings_of, viewer,
 };
-use crate::plot::{HistoryRow, LengthChange, Plot};
+use crate::plot::{LengthChange, Plot};
 
 /// Keys of `report.json` shown elsewhere than in the results table.
 const STRUCTURED: [&str; 6] = [
