@@ -32,7 +32,7 @@ pub struct L1Options {
     /// A sample whose directionality `σ` reaches this becomes a branch point (default 0.9;
     /// in `(1/3, 1]`).
     pub branch_sigma: f64,
-    /// Fixed-point iterations per radius at most (default 30).
+    /// Fixed-point iterations per radius at most (default 10).
     pub max_iterations: usize,
     /// The iterations at one radius stop when no sample moves more than `tolerance · h`
     /// (default 1e-3).
@@ -55,7 +55,7 @@ impl Default for L1Options {
             radius_growth: 0.5,
             repulsion: 0.35,
             branch_sigma: 0.9,
-            max_iterations: 30,
+            max_iterations: 10,
             tolerance: 1e-3,
             max_rounds: 8,
             recentre: true,
