@@ -56,7 +56,9 @@ pub enum RsffdError {
         value: f64,
     },
     /// A twist angle outside `[−π, π]`.
-    #[error("twist[{index}] = {value} rad is outside [-pi, pi]; give angles in radians within one half turn")]
+    #[error(
+        "twist[{index}] = {value} rad is outside [-pi, pi]; give angles in radians within one half turn"
+    )]
     TwistOutOfRange {
         /// Control point index.
         index: usize,
@@ -233,7 +235,9 @@ pub enum RsffdError {
         source: Box<RsffdError>,
     },
     /// A rest cloud does not have the component's point count.
-    #[error("rest cloud of component \"{component}\" has {got} points, the scanned cloud {expected}; give the same points in the same order")]
+    #[error(
+        "rest cloud of component \"{component}\" has {got} points, the scanned cloud {expected}; give the same points in the same order"
+    )]
     RestPointCount {
         /// The component's name.
         component: String,
