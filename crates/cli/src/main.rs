@@ -22,6 +22,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Assemble timbers non-rigidly from a project file (RS-FFD, Sect. 4).
+    Assemble(cmd::assemble::Args),
+    /// Compare same-named clouds of two directories point by point (RMS, max).
+    Compare(cmd::compare::Args),
     /// Convert a geometry file to another format, chosen by the output's extension.
     Convert(cmd::convert::Args),
     /// Deform a timber by new directrix control points and twist angles (RS-FFD).
@@ -34,6 +38,8 @@ enum Command {
     Info(cmd::info::Args),
     /// Write RUN_DIR/report.html for an assembly or vdm run (self-contained, works offline).
     Report(cmd::report::Args),
+    /// Make synthetic data sets (a boat of planks for the assembly).
+    Synth(cmd::synth::Args),
     /// Make a view-dependent model: M1 deformed to show M2's silhouette from V1 (VDM 2007).
     Vdm(cmd::vdm::Args),
 }
@@ -41,12 +47,15 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Assemble(args) => cmd::assemble::run(args),
+        Command::Compare(args) => cmd::compare::run(args),
         Command::Convert(args) => cmd::convert::run(args),
         Command::Deform(args) => cmd::deform::run(args),
         Command::Fit(args) => cmd::fit::run(args),
         Command::Flatten(args) => cmd::flatten::run(args),
         Command::Info(args) => cmd::info::run(args),
         Command::Report(args) => cmd::report::run(args),
+        Command::Synth(args) => cmd::synth::run(args),
         Command::Vdm(args) => cmd::vdm::run(args),
     };
     match result {

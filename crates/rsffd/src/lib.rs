@@ -11,6 +11,7 @@
 //! Modules:
 //! - [`assembly`]: the non-rigid assembly of many timbers (Sect. 4): setup, overlap, solver,
 //!   report.
+//! - [`compare`]: point-by-point distances between same-named clouds of two directories.
 //! - [`synth`]: synthetic planks (bent, twisted, noisy, with holes) and their ground truth, for
 //!   tests and demos.
 //! - [`constraints`]: the physical constraint terms (total, uniform elasticity, bending, Eq. 14–21).
@@ -25,6 +26,7 @@
 
 pub mod assembly;
 pub mod carry;
+pub mod compare;
 pub mod constraints;
 pub mod deform;
 pub mod embed;

@@ -1,9 +1,12 @@
 //! One module per subcommand, each with an `Args` (clap) and a `run`.
 
+pub mod assemble;
+pub mod compare;
 pub mod convert;
 pub mod deform;
 pub mod fit;
 pub mod flatten;
 pub mod info;
 pub mod report;
+pub mod synth;
 pub mod vdm;

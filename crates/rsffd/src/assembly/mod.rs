@@ -100,6 +100,7 @@ pub fn solve_settings(parameters: &Parameters) -> SolveSettings {
         overlap_radius: parameters.overlap.then_some(parameters.lambda),
         penalty: parameters.penalty,
         max_rounds: MAX_ROUNDS,
+        alignment: problem::AlignmentScale::default(),
     }
 }
 

@@ -9,11 +9,12 @@
 //!
 //! ```text
 //! alignment, per correspondence set s (n_p sets) and pair k (n_s pairs), 3 rows:
-//!     r = w_sk (x̂_a,k − x̂_b,k) / sqrt(n_p n_s),   w_sk = p where overlap was flagged, else 1
-//! constraints, per free piece, 1 + 4 (n_d − 1) rows:  sqrt(w ς_a(Δ − th))   [Eq. 19–21]
+//!     r = w_sk (x̂_a,k − x̂_b,k) · c_s,   w_sk = p where overlap was flagged, else 1,
+//!     c_s = 1 (default) or 1/sqrt(n_p n_s) ([`AlignmentScale`])
+//! constraints, per free piece, 1 + 4 (n_d − 1) rows: [`constraint_residuals`]   [Eq. 19–21]
 //! ```
 //!
-//! so `Σ r² = (1/n_p) Σ_s (1/n_s) Σ_k w_sk² ‖x̂_a,k − x̂_b,k‖² + ε_cons`. A residual touches one
+//! so `Σ r² = Σ_s c_s² Σ_k w_sk² ‖x̂_a,k − x̂_b,k‖² + ε_cons − floor`. A residual touches one
 //! or two pieces; the Jacobian is formed piece by piece, by central differences on that piece's
 //! own `≤ 4 n_c` parameters (`2 · 4 n_c` deformations of its few correspondence points and
 //! discrete frames), never over the whole parameter vector.
@@ -24,7 +25,7 @@ use ffdkit_geom::Vec3;
 use rayon::prelude::*;
 
 use super::component::{Piece, block_to_params};
-use crate::constraints::{ConstraintParams, sigmoid_residual};
+use crate::constraints::{ConstraintParams, sigmoid};
 use crate::deform::DeformedModel;
 use crate::embed::{EmbeddedPoint, embed_point};
 use crate::lm::{LeastSquaresProblem, SparseJacobian};
@@ -33,51 +34,83 @@ use crate::lm::{LeastSquaresProblem, SparseJacobian};
 pub const FD_STEP: f64 = 1e-6;
 
 /// Smoothing of the deviations' kink at zero, as a fraction of each threshold (see
-/// [`smoothed_constraint_residuals`]).
+/// [`constraint_residuals`]).
 pub const KINK_FRACTION: f64 = 0.02;
 
-/// The constraint residuals of [`crate::constraints::TimberConstraints::residuals`] (same
-/// layout, `1 + 4 (n_d − 1)` rows) with each deviation's kink at zero rounded off:
+/// The constraint terms of one piece as least-squares residuals (layout of
+/// [`crate::constraints::TimberConstraints::residuals`], `1 + 4 (n_d − 1)` rows) and the
+/// constant floor they leave out, so that `Σ r² + floor` is `ε_cons` of Eq. 18 with smoothed
+/// deviations:
 ///
 /// ```text
-/// r = sqrt(w ς_a(|Δ|_ε − th)),   |Δ|_ε = sqrt(Δ² + ε²) − ε,   ε = KINK_FRACTION · th
+/// q = |Δ|_ε = sqrt(Δ² + ε²) − ε,   ε = KINK_FRACTION · th
+/// r = sqrt(w (ς_a(q − th) − ς_a(−th))) = sqrt(w ς_a(q − th) ς_a(th) (1 − e^(−a q)))
+/// floor = Σ_terms w ς_a(−th)
 /// ```
 ///
-/// The scanned state has every `Δ = 0` exactly, where `|Δ|` has no derivative: there a
-/// Gauss–Newton model sees no cost in any non-rigid move, proposes one, and every such step is
-/// rejected by the first-order rise of `|Δ|`, so the solver stalls at the start (found on a
-/// two-plank test). With `|Δ|_ε` the rise is quadratic within `ε` of zero, so small steps are
-/// accepted and the Jacobian learns the constraint directions; beyond `ε` it is `|Δ| − ε` to
-/// within `ε²/(2|Δ|)`.
-pub fn smoothed_constraint_residuals(
+/// Two departures from the literal `sqrt(w ς_a(Δ − th))` (DESIGN.md), neither of which moves the
+/// minimiser beyond the smoothing:
+/// - **The constant floor `ς_a(−th)` is left out of the residual.** It is large (0.38 for the
+///   total term at Table 1's `a·th = 0.5`), so the literal residuals are far from zero where the
+///   constraints hold; Gauss–Newton drops the `r ∇²r` curvature of such large residuals and
+///   crawled (9 433 iterations on a 6-plank boat). Without the floor the residual is about
+///   `sqrt(w ς' q)`, linear in `|Δ|` near zero, which Gauss–Newton models exactly.
+/// - **The kink of `|Δ|` at zero is rounded off.** The scanned state has every `Δ = 0` exactly,
+///   where `|Δ|` has no derivative: a Gauss–Newton model sees no cost in any non-rigid move,
+///   proposes one, and every such step is rejected by the first-order rise of `|Δ|`, so the
+///   solver stalls at the start (found on a two-plank test). `|Δ|_ε` rises quadratically within
+///   `ε` of zero and is `|Δ| − ε` to within `ε²/(2|Δ|)` beyond.
+pub fn constraint_residuals(
     piece: &Piece,
     frames: &[crate::constraints::FramePoint],
     cp: &ConstraintParams,
-) -> Vec<f64> {
+) -> (Vec<f64>, f64) {
     let dev = piece.constraints.deviations(frames, cp.uniform_form);
-    let smooth = |d: f64, th: f64| {
+    let a = cp.sigmoid_a;
+    let w = &cp.weights;
+    let mut floor = 0.0;
+    let mut term = |weight: f64, d: f64, th: f64| {
         let eps = KINK_FRACTION * th;
-        if eps > 0.0 {
+        let q = if eps > 0.0 {
             (d * d + eps * eps).sqrt() - eps
         } else {
             d
-        }
+        };
+        floor += weight * sigmoid(a, -th);
+        (weight * sigmoid(a, q - th) * sigmoid(a, th) * -(-a * q).exp_m1()).sqrt()
     };
-    let (a, w) = (cp.sigmoid_a, &cp.weights);
-    let term = |weight, d, th| sigmoid_residual(weight, a, smooth(d, th) - th).0;
-    std::iter::once(term(w.total, dev.total, cp.total_threshold))
-        .chain(
-            dev.uniform
-                .iter()
-                .map(|&d| term(w.uniform, d, cp.uniform_threshold)),
-        )
-        .chain(
-            dev.bending
-                .iter()
-                .flatten()
-                .map(|&d| term(w.bending, d, cp.bending_threshold)),
-        )
-        .collect()
+    let mut out = Vec::with_capacity(piece.constraints.num_residuals());
+    out.push(term(w.total, dev.total, cp.total_threshold));
+    out.extend(
+        dev.uniform
+            .iter()
+            .map(|&d| term(w.uniform, d, cp.uniform_threshold))
+            .collect::<Vec<_>>(),
+    );
+    out.extend(
+        dev.bending
+            .iter()
+            .flatten()
+            .map(|&d| term(w.bending, d, cp.bending_threshold))
+            .collect::<Vec<_>>(),
+    );
+    (out, floor)
+}
+
+/// How the alignment residuals are scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AlignmentScale {
+    /// `r = w (x̂_a − x̂_b)`: the alignment cost is the sum of squared pair distances over all
+    /// pairs (input units²). The default: with Table 1's constraint weights this is the balance
+    /// that reproduces the paper's Table 2, where the constrained lengths move up to ±0.43 %,
+    /// close to the 0.5 % threshold. The mean form below is ~`1/(n_p n_s)` weaker, far below the
+    /// constraints' slope where they hold (`a ς(1 − ς)` at `Δ = 0`), and leaves every timber's
+    /// shape frozen: on a 6-plank boat ε_reg fell by only 42 % and no length moved.
+    #[default]
+    Sum,
+    /// `r = w (x̂_a − x̂_b) / sqrt(n_p n_s)`: the cost is the mean over sets of the mean squared
+    /// distance, DESIGN.md's literal form.
+    Mean,
 }
 
 /// One correspondence between two pieces: its pairs embedded in each side's ruled surface.
@@ -145,6 +178,8 @@ pub struct Evaluation {
 struct PieceEval {
     points: Vec<Vec<Vec3>>,
     constraints: Vec<f64>,
+    /// The constant part of `ε_cons` left out of the residuals.
+    floor: f64,
 }
 
 /// Which side of a set a piece holds.
@@ -162,6 +197,7 @@ pub struct AssemblyProblem<'a> {
     weights: Vec<Vec<f64>>,
     constraints: Option<ConstraintParams>,
     twist: bool,
+    alignment: AlignmentScale,
     /// Per piece: the set sides it holds, `(set, side)`.
     touches: Vec<Vec<(usize, Side)>>,
     /// Per set: the slot of its `a` and `b` side in their pieces' `touches`.
@@ -180,7 +216,8 @@ pub struct AssemblyProblem<'a> {
 
 impl<'a> AssemblyProblem<'a> {
     /// The problem over `pieces` and `sets` with overlap weights `weights` (per set, per pair),
-    /// constraint terms `constraints` (`None`: left out) and twist on or off. Each residual
+    /// constraint terms `constraints` (`None`: left out), alignment scaling `alignment` and twist
+    /// on or off. Each residual
     /// evaluation stores its [`Evaluation`] in `stats`.
     ///
     /// # Panics
@@ -191,6 +228,7 @@ impl<'a> AssemblyProblem<'a> {
         sets: &'a [PairSet],
         weights: Vec<Vec<f64>>,
         constraints: Option<ConstraintParams>,
+        alignment: AlignmentScale,
         twist: bool,
         stats: &'a Mutex<Evaluation>,
     ) -> Self {
@@ -229,6 +267,7 @@ impl<'a> AssemblyProblem<'a> {
             weights,
             constraints,
             twist,
+            alignment,
             touches,
             slots,
             col0,
@@ -297,15 +336,14 @@ impl<'a> AssemblyProblem<'a> {
                 e.iter().map(|e| model.point(e)).collect()
             })
             .collect();
-        let constraints = match (&self.constraints, self.row0[c]) {
-            (Some(cp), Some(_)) => {
-                smoothed_constraint_residuals(piece, &model.discrete_frames(), cp)
-            }
-            _ => Vec::new(),
+        let (constraints, floor) = match (&self.constraints, self.row0[c]) {
+            (Some(cp), Some(_)) => constraint_residuals(piece, &model.discrete_frames(), cp),
+            _ => (Vec::new(), 0.0),
         };
         Some(PieceEval {
             points,
             constraints,
+            floor,
         })
     }
 
@@ -316,9 +354,12 @@ impl<'a> AssemblyProblem<'a> {
         (&evals[set.a].points[sa][k], &evals[set.b].points[sb][k])
     }
 
-    /// `1/sqrt(n_p n_s)` for set `s`.
+    /// The alignment scale of set `s`: 1, or `1/sqrt(n_p n_s)` ([`AlignmentScale`]).
     fn set_scale(&self, s: usize) -> f64 {
-        1.0 / ((self.sets.len() * self.sets[s].len()) as f64).sqrt()
+        match self.alignment {
+            AlignmentScale::Sum => 1.0,
+            AlignmentScale::Mean => 1.0 / ((self.sets.len() * self.sets[s].len()) as f64).sqrt(),
+        }
     }
 }
 
@@ -362,7 +403,7 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
         for (c, e) in evals.iter().enumerate() {
             if let Some(row) = self.row0[c] {
                 r[row..row + e.constraints.len()].copy_from_slice(&e.constraints);
-                constraint_cost += e.constraints.iter().map(|v| v * v).sum::<f64>();
+                constraint_cost += e.constraints.iter().map(|v| v * v).sum::<f64>() + e.floor;
             }
         }
         self.record(Evaluation {
@@ -421,6 +462,7 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
                             PieceEval {
                                 points,
                                 constraints,
+                                floor: 0.0,
                             },
                         ))
                     })

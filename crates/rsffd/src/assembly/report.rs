@@ -84,6 +84,49 @@ pub struct Report {
     pub seconds: Seconds,
     /// The parameters in force.
     pub parameters: Parameters,
+    /// The project file (absolute when it could be resolved).
+    pub project: String,
+    /// Distance of every correspondence pair at the start, in set order (Fig. 15 histogram).
+    pub distances_initial: Vec<f64>,
+    /// Distance of every pair at the end.
+    pub distances_final: Vec<f64>,
+}
+
+/// `‖x̂_a,k − x̂_b,k‖` of every pair of every set at `params` (one per piece), in set order.
+///
+/// # Errors
+/// Those of [`DeformedModel::new`].
+pub fn pair_distances(assembly: &Assembly, params: &[Params]) -> Result<Vec<f64>, RsffdError> {
+    let models = assembly
+        .pieces
+        .iter()
+        .zip(params)
+        .map(|(piece, p)| DeformedModel::new(&piece.ruled, p))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(assembly
+        .sets
+        .iter()
+        .flat_map(|set| {
+            let (ma, mb) = (&models[set.a], &models[set.b]);
+            set.ea
+                .iter()
+                .zip(&set.eb)
+                .map(move |(a, b)| (ma.point(a) - mb.point(b)).norm())
+        })
+        .collect())
+}
+
+/// What a run was: the project file, its parameters, the start.
+#[derive(Debug, Clone, Copy)]
+pub struct RunInfo<'a> {
+    /// The project file.
+    pub project: &'a std::path::Path,
+    /// The parameters in force.
+    pub parameters: &'a Parameters,
+    /// The starting parameters (one per piece).
+    pub start: &'a [Params],
+    /// Whether the start was the flattened state.
+    pub from_flat: bool,
 }
 
 /// The stop reason as `(reason, convergence test)` strings.
@@ -107,12 +150,11 @@ impl Report {
     /// The report of `solution` on `assembly`.
     ///
     /// # Errors
-    /// Those of [`DeformedModel::new`] for the final parameters.
+    /// Those of [`DeformedModel::new`] for the start or final parameters.
     pub fn new(
         assembly: &Assembly,
         solution: &Solution,
-        parameters: &Parameters,
-        from_flat: bool,
+        run: RunInfo<'_>,
         flat_violations: Vec<String>,
         seconds: Seconds,
     ) -> Result<Report, RsffdError> {
@@ -146,10 +188,16 @@ impl Report {
             converged: matches!(solution.stop_reason, StopReason::Converged { .. }),
             stop_reason,
             convergence_test,
-            from_flat,
+            from_flat: run.from_flat,
             flat_violations,
             seconds,
-            parameters: parameters.clone(),
+            parameters: run.parameters.clone(),
+            project: std::fs::canonicalize(run.project)
+                .unwrap_or_else(|_| run.project.to_path_buf())
+                .display()
+                .to_string(),
+            distances_initial: pair_distances(assembly, run.start)?,
+            distances_final: pair_distances(assembly, &solution.params)?,
         })
     }
 }

@@ -19,7 +19,7 @@ use ffdkit_geom::Vec3;
 
 use super::component::Piece;
 use super::overlap::{OverlapScene, detect};
-use super::problem::{AssemblyProblem, Evaluation, PairSet};
+use super::problem::{AlignmentScale, AssemblyProblem, Evaluation, PairSet};
 use crate::RsffdError;
 use crate::constraints::ConstraintParams;
 use crate::deform::{DeformedModel, Params};
@@ -41,6 +41,8 @@ pub struct SolveSettings {
     pub penalty: f64,
     /// Most overlap rounds.
     pub max_rounds: usize,
+    /// Scaling of the alignment residuals.
+    pub alignment: AlignmentScale,
 }
 
 /// One row of the run's history.
@@ -172,6 +174,7 @@ pub fn solve(
             sets,
             weights,
             settings.constraints,
+            settings.alignment,
             settings.twist,
             &stats,
         );
@@ -317,6 +320,7 @@ mod tests {
             overlap_radius: Some(0.5),
             penalty: 5.0,
             max_rounds: MAX_TEST_ROUNDS,
+            alignment: AlignmentScale::Sum,
         }
     }
 

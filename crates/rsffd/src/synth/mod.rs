@@ -1,5 +1,6 @@
 //! Synthetic timbers for tests and demos: planks bent along a curve, twisted, sampled on their
-//! faces with noise and missing patches, together with their ground truth.
+//! faces with noise and missing patches, together with their ground truth; [`boat`]: a hull of
+//! such planks with correspondences, for the assembly.
 //!
 //! A [`PlankShape`] (centreline + twist + frame; its documentation gives the frame
 //! convention) places *flat local coordinates* `(x along, y across, z through)` in world space.
@@ -20,6 +21,7 @@
 //! # Ok::<(), ffdkit_rsffd::RsffdError>(())
 //! ```
 
+pub mod boat;
 mod plank;
 
 pub use plank::{Bend, Frame, PlankDims, PlankShape, Twist};

@@ -1,0 +1,226 @@
+//! `ffdkit assemble PROJECT.toml --out DIR [--max-iterations N] [--no-constraints] [--no-twist]
+//! [--no-overlap] [--from-flat]`: non-rigid assembly of many timbers (RS-FFD, Sect. 4; issue 4).
+//!
+//! Writes, only after the project, every cloud and the setup have been validated:
+//! `DIR/components/NAME.ply` (each component deformed, same points, order and properties,
+//! normals carried), `DIR/report.json`, `DIR/history.csv`, `DIR/params.json` (per piece its
+//! rest surface and final target) and `DIR/ruled/PIECE.json` + `DIR/target/PIECE.json` for
+//! `ffdkit deform CLOUD --ruled … --target …`. Ctrl-C stops the solver and writes the best state
+//! so far with `"stop_reason": "interrupted"`.
+
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use ffdkit_geom::PointCloud;
+use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_geom::io::write_cloud;
+use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
+use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve, solve_settings};
+use ffdkit_rsffd::project::{Overrides, Project};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Arguments of `ffdkit assemble`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The project file (TOML: parameters, components, correspondences).
+    pub project: PathBuf,
+    /// Output directory (created; existing files of the same names are replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Most Levenberg–Marquardt iterations (overrides the project).
+    #[arg(long)]
+    pub max_iterations: Option<usize>,
+    /// Leave the constraint terms out (the paper's Table 2 contrast).
+    #[arg(long)]
+    pub no_constraints: bool,
+    /// Hold the twist angles at zero (plain B-spline FFD, Fig. 18a).
+    #[arg(long)]
+    pub no_twist: bool,
+    /// Skip overlap detection.
+    #[arg(long)]
+    pub no_overlap: bool,
+    /// Start from every free component flattened (Exp. 2).
+    #[arg(long)]
+    pub from_flat: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Writes `value` as pretty JSON to `path`, atomically.
+fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    write_atomic(path, |w| w.write_all(text.as_bytes()))?;
+    Ok(())
+}
+
+/// Creates `dir`, naming it in the error.
+fn create_dir(dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))
+}
+
+/// Runs the assembly (module documentation).
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let t_setup = Instant::now();
+    let mut project = Project::load(&args.project)?;
+    project.override_with(&Overrides {
+        max_iterations: args.max_iterations,
+        no_constraints: args.no_constraints,
+        no_twist: args.no_twist,
+        no_overlap: args.no_overlap,
+    });
+    let clouds = read_clouds(&project)?;
+    for ((cloud, rest), c) in clouds.iter().zip(&project.components) {
+        cloud.validate(&c.points.display().to_string())?;
+        if let (Some(r), Some(p)) = (rest, &c.rest) {
+            r.validate(&p.display().to_string())?;
+        }
+    }
+    let assembly = Assembly::setup(&project, &clouds)?;
+    let (start, flat_violations) = assembly.start(args.from_flat, &project.parameters)?;
+    let setup = t_setup.elapsed().as_secs_f64();
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        // A second handler cannot be installed in the same process; then Ctrl-C just kills.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let max = project.parameters.max_iterations as u64;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(max);
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} iterations ({elapsed})")
+                .expect("valid template"),
+        );
+        bar
+    };
+    let t_solve = Instant::now();
+    let settings = solve_settings(&project.parameters);
+    let solution = solve(
+        &assembly.pieces,
+        &assembly.sets,
+        start.clone(),
+        &settings,
+        |p| {
+            bar.set_position(p.row.iteration as u64);
+            bar.set_message(format!(
+                "round {} eps_reg {:.5} cons {:.4} overlaps {}",
+                p.round + 1,
+                p.row.mean_distance,
+                p.row.constraint_cost,
+                p.row.overlaps
+            ));
+            if stop.load(Ordering::SeqCst) {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    )?;
+    bar.finish_and_clear();
+    let solve_secs = t_solve.elapsed().as_secs_f64();
+
+    // Everything in memory first, then written.
+    let t_write = Instant::now();
+    let deformed = assembly.deformed_members(&solution.params)?;
+    let mut outputs: Vec<(String, PointCloud)> = Vec::with_capacity(deformed.len());
+    for (name, positions) in deformed {
+        let index = project
+            .component_index(&name)
+            .expect("members are project components");
+        let cloud = &clouds[index].0;
+        let out = if cloud.property("nx").is_some() {
+            let piece = assembly
+                .pieces
+                .iter()
+                .position(|p| p.members.iter().any(|m| m.name == name))
+                .expect("every member has a piece");
+            super::deform::deform_cloud(
+                cloud,
+                &assembly.pieces[piece].ruled,
+                &solution.params[piece],
+            )?
+        } else {
+            let mut out = cloud.clone();
+            out.positions = positions;
+            out
+        };
+        outputs.push((name, out));
+    }
+    let params = piece_params(&assembly, &solution.params);
+    create_dir(&args.out.join("components"))?;
+    create_dir(&args.out.join("ruled"))?;
+    create_dir(&args.out.join("target"))?;
+    for (name, cloud) in &outputs {
+        write_cloud(
+            &args.out.join("components").join(format!("{name}.ply")),
+            cloud,
+        )?;
+    }
+    for p in &params {
+        write_json(
+            &args.out.join("ruled").join(format!("{}.json", p.name)),
+            &p.ruled,
+        )?;
+        write_json(
+            &args.out.join("target").join(format!("{}.json", p.name)),
+            &p.target,
+        )?;
+    }
+    write_json(&args.out.join("params.json"), &params)?;
+    write_atomic(&args.out.join("history.csv"), |w| {
+        write_history(w, &solution.history)
+    })?;
+    let seconds = Seconds {
+        setup,
+        solve: solve_secs,
+        writing: t_write.elapsed().as_secs_f64(),
+    };
+    let report = Report::new(
+        &assembly,
+        &solution,
+        RunInfo {
+            project: &args.project,
+            parameters: &project.parameters,
+            start: &start,
+            from_flat: args.from_flat,
+        },
+        flat_violations,
+        seconds,
+    )?;
+    write_json(&args.out.join("report.json"), &report)?;
+    let worst = report
+        .components
+        .iter()
+        .map(|c| c.length_change_pct.abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "ffdkit: {} components, eps_reg {:.5} -> {:.5}, overlaps {} -> {}, {} iterations ({}), \
+         largest length change {:.3} %, {:.1} s setup + {:.1} s solve + {:.1} s writing",
+        report.components.len(),
+        report.mean_distance_initial,
+        report.mean_distance_final,
+        report.overlaps_initial,
+        report.overlaps_final,
+        report.iterations,
+        report.stop_reason,
+        worst,
+        seconds.setup,
+        seconds.solve,
+        seconds.writing
+    );
+    if !report.flat_violations.is_empty() {
+        eprintln!(
+            "ffdkit: flat state outside the constraint thresholds: {}",
+            report.flat_violations.join(", ")
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,48 @@
+//! `ffdkit compare DIR_A DIR_B [--json OUT]`: per component and overall RMS and max distance
+//! between same-index points of same-named clouds ([`ffdkit_rsffd::compare`]).
+
+use std::path::PathBuf;
+
+use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_rsffd::compare::compare_dirs;
+
+/// Arguments of `ffdkit compare`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// First directory (`components/*.ply` or `*.ply`).
+    pub dir_a: PathBuf,
+    /// Second directory.
+    pub dir_b: PathBuf,
+    /// Also write the comparison as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// Compares and prints a table (and writes JSON when asked).
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let c = compare_dirs(&args.dir_a, &args.dir_b)?;
+    println!(
+        "{:<24} {:>10} {:>12} {:>12}",
+        "component", "points", "rms", "max"
+    );
+    for d in &c.components {
+        println!(
+            "{:<24} {:>10} {:>12.6} {:>12.6}",
+            d.name, d.points, d.rms, d.max
+        );
+    }
+    println!(
+        "{:<24} {:>10} {:>12.6} {:>12.6}",
+        "overall", c.points, c.rms, c.max
+    );
+    for (names, dir) in [(&c.only_in_a, &args.dir_a), (&c.only_in_b, &args.dir_b)] {
+        if !names.is_empty() {
+            eprintln!("ffdkit: only in {}: {}", dir.display(), names.join(", "));
+        }
+    }
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&c)?;
+        write_atomic(path, |w| w.write_all(text.as_bytes()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! `ffdkit synth boat --out DIR [--seed N] [--planks 26] [--length 42] [--points-per-plank 30000]
+//! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5]`: a synthetic hull of planks written
+//! as a ready assembly project (issue 4, item 4; [`ffdkit_rsffd::synth::boat`]).
+
+use std::path::PathBuf;
+
+use ffdkit_rsffd::synth::boat::{BoatOptions, synth_boat};
+
+/// Arguments of `ffdkit synth`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// What to make.
+    #[command(subcommand)]
+    pub what: What,
+}
+
+/// The synthetic data sets.
+#[derive(clap::Subcommand, Debug)]
+pub enum What {
+    /// A hull of planks: DIR/project.toml, components/*.ply (as scanned), pairs/*.csv,
+    /// truth/*.ply (assembled, same point order).
+    Boat(BoatArgs),
+}
+
+/// Arguments of `ffdkit synth boat`.
+#[derive(clap::Args, Debug)]
+pub struct BoatArgs {
+    /// Output directory (created).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Random seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Number of planks.
+    #[arg(long, default_value_t = 26)]
+    pub planks: usize,
+    /// Boat length (m).
+    #[arg(long, default_value_t = 42.0)]
+    pub length: f64,
+    /// Points per plank.
+    #[arg(long, default_value_t = 30_000)]
+    pub points_per_plank: usize,
+    /// Gaussian noise on every point (m).
+    #[arg(long, default_value_t = 0.002)]
+    pub noise: f64,
+    /// Scale of the distortion and displacement (0 = the truth state).
+    #[arg(long, default_value_t = 1.0)]
+    pub distortion: f64,
+    /// Hole spacing along the seams (m).
+    #[arg(long, default_value_t = 0.5)]
+    pub pair_spacing: f64,
+}
+
+/// Generates and writes the data set.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let What::Boat(a) = args.what;
+    let boat = synth_boat(&BoatOptions {
+        planks: a.planks,
+        length: a.length,
+        points_per_plank: a.points_per_plank,
+        noise: a.noise,
+        distortion: a.distortion,
+        pair_spacing: a.pair_spacing,
+        seed: a.seed,
+    })?;
+    boat.write(&a.out)?;
+    let pairs: usize = boat.correspondences.iter().map(|c| c.pairs.len()).sum();
+    eprintln!(
+        "ffdkit: wrote {} planks, {} correspondences ({} pairs) to {}",
+        boat.planks.len(),
+        boat.correspondences.len(),
+        pairs,
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,562 @@
+//! A synthetic hull of planks in the spirit of the Khufu boat [RS-FFD, Sect. 5], for the
+//! assembly's tests, benchmark and demo (issue 4, item 4).
+//!
+//! **Hull.** `x` runs along the boat (`|x| ≤ L/2`), the girth `σ` across it from one sheer
+//! (`−S`) through the keel (`0`) to the other (`+S`). Each section is a circular arc of radius
+//! `ρ(x)` parametrised by arc length, so `σ` is exact girth; the sections get rounder towards
+//! the ends and the keel line rises (rocker):
+//!
+//! ```text
+//! H(x, σ) = (x,  ρ sin(σ/ρ),  ρ (1 − cos(σ/ρ)) + R u²),   u = 2x/L,
+//! ρ(x) = S / (ψ₀ (1 + 0.6 u²)),   ψ₀ = 1.2 rad,   R = 0.03 L
+//! outward normal n = normalise(H_σ × H_x)
+//! ```
+//!
+//! **Planks.** `n_s` strakes (odd, about `planks / 2.4`, the middle one the keel) of width
+//! `w = 0.5` split the girth, `S = n_s w / 2`. Each strake covers `|x| ≤ 0.45 L` and is cut into
+//! planks at staggered butt joints. A plank's flat local coordinates `(ℓ, y, z)` (from
+//! [`sample_plank`] on a straight [`PlankShape`], outer face `z = T/2`) map onto the hull:
+//! `truth(ℓ, y, z) = H(x₀ + ℓ, σ_c + y) + (z − T/2) n`.
+//!
+//! **As scanned.** Each plank is distorted within the physical limits of [RS-FFD, Table 1] —
+//! stretch `e` (`|e| ≤ 0.2 %`), a parabolic bend of sagitta `b_n` along the normal and `b_w`
+//! along the width, a linear twist `τ(ℓ) = t (2ℓ/L_p − 1)` about its centreline — and then
+//! displaced rigidly (a rotation of a few tenths of a degree about its centroid, a few
+//! centimetres of translation, outwards from the keel so that gaps open). With the plank
+//! frame `(c, t̂, ŵ, n̂)(ℓ)` on its centreline and `s = 2ℓ/L_p − 1`:
+//!
+//! ```text
+//! p' = c + R_t̂(τ(ℓ)) (p − c) + e (ℓ − L_p/2) t̂ + (1 − s²) (b_n n̂ + b_w ŵ)
+//! scanned = Q p' + d        (Q, d rigid)
+//! ```
+//!
+//! The first plank (`p01`, on the keel) is left exactly in its true state, the gauge, so that
+//! distances to the truth are meaningful. All magnitudes scale with `distortion`. Per segment of the directrix (`L_p / 99`) the bend
+//! and twist change the frames by far less than `θ_th`, the stretch stays below `ξ_th`.
+//!
+//! **Correspondences.** Rope holes on the seams between adjacent strakes every `pair_spacing`,
+//! each giving two pairs (its ends on the outer and on the inner face: a row of outer-face points
+//! alone is a line, about which a plank with one seam could hinge freely), and two holes per butt
+//! joint on the outer face, at points that coincide in the truth state; each side moves with its
+//! own plank's distortion. Everything is seeded
+//! (`ChaCha8Rng`).
+
+use std::path::Path;
+
+use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_geom::io::write_cloud;
+use ffdkit_geom::{PointCloud, Vec3};
+use nalgebra::{Rotation3, Unit};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::{PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+use crate::RsffdError;
+use crate::synth::Bend;
+
+/// Plank width `w`, input units (metres).
+pub const PLANK_WIDTH: f64 = 0.5;
+
+/// Plank thickness `T`.
+pub const PLANK_THICKNESS: f64 = 0.06;
+
+/// Settings of [`synth_boat`] (the `ffdkit synth boat` flags).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoatOptions {
+    /// Number of planks (≥ 2; default 26).
+    pub planks: usize,
+    /// Boat length `L` (default 42 m).
+    pub length: f64,
+    /// Points per plank (default 30 000).
+    pub points_per_plank: usize,
+    /// Gaussian noise `σ` on every point (default 0.002 m).
+    pub noise: f64,
+    /// Scale of the distortion and displacement (default 1; 0 = the truth state).
+    pub distortion: f64,
+    /// Hole spacing along the seams (default 0.5 m).
+    pub pair_spacing: f64,
+    /// Random seed (default 0).
+    pub seed: u64,
+}
+
+impl Default for BoatOptions {
+    fn default() -> Self {
+        BoatOptions {
+            planks: 26,
+            length: 42.0,
+            points_per_plank: 30_000,
+            noise: 0.002,
+            distortion: 1.0,
+            pair_spacing: 0.5,
+            seed: 0,
+        }
+    }
+}
+
+/// One synthetic plank.
+#[derive(Debug, Clone)]
+pub struct BoatPlank {
+    /// Name (`p01`, `p02`, …); `p01` is on the keel and is the fixed gauge.
+    pub name: String,
+    /// Strake index (0 = one sheer, `n_s − 1` the other).
+    pub strake: usize,
+    /// Start of the plank along the boat.
+    pub x0: f64,
+    /// Plank length `L_p`.
+    pub length: f64,
+    /// The assembled (true) positions, `n`.
+    pub truth: Vec<Vec3>,
+    /// The as-scanned positions, same order, `n`.
+    pub scanned: Vec<Vec3>,
+}
+
+/// The pairs between two planks.
+#[derive(Debug, Clone)]
+pub struct BoatPairs {
+    /// Index of plank `a`.
+    pub a: usize,
+    /// Index of plank `b`.
+    pub b: usize,
+    /// `(x_a, x_b)` in the as-scanned state.
+    pub pairs: Vec<(Vec3, Vec3)>,
+}
+
+/// A synthetic boat: planks and their correspondences.
+#[derive(Debug, Clone)]
+pub struct Boat {
+    /// The planks (keel strake first).
+    pub planks: Vec<BoatPlank>,
+    /// One entry per pair of adjacent planks.
+    pub correspondences: Vec<BoatPairs>,
+}
+
+/// The hull surface of a boat of length `len` with half girth `half`.
+#[derive(Debug, Clone, Copy)]
+struct Hull {
+    len: f64,
+    half: f64,
+}
+
+impl Hull {
+    fn at(&self, x: f64, sigma: f64) -> Vec3 {
+        let u = 2.0 * x / self.len;
+        let rho = self.half / (1.2 * (1.0 + 0.6 * u * u));
+        let a = sigma / rho;
+        Vec3::new(
+            x,
+            rho * a.sin(),
+            rho * (1.0 - a.cos()) + 0.03 * self.len * u * u,
+        )
+    }
+
+    /// `(H_x, H_σ)` by central differences.
+    fn tangents(&self, x: f64, sigma: f64) -> (Vec3, Vec3) {
+        let h = 1e-5;
+        (
+            (self.at(x + h, sigma) - self.at(x - h, sigma)) / (2.0 * h),
+            (self.at(x, sigma + h) - self.at(x, sigma - h)) / (2.0 * h),
+        )
+    }
+
+    fn normal(&self, x: f64, sigma: f64) -> Vec3 {
+        let (hx, hs) = self.tangents(x, sigma);
+        hs.cross(&hx).normalize()
+    }
+}
+
+/// A plank's place on the hull and its distortion.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    strake: usize,
+    x0: f64,
+    length: f64,
+    sigma: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Distortion {
+    stretch: f64,
+    bend_n: f64,
+    bend_w: f64,
+    twist: f64,
+    rotation: Rotation3<f64>,
+    translation: Vec3,
+    centroid: Vec3,
+}
+
+impl Layout {
+    /// The hull point of flat local coordinates `(ℓ, y, z)`.
+    fn truth(&self, hull: &Hull, local: &Vec3) -> Vec3 {
+        let (x, s) = (self.x0 + local.x, self.sigma + local.y);
+        hull.at(x, s) + (local.z - PLANK_THICKNESS / 2.0) * hull.normal(x, s)
+    }
+
+    /// The as-scanned position of the true point `p` with local `ℓ` (module documentation).
+    fn scanned(&self, hull: &Hull, d: &Distortion, ell: f64, p: &Vec3) -> Vec3 {
+        let x = self.x0 + ell;
+        let c = hull.at(x, self.sigma);
+        let (hx, _) = hull.tangents(x, self.sigma);
+        let t = hx.normalize();
+        let n = hull.normal(x, self.sigma);
+        let w = n.cross(&t);
+        let s = 2.0 * ell / self.length - 1.0;
+        let twist = Rotation3::from_axis_angle(&Unit::new_normalize(t), d.twist * s);
+        let bent = c
+            + twist * (p - c)
+            + t * (d.stretch * (ell - self.length / 2.0))
+            + (n * d.bend_n + w * d.bend_w) * (1.0 - s * s);
+        d.rotation * (bent - d.centroid) + d.centroid + d.translation
+    }
+}
+
+/// The strake count for `planks` planks: the odd number nearest `planks / 2.4`, in `1..=planks`.
+fn strake_count(planks: usize) -> usize {
+    let n = (planks as f64 / 2.4).round().max(1.0) as usize;
+    let odd = if n.is_multiple_of(2) { n + 1 } else { n };
+    odd.min(planks).max(1)
+}
+
+/// Checks a positive finite option.
+fn positive(name: &'static str, v: f64) -> Result<f64, RsffdError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(RsffdError::invalid(name, v, "must be finite and > 0"))
+    }
+}
+
+/// Generates a synthetic boat (module documentation).
+///
+/// # Errors
+/// [`RsffdError::InvalidParameter`] for fewer than 2 planks, fewer than 100 points per plank, a
+/// non-positive length or pair spacing, a negative noise or distortion, or a boat too short for
+/// its planks (each plank must be at least 1 m long).
+pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
+    if opts.planks < 2 {
+        return Err(RsffdError::invalid(
+            "planks",
+            opts.planks as f64,
+            "give at least 2 planks",
+        ));
+    }
+    if opts.points_per_plank < 100 {
+        return Err(RsffdError::invalid(
+            "points per plank",
+            opts.points_per_plank as f64,
+            "give at least 100 points per plank",
+        ));
+    }
+    let len = positive("boat length", opts.length)?;
+    let spacing = positive("pair spacing", opts.pair_spacing)?;
+    for (name, v) in [("noise", opts.noise), ("distortion", opts.distortion)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(RsffdError::invalid(name, v, "must be finite and ≥ 0"));
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let n_s = strake_count(opts.planks);
+    let hull = Hull {
+        len,
+        half: n_s as f64 * PLANK_WIDTH / 2.0,
+    };
+    let strake_len = 0.9 * len;
+    let keel = n_s / 2;
+    // Strakes from the keel outwards: keel, keel+1, keel−1, keel+2, …
+    let order: Vec<usize> = std::iter::once(keel)
+        .chain((1..=keel).flat_map(|k| [keel + k, keel - k]))
+        .filter(|&s| s < n_s)
+        .collect();
+    let mut layouts = Vec::with_capacity(opts.planks);
+    for (rank, &strake) in order.iter().enumerate() {
+        let k = opts.planks / n_s + usize::from(rank < opts.planks % n_s);
+        let stagger = if strake % 2 == 0 { 0.15 } else { -0.15 };
+        let mut cuts = vec![0.0];
+        for j in 1..k {
+            let jitter: f64 = rng.random_range(-0.2..0.2);
+            cuts.push(strake_len * (j as f64 + stagger + jitter) / k as f64);
+        }
+        cuts.push(strake_len);
+        for w in cuts.windows(2) {
+            if w[1] - w[0] < 1.0 {
+                return Err(RsffdError::invalid(
+                    "boat length",
+                    len,
+                    format!("too short for {} planks; give a longer boat", opts.planks),
+                ));
+            }
+            layouts.push(Layout {
+                strake,
+                x0: -strake_len / 2.0 + w[0],
+                length: w[1] - w[0],
+                sigma: -hull.half + (strake as f64 + 0.5) * PLANK_WIDTH,
+            });
+        }
+    }
+    let dist = opts.distortion;
+    let mut planks = Vec::with_capacity(layouts.len());
+    let mut distortions = Vec::with_capacity(layouts.len());
+    for (i, lay) in layouts.iter().enumerate() {
+        let dims = PlankDims {
+            length: lay.length,
+            width: PLANK_WIDTH,
+            thickness: PLANK_THICKNESS,
+        };
+        let shape = PlankShape::new(dims, Bend::Straight, Twist::None)?;
+        let sample = sample_plank(
+            shape,
+            &SampleOptions {
+                density: opts.points_per_plank as f64 / (lay.length * PLANK_WIDTH),
+                noise: opts.noise,
+                seed: opts.seed.wrapping_mul(1000).wrapping_add(i as u64),
+                ..SampleOptions::default()
+            },
+        )?;
+        let truth: Vec<Vec3> = sample.local.iter().map(|l| lay.truth(&hull, l)).collect();
+        let centroid = truth.iter().sum::<Vec3>() / truth.len() as f64;
+        let sign = |rng: &mut ChaCha8Rng| if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        let (rotation, translation) = if i == 0 {
+            (Rotation3::identity(), Vec3::zeros())
+        } else {
+            let axis = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let angle = dist * rng.random_range(0.001..0.004);
+            // Outwards from the keel across the girth, plus a little along the normal and boat.
+            let mid = lay.x0 + lay.length / 2.0;
+            let (_, hs) = hull.tangents(mid, lay.sigma);
+            let across = hs.normalize() * lay.sigma.signum();
+            let t = across * rng.random_range(0.01..0.03)
+                + hull.normal(mid, lay.sigma) * rng.random_range(-0.01..0.01)
+                + Vec3::x() * rng.random_range(-0.02..0.02);
+            (
+                Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle),
+                t * dist,
+            )
+        };
+        // The gauge plank keeps its true shape and pose.
+        let dist = if i == 0 { 0.0 } else { dist };
+        let d = Distortion {
+            stretch: dist * rng.random_range(-0.002..0.002),
+            bend_n: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.003 * lay.length,
+            bend_w: dist * rng.random_range(-1.0..1.0) * 0.0015 * lay.length,
+            twist: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.08,
+            rotation,
+            translation,
+            centroid,
+        };
+        let scanned = if i == 0 {
+            truth.clone()
+        } else {
+            sample
+                .local
+                .iter()
+                .zip(&truth)
+                .map(|(l, p)| lay.scanned(&hull, &d, l.x, p))
+                .collect()
+        };
+        planks.push(BoatPlank {
+            name: format!("p{:02}", i + 1),
+            strake: lay.strake,
+            x0: lay.x0,
+            length: lay.length,
+            truth,
+            scanned,
+        });
+        distortions.push(d);
+    }
+    // Pair points: a true hull point on the outer face, seen by plank a at local `la` and by b.
+    let pair = |a: usize, b: usize, la: Vec3, lb: Vec3| {
+        let p = layouts[a].truth(&hull, &la);
+        (
+            layouts[a].scanned(&hull, &distortions[a], la.x, &p),
+            layouts[b].scanned(&hull, &distortions[b], lb.x, &p),
+        )
+    };
+    let top = PLANK_THICKNESS / 2.0;
+    let mut correspondences: Vec<BoatPairs> = Vec::new();
+    let mut push = |a: usize, b: usize, p: (Vec3, Vec3)| match correspondences
+        .iter_mut()
+        .find(|c| c.a == a && c.b == b)
+    {
+        Some(c) => c.pairs.push(p),
+        None => correspondences.push(BoatPairs {
+            a,
+            b,
+            pairs: vec![p],
+        }),
+    };
+    // Butt joints: consecutive planks of one strake.
+    for (a, la) in layouts.iter().enumerate() {
+        if let Some(b) = layouts
+            .iter()
+            .position(|lb| lb.strake == la.strake && (lb.x0 - (la.x0 + la.length)).abs() < 1e-9)
+        {
+            for y in [-PLANK_WIDTH / 4.0, PLANK_WIDTH / 4.0] {
+                let p = pair(a, b, Vec3::new(la.length, y, top), Vec3::new(0.0, y, top));
+                push(a, b, p);
+            }
+        }
+    }
+    // Seams between strakes s and s + 1, every `spacing` along the boat.
+    let margin = 0.05;
+    let steps = (strake_len / spacing).floor() as usize;
+    for s in 0..n_s.saturating_sub(1) {
+        for k in 0..steps {
+            let x = -strake_len / 2.0 + (k as f64 + 0.5) * spacing;
+            let find = |strake: usize| {
+                layouts.iter().position(|l| {
+                    l.strake == strake && x > l.x0 + margin && x < l.x0 + l.length - margin
+                })
+            };
+            let (Some(a), Some(b)) = (find(s), find(s + 1)) else {
+                continue;
+            };
+            let (la, lb) = (&layouts[a], &layouts[b]);
+            // The rope hole's two ends, on the outer and on the inner face.
+            for z in [top, -top] {
+                let p = pair(
+                    a,
+                    b,
+                    Vec3::new(x - la.x0, PLANK_WIDTH / 2.0, z),
+                    Vec3::new(x - lb.x0, -PLANK_WIDTH / 2.0, z),
+                );
+                push(a, b, p);
+            }
+        }
+    }
+    Ok(Boat {
+        planks,
+        correspondences,
+    })
+}
+
+impl Boat {
+    /// Writes the boat as a ready project under `dir` (created if missing):
+    /// `project.toml` (default parameters; `p01` fixed), `components/NAME.ply` (as scanned),
+    /// `pairs/A-B.csv`, `truth/NAME.ply` (same point order). Every file is written atomically.
+    ///
+    /// # Errors
+    /// [`RsffdError::Geom`] for I/O failures, naming the file.
+    pub fn write(&self, dir: &Path) -> Result<(), RsffdError> {
+        for sub in ["components", "pairs", "truth"] {
+            let d = dir.join(sub);
+            std::fs::create_dir_all(&d).map_err(|e| ffdkit_geom::GeomError::Io {
+                path: d.clone(),
+                source: e,
+            })?;
+        }
+        let mut toml = String::from(
+            "# Synthetic boat (ffdkit synth boat). Parameters: the defaults (Table 1).\n\n",
+        );
+        for (i, p) in self.planks.iter().enumerate() {
+            write_cloud(
+                &dir.join("components").join(format!("{}.ply", p.name)),
+                &PointCloud::from_positions(p.scanned.clone()),
+            )?;
+            write_cloud(
+                &dir.join("truth").join(format!("{}.ply", p.name)),
+                &PointCloud::from_positions(p.truth.clone()),
+            )?;
+            toml.push_str(&format!(
+                "[[component]]\nname = \"{0}\"\npoints = \"components/{0}.ply\"\n{1}\n",
+                p.name,
+                if i == 0 { "fixed = true\n" } else { "" }
+            ));
+        }
+        for c in &self.correspondences {
+            let (a, b) = (&self.planks[c.a].name, &self.planks[c.b].name);
+            let file = format!("pairs/{a}-{b}.csv");
+            write_atomic(&dir.join(&file), |w| {
+                writeln!(w, "ax,ay,az,bx,by,bz")?;
+                for (x, y) in &c.pairs {
+                    writeln!(w, "{},{},{},{},{},{}", x.x, x.y, x.z, y.x, y.y, y.z)?;
+                }
+                Ok(())
+            })?;
+            toml.push_str(&format!(
+                "[[correspondence]]\na = \"{a}\"\nb = \"{b}\"\npairs = \"{file}\"\n\n"
+            ));
+        }
+        write_atomic(&dir.join("project.toml"), |w| w.write_all(toml.as_bytes()))?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small(distortion: f64) -> Boat {
+        synth_boat(&BoatOptions {
+            planks: 6,
+            length: 12.0,
+            points_per_plank: 500,
+            noise: 0.0,
+            distortion,
+            ..BoatOptions::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn pairs_coincide_in_the_truth_state_and_separate_when_scanned() {
+        let truth = small(0.0);
+        assert_eq!(truth.planks.len(), 6);
+        let mut n = 0;
+        for c in &truth.correspondences {
+            for (a, b) in &c.pairs {
+                assert!((a - b).norm() < 1e-9);
+                n += 1;
+            }
+        }
+        assert!(n > 20, "{n} pairs");
+        for p in &truth.planks {
+            assert!(
+                p.truth
+                    .iter()
+                    .zip(&p.scanned)
+                    .all(|(a, b)| (a - b).norm() < 1e-12)
+            );
+        }
+        let scanned = small(1.0);
+        let gaps: Vec<f64> = scanned
+            .correspondences
+            .iter()
+            .flat_map(|c| c.pairs.iter().map(|(a, b)| (a - b).norm()))
+            .collect();
+        let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
+        assert!(mean > 0.01 && mean < 0.2, "mean gap {mean}");
+        // The gauge plank is as it truly is.
+        assert_eq!(scanned.planks[0].name, "p01");
+        assert_eq!(scanned.planks[0].scanned, scanned.planks[0].truth);
+    }
+
+    #[test]
+    fn planks_lie_on_the_hull_with_their_width_and_same_seed_same_boat() {
+        let a = small(1.0);
+        let b = small(1.0);
+        for (p, q) in a.planks.iter().zip(&b.planks) {
+            assert_eq!(p.scanned, q.scanned);
+        }
+        // Truth points are within the plank width of the strake centre line, on the hull.
+        let hull = Hull {
+            len: 12.0,
+            half: 3.0 * PLANK_WIDTH / 2.0,
+        };
+        for p in &a.planks {
+            let x = p.x0 + p.length / 2.0;
+            let sigma = -hull.half + (p.strake as f64 + 0.5) * PLANK_WIDTH;
+            let centre = hull.at(x, sigma);
+            let nearest = p
+                .truth
+                .iter()
+                .map(|q| (q - centre).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 0.1, "{}: {nearest}", p.name);
+        }
+        assert_eq!(strake_count(26), 11);
+        assert_eq!(strake_count(6), 3);
+    }
+}
