@@ -187,9 +187,9 @@ fn assembly_report_shows_table_plots_renders_and_viewer() {
             && html.contains("before")
             && html.contains("+ξ_th = 0.50 %")
     );
-    // Renders: before and after from two views each, and the displacement map.
+    // Renders: before and after from three views each, and the displacement map.
     let pngs = embedded_pngs(&html);
-    assert_eq!(pngs.len(), 5);
+    assert_eq!(pngs.len(), 7);
     assert!(pngs.iter().all(|p| non_uniform(p)), "a blank render");
     assert!(html.contains("displacement per point"));
     // Viewer with both states, and no network reference in the page's own code.
@@ -205,7 +205,7 @@ fn assembly_report_without_project_says_what_it_left_out() {
     let html = run_report(&run);
     assert!(html.contains("before state not shown"), "missing note");
     assert!(html.contains("no distance histogram"));
-    assert_eq!(embedded_pngs(&html).len(), 2, "after renders only");
+    assert_eq!(embedded_pngs(&html).len(), 3, "after renders only");
 }
 
 #[test]

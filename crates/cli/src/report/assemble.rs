@@ -271,7 +271,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         if clouds.is_empty() {
             continue;
         }
-        for preset in [Preset::ThreeQuarter, Preset::Top] {
+        for preset in [Preset::Front, Preset::Top, Preset::ThreeQuarter] {
             figures.push(Figure {
                 name: format!("{label}-{preset}"),
                 caption: format!("{label}, {preset} view (one colour per component)"),

@@ -132,7 +132,9 @@
     const states = data.states.map((s) => ({ name: s.name, objects: s.objects.map((o) => upload(gl, o)) }));
     let radius = 1e-9;
     states.forEach((s) => s.objects.forEach((o) => { radius = Math.max(radius, o.radius); }));
-    const camera = { yaw: -Math.PI / 4, pitch: -1.0, zoom: 1.0, state: states.length - 1 };
+    // Start from the front (-y), a little to the right and 20 degrees up; z is up.
+    const HOME = { yaw: -0.35, pitch: -1.22 };
+    const camera = { yaw: HOME.yaw, pitch: HOME.pitch, zoom: 1.0, state: states.length - 1 };
 
     function draw() {
       const w = canvas.clientWidth, h = canvas.clientHeight;
@@ -187,7 +189,7 @@
       camera.zoom = Math.max(0.2, Math.min(50, camera.zoom * Math.exp(-e.deltaY * 0.001)));
       draw();
     }, { passive: false });
-    canvas.addEventListener("dblclick", () => { camera.yaw = -Math.PI / 4; camera.pitch = -1.0; camera.zoom = 1; draw(); });
+    canvas.addEventListener("dblclick", () => { camera.yaw = HOME.yaw; camera.pitch = HOME.pitch; camera.zoom = 1; draw(); });
     window.addEventListener("resize", draw);
     draw();
   } catch (err) {
