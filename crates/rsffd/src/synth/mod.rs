@@ -22,6 +22,7 @@
 //! ```
 
 pub mod boat;
+mod centreline;
 mod plank;
 
 pub use plank::{Bend, Frame, PlankDims, PlankShape, Twist};
