@@ -257,6 +257,7 @@ impl PlankShape {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    use ffdkit_geom::skeleton::Skeleton;
 
     const DIMS: PlankDims = PlankDims {
         length: 12.0,
@@ -265,7 +266,7 @@ mod tests {
     };
 
     fn polyline_length(p: &[Vec3]) -> f64 {
-        p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+        Skeleton { points: p.to_vec() }.length()
     }
 
     #[test]
