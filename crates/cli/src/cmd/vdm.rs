@@ -71,8 +71,47 @@ struct RunRecord<'a> {
     metrics: &'a Metrics,
 }
 
-/// Builds the model and writes its files.
+/// The files one model was written to, and its metrics.
+pub(crate) struct Written {
+    /// `OUT.json`.
+    pub json: PathBuf,
+    /// The four silhouette PNGs, in the order of `RunRecord::images`.
+    pub pngs: [PathBuf; 4],
+    /// What was measured.
+    pub metrics: Metrics,
+}
+
+/// Builds the model and writes its files, then prints what it wrote.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let written = build_and_write(&args)?;
+    let m = &written.metrics;
+    println!(
+        "{}: {} vertices, {} triangles ({} mode, {:.2} s)",
+        args.out.display(),
+        m.vertices,
+        m.triangles,
+        m.mode,
+        m.seconds.total
+    );
+    println!(
+        "IoU from V1 vs target {:.4}, from V2 vs original {:.4}; Hausdorff {:.4} / {:.4} of the diagonal; min det {:.3}{}",
+        m.iou_view1,
+        m.iou_view2,
+        m.hausdorff_view1,
+        m.hausdorff_view2,
+        m.min_jacobian_det,
+        if m.folds { " (folds over!)" } else { "" }
+    );
+    println!("{}", written.json.display());
+    for p in &written.pngs {
+        println!("{}", p.display());
+    }
+    Ok(())
+}
+
+/// Builds the model `args` describe and writes its files (module documentation), printing
+/// nothing; on a failure the files already written are removed.
+pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     let format = Format::from_path(&args.out)?;
     if !format.holds_triangles() {
         bail!(
@@ -150,29 +189,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         return Err(e);
     }
-    let m = &result.metrics;
-    println!(
-        "{}: {} vertices, {} triangles ({} mode, {:.2} s)",
-        args.out.display(),
-        m.vertices,
-        m.triangles,
-        m.mode,
-        m.seconds.total
-    );
-    println!(
-        "IoU from V1 vs target {:.4}, from V2 vs original {:.4}; Hausdorff {:.4} / {:.4} of the diagonal; min det {:.3}{}",
-        m.iou_view1,
-        m.iou_view2,
-        m.hausdorff_view1,
-        m.hausdorff_view2,
-        m.min_jacobian_det,
-        if m.folds { " (folds over!)" } else { "" }
-    );
-    println!("{}", json_path.display());
-    for p in &png_paths {
-        println!("{}", p.display());
-    }
-    Ok(())
+    Ok(Written {
+        json: json_path,
+        pngs: png_paths,
+        metrics: result.metrics,
+    })
 }
 
 /// A mesh from a file or from `builtin:NAME[?res=N]`.
