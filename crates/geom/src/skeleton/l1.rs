@@ -234,8 +234,9 @@ impl Samples {
 ///    samples within `h/2` of a branch sample are absorbed.
 /// 4. While free samples remain: `h ← h + Δh`, back to 2 (at most [`L1Options::max_rounds`]).
 /// 5. Re-centre (if [`L1Options::recentre`]; beyond the paper): each branch point `x_k` with
-///    branch tangent `t_k` (the chord over `±h/2` along the branch) moves to the centroid of the input
-///    points (all of them, not the sub-sample) within `h`, weighted by their distance along the branch only:
+///    branch tangent `t_k` (the chord over `±h/2` along the branch) moves to the centroid of the
+///    input points (all of them, not the sub-sample) within `h`, weighted by their distance
+///    along the branch only:
 ///    ```text
 ///    x_k ← Σ_j w_j q_j / Σ_j w_j,   w_j = θ((q_j − x_k)·t_k)
 ///    ```

@@ -109,9 +109,9 @@ fn dominant_axis(what: &str, points: &[Vec3]) -> Result<Pca, GeomError> {
 /// extremes. For each end `e`, with outward direction `d` the [`chord_tangent`] over `lookback`
 /// and `C` the cloud points whose nearest branch point is `e`: the reach is
 /// `ρ = max_{q ∈ C} (q − e)·d`; if `ρ > 0` the centroid of the end slab
-/// `{q ∈ C : (q − e)·d ≥ ρ − lookback/4}`, moved along `d` to the reach (`c + ((e + ρd − c)·d) d`),
-/// becomes the new end point: across the branch the slab centroid, not `e + ρ d`, so that a small
-/// error in `d` tilts the slab instead of moving the end sideways.
+/// `{q ∈ C : (q − e)·d ≥ ρ − lookback/4}`, moved along `d` to the reach
+/// (`c + ((e + ρd − c)·d) d`), becomes the new end point: across the branch the slab centroid,
+/// not `e + ρ d`, so that a small error in `d` tilts the slab instead of moving the end sideways.
 fn finish_branch(mut branch: Vec<Vec3>, cloud: &[Vec3], pca: &Pca, lookback: f64) -> Skeleton {
     let along = |p: &Vec3| (p - pca.centroid).dot(&pca.axes[0]);
     if along(&branch[branch.len() - 1]) < along(&branch[0]) {

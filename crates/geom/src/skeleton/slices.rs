@@ -11,10 +11,12 @@ use crate::{GeomError, Vec3};
 /// x_k = mean { p_i : ⌊(t_i − t_min) / Δ⌋ = k },   Δ = (t_max − t_min) / n_slices
 /// ```
 ///
-/// then extend both ends to the cloud's extremes (see the [module](super) documentation). Valid
-/// while each slice cuts the cloud in one piece (a gently bent plank); [`super::l1_medial_skeleton`]
-/// is the general method. A missing patch as wide as a good part of a slice pulls that slice's
-/// centroid towards the points left (the L1 skeleton's wider window shrugs it off). `O(n)` plus one nearest-neighbour query per point for the ends.
+/// then extend both ends to the cloud's extremes (see the [module](super) documentation).
+///
+/// Valid while each slice cuts the cloud in one piece (a gently bent plank);
+/// [`super::l1_medial_skeleton`] is the general method. A missing patch as wide as a good part
+/// of a slice pulls that slice's centroid towards the points left (the L1 skeleton's wider
+/// window shrugs it off). `O(n)` plus one nearest-neighbour query per point for the ends.
 ///
 /// ```
 /// use ffdkit_geom::{Vec3, skeleton::slice_skeleton};
