@@ -30,6 +30,8 @@ enum Command {
     Convert(cmd::convert::Args),
     /// Deform a timber by new directrix control points and twist angles (RS-FFD).
     Deform(cmd::deform::Args),
+    /// Run everything on synthetic and built-in data, with reports and DIR/index.html (start here).
+    Demo(cmd::demo::Args),
     /// Fit a timber's ruled surface (directrix + generator) and write it as JSON (RS-FFD).
     Fit(cmd::fit::Args),
     /// Straighten a timber's directrix, keeping its length by default (RS-FFD, Exp. 2).
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => cmd::compare::run(args),
         Command::Convert(args) => cmd::convert::run(args),
         Command::Deform(args) => cmd::deform::run(args),
+        Command::Demo(args) => cmd::demo::run(args),
         Command::Fit(args) => cmd::fit::run(args),
         Command::Flatten(args) => cmd::flatten::run(args),
         Command::Info(args) => cmd::info::run(args),

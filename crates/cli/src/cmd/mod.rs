@@ -4,6 +4,7 @@ pub mod assemble;
 pub mod compare;
 pub mod convert;
 pub mod deform;
+pub mod demo;
 pub mod fit;
 pub mod flatten;
 pub mod info;
