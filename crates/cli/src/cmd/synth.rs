@@ -62,6 +62,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         distortion: a.distortion,
         pair_spacing: a.pair_spacing,
         seed: a.seed,
+        ..BoatOptions::default()
     })?;
     boat.write(&a.out)?;
     let pairs: usize = boat.correspondences.iter().map(|c| c.pairs.len()).sum();

@@ -38,7 +38,7 @@
 //! each giving two pairs (its ends on the outer and on the inner face: a row of outer-face points
 //! alone is a line, about which a plank with one seam could hinge freely), and two holes per butt
 //! joint on the outer face, at points that coincide in the truth state; each side moves with its
-//! own plank's distortion. Everything is seeded
+//! own plank's distortion, and then gets a picking error `N(0, pair_noise² I)`. Everything is seeded
 //! (`ChaCha8Rng`).
 
 use std::path::Path;
@@ -49,6 +49,7 @@ use ffdkit_geom::{PointCloud, Vec3};
 use nalgebra::{Rotation3, Unit};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 
 use super::{PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
 use crate::RsffdError;
@@ -75,6 +76,9 @@ pub struct BoatOptions {
     pub distortion: f64,
     /// Hole spacing along the seams (default 0.5 m).
     pub pair_spacing: f64,
+    /// Standard deviation of the error of every picked hole position, per coordinate and side
+    /// (default 0.002 m: correspondences are picked by hand, [RS-FFD, Sect. 5.2, 5.4]).
+    pub pair_noise: f64,
     /// Random seed (default 0).
     pub seed: u64,
 }
@@ -88,6 +92,7 @@ impl Default for BoatOptions {
             noise: 0.002,
             distortion: 1.0,
             pair_spacing: 0.5,
+            pair_noise: 0.002,
             seed: 0,
         }
     }
@@ -248,7 +253,11 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
     }
     let len = positive("boat length", opts.length)?;
     let spacing = positive("pair spacing", opts.pair_spacing)?;
-    for (name, v) in [("noise", opts.noise), ("distortion", opts.distortion)] {
+    for (name, v) in [
+        ("noise", opts.noise),
+        ("distortion", opts.distortion),
+        ("pair noise", opts.pair_noise),
+    ] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(RsffdError::invalid(name, v, "must be finite and ≥ 0"));
         }
@@ -322,14 +331,14 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
                 rng.random_range(-1.0..1.0),
                 rng.random_range(-1.0..1.0),
             );
-            let angle = dist * rng.random_range(0.001..0.004);
+            let angle = dist * rng.random_range(0.002..0.006);
             // Outwards from the keel across the girth, plus a little along the normal and boat.
             let mid = lay.x0 + lay.length / 2.0;
             let (_, hs) = hull.tangents(mid, lay.sigma);
             let across = hs.normalize() * lay.sigma.signum();
-            let t = across * rng.random_range(0.01..0.03)
-                + hull.normal(mid, lay.sigma) * rng.random_range(-0.01..0.01)
-                + Vec3::x() * rng.random_range(-0.02..0.02);
+            let t = across * rng.random_range(0.02..0.05)
+                + hull.normal(mid, lay.sigma) * rng.random_range(-0.02..0.02)
+                + Vec3::x() * rng.random_range(-0.03..0.03);
             (
                 Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle),
                 t * dist,
@@ -339,9 +348,9 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
         let dist = if i == 0 { 0.0 } else { dist };
         let d = Distortion {
             stretch: dist * rng.random_range(-0.002..0.002),
-            bend_n: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.003 * lay.length,
-            bend_w: dist * rng.random_range(-1.0..1.0) * 0.0015 * lay.length,
-            twist: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.08,
+            bend_n: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.0015 * lay.length,
+            bend_w: dist * rng.random_range(-1.0..1.0) * 0.0008 * lay.length,
+            twist: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.06,
             rotation,
             translation,
             centroid,
@@ -426,6 +435,16 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
             }
         }
     }
+    let picking = Normal::new(0.0, opts.pair_noise).map_err(|_| {
+        RsffdError::invalid("pair noise", opts.pair_noise, "must be finite and ≥ 0")
+    })?;
+    for c in &mut correspondences {
+        for (a, b) in &mut c.pairs {
+            for p in [a, b] {
+                *p += Vec3::from_fn(|_, _| picking.sample(&mut rng));
+            }
+        }
+    }
     Ok(Boat {
         planks,
         correspondences,
@@ -494,6 +513,7 @@ mod tests {
             length: 12.0,
             points_per_plank: 500,
             noise: 0.0,
+            pair_noise: 0.0,
             distortion,
             ..BoatOptions::default()
         })
