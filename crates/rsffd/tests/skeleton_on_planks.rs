@@ -72,3 +72,21 @@ fn l1_and_slice_skeletons_agree_on_curved_planks() {
         }
     }
 }
+
+#[test]
+fn l1_skeleton_follows_a_half_circle_plank() {
+    // Beyond the slices' range: slices across the chord of a half circle meet the plank's ends
+    // edge-on, and the end slices' centroids fall inside the bend (~0.2 m off here).
+    let sagitta = DIMS.length / std::f64::consts::PI;
+    for faces in [Faces::Outer, Faces::All] {
+        let p = plank(Bend::Arc { sagitta }, faces, 2000.0, 4);
+        let l1 = l1_medial_skeleton(&p.points, &L1Options::default()).unwrap();
+        let off = l1.hausdorff(&truth(&p, faces));
+        assert!(
+            off < 0.1 * DIMS.width,
+            "{faces:?}: L1 vs truth Hausdorff {off}"
+        );
+        let len = l1.length() / DIMS.length - 1.0;
+        assert!(len.abs() < 0.01, "{faces:?}: length off by {len}");
+    }
+}
