@@ -1,0 +1,160 @@
+//! The paper's findings on a small synthetic boat [RS-FFD, Sect. 5.4–5.5, Table 2, Fig. 18a]:
+//! 6 planks × 2 000 points, the whole chain (synth → project file → setup → solve → report).
+//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test assembly_boat`).
+
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use ffdkit_geom::Vec3;
+use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds};
+use ffdkit_rsffd::assembly::{Assembly, Solution, read_clouds, solve, solve_settings};
+use ffdkit_rsffd::project::{Overrides, Project};
+use ffdkit_rsffd::synth::boat::{Boat, BoatOptions, synth_boat};
+
+/// One run: its report and the RMS distance of its output to the truth.
+struct Run {
+    report: Report,
+    truth_rms: f64,
+}
+
+fn boat(dir: &Path) -> Boat {
+    let boat = synth_boat(&BoatOptions {
+        planks: 6,
+        points_per_plank: 2000,
+        seed: 1,
+        ..BoatOptions::default()
+    })
+    .unwrap();
+    boat.write(dir).unwrap();
+    boat
+}
+
+fn rms(a: &[(String, Vec<Vec3>)], boat: &Boat) -> f64 {
+    let (mut sum, mut n) = (0.0, 0);
+    for (name, points) in a {
+        let plank = boat.planks.iter().find(|p| &p.name == name).unwrap();
+        for (p, q) in points.iter().zip(&plank.truth) {
+            sum += (p - q).norm_squared();
+            n += 1;
+        }
+    }
+    (sum / n as f64).sqrt()
+}
+
+fn run(dir: &Path, boat: &Boat, overrides: Overrides, from_flat: bool) -> Run {
+    let mut project = Project::load(dir.join("project.toml")).unwrap();
+    project.override_with(&overrides);
+    let clouds = read_clouds(&project).unwrap();
+    let assembly = Assembly::setup(&project, &clouds).unwrap();
+    let (start, violations) = assembly.start(from_flat, &project.parameters).unwrap();
+    let solution: Solution = solve(
+        &assembly.pieces,
+        &assembly.sets,
+        start.clone(),
+        &solve_settings(&project.parameters),
+        |_| ControlFlow::Continue(()),
+    )
+    .unwrap();
+    let truth_rms = rms(&assembly.deformed_members(&solution.params).unwrap(), boat);
+    let report = Report::new(
+        &assembly,
+        &solution,
+        RunInfo {
+            project: &project.path,
+            parameters: &project.parameters,
+            start: &start,
+            from_flat,
+        },
+        violations,
+        Seconds::default(),
+    )
+    .unwrap();
+    Run { report, truth_rms }
+}
+
+fn largest_length_change(r: &Report) -> f64 {
+    r.components
+        .iter()
+        .map(|c| c.length_change_pct.abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_papers_findings_hold_on_a_small_boat() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let boat = boat(dir);
+    let scanned: Vec<(String, Vec<Vec3>)> = boat
+        .planks
+        .iter()
+        .map(|p| (p.name.clone(), p.scanned.clone()))
+        .collect();
+    let rms_scanned = rms(&scanned, &boat);
+
+    // Exp. 1: from the scanned state.
+    let exp1 = run(dir, &boat, Overrides::default(), false);
+    let r1 = &exp1.report;
+    assert!(r1.converged, "Exp. 1 stopped by {}", r1.stop_reason);
+    assert!(
+        r1.mean_distance_final <= 0.2 * r1.mean_distance_initial,
+        "Exp. 1: eps_reg {} -> {} (must fall by 80 %)",
+        r1.mean_distance_initial,
+        r1.mean_distance_final
+    );
+    assert!(largest_length_change(r1) <= 0.5, "{:?}", r1.components);
+    assert!(r1.overlaps_final <= r1.overlaps_initial);
+    assert!(
+        exp1.truth_rms < rms_scanned,
+        "RMS to truth {rms_scanned} -> {}",
+        exp1.truth_rms
+    );
+
+    // Exp. 2: from the flattened state; the constraints hold, eps_reg is reported.
+    let exp2 = run(dir, &boat, Overrides::default(), true);
+    let r2 = &exp2.report;
+    assert!(r2.converged, "Exp. 2 stopped by {}", r2.stop_reason);
+    assert!(r2.from_flat && r2.flat_violations.is_empty());
+    assert!(largest_length_change(r2) <= 0.5, "{:?}", r2.components);
+    assert!(r2.mean_distance_final < 0.2 * r2.mean_distance_initial);
+    eprintln!(
+        "eps_reg final: Exp. 1 {:.5}, Exp. 2 {:.5}",
+        r1.mean_distance_final, r2.mean_distance_final
+    );
+
+    // No twist (plain B-spline FFD, Fig. 18a): clearly worse than Exp. 1.
+    let no_twist = run(
+        dir,
+        &boat,
+        Overrides {
+            no_twist: true,
+            ..Overrides::default()
+        },
+        false,
+    );
+    assert!(
+        no_twist.report.mean_distance_final > 1.1 * r1.mean_distance_final,
+        "no twist {} vs {}",
+        no_twist.report.mean_distance_final,
+        r1.mean_distance_final
+    );
+
+    // No constraints: the pairs are met more closely, but the solution is not determined by
+    // them and drifts away from the truth [RS-FFD, Sect. 5.5, Fig. 17].
+    let free = run(
+        dir,
+        &boat,
+        Overrides {
+            no_constraints: true,
+            ..Overrides::default()
+        },
+        false,
+    );
+    assert!(free.report.mean_distance_final < r1.mean_distance_final);
+    assert!(
+        free.truth_rms > 2.0 * exp1.truth_rms,
+        "without constraints {} vs {}",
+        free.truth_rms,
+        exp1.truth_rms
+    );
+    assert!(largest_length_change(&free.report) > largest_length_change(r1));
+}
