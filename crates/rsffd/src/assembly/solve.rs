@@ -293,7 +293,7 @@ mod tests {
             .map(|x| {
                 let local_b = Vec3::new(x.x, -0.2, 0.02);
                 (
-                    flat.place_point(&x),
+                    flat.place_point(x),
                     bent.place_point(&local_b) + side + shift,
                 )
             })

@@ -1,0 +1,254 @@
+//! `ffdkit synth boat`, `ffdkit assemble` and `ffdkit compare` run as a user would: a small
+//! boat end to end, and every bad input of issue 4 as a one-line error with exit code 2 and
+//! nothing written into the output directory.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use ffdkit_geom::io::{read_cloud, write_cloud};
+use ffdkit_geom::{PointCloud, Vec3};
+
+fn ffdkit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
+        .args(args)
+        .output()
+        .expect("running ffdkit")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+/// A small boat (6 planks × 1 000 points) in `dir`.
+fn small_boat(dir: &Path) {
+    let out = ffdkit(&[
+        "synth",
+        "boat",
+        "--out",
+        s(dir),
+        "--planks",
+        "6",
+        "--points-per-plank",
+        "1000",
+        "--seed",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn a_small_boat_end_to_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let run = tmp.path().join("run");
+    let out = ffdkit(&[
+        "assemble",
+        s(&boat.join("project.toml")),
+        "--out",
+        s(&run),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("report.json")).unwrap()).unwrap();
+    let components = report["components"].as_array().unwrap();
+    assert_eq!(components.len(), 6);
+    for c in components {
+        assert!(c["length_change_pct"].as_f64().unwrap().abs() <= 0.5);
+        let name = c["name"].as_str().unwrap();
+        let input = read_cloud(&boat.join("components").join(format!("{name}.ply"))).unwrap();
+        let output = read_cloud(&run.join("components").join(format!("{name}.ply"))).unwrap();
+        assert_eq!(input.len(), output.len());
+        assert_eq!(c["points"].as_u64().unwrap() as usize, input.len());
+    }
+    let (initial, last) = (
+        report["mean_distance_initial"].as_f64().unwrap(),
+        report["mean_distance_final"].as_f64().unwrap(),
+    );
+    assert!(last < 0.5 * initial, "{initial} -> {last}");
+    assert!(report["seconds"]["solve"].as_f64().is_some());
+    let history = std::fs::read_to_string(run.join("history.csv")).unwrap();
+    let mut lines = history.lines();
+    assert_eq!(
+        lines.next(),
+        Some("iteration,mean_distance,constraint_cost,overlaps")
+    );
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(
+        rows.len(),
+        report["iterations"].as_u64().unwrap() as usize + 1
+    );
+    // params.json pieces and the per-piece files that `ffdkit deform` reads.
+    let params: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("params.json")).unwrap()).unwrap();
+    assert_eq!(params.as_array().unwrap().len(), 6);
+    let deformed = tmp.path().join("p02.ply");
+    let out = ffdkit(&[
+        "deform",
+        s(&boat.join("components/p02.ply")),
+        "--ruled",
+        s(&run.join("ruled/p02.json")),
+        "--target",
+        s(&run.join("target/p02.json")),
+        "--out",
+        s(&deformed),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let a = read_cloud(&deformed).unwrap();
+    let b = read_cloud(&run.join("components/p02.ply")).unwrap();
+    let worst = a
+        .positions
+        .iter()
+        .zip(&b.positions)
+        .map(|(p, q)| (p - q).norm())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-5,
+        "deform reproduces the assembly output: {worst}"
+    );
+    // compare: the run is closer to the truth than the scanned state.
+    let json = tmp.path().join("cmp.json");
+    let out = ffdkit(&[
+        "compare",
+        s(&run),
+        s(&boat.join("truth")),
+        "--json",
+        s(&json),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let after: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let out = ffdkit(&[
+        "compare",
+        s(&boat),
+        s(&boat.join("truth")),
+        "--json",
+        s(&json),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let before: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(after["rms"].as_f64().unwrap() < before["rms"].as_f64().unwrap());
+}
+
+/// Writes `project.toml` with `text` beside two small plank clouds `a.ply`, `b.ply` (and a
+/// 5-point `tiny.ply`), returns its path.
+fn project(dir: &Path, text: &str) -> std::path::PathBuf {
+    let plank = |dy: f64| {
+        PointCloud::from_positions(
+            (0..400)
+                .map(|i| Vec3::new((i % 100) as f64 * 0.04, (i / 100) as f64 * 0.1 + dy, 0.0))
+                .collect(),
+        )
+    };
+    write_cloud(&dir.join("a.ply"), &plank(0.0)).unwrap();
+    write_cloud(&dir.join("b.ply"), &plank(0.5)).unwrap();
+    write_cloud(&dir.join("b_rest.ply"), &plank(0.6)).unwrap();
+    write_cloud(
+        &dir.join("short.ply"),
+        &PointCloud::from_positions(vec![Vec3::zeros(); 5]),
+    )
+    .unwrap();
+    let p = dir.join("project.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const A_B: &str = "[[component]]\nname = \"a\"\npoints = \"a.ply\"\n\
+                   [[component]]\nname = \"b\"\npoints = \"b.ply\"\n";
+
+const PAIRS: &str = "[[correspondence]]\na = \"a\"\nb = \"b\"\npairs = [[0, 0.3, 0, 0, 0.5, 0]]\n";
+
+#[test]
+fn bad_inputs_are_one_line_errors_and_write_nothing() {
+    let cases: Vec<(&str, String, Option<&str>, &str)> = vec![
+        (
+            "unknown component",
+            format!("{A_B}[[correspondence]]\na = \"a\"\nb = \"zz\"\npairs = [[0,0,0,0,0,0]]\n"),
+            None,
+            "zz",
+        ),
+        (
+            "duplicate name",
+            format!("{A_B}[[component]]\nname = \"a\"\npoints = \"a.ply\"\n{PAIRS}"),
+            None,
+            "used twice",
+        ),
+        (
+            "pairs column count",
+            format!("{A_B}[[correspondence]]\na = \"a\"\nb = \"b\"\npairs = \"p.csv\"\n"),
+            Some("ax,ay,az,bx,by,bz\n0,0,0,0,0\n"),
+            "p.csv",
+        ),
+        (
+            "pairs NaN",
+            format!("{A_B}[[correspondence]]\na = \"a\"\nb = \"b\"\npairs = \"p.csv\"\n"),
+            Some("ax,ay,az,bx,by,bz\n0,0,NaN,0,0,0\n"),
+            "p.csv",
+        ),
+        (
+            "rest point count",
+            format!(
+                "[[component]]\nname = \"a\"\npoints = \"a.ply\"\n[[component]]\nname = \"b\"\n\
+                 points = \"b.ply\"\nrest = \"short.ply\"\n{PAIRS}"
+            ),
+            None,
+            "\"b\"",
+        ),
+        (
+            "too few points",
+            format!(
+                "[[component]]\nname = \"a\"\npoints = \"a.ply\"\n[[component]]\nname = \"b\"\n\
+                 points = \"short.ply\"\n{PAIRS}"
+            ),
+            None,
+            "\"b\"",
+        ),
+        (
+            "no correspondences",
+            A_B.to_string(),
+            None,
+            "correspondence",
+        ),
+        (
+            "mixed group",
+            "[[component]]\nname = \"a\"\npoints = \"a.ply\"\ngroup = \"g\"\nfixed = true\n\
+             [[component]]\nname = \"b\"\npoints = \"b.ply\"\ngroup = \"g\"\nfixed = false\n"
+                .to_string()
+                + PAIRS,
+            None,
+            "g",
+        ),
+        (
+            "penalty below 1",
+            format!("[parameters]\npenalty = 0.5\n{A_B}{PAIRS}"),
+            None,
+            "penalty",
+        ),
+        (
+            "negative threshold",
+            format!("[parameters]\ntotal_elasticity = -0.1\n{A_B}{PAIRS}"),
+            None,
+            "total_elasticity",
+        ),
+    ];
+    for (what, text, csv, needle) in cases {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = project(tmp.path(), &text);
+        if let Some(csv) = csv {
+            std::fs::write(tmp.path().join("p.csv"), csv).unwrap();
+        }
+        let out_dir = tmp.path().join("out");
+        let out = ffdkit(&["assemble", s(&p), "--out", s(&out_dir), "--quiet"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{what}: {err}");
+        assert!(err.contains(needle), "{what}: {err}");
+        assert!(!out_dir.exists(), "{what}: output directory created");
+    }
+}
