@@ -32,14 +32,19 @@ mkdir -p "$out"
 flags=(--headless --no-sandbox --disable-gpu --disable-quic --no-first-run
   --disable-background-networking --disable-component-update --disable-sync
   --use-gl=angle --use-angle=swiftshader --enable-unsafe-swiftshader
-  --hide-scrollbars --window-size=1280,2000 --virtual-time-budget=10000
-  --enable-logging=stderr --v=0)
+  --hide-scrollbars --virtual-time-budget=10000 --enable-logging=stderr --v=0)
 url="file://$report"
 
-chromium "${flags[@]}" --user-data-dir="$work/profile-dom" --dump-dom "$url" \
+chromium "${flags[@]}" --window-size=1280,2000 --user-data-dir="$work/profile-dom" --dump-dom "$url" \
   >"$out/dom.html" 2>"$out/console.log"
-chromium "${flags[@]}" --user-data-dir="$work/profile-shot" --screenshot="$out/screenshot.png" "$url" \
-  >/dev/null 2>>"$out/console.log"
+# Make the screenshot tall enough to hold the viewer's canvas (data-rect="x,y,w,h").
+height=2000
+if rect=$(grep -o 'data-rect="[0-9,]*"' "$out/dom.html" | head -n 1 | grep -o '[0-9,]*,[0-9]*'); then
+  IFS=, read -r _ y _ h <<<"$rect"
+  height=$((y + h + 40 > height ? y + h + 40 : height))
+fi
+chromium "${flags[@]}" --window-size=1280,$height --user-data-dir="$work/profile-shot" \
+  --screenshot="$out/screenshot.png" "$url" >/dev/null 2>>"$out/console.log"
 
 # Console messages are logged as `...:INFO:CONSOLE:LINE] "text", source: URL (LINE)` whatever
 # their level (console.error included), uncaught exceptions as `"Uncaught ..."`. The page logs

@@ -246,6 +246,17 @@ fn bad_run_directories_fail_with_one_line() {
     let out = ffdkit(&[Path::new("report"), &dir]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("several vdm results (B, OUT)"));
+    // Naming one result works, beside the other.
+    let out = ffdkit(&[Path::new("report"), &dir.join("B.json")]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let page = std::fs::read_to_string(dir.join("B.report.html")).unwrap();
+    assert!(page.contains("ffdkit view-dependent model: B"));
+    assert!(dir.join("B.figures/output-three-quarter.png").is_file());
+    assert!(!dir.join("report.html").exists());
 }
 
 /// Run by `scripts/browser_check.sh` after headless Chromium loaded `FFDKIT_REPORT`, dumped its

@@ -4,8 +4,8 @@
 //! [`vdm::collect`], chosen by [`collect`] from the files present), which [`html::page`] turns
 //! into HTML with every image embedded as a data URI, the plots inline as SVG, and the 3D viewer
 //! ([`html`], `viewer.js`) fed from base64 `Float32Array`s in the page. Nothing is fetched: the
-//! page works opened from disk without a network. `ffdkit assemble` and `ffdkit vdm` call
-//! [`write`] on their output directory unless given `--no-report`.
+//! page works opened from disk without a network. `ffdkit assemble` calls [`write`] on its
+//! output directory and `ffdkit vdm` on its `OUT.json`, unless given `--no-report`.
 
 pub mod assemble;
 pub mod html;
@@ -145,50 +145,72 @@ pub const VIEWER_TRIANGLE_BUDGET: usize = 400_000;
 /// Size of the still renders.
 const RENDER_SIZE: (usize, usize) = (720, 480);
 
-/// Reads the run in `run_dir`: an assembly when it holds `report.json` with `components`,
-/// otherwise a view-dependent model when it holds a metrics JSON beside a mesh.
-pub fn collect(run_dir: &Path) -> Result<ReportData> {
-    if !run_dir.is_dir() {
+/// Reads the run at `path`: a directory holding an assembly (`report.json` with `components`)
+/// or one vdm result (a JSON beside a mesh), or a vdm result's `NAME.json` itself.
+pub fn collect(path: &Path) -> Result<ReportData> {
+    if let Some((dir, stem)) = vdm_file(path) {
+        return vdm::collect(&dir, &stem);
+    }
+    if !path.is_dir() {
         bail!(
-            "{}: not a directory; give a run directory written by assemble or vdm",
-            run_dir.display()
+            "{}: not a directory; give a run directory written by assemble or vdm, or a vdm result's NAME.json",
+            path.display()
         );
     }
-    if assemble::is_assembly(run_dir) {
-        assemble::collect(run_dir)
-    } else if let Some(stem) = vdm::find_result(run_dir)? {
-        vdm::collect(run_dir, &stem)
+    if assemble::is_assembly(path) {
+        assemble::collect(path)
+    } else if let Some(stem) = vdm::find_result(path)? {
+        vdm::collect(path, &stem)
     } else {
         bail!(
             "{}: neither an assembly run (report.json with components) nor a vdm run (NAME.json beside NAME.obj/.ply/.stl)",
-            run_dir.display()
+            path.display()
         )
     }
 }
 
-/// Writes `run_dir/report.html` and every figure as `run_dir/figures/NAME.png` (plots also as
-/// `NAME.svg`), each atomically, and returns the page's path.
-pub fn write(run_dir: &Path) -> Result<PathBuf> {
-    let data = collect(run_dir)?;
-    let figures = run_dir.join("figures");
+/// `(directory, stem)` when `path` is a `.json` file.
+fn vdm_file(path: &Path) -> Option<(PathBuf, String)> {
+    if !path.is_file() || path.extension()? != "json" {
+        return None;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    Some((dir, path.file_stem()?.to_str()?.to_string()))
+}
+
+/// Writes the report of the run at `path` ([`collect`]) and returns the page's path. For a
+/// directory: `DIR/report.html` and every figure as `DIR/figures/NAME.png` (plots also as
+/// `NAME.svg`). For a vdm result `DIR/STEM.json`: `DIR/STEM.report.html` and
+/// `DIR/STEM.figures/`, so several results can share a directory. Each file is written
+/// atomically.
+pub fn write(path: &Path) -> Result<PathBuf> {
+    let data = collect(path)?;
+    let (page, figures) = match vdm_file(path) {
+        Some((dir, stem)) => (
+            dir.join(format!("{stem}.report.html")),
+            dir.join(format!("{stem}.figures")),
+        ),
+        None => (path.join("report.html"), path.join("figures")),
+    };
     std::fs::create_dir_all(&figures).with_context(|| format!("creating {}", figures.display()))?;
     let save = |path: PathBuf, bytes: &[u8]| {
         ffdkit_geom::io::atomic::write_atomic(&path, |w| w.write_all(bytes))
             .with_context(|| format!("writing {}", path.display()))
     };
     for f in &data.figures {
-        let stem = figures.join(&f.name);
         match &f.body {
-            FigureBody::Png(png) => save(stem.with_extension("png"), png)?,
+            FigureBody::Png(png) => save(figures.join(format!("{}.png", f.name)), png)?,
             FigureBody::Plot { svg, png } => {
-                save(stem.with_extension("svg"), svg.as_bytes())?;
-                save(stem.with_extension("png"), png)?;
+                save(figures.join(format!("{}.svg", f.name)), svg.as_bytes())?;
+                save(figures.join(format!("{}.png", f.name)), png)?;
             }
         }
     }
-    let path = run_dir.join("report.html");
-    save(path.clone(), html::page(&data).as_bytes())?;
-    Ok(path)
+    save(page.clone(), html::page(&data).as_bytes())?;
+    Ok(page)
 }
 
 /// PNG bytes of an image.

@@ -68,7 +68,7 @@ pub fn find_result(dir: &Path) -> Result<Option<String>> {
         0 => Ok(None),
         1 => Ok(stems.pop()),
         _ => bail!(
-            "{}: holds several vdm results ({}); give each its own directory",
+            "{}: holds several vdm results ({}); give one NAME.json instead of the directory",
             dir.display(),
             stems.join(", ")
         ),
