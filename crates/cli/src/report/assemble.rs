@@ -178,6 +178,9 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
     let report_path = dir.join("report.json");
     let report = read_json(&report_path)?;
     let mut notes = Vec::new();
+    if report["from_flat"].as_bool() == Some(true) {
+        notes.push("the solve started from the flattened state (Exp. 2); \"before\" shows the scanned input".into());
+    }
     let rows = component_rows(&report, &report_path)?;
 
     let mut summary = Vec::new();
@@ -395,4 +398,47 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         viewer: (!states.is_empty()).then(|| viewer(states)),
         notes,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn history(text: &str) -> Result<Vec<HistoryRow>> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("history.csv");
+        std::fs::write(&path, text).unwrap();
+        read_history(&path)
+    }
+
+    #[test]
+    fn history_columns_are_found_by_name() {
+        let rows = history(
+            "overlaps,iteration,constraint_cost,mean_distance\n3,0,0.5,0.25\n\n1,7,0.125,0.0625\n",
+        )
+        .unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(
+            rows[1],
+            HistoryRow {
+                iteration: 7,
+                mean_distance: 0.0625,
+                constraint_cost: 0.125,
+                overlaps: 1
+            }
+        );
+    }
+
+    #[test]
+    fn bad_history_names_the_column_or_line() {
+        let e = history("iteration,mean_distance,overlaps\n0,1,2\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no `constraint_cost` column"), "{e}");
+        let e = history("iteration,mean_distance,constraint_cost,overlaps\n0,1,2,3\n1,x,2,3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("history.csv:3:"), "{e}");
+        assert!(history("").is_err());
+    }
 }
