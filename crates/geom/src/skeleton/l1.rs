@@ -233,7 +233,8 @@ impl Samples {
 ///    `σ ≥ branch_sigma` within `h`, inside a 60° cone, joins it. Branch samples are fixed; free
 ///    samples within `h/2` of a branch sample are absorbed.
 /// 4. While free samples remain: `h ← h + Δh`, back to 2 (at most [`L1Options::max_rounds`]).
-/// 5. Re-centre (if [`L1Options::recentre`]; beyond the paper): each branch point `x_k` with
+/// 5. Re-centre, two passes (if [`L1Options::recentre`]; beyond the paper): each branch point
+///    `x_k` with
 ///    branch tangent `t_k` (the chord over `±h/2` along the branch) moves to the centroid of the
 ///    input points (all of them, not the sub-sample) within `h`, weighted by their distance
 ///    along the branch only:
@@ -318,7 +319,11 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     }
     let mut pts: Vec<Vec3> = branch.iter().map(|&i| x[i]).collect();
     if opts.recentre {
-        pts = recentre(&pts, points, h);
+        // Twice: the first pass's tangents come from the off-centre samples, the second's from
+        // re-centred points.
+        for _ in 0..2 {
+            pts = recentre(&pts, points, h);
+        }
     }
     Ok(finish_branch(pts, points, &pca, h))
 }
