@@ -109,29 +109,34 @@ const TRUTH_JSON: &str = "truth.json";
 
 /// Sizes of the demo: `--quick` or full.
 struct Plan {
-    planks: usize,
-    points_per_plank: usize,
-    length: f64,
+    /// The synthetic boat.
+    boat: BoatOptions,
+    /// A cap on the solver's iterations.
     max_iterations: usize,
+    /// How many of [`ASSEMBLY_RUNS`] to run.
     experiments: usize,
 }
 
 impl Plan {
     fn new(quick: bool) -> Plan {
         if quick {
+            // Issue 4's small test case: 6 planks × 2 k points on a 14 m hull.
             Plan {
-                planks: 6,
-                points_per_plank: 2_000,
-                length: 14.0,
-                max_iterations: 300,
+                boat: BoatOptions {
+                    planks: 6,
+                    points_per_plank: 2_000,
+                    length: 14.0,
+                    ..BoatOptions::default()
+                },
+                // ε_reg levels off within ~200 iterations; the cap keeps the test quick.
+                max_iterations: 400,
                 experiments: 1,
             }
         } else {
+            // The full-size boat of `ffdkit synth boat` (26 planks × 30 k points, 42 m).
             Plan {
-                planks: 12,
-                points_per_plank: 6_000,
-                length: 24.0,
-                max_iterations: 2_000,
+                boat: BoatOptions::default(),
+                max_iterations: 3_000,
                 experiments: 2,
             }
         }
@@ -194,7 +199,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     stage("index.html");
     let index = dir.join("index.html");
-    let page = index_page(&entries, args.quick);
+    let page = index_page(&entries, &plan);
     write_atomic(&index, |w| w.write_all(page.as_bytes()))?;
     bar.inc(1);
     bar.finish_and_clear();
@@ -245,16 +250,9 @@ fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes the synthetic boat of `plan` into `dir`, as `ffdkit synth boat` does (the other
-/// settings at their defaults).
+/// Writes the synthetic boat of `plan` into `dir`, as `ffdkit synth boat` does.
 fn synth_boat(dir: &Path, plan: &Plan) -> anyhow::Result<()> {
-    let boat = boat::synth_boat(&BoatOptions {
-        planks: plan.planks,
-        length: plan.length,
-        points_per_plank: plan.points_per_plank,
-        ..BoatOptions::default()
-    })?;
-    boat.write(dir)?;
+    boat::synth_boat(&plan.boat)?.write(dir)?;
     Ok(())
 }
 
@@ -395,7 +393,7 @@ table{border-collapse:collapse;margin:.5em 0 2em}td,th{border:1px solid #ccc;pad
 th{background:#f2f2f2}td:first-child,th:first-child{text-align:left}img{width:180px;height:auto;border:1px solid #ddd}";
 
 /// The index page: one table per kind of run, each row linking its report.
-fn index_page(entries: &[Entry], quick: bool) -> String {
+fn index_page(entries: &[Entry], plan: &Plan) -> String {
     let mut assembly = String::new();
     let mut models = String::new();
     for e in entries {
@@ -440,10 +438,18 @@ fn index_page(entries: &[Entry], quick: bool) -> String {
             }
         }
     }
-    let flavour = if quick {
-        "Quick demo: a small boat, Exp. 1 only. Run <code>ffdkit demo</code> without <code>--quick</code> for Exp. 2 as well."
+    let b = &plan.boat;
+    let size = format!(
+        "{} planks × {} points on a {} m hull (seed {})",
+        b.planks, b.points_per_plank, b.length, b.seed
+    );
+    let flavour = if plan.experiments < ASSEMBLY_RUNS.len() {
+        format!(
+            "Quick demo: {size}, Exp. 1 only. Run <code>ffdkit demo</code> without \
+             <code>--quick</code> for the full-size boat and Exp. 2."
+        )
     } else {
-        "Full demo."
+        format!("Full demo: {size}.")
     };
     format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ffdkit demo</title>\
