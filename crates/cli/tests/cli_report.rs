@@ -222,7 +222,10 @@ fn vdm_report_shows_silhouettes_metrics_and_viewer() {
     ] {
         assert!(html.contains(needle), "missing {needle}");
     }
-    // Four silhouettes, a three-quarter render, renders along both views.
+    // Four silhouettes in the record's order (inputs first), a three-quarter render, renders
+    // along both views.
+    let at = |n: &str| html.find(n).unwrap_or_else(|| panic!("no {n}"));
+    assert!(at("silhouette target view2") < at("silhouette output view1"));
     let pngs = embedded_pngs(&html);
     assert_eq!(pngs.len(), 7);
     assert!(pngs.iter().all(|p| non_uniform(p)));

@@ -144,17 +144,31 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
     }
 
     let mut figures = Vec::new();
-    let mut pngs: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("listing {}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.extension().and_then(|e| e.to_str()) == Some("png")
-                && p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with(stem))
-        })
-        .collect();
-    pngs.sort();
+    // The pictures the record lists, in its order (inputs first), else every STEM*.png.
+    let listed: Option<Vec<PathBuf>> = record.get("images").and_then(Value::as_array).map(|a| {
+        a.iter()
+            .filter_map(Value::as_str)
+            .map(|n| dir.join(n))
+            .filter(|p| p.is_file())
+            .collect()
+    });
+    let pngs = match listed {
+        Some(l) if !l.is_empty() => l,
+        _ => {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+                .with_context(|| format!("listing {}", dir.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.extension().and_then(|e| e.to_str()) == Some("png")
+                        && p.file_name()
+                            .and_then(|n| n.to_str())
+                            .is_some_and(|n| n.starts_with(stem))
+                })
+                .collect();
+            found.sort();
+            found
+        }
+    };
     for p in &pngs {
         let bytes = std::fs::read(p).with_context(|| format!("reading {}", p.display()))?;
         let name = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
