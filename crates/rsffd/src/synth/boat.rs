@@ -77,7 +77,7 @@ pub struct BoatOptions {
     /// Hole spacing along the seams (default 0.5 m).
     pub pair_spacing: f64,
     /// Standard deviation of the error of every picked hole position, per coordinate and side
-    /// (default 0.002 m: correspondences are picked by hand, [RS-FFD, Sect. 5.2, 5.4]).
+    /// (default 0.0005 m: correspondences are picked by hand, [RS-FFD, Sect. 5.2, 5.4]).
     pub pair_noise: f64,
     /// Random seed (default 0).
     pub seed: u64,
@@ -92,7 +92,7 @@ impl Default for BoatOptions {
             noise: 0.002,
             distortion: 1.0,
             pair_spacing: 0.5,
-            pair_noise: 0.002,
+            pair_noise: 0.0005,
             seed: 0,
         }
     }
