@@ -321,8 +321,9 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     if opts.recentre {
         // Twice: the first pass's tangents come from the off-centre samples, the second's from
         // re-centred points.
+        let tree = KdTree3::new(points);
         for _ in 0..2 {
-            pts = recentre(&pts, points, h);
+            pts = recentre(&pts, points, &tree, h);
         }
     }
     Ok(finish_branch(pts, points, &pca, h))
@@ -448,8 +449,7 @@ fn absorb(branch: &VecDeque<usize>, x: &[Vec3], state: &mut [State], h: f64) {
 
 /// Step 5: each branch point to the centroid of the input points within `h`, weighted by
 /// `θ` of their offset along the branch tangent.
-fn recentre(branch: &[Vec3], q: &[Vec3], h: f64) -> Vec<Vec3> {
-    let q_tree = KdTree3::new(q);
+fn recentre(branch: &[Vec3], q: &[Vec3], q_tree: &KdTree3, h: f64) -> Vec<Vec3> {
     (0..branch.len())
         .map(|k| {
             let t = chord_tangent(branch, k, 0.5 * h);
