@@ -38,10 +38,17 @@ const STRUCTURED: [&str; 6] = [
 const DEFAULT_THRESHOLD_PCT: f64 = 0.5;
 
 /// Whether `dir` holds an assembly run (`report.json` with a `components` list).
-pub fn is_assembly(dir: &Path) -> bool {
-    read_json(&dir.join("report.json"))
-        .map(|v| v.get("components").is_some_and(Value::is_array))
-        .unwrap_or(false)
+///
+/// # Errors
+/// When `report.json` exists but cannot be read or is not JSON.
+pub fn is_assembly(dir: &Path) -> Result<bool> {
+    let path = dir.join("report.json");
+    if !path.is_file() {
+        return Ok(false);
+    }
+    Ok(read_json(&path)?
+        .get("components")
+        .is_some_and(Value::is_array))
 }
 
 /// One row of the component table.

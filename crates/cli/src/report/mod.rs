@@ -157,7 +157,7 @@ pub fn collect(path: &Path) -> Result<ReportData> {
             path.display()
         );
     }
-    if assemble::is_assembly(path) {
+    if assemble::is_assembly(path)? {
         assemble::collect(path)
     } else if let Some(stem) = vdm::find_result(path)? {
         vdm::collect(path, &stem)
@@ -401,5 +401,8 @@ mod tests {
         let err = collect(dir.path()).unwrap_err().to_string();
         assert!(err.contains("neither an assembly run"), "{err}");
         assert!(collect(&dir.path().join("missing")).is_err());
+        std::fs::write(dir.path().join("report.json"), "{ not json").unwrap();
+        let err = format!("{:#}", collect(dir.path()).unwrap_err());
+        assert!(err.contains("report.json: not valid JSON"), "{err}");
     }
 }
