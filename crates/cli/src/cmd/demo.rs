@@ -168,8 +168,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut entries = Vec::new();
     stage("synthetic boat");
     let boat = dir.join(BOAT_DIR);
-    bar.suspend(|| synth_boat(&boat, &plan))?;
-    write_truth(&dir.join(BOAT_DIR).join("components"), &boat)?;
+    synth_boat(&boat, &plan)?;
+    write_truth(&boat.join("components"), &boat)?;
     bar.inc(1);
     for run in assembly {
         stage(run.title);
