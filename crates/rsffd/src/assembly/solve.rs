@@ -5,8 +5,8 @@
 //! flags₀ = detect(start)
 //! round r: minimise Σ r² with weights w_sk = p if flags_r[s][k] else 1   (from the best state)
 //!          flags_{r+1} = detect(result)
-//! stop when flags_{r+1} = flags_r, the iterations run out, the callback stops, or after
-//! `max_rounds` rounds
+//! stop when flags_{r+1} equals the flags of this or any earlier round (a cycle), the
+//! iterations run out, the callback stops, or after `max_rounds` rounds
 //! ```
 //!
 //! Iterations count trial steps over all rounds together; the history has one row per trial
@@ -155,6 +155,7 @@ pub fn solve(
     let stats = Mutex::new(Evaluation::default());
     let mut params = start;
     let mut current = flags(pieces, sets, &params, settings.overlap_radius)?;
+    let mut seen: Vec<Vec<Vec<bool>>> = Vec::new();
     let overlaps_initial = count(&current);
     let mut history = Vec::new();
     let mut iterations = 0;
@@ -219,10 +220,11 @@ pub fn solve(
         stop_reason = report.stop_reason;
         params = problem.split(&report.x);
         let next = flags(pieces, sets, &params, settings.overlap_radius)?;
-        let changed = next != current;
-        current = next;
+        // Flags seen before (the last round's, or an earlier one's: a cycle) end the rounds.
+        let repeated = next == current || seen.contains(&next);
+        seen.push(std::mem::replace(&mut current, next));
         if interrupted
-            || !changed
+            || repeated
             || iterations >= settings.max_iterations
             || rounds >= settings.max_rounds
             || matches!(stop_reason, StopReason::NumericalFailure)
