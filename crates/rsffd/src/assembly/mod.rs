@@ -22,6 +22,7 @@ pub mod report;
 pub mod solve;
 
 use ffdkit_geom::{PointCloud, Vec3};
+use rayon::prelude::*;
 
 pub use component::{MemberCloud, Piece};
 pub use problem::PairSet;
@@ -122,7 +123,7 @@ impl Assembly {
         let settings = fit_settings(&project.parameters);
         let pieces = project
             .groups
-            .iter()
+            .par_iter()
             .map(|g| {
                 let members = g
                     .members
