@@ -2,20 +2,22 @@
 //! `index.html`, the runs' own JSON files meet the issues' thresholds, and a directory of other
 //! files is refused with exit code 2 and left untouched.
 
+mod common;
+
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
+use common::{ffdkit, json};
+
+/// Runs `ffdkit demo --quick --out OUT`.
 fn demo(out: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
-        .args(["demo", "--quick", "--out"])
-        .arg(out)
-        .output()
-        .expect("running ffdkit")
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap()
+    ffdkit(&[
+        OsStr::new("demo"),
+        OsStr::new("--quick"),
+        OsStr::new("--out"),
+        out.as_os_str(),
+    ])
 }
 
 fn num(v: &serde_json::Value, key: &str) -> f64 {
@@ -40,7 +42,7 @@ fn quick_demo_writes_linked_reports_meeting_the_thresholds() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("demo");
     let out = demo(&dir);
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = common::stderr(&out);
     assert!(out.status.success(), "{stderr}");
     assert!(
         stderr.contains("[1/"),
@@ -107,7 +109,7 @@ fn refuses_a_non_empty_directory_it_did_not_make() {
     std::fs::create_dir(&dir).unwrap();
     std::fs::write(dir.join("notes.txt"), "keep me").unwrap();
     let out = demo(&dir);
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = common::stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("not made by `ffdkit demo`"), "{stderr}");

@@ -1,22 +1,13 @@
 //! `ffdkit convert` and `ffdkit info` run as a user would: exit codes, outputs, one-line errors,
 //! nothing left behind on failure.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
+use std::path::Path;
+
+use common::{ffdkit, files_in, stderr};
 use ffdkit_geom::io::{self, PlyEncoding, ply};
 use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, TriMesh, Vec3};
-
-fn ffdkit(args: &[&Path]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
-        .args(args)
-        .output()
-        .expect("running ffdkit")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 /// A small cloud with colours and normals, positions exact in f32.
 fn cloud() -> PointCloud {
@@ -37,15 +28,6 @@ fn cloud() -> PointCloud {
         properties: vec![red, nx],
         position_scalar: Scalar::F32,
     }
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 #[test]

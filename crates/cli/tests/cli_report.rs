@@ -2,21 +2,16 @@
 //! item 3) and `ffdkit vdm` (issue 5, item 8) write them, and the checks
 //! `scripts/browser_check.sh` runs on a headless browser's output (`#[ignore]`d here).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use base64::Engine;
+use common::{ffdkit, stderr};
 use ffdkit_geom::image::Image;
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_geom::raster::Mask;
 use ffdkit_geom::{PointCloud, Vec3, io};
-
-fn ffdkit(args: &[&Path]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
-        .args(args)
-        .output()
-        .expect("running ffdkit")
-}
 
 /// A bent plank-like cloud of `n × 5` points along x, offset by `dy`.
 fn plank(n: usize, dy: f64, bend: f64) -> PointCloud {
@@ -148,11 +143,7 @@ fn non_uniform(pixels: &[u8]) -> bool {
 
 fn run_report(dir: &Path) -> String {
     let out = ffdkit(&[Path::new("report"), dir]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     let path = dir.join("report.html");
     assert_eq!(
         String::from_utf8_lossy(&out.stdout).trim(),
@@ -238,7 +229,7 @@ fn bad_run_directories_fail_with_one_line() {
     for dir in [root.path().to_path_buf(), root.path().join("missing")] {
         let out = ffdkit(&[Path::new("report"), &dir]);
         assert_eq!(out.status.code(), Some(2));
-        let err = String::from_utf8_lossy(&out.stderr);
+        let err = stderr(&out);
         assert_eq!(err.trim().lines().count(), 1, "{err}");
         assert!(!dir.join("report.html").exists());
     }
@@ -248,14 +239,10 @@ fn bad_run_directories_fail_with_one_line() {
     std::fs::copy(dir.join("OUT.obj"), dir.join("B.obj")).unwrap();
     let out = ffdkit(&[Path::new("report"), &dir]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("several vdm results (B, OUT)"));
+    assert!(stderr(&out).contains("several vdm results (B, OUT)"));
     // Naming one result works, beside the other.
     let out = ffdkit(&[Path::new("report"), &dir.join("B.json")]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     let page = std::fs::read_to_string(dir.join("B.report.html")).unwrap();
     assert!(page.contains("ffdkit view-dependent model: B"));
     assert!(dir.join("B.figures/output-three-quarter.png").is_file());

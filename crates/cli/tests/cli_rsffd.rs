@@ -1,28 +1,15 @@
 //! `ffdkit fit`, `ffdkit deform` and `ffdkit flatten` run as a user would: identity round trip,
 //! properties and normals kept, one-line errors with exit code 2, nothing written on failure.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::path::{Path, PathBuf};
+
+use common::{ffdkit, s, stderr};
 use ffdkit_geom::io;
 use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, Vec3};
 use ffdkit_rsffd::file::RuledSurfaceFile;
 use ffdkit_rsffd::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
-
-fn ffdkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
-        .args(args)
-        .output()
-        .expect("running ffdkit")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 temp path")
-}
 
 /// A 6 m plank bent by 0.3 m and twisted by 0.2 rad (≈ 3 k points) with a colour and unit
 /// normals (the plank's face normal), positions in f64.

@@ -1,37 +1,19 @@
 //! `ffdkit vdm` run as a user would: outputs and metrics, one-line errors with exit code 2, and
 //! nothing written on failure.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
+use std::path::Path;
+use std::process::Output;
+
+use common::{files_in, json, stderr};
 use ffdkit_geom::Vec3;
 use ffdkit_geom::io;
 use ffdkit_geom::primitives::is_watertight;
 
+/// Runs `ffdkit vdm ARGS` in `dir`.
 fn ffdkit(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
-        .current_dir(dir)
-        .arg("vdm")
-        .args(args)
-        .output()
-        .expect("running ffdkit")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    common::ffdkit_in(dir, &[&["vdm"], args].concat())
 }
 
 #[test]
