@@ -253,6 +253,50 @@ fn bad_targets_and_clouds_exit_2_and_write_nothing() {
 }
 
 #[test]
+fn an_output_that_is_an_input_is_refused_and_inputs_are_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cloud_path, _) = plank_cloud(dir.path());
+    let ruled = fit(dir.path(), &cloud_path);
+    let target = dir.path().join("target.json");
+    std::fs::copy(&ruled, &target).unwrap();
+    let inputs = [&cloud_path, &ruled, &target].map(|p| (p, std::fs::read(p).unwrap()));
+    // The same file by another spelling is still the input.
+    let cloud_again = dir.path().join(".").join("plank.ply");
+    let flat = dir.path().join("flat.ply");
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["fit", s(&cloud_path), "--out", s(&cloud_path)],
+        vec!["fit", s(&cloud_path), "--out", s(&cloud_again)],
+        deform_args(&cloud_path, &ruled, &target, &cloud_path).to_vec(),
+        deform_args(&cloud_path, &ruled, &target, &ruled).to_vec(),
+        deform_args(&cloud_path, &ruled, &target, &target).to_vec(),
+        vec!["flatten", s(&cloud_path), "--out", s(&cloud_again)],
+        vec![
+            "flatten",
+            s(&cloud_path),
+            "--out",
+            s(&flat),
+            "--ruled-out",
+            s(&cloud_path),
+        ],
+    ];
+    for args in cases {
+        let o = ffdkit(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains("refusing to overwrite"), "{args:?}: {err}");
+        for (path, bytes) in &inputs {
+            assert!(
+                std::fs::read(path).unwrap() == *bytes,
+                "{args:?} changed {}",
+                path.display()
+            );
+        }
+        assert!(!flat.exists(), "{args:?} wrote {}", flat.display());
+    }
+}
+
+#[test]
 fn flatten_keeps_the_length_unless_projecting() {
     let dir = tempfile::tempdir().unwrap();
     let (cloud_path, cloud) = plank_cloud(dir.path());

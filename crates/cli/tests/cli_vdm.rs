@@ -189,6 +189,45 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
 }
 
 #[test]
+fn an_output_that_is_an_input_is_refused_and_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    std::fs::write(dir.path().join("a.obj"), triangle).unwrap();
+    std::fs::write(dir.path().join("b.obj"), triangle).unwrap();
+    let cases: [&[&str]; 3] = [
+        &[
+            "--base",
+            "a.obj",
+            "--target",
+            "builtin:cube",
+            "--out",
+            "a.obj",
+        ],
+        &[
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "a.obj",
+            "--out",
+            "./a.obj",
+        ],
+        &["--base", "a.obj", "--target", "b.obj", "--out", "b.obj"],
+    ];
+    for args in cases {
+        let out = ffdkit(dir.path(), args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains("refusing to overwrite"), "{args:?}: {err}");
+        assert_eq!(files_in(dir.path()), ["a.obj", "b.obj"], "{args:?}");
+        for name in ["a.obj", "b.obj"] {
+            let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
+            assert_eq!(text, triangle, "{args:?} changed {name}");
+        }
+    }
+}
+
+#[test]
 fn flat_target_seen_edge_on_has_zero_area() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(

@@ -1,9 +1,10 @@
 //! `ffdkit convert IN OUT [--ascii]`: converts between geometry formats by extension.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::bail;
 use ffdkit_geom::io::{self, Encoding, Format};
+
+use crate::paths::refuse_input_as_output;
 
 /// Arguments of `ffdkit convert`.
 #[derive(clap::Args)]
@@ -22,12 +23,7 @@ pub struct Args {
 /// dropped, with a warning, when the output stores points only. The output appears only when the
 /// write succeeded.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if same_file(&args.input, &args.output) {
-        bail!(
-            "{}: refusing to overwrite the input; choose another output file",
-            args.output.display()
-        );
-    }
+    refuse_input_as_output(&args.output, &[&args.input], "output file")?;
     let format = Format::from_path(&args.output)?;
     let encoding = if args.ascii {
         Encoding::Ascii
@@ -68,12 +64,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         format.name()
     );
     Ok(())
-}
-
-/// True when `a` and `b` name the same existing file (after resolving links and `..`).
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    }
 }

@@ -12,6 +12,8 @@ use ffdkit_rsffd::file::RuledSurfaceFile;
 use ffdkit_rsffd::ruled::RuledSurface;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::paths::refuse_input_as_output;
+
 /// Clouds above this many points show a progress bar on stderr.
 pub const PROGRESS_THRESHOLD: usize = 100_000;
 
@@ -111,6 +113,11 @@ pub fn deform_cloud(
 
 /// Deforms `args.cloud` from `args.ruled` to `args.target` and writes `args.out`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    refuse_input_as_output(
+        &args.out,
+        &[&args.cloud, &args.ruled, &args.target],
+        "--out",
+    )?;
     let ruled: RuledSurface = read_json(&args.ruled)?;
     let target: RuledSurfaceFile = read_json(&args.target)?;
     let params = ruled

@@ -8,6 +8,8 @@ use ffdkit_rsffd::fit::FitSettings;
 use ffdkit_rsffd::ruled::{RuledOptions, RuledSurface, SkeletonMethod};
 use ffdkit_rsffd::twist::TwistWeights;
 
+use crate::paths::refuse_input_as_output;
+
 /// Skeleton choice on the command line.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum Skeleton {
@@ -115,6 +117,7 @@ pub fn write_json(path: &Path, json: &impl serde::Serialize) -> anyhow::Result<(
 
 /// Fits the ruled surface of `args.cloud` and writes it to `args.out`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    refuse_input_as_output(&args.out, &[&args.cloud], "--out")?;
     let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
     write_json(&args.out, &ruled)?;
     eprintln!(

@@ -8,6 +8,7 @@ use ffdkit_rsffd::flatten::{FlattenMode, flatten};
 
 use super::deform::deform_cloud;
 use super::fit::{FitArgs, fit_cloud, write_json};
+use crate::paths::refuse_input_as_output;
 
 /// Arguments of `ffdkit flatten`.
 #[derive(clap::Args, Debug)]
@@ -30,6 +31,10 @@ pub struct Args {
 
 /// Fits, flattens and writes `args.out` (and `args.ruled_out`), reporting the length change.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    refuse_input_as_output(&args.out, &[&args.cloud], "--out")?;
+    if let Some(path) = &args.ruled_out {
+        refuse_input_as_output(path, &[&args.cloud], "--ruled-out")?;
+    }
     let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
     let mode = if args.projection {
         FlattenMode::Projection

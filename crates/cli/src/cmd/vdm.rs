@@ -18,6 +18,8 @@ use ffdkit_geom::primitives::Primitive;
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 use serde::Serialize;
 
+use crate::paths::refuse_input_as_output;
+
 /// Arguments of `ffdkit vdm`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -120,14 +122,12 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
             format.name()
         );
     }
-    for input in [&args.base, &args.target] {
-        if !input.starts_with("builtin:") && same_file(Path::new(input), &args.out) {
-            bail!(
-                "{}: refusing to overwrite an input; choose another --out",
-                args.out.display()
-            );
-        }
-    }
+    let inputs: Vec<&Path> = [&args.base, &args.target]
+        .into_iter()
+        .filter(|input| !input.starts_with("builtin:"))
+        .map(Path::new)
+        .collect();
+    refuse_input_as_output(&args.out, &inputs, "--out")?;
     let view1 = parse_view(&args.view1, "view1")?;
     let view2 = parse_view(&args.view2, "view2")?;
     let opts = VdmOptions {
@@ -224,12 +224,4 @@ fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default()
-}
-
-/// True when `a` and `b` name the same existing file.
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    }
 }
