@@ -12,8 +12,22 @@
 //!    the history and the parameter files.
 //!
 //! ```text
-//! {P̃, Ã} = argmin Σ_s Σ_k ‖w_sk (x̂_a,k − x̂_b,k)‖² / (n_p n_s) + ε_cons      [Eq. 22, DESIGN.md]
+//! {P̃, Ã} = argmin Σ_s c_s² Σ_k ‖w_sk (x̂_a,k − x̂_b,k)‖² + ε_cons      [Eq. 22, DESIGN.md]
 //! ```
+//!
+//! Where this departs from DESIGN.md's defaults, with the evidence (in the items' docs):
+//! - [`problem::AlignmentScale::Sum`] (`c_s = 1`) by default rather than `1/sqrt(n_p n_s)`: with
+//!   the mean form and Table 1's weights the constraints' slope at the scanned state freezes every
+//!   timber's shape.
+//! - [`problem::constraint_residuals`]: the constant floor `ς_a(−th)` is left out of the residuals
+//!   (same minimiser, 26 instead of 9 433 iterations on a 6-plank boat) and `|Δ|` is rounded off
+//!   within 2 % of each threshold (without it the solver stalls at the scanned state).
+//! - A group is one piece fitted to its members' merged clouds; a `rest` cloud sets what the
+//!   constraints measure from by a parameter fit, the surface being fitted to the scanned cloud
+//!   ([`component`]).
+//!
+//! Reports quote ε_reg exactly as Eq. 13 (mean distance, input units, no penalty) and ε_cons as
+//! Eq. 18 (floor included).
 
 pub mod component;
 pub mod overlap;

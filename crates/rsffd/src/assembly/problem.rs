@@ -104,8 +104,10 @@ pub enum AlignmentScale {
     /// pairs (input units²). The default: with Table 1's constraint weights this is the balance
     /// that reproduces the paper's Table 2, where the constrained lengths move up to ±0.43 %,
     /// close to the 0.5 % threshold. The mean form below is ~`1/(n_p n_s)` weaker, far below the
-    /// constraints' slope where they hold (`a ς(1 − ς)` at `Δ = 0`), and leaves every timber's
-    /// shape frozen: on a 6-plank boat ε_reg fell by only 42 % and no length moved.
+    /// constraints' slope where they hold (`a ς(1 − ς)` at `Δ = 0`): on the 6-plank synthetic
+    /// boat (seed 1) it took 6 918 iterations (42 s) and moved the planks away from the truth
+    /// (RMS 0.044 → 0.086 m), where the sum form took 18 iterations (0.1 s) and came closer
+    /// (0.044 → 0.029 m), both with ε_reg down by > 80 %.
     #[default]
     Sum,
     /// `r = w (x̂_a − x̂_b) / sqrt(n_p n_s)`: the cost is the mean over sets of the mean squared
