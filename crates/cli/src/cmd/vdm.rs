@@ -196,8 +196,8 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     })
 }
 
-/// A mesh from a file or from `builtin:NAME[?res=N]`.
-fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
+/// A mesh from a file or from `builtin:NAME[?res=N]` (`default_res` without `?res=N`).
+pub(crate) fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
     let Some(rest) = spec.strip_prefix("builtin:") else {
         let path = Path::new(spec);
         return Ok(io::read(path)?.into_mesh(path)?);

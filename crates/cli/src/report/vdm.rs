@@ -14,6 +14,8 @@ use ffdkit_geom::render::{self, Item, Paint, Preset, RenderOptions, Shape, View,
 use ffdkit_geom::{TriMesh, Vec3};
 use serde_json::Value;
 
+use crate::cmd::vdm::load;
+
 use super::{
     Figure, FigureBody, ReportData, RunKind, flatten_json, png_bytes, read_json, render_png,
     timings_of, viewer,
@@ -86,30 +88,20 @@ fn vector(metrics: &Value, key: &str) -> Option<Vec3> {
     (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
 }
 
-/// The base mesh named by `record.base`.
+/// The base mesh named by `record.base`: a built-in made as `ffdkit vdm` makes it (at the
+/// default resolution without `?res=N`), or a mesh file as given or relative to `dir`.
 fn base_mesh(dir: &Path, record: &Value) -> Option<Result<TriMesh>> {
     let name = record.get("base")?.as_str()?;
-    Some(match name.strip_prefix("builtin:") {
-        Some(spec) => {
-            let (shape, res) = match spec.split_once("?res=") {
-                Some((s, r)) => (s, r.parse().unwrap_or(Primitive::DEFAULT_RESOLUTION)),
-                None => (spec, Primitive::DEFAULT_RESOLUTION),
-            };
-            shape
-                .parse::<Primitive>()
-                .and_then(|p| p.mesh(res))
-                .map_err(Into::into)
-        }
-        None => {
-            let given = PathBuf::from(name);
-            let path = if given.is_file() {
-                given
-            } else {
-                dir.join(name)
-            };
-            ffdkit_geom::io::read_mesh(&path).map_err(Into::into)
-        }
-    })
+    if name.starts_with("builtin:") {
+        return Some(load(name, Primitive::DEFAULT_RESOLUTION));
+    }
+    let given = PathBuf::from(name);
+    let path = if given.is_file() {
+        given
+    } else {
+        dir.join(name)
+    };
+    Some(ffdkit_geom::io::read_mesh(&path).map_err(Into::into))
 }
 
 /// Reads the vdm result `dir/STEM.json`.
