@@ -1,5 +1,7 @@
 //! Point clouds: positions plus any extra per-point properties, kept as they were read.
 
+use nalgebra::SVector;
+
 use crate::Vec3;
 use crate::error::GeomError;
 
@@ -181,12 +183,41 @@ impl PointCloud {
     }
 }
 
-/// Axis-aligned bounding box `(min, max)` of `points`, or `None` when there are none.
-pub fn bounds_of(points: &[Vec3]) -> Option<(Vec3, Vec3)> {
+/// Axis-aligned bounding box `(min, max)` of `points` in R^D (`D` = 3 for clouds and meshes, 2
+/// for points on an image plane): `min_k = min_i p_i[k]`, `max_k = max_i p_i[k]`; `None` when
+/// there are none.
+pub fn bounds_of<const D: usize>(
+    points: &[SVector<f64, D>],
+) -> Option<(SVector<f64, D>, SVector<f64, D>)> {
     let first = *points.first()?;
     Some(
         points
             .iter()
             .fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bounds_of;
+    use crate::{Vec2, Vec3};
+
+    #[test]
+    fn bounds_are_the_coordinate_wise_extremes_in_2d_and_3d() {
+        let planar = [
+            Vec2::new(1.0, -2.0),
+            Vec2::new(-3.0, 4.0),
+            Vec2::new(0.5, 0.0),
+        ];
+        assert_eq!(
+            bounds_of(&planar),
+            Some((Vec2::new(-3.0, -2.0), Vec2::new(1.0, 4.0)))
+        );
+        let spatial = [Vec3::new(1.0, 2.0, -1.0), Vec3::new(0.0, 5.0, 3.0)];
+        assert_eq!(
+            bounds_of(&spatial),
+            Some((Vec3::new(0.0, 2.0, -1.0), Vec3::new(1.0, 5.0, 3.0)))
+        );
+        assert_eq!(bounds_of::<2>(&[]), None);
+    }
 }

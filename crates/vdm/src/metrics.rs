@@ -3,12 +3,13 @@
 //! time per stage. Serialised as the run's JSON.
 
 use ffdkit_geom::Vec2;
+use ffdkit_geom::cloud::bounds_of;
 use ffdkit_geom::knn::KdTree2;
 use ffdkit_geom::raster::Mask;
 use serde::Serialize;
 
 use crate::pipeline::Mode;
-use crate::silhouette::{Framing, bounds2, outline_of};
+use crate::silhouette::{Framing, outline_of};
 
 /// Two silhouettes rasterised on one common grid.
 #[derive(Debug, Clone)]
@@ -35,8 +36,8 @@ pub fn compare(
     b_triangles: &[[u32; 3]],
     resolution: usize,
 ) -> Option<Comparison> {
-    let (alo, ahi) = bounds2(a_points)?;
-    let (blo, bhi) = bounds2(b_points)?;
+    let (alo, ahi) = bounds_of(a_points)?;
+    let (blo, bhi) = bounds_of(b_points)?;
     let framing = Framing::around(alo.inf(&blo), ahi.sup(&bhi), resolution);
     let a = framing.rasterize(a_points, a_triangles);
     let b = framing.rasterize(b_points, b_triangles);

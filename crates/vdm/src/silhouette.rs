@@ -6,6 +6,7 @@
 //! squares, which gives the ordered boundary directly: the largest outer boundary (CCW) is the
 //! silhouette; further components and holes are counted and reported, not used.
 
+use ffdkit_geom::cloud::bounds_of;
 use ffdkit_geom::contour::{resample_closed, trace_contours};
 use ffdkit_geom::raster::Mask;
 use ffdkit_geom::{TriMesh, Vec2};
@@ -69,16 +70,6 @@ impl Framing {
     }
 }
 
-/// Bounding box `(lo, hi)` of planar points (`None` when empty).
-pub fn bounds2(points: &[Vec2]) -> Option<(Vec2, Vec2)> {
-    let first = *points.first()?;
-    Some(
-        points
-            .iter()
-            .fold((first, first), |(lo, hi), p| (lo.inf(p), hi.sup(p))),
-    )
-}
-
 /// The silhouette of a mesh seen from one view.
 #[derive(Debug, Clone)]
 pub struct Silhouette {
@@ -116,7 +107,7 @@ pub fn extract(
         .iter()
         .flat_map(|t| t.map(|i| points[i as usize]))
         .collect();
-    let (lo, hi) = bounds2(&used).ok_or_else(zero)?;
+    let (lo, hi) = bounds_of(&used).ok_or_else(zero)?;
     let ext = hi - lo;
     if ext.min() <= 1e-12 * ext.max() {
         return Err(zero());
@@ -149,7 +140,7 @@ pub fn outline_of(mask: &Mask, framing: &Framing) -> Option<Outline> {
         .filter(|c| !c.is_hole())
         .max_by(|a, b| a.area.total_cmp(&b.area))?;
     let points: Vec<Vec2> = outer.points.iter().map(|&p| framing.to_plane(p)).collect();
-    let bounds = bounds2(&points)?;
+    let bounds = bounds_of(&points)?;
     let ext = bounds.1 - bounds.0;
     if ext.min() <= 0.0 {
         return None;
