@@ -501,3 +501,84 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assembly::component::MemberCloud;
+    use crate::fit::FitSettings;
+    use crate::lm::central_difference_jacobian;
+    use crate::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn piece(name: &str, dy: f64, fixed: bool) -> Piece {
+        let dims = PlankDims {
+            length: 3.0,
+            width: 0.4,
+            thickness: 0.04,
+        };
+        let shape = PlankShape::new(dims, Bend::Arc { sagitta: 0.1 }, Twist::None).unwrap();
+        let points = sample_plank(
+            shape,
+            &SampleOptions {
+                density: 1000.0,
+                ..SampleOptions::default()
+            },
+        )
+        .unwrap()
+        .points
+        .iter()
+        .map(|p| p + Vec3::new(0.0, dy, 0.0))
+        .collect();
+        let member = MemberCloud {
+            name: name.into(),
+            points,
+            rest: None,
+        };
+        Piece::new(name, vec![member], fixed, &FitSettings::default()).unwrap()
+    }
+
+    #[test]
+    fn blockwise_jacobian_matches_central_differences_of_the_whole_problem() {
+        let pieces = vec![piece("a", 0.0, false), piece("b", 0.45, false)];
+        let pairs: Vec<(Vec3, Vec3)> = (0..5)
+            .map(|i| {
+                let x = -1.2 + 0.6 * i as f64;
+                (Vec3::new(x, 0.2, 0.05), Vec3::new(x, 0.25, 0.06))
+            })
+            .collect();
+        let sets = vec![PairSet::new(0, &pieces, 0, 1, &pairs)];
+        let stats = Mutex::new(Evaluation::default());
+        let mut problem = AssemblyProblem::new(
+            &pieces,
+            &sets,
+            vec![vec![1.0, 5.0, 1.0, 5.0, 1.0]],
+            Some(ConstraintParams::default()),
+            AlignmentScale::Mean,
+            true,
+            &stats,
+        );
+        // Away from the rest state (where |Δ| has its rounded kink) by a random perturbation.
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let rest: Vec<_> = pieces.iter().map(|p| p.ruled.rest_params()).collect();
+        let x: Vec<f64> = problem
+            .layout(&rest)
+            .iter()
+            .map(|v| v + rng.random_range(-0.01..0.01))
+            .collect();
+        let mut r = vec![0.0; problem.num_residuals()];
+        problem.residuals(&x, &mut r);
+        let mut jac = SparseJacobian::new(problem.num_residuals(), problem.num_params());
+        problem.jacobian(&x, &mut jac);
+        let blockwise = jac.to_dense();
+        let dense = central_difference_jacobian(&mut problem, &x, FD_STEP);
+        let scale = dense.amax();
+        let diff = (&blockwise - &dense).amax();
+        assert!(
+            diff <= 1e-6 * scale,
+            "blockwise vs dense central differences: {diff} (scale {scale})"
+        );
+        assert_eq!(problem.free_parameters().len(), problem.num_params());
+    }
+}
