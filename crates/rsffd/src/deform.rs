@@ -237,6 +237,7 @@ mod tests {
     use super::*;
     use crate::embed::embed;
     use crate::ruled::RuledOptions;
+    use crate::ruled::fixtures::bent_timber;
     use crate::twist::TwistWeights;
     use approx::assert_relative_eq;
     use nalgebra::{Rotation3, Unit};
@@ -246,21 +247,10 @@ mod tests {
 
     /// A 6 m timber bent in y and lifted in z, width along z, 0.4 m × 0.1 m section.
     fn ruled(weights: TwistWeights) -> RuledSurface {
-        let c = Curve3::clamped(
-            3,
-            vec![
-                Vec3::new(0.0, 0.0, 0.0),
-                Vec3::new(2.0, 0.6, 0.0),
-                Vec3::new(4.0, 0.6, 0.2),
-                Vec3::new(6.0, 0.0, 0.0),
-            ],
-        )
-        .unwrap();
-        let options = RuledOptions {
+        bent_timber(RuledOptions {
             twist_weights: weights,
             ..RuledOptions::default()
-        };
-        RuledSurface::new(c, Vec3::new(0.0, 0.1, 1.0), 100, options).unwrap()
+        })
     }
 
     /// Points around the directrix (and a little past its ends), embedded.

@@ -122,22 +122,12 @@ pub fn embed(ruled: &RuledSurface, points: &[Vec3]) -> Embedding {
 mod tests {
     use super::*;
     use crate::ruled::RuledOptions;
-    use ffdkit_spline::Curve3;
+    use crate::ruled::fixtures::bent_timber;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     fn ruled() -> RuledSurface {
-        let c = Curve3::clamped(
-            3,
-            vec![
-                Vec3::new(0.0, 0.0, 0.0),
-                Vec3::new(2.0, 0.6, 0.0),
-                Vec3::new(4.0, 0.6, 0.2),
-                Vec3::new(6.0, 0.0, 0.0),
-            ],
-        )
-        .unwrap();
-        RuledSurface::new(c, Vec3::new(0.0, 0.1, 1.0), 100, RuledOptions::default()).unwrap()
+        bent_timber(RuledOptions::default())
     }
 
     #[test]

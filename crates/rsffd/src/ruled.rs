@@ -373,3 +373,25 @@ mod tests {
         ));
     }
 }
+
+/// Fixtures the unit tests of several modules share.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use super::*;
+
+    /// A 6 m timber bent in y and lifted in z: cubic directrix with control points (0, 0, 0),
+    /// (2, 0.6, 0), (4, 0.6, 0.2), (6, 0, 0), generator (0, 0.1, 1), 100 discrete points.
+    pub(crate) fn bent_timber(options: RuledOptions) -> RuledSurface {
+        let c = Curve3::clamped(
+            3,
+            vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(2.0, 0.6, 0.0),
+                Vec3::new(4.0, 0.6, 0.2),
+                Vec3::new(6.0, 0.0, 0.0),
+            ],
+        )
+        .unwrap();
+        RuledSurface::new(c, Vec3::new(0.0, 0.1, 1.0), 100, options).unwrap()
+    }
+}
