@@ -9,7 +9,7 @@ use common::{ffdkit, s, stderr};
 use ffdkit_geom::io;
 use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, Vec3};
 use ffdkit_rsffd::file::RuledSurfaceFile;
-use ffdkit_rsffd::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+use ffdkit_rsffd::synth::{PlankDims, SampleOptions, sample_arc_plank};
 
 /// A 6 m plank bent by 0.3 m and twisted by 0.2 rad (≈ 3 k points) with a colour and unit
 /// normals (the plank's face normal), positions in f64.
@@ -19,27 +19,18 @@ fn plank_cloud(dir: &Path) -> (PathBuf, PointCloud) {
         width: 0.4,
         thickness: 0.05,
     };
-    let shape = PlankShape::new(
-        dims,
-        Bend::Arc { sagitta: 0.3 },
-        Twist::Linear { total: 0.2 },
-    )
-    .unwrap();
-    let plank = sample_plank(
-        shape.clone(),
-        &SampleOptions {
-            density: 1250.0,
-            noise: 0.001,
-            seed: 4,
-            ..SampleOptions::default()
-        },
-    )
-    .unwrap();
+    let opts = SampleOptions {
+        density: 1250.0,
+        noise: 0.001,
+        seed: 4,
+        ..SampleOptions::default()
+    };
+    let plank = sample_arc_plank(dims, 0.3, 0.2, &opts).unwrap();
     let n = plank.points.len();
     let normals: Vec<Vec3> = plank
         .local
         .iter()
-        .map(|l| shape.frame(l.x).thickness)
+        .map(|l| plank.shape.frame(l.x).thickness)
         .collect();
     let float = |k: usize| PropertyValues::F32(normals.iter().map(|v| v[k] as f32).collect());
     let cloud = PointCloud {

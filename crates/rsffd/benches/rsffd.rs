@@ -15,7 +15,7 @@ use ffdkit_rsffd::deform::{DeformedModel, Params};
 use ffdkit_rsffd::embed::embed;
 use ffdkit_rsffd::fit::FitSettings;
 use ffdkit_rsffd::ruled::RuledSurface;
-use ffdkit_rsffd::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+use ffdkit_rsffd::synth::{PlankDims, SampleOptions, sample_arc_plank};
 
 fn main() {
     divan::main();
@@ -29,12 +29,6 @@ fn plank(density: f64) -> Vec<Vec3> {
         width: 0.5,
         thickness: 0.06,
     };
-    let shape = PlankShape::new(
-        dims,
-        Bend::Arc { sagitta: 0.6 },
-        Twist::Linear { total: 0.3 },
-    )
-    .expect("valid plank");
     let opts = SampleOptions {
         density,
         noise: 0.002,
@@ -42,7 +36,9 @@ fn plank(density: f64) -> Vec<Vec3> {
         seed: 1,
         ..SampleOptions::default()
     };
-    sample_plank(shape, &opts).expect("valid sampling").points
+    sample_arc_plank(dims, 0.6, 0.3, &opts)
+        .expect("valid plank")
+        .points
 }
 
 fn one_core<T: Send>(f: impl FnOnce() -> T + Send) -> T {

@@ -10,7 +10,7 @@ use divan::Bencher;
 use divan::counter::ItemsCount;
 use ffdkit_geom::Vec3;
 use ffdkit_geom::skeleton::{L1Options, l1_medial_skeleton, slice_skeleton};
-use ffdkit_rsffd::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+use ffdkit_rsffd::synth::{PlankDims, SampleOptions, sample_arc_plank};
 
 fn main() {
     divan::main();
@@ -23,19 +23,13 @@ fn plank() -> Vec<Vec3> {
         width: 0.5,
         thickness: 0.06,
     };
-    let shape = PlankShape::new(
-        dims,
-        Bend::Arc { sagitta: 0.6 },
-        Twist::Linear { total: 0.3 },
-    )
-    .unwrap();
     let opts = SampleOptions {
         density: 2500.0,
         noise: 0.002,
         seed: 1,
         ..Default::default()
     };
-    sample_plank(shape, &opts).unwrap().points
+    sample_arc_plank(dims, 0.6, 0.3, &opts).unwrap().points
 }
 
 #[divan::bench(sample_count = 20)]

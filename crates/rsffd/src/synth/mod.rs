@@ -228,6 +228,23 @@ pub fn sample_plank(shape: PlankShape, opts: &SampleOptions) -> Result<Synthetic
     })
 }
 
+/// A plank of size `dims` bent on a circular arc of `sagitta` and twisted linearly by `twist`
+/// radians from end to end, sampled as `opts` says: [`sample_plank`] of
+/// `PlankShape::new(dims, Bend::Arc { sagitta }, Twist::Linear { total: twist })`. The planks
+/// of the benchmarks and the CLI tests are made so.
+///
+/// # Errors
+/// Those of [`PlankShape::new`] and [`sample_plank`].
+pub fn sample_arc_plank(
+    dims: PlankDims,
+    sagitta: f64,
+    twist: f64,
+    opts: &SampleOptions,
+) -> Result<SyntheticPlank, RsffdError> {
+    let shape = PlankShape::new(dims, Bend::Arc { sagitta }, Twist::Linear { total: twist })?;
+    sample_plank(shape, opts)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -398,5 +415,28 @@ mod tests {
             })
             .contains("hole radius = NaN")
         );
+    }
+
+    #[test]
+    fn an_arc_plank_is_the_arc_shape_sampled() {
+        let opts = SampleOptions {
+            density: 300.0,
+            noise: 0.001,
+            holes: 2,
+            seed: 9,
+            ..SampleOptions::default()
+        };
+        let plank = sample_arc_plank(DIMS, 0.3, 0.2, &opts).unwrap();
+        let shape = PlankShape::new(
+            DIMS,
+            Bend::Arc { sagitta: 0.3 },
+            Twist::Linear { total: 0.2 },
+        )
+        .unwrap();
+        let mid = shape.frame(DIMS.length / 2.0).origin;
+        assert_eq!(plank.shape.frame(DIMS.length / 2.0).origin, mid);
+        assert_relative_eq!(plank.shape.twist_angle(DIMS.length), 0.2, epsilon = 1e-12);
+        assert_eq!(plank.points, sample_plank(shape, &opts).unwrap().points);
+        assert!(sample_arc_plank(DIMS, 0.3, f64::NAN, &opts).is_err());
     }
 }
