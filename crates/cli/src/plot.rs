@@ -1,9 +1,9 @@
 //! The report's plots, as SVG (for the HTML page) and PNG (for papers and slides).
 //!
 //! - [`Plot::Convergence`]: ε_reg (Eq. 13, mean correspondence distance) and the constraint cost
-//!   per LM iteration [Nishi 2024, Fig. 13 / 16];
-//! - [`Plot::Distances`]: histogram of correspondence distances before and after [Fig. 15];
-//! - [`Plot::LengthChanges`]: per-component length change against the ±ξ_th band [Table 2].
+//!   per LM iteration [RS-FFD, Fig. 13 / 16];
+//! - [`Plot::Distances`]: histogram of correspondence distances before and after [RS-FFD, Fig. 15];
+//! - [`Plot::LengthChanges`]: per-component length change against the ±ξ_th band [RS-FFD, Table 2].
 //!
 //! Fonts: plotters' default text stack (`ttf`, font-kit) needs fontconfig and system fonts,
 //! which a build or CI machine may not have. We enable only `ab_glyph` (pure Rust) and bundle a
