@@ -19,7 +19,7 @@
 //! - [`project`]: the assembly project file (TOML): parameters, components, correspondences.
 //! - [`error`]: the crate's error type [`RsffdError`].
 //! - [`ruled`]: the rest ruled surface (directrix, generator, frames, rest length);
-//!   [`fit`] estimates it from a cloud; [`file`] is its JSON form.
+//!   [`fit`] estimates it from a cloud; [`file`](mod@file) is its JSON form.
 //! - [`embed`]: a cloud's foot-point parameters and local coordinates (embed once).
 //! - [`deform`]: deformation by control points, twist and anisotropy ([`twist`], [`carry`]).
 //! - [`flatten`]: straightening a timber's directrix (Exp. 2).

@@ -4,7 +4,7 @@
 //! [`vdm::collect`], chosen by [`collect`] from the files present), which [`html::page`] turns
 //! into HTML with every image embedded as a data URI, the plots inline as SVG, and the 3D viewer
 //! ([`html`], `viewer.js`) fed from base64 `Float32Array`s in the page. Nothing is fetched: the
-//! page works opened from disk without a network. `ffdkit assemble` calls [`write`] on its
+//! page works opened from disk without a network. `ffdkit assemble` calls [`write()`] on its
 //! output directory and `ffdkit vdm` on its `OUT.json`, unless given `--no-report`.
 
 pub mod assemble;
