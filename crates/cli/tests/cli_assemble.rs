@@ -2,6 +2,8 @@
 //! boat end to end, and every bad input of issue 4 as a one-line error with exit code 2 and
 //! nothing written into the output directory.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -52,8 +54,17 @@ fn a_small_boat_end_to_end() {
         "--out",
         s(&run),
         "--quiet",
+        "--gltf",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
+    // The HTML report is written by default, and said where.
+    let page = std::fs::read_to_string(run.join("report.html")).unwrap();
+    assert!(page.starts_with("<!DOCTYPE html>"), "{}", &page[..100]);
+    assert!(
+        stderr(&out).contains(&format!("report {}", run.join("report.html").display())),
+        "{}",
+        stderr(&out)
+    );
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("report.json")).unwrap()).unwrap();
     let components = report["components"].as_array().unwrap();
@@ -64,6 +75,19 @@ fn a_small_boat_end_to_end() {
         let input = read_cloud(&boat.join("components").join(format!("{name}.ply"))).unwrap();
         let output = read_cloud(&run.join("components").join(format!("{name}.ply"))).unwrap();
         assert_eq!(input.len(), output.len());
+        // --gltf: the deformed cloud as binary glTF, every point, colours kept.
+        let gltf = common::glb_json(&run.join("gltf").join(format!("{name}.glb")));
+        let attributes = &gltf["meshes"][0]["primitives"][0]["attributes"];
+        let position = attributes["POSITION"].as_u64().unwrap() as usize;
+        assert_eq!(
+            gltf["accessors"][position]["count"].as_u64().unwrap() as usize,
+            output.len()
+        );
+        assert_eq!(
+            attributes.get("COLOR_0").is_some(),
+            output.property("red").is_some(),
+            "{name}"
+        );
         assert_eq!(c["points"].as_u64().unwrap() as usize, input.len());
     }
     let (initial, last) = (
@@ -251,4 +275,34 @@ fn bad_inputs_are_one_line_errors_and_write_nothing() {
         assert!(err.contains(needle), "{what}: {err}");
         assert!(!out_dir.exists(), "{what}: output directory created");
     }
+}
+
+#[test]
+fn no_report_skips_it_and_a_report_failure_keeps_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let project = boat.join("project.toml");
+    let run = tmp.path().join("run");
+    let args = ["assemble", s(&project), "--out", s(&run), "--quiet"];
+    let out = ffdkit(&[&args[..], &["--max-iterations", "3", "--no-report"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(run.join("report.json").is_file());
+    assert!(!run.join("report.html").exists());
+    assert!(!run.join("figures").exists());
+    assert!(!run.join("gltf").exists(), "no --gltf, no glTF");
+
+    // A directory where the page goes makes writing the report fail after the run.
+    let failing = tmp.path().join("failing");
+    std::fs::create_dir_all(failing.join("report.html")).unwrap();
+    let args = ["assemble", s(&project), "--out", s(&failing), "--quiet"];
+    let out = ffdkit(&[&args[..], &["--max-iterations", "3"]].concat());
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    let last = err.trim_end().lines().last().unwrap();
+    assert!(last.starts_with("ffdkit: error: "), "{err}");
+    assert!(last.contains("report could not be written"), "{err}");
+    assert!(last.contains("ffdkit report"), "{err}");
+    assert!(failing.join("report.json").is_file(), "results kept: {err}");
+    assert!(failing.join("components/p01.ply").is_file(), "{err}");
 }

@@ -55,6 +55,8 @@ fn quick_demo_writes_linked_reports_meeting_the_thresholds() {
         let report = format!("{run}/report.html");
         assert!(links.contains(&report.as_str()), "{report} not linked");
     }
+    // One report per run: the demo's vdm runs have no second `NAME.report.html`.
+    assert!(!dir.join("sphube/sphube.report.html").exists());
     for target in links.iter().chain(&attribute_values(&index, "src")) {
         assert!(dir.join(target).is_file(), "index links a missing {target}");
     }

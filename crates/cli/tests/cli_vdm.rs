@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 use std::process::Output;
 
-use common::{files_in, json, stderr};
+use common::{files_in, glb_json, json, stderr};
 use ffdkit_geom::Vec3;
 use ffdkit_geom::io;
 use ffdkit_geom::primitives::is_watertight;
@@ -32,6 +32,7 @@ fn sphube_from_builtins_writes_mesh_metrics_and_pictures() {
             "+x",
             "--out",
             "s.obj",
+            "--gltf",
         ],
     );
     assert!(out.status.success(), "{}", stderr(&out));
@@ -39,13 +40,24 @@ fn sphube_from_builtins_writes_mesh_metrics_and_pictures() {
         files_in(dir.path()),
         [
             "s.base-view1.png",
+            "s.figures",
+            "s.glb",
             "s.json",
             "s.obj",
             "s.output-view1.png",
             "s.output-view2.png",
+            "s.report.html",
             "s.target-view2.png"
         ]
     );
+    // The report is written by default, and said where.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.lines().any(|l| l.ends_with("s.report.html")),
+        "{stdout}"
+    );
+    let page = std::fs::read_to_string(dir.path().join("s.report.html")).unwrap();
+    assert!(page.starts_with("<!DOCTYPE html>"), "{}", &page[..100]);
     let record = json(&dir.path().join("s.json"));
     let m = &record["metrics"];
     assert_eq!(m["resolution"], 1024);
@@ -58,6 +70,20 @@ fn sphube_from_builtins_writes_mesh_metrics_and_pictures() {
         .unwrap();
     assert_eq!(mesh.vertices.len() as u64, m["vertices"].as_u64().unwrap());
     assert!(is_watertight(&mesh));
+    // OUT.glb holds the same mesh: as many positions and indices as the OBJ.
+    let gltf = glb_json(&dir.path().join("s.glb"));
+    let accessors = gltf["accessors"].as_array().unwrap();
+    let prim = &gltf["meshes"][0]["primitives"][0];
+    let position = &accessors[prim["attributes"]["POSITION"].as_u64().unwrap() as usize];
+    assert_eq!(
+        position["count"].as_u64().unwrap() as usize,
+        mesh.vertices.len()
+    );
+    let indices = &accessors[prim["indices"].as_u64().unwrap() as usize];
+    assert_eq!(
+        indices["count"].as_u64().unwrap() as usize,
+        3 * mesh.triangles.len()
+    );
     // The picture of the output from V1 is a PNG of the raster size.
     let png = std::fs::read(dir.path().join("s.output-view1.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG"));
@@ -98,9 +124,23 @@ fn axis_mode_keeps_the_view_from_v2_and_reads_files() {
             "512",
             "--subdivide",
             "8",
+            "--no-report",
         ],
     );
     assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        files_in(dir.path()),
+        [
+            "a.base-view1.png",
+            "a.json",
+            "a.output-view1.png",
+            "a.output-view2.png",
+            "a.stl",
+            "a.target-view2.png",
+            "cyl.ply"
+        ],
+        "--no-report: no report, no figures; no --gltf: no .glb"
+    );
     let m = json(&dir.path().join("a.json"))["metrics"].clone();
     assert_eq!(m["mode"], "axis");
     assert!(m["iou_view2"].as_f64().unwrap() >= 0.99, "{m}");
@@ -251,4 +291,32 @@ fn flat_target_seen_edge_on_has_zero_area() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("zero area"), "{}", stderr(&out));
     assert_eq!(files_in(dir.path()), ["flat.obj"]);
+}
+
+#[test]
+fn a_report_failure_is_one_line_exit_2_and_keeps_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    // A directory where the report page goes makes writing the report fail.
+    std::fs::create_dir(dir.path().join("r.report.html")).unwrap();
+    let out = ffdkit(
+        dir.path(),
+        &[
+            "--base",
+            "builtin:sphere?res=24",
+            "--target",
+            "builtin:cube",
+            "--resolution",
+            "256",
+            "--out",
+            "r.obj",
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("report could not be written"), "{err}");
+    assert!(err.contains("ffdkit report r.json"), "{err}");
+    for kept in ["r.obj", "r.json", "r.output-view1.png"] {
+        assert!(dir.path().join(kept).is_file(), "{kept} removed: {err}");
+    }
 }

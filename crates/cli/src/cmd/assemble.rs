@@ -1,12 +1,15 @@
 //! `ffdkit assemble PROJECT.toml --out DIR [--max-iterations N] [--no-constraints] [--no-twist]
-//! [--no-overlap] [--from-flat]`: non-rigid assembly of many timbers (RS-FFD, Sect. 4; issue 4).
+//! [--no-overlap] [--from-flat] [--no-report] [--gltf]`: non-rigid assembly of many timbers
+//! (RS-FFD, Sect. 4; issue 4).
 //!
 //! Writes, only after the project, every cloud and the setup have been validated:
 //! `DIR/components/NAME.ply` (each component deformed, same points, order and properties,
 //! normals carried), `DIR/report.json`, `DIR/history.csv`, `DIR/params.json` (per piece its
 //! rest surface and final target) and `DIR/ruled/PIECE.json` + `DIR/target/PIECE.json` for
-//! `ffdkit deform CLOUD --ruled … --target …`. Ctrl-C stops the solver and writes the best state
-//! so far with `"stop_reason": "interrupted"`.
+//! `ffdkit deform CLOUD --ruled … --target …`; with `--gltf` also `DIR/gltf/NAME.glb` (each
+//! deformed cloud as binary glTF, colours kept). Last, unless `--no-report`, `DIR/report.html`
+//! ([`crate::report::write`]); a report failure is an error that leaves the run's files in place.
+//! Ctrl-C stops the solver and writes the best state so far with `"stop_reason": "interrupted"`.
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -17,6 +20,7 @@ use std::time::Instant;
 use anyhow::Context;
 use ffdkit_geom::PointCloud;
 use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_geom::io::gltf::write_glb_cloud;
 use ffdkit_geom::io::write_cloud;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
 use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve, solve_settings};
@@ -49,6 +53,12 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Do not write `DIR/report.html`.
+    #[arg(long)]
+    pub no_report: bool,
+    /// Also write each deformed component as binary glTF, `DIR/gltf/NAME.glb`.
+    #[arg(long)]
+    pub gltf: bool,
 }
 
 /// Writes `value` as pretty JSON to `path`, atomically.
@@ -164,6 +174,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             cloud,
         )?;
     }
+    if args.gltf {
+        create_dir(&args.out.join("gltf"))?;
+        for (name, cloud) in &outputs {
+            write_glb_cloud(&args.out.join("gltf").join(format!("{name}.glb")), cloud)?;
+        }
+    }
     for p in &params {
         write_json(
             &args.out.join("ruled").join(format!("{}.json", p.name)),
@@ -221,6 +237,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "ffdkit: flat state outside the constraint thresholds: {}",
             report.flat_violations.join(", ")
         );
+    }
+    if !args.no_report {
+        let page = crate::report::write(&args.out).with_context(|| {
+            format!(
+                "the run's results are in {}, but its report could not be written \
+                 (retry with `ffdkit report {}`)",
+                args.out.display(),
+                args.out.display()
+            )
+        })?;
+        eprintln!("ffdkit: report {}", page.display());
     }
     Ok(())
 }

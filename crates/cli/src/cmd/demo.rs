@@ -184,10 +184,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 no_overlap: false,
                 from_flat: run.from_flat,
                 quiet: false,
+                no_report: false,
+                gltf: false,
             })
         })?;
         write_truth(&run_dir.join("components"), &run_dir)?;
-        crate::report::write(&run_dir)?;
         entries.push(Entry::assembly(&dir, run)?);
         bar.inc(1);
     }
@@ -287,7 +288,11 @@ fn build_model(dir: &Path, run: &VdmRun) -> anyhow::Result<()> {
         subdivide: None,
         allow_oblique: false,
         builtin_resolution: Primitive::DEFAULT_RESOLUTION,
+        no_report: true,
+        gltf: false,
     })?;
+    // `build_and_write` writes no report (`no_report` is read by `vdm::run` only): this is the
+    // run directory's `report.html`, which the index links, not `ffdkit vdm`'s NAME.report.html.
     crate::report::write(&run_dir)?;
     Ok(())
 }

@@ -4,8 +4,10 @@
 //!
 //! Writes `OUT` (OBJ, PLY or STL by extension), `OUT.json` (parameters and metrics), and PNG
 //! silhouettes `OUT.base-view1.png`, `OUT.target-view2.png`, `OUT.output-view1.png`,
-//! `OUT.output-view2.png` beside it. Everything is computed before anything is written; on a
-//! failure the files already written by this run are removed.
+//! `OUT.output-view2.png` beside it, and with `--gltf` `OUT.glb` (the output mesh as binary
+//! glTF). Everything is computed before anything is written; on a failure the files already
+//! written by this run are removed. Last, unless `--no-report`, `OUT.report.html` for `OUT.json`
+//! ([`crate::report::write`]); a report failure is an error that leaves the model's files in place.
 
 use std::path::{Path, PathBuf};
 
@@ -13,6 +15,7 @@ use anyhow::{Context, bail};
 use ffdkit_geom::TriMesh;
 use ffdkit_geom::image::Image;
 use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_geom::io::gltf::write_glb_mesh;
 use ffdkit_geom::io::{self, Encoding, Format, Geometry};
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
@@ -61,6 +64,12 @@ pub struct Args {
     /// Resolution of built-in shapes without `?res=N`.
     #[arg(long, default_value_t = Primitive::DEFAULT_RESOLUTION)]
     pub builtin_resolution: usize,
+    /// Do not write `OUT.report.html`.
+    #[arg(long)]
+    pub no_report: bool,
+    /// Also write the output mesh as binary glTF, `OUT.glb`.
+    #[arg(long)]
+    pub gltf: bool,
 }
 
 /// What `OUT.json` holds.
@@ -79,6 +88,8 @@ pub(crate) struct Written {
     pub json: PathBuf,
     /// The four silhouette PNGs, in the order of `RunRecord::images`.
     pub pngs: [PathBuf; 4],
+    /// `OUT.glb` when `--gltf` asked for it.
+    pub glb: Option<PathBuf>,
     /// What was measured.
     pub metrics: Metrics,
 }
@@ -105,8 +116,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if m.folds { " (folds over!)" } else { "" }
     );
     println!("{}", written.json.display());
-    for p in &written.pngs {
+    for p in written.pngs.iter().chain(&written.glb) {
         println!("{}", p.display());
+    }
+    if !args.no_report {
+        let page = crate::report::write(&written.json).with_context(|| {
+            format!(
+                "the model's files are in place ({} and beside it), but its report could not be \
+                 written (retry with `ffdkit report {}`)",
+                args.out.display(),
+                written.json.display()
+            )
+        })?;
+        println!("{}", page.display());
     }
     Ok(())
 }
@@ -145,6 +167,7 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     let result = build(&base, &target, view1, view2, &opts)?;
 
     let json_path = args.out.with_extension("json");
+    let glb_path = args.gltf.then(|| args.out.with_extension("glb"));
     let names = ["base-view1", "target-view2", "output-view1", "output-view2"];
     let png_paths = names.map(|n| args.out.with_extension(format!("{n}.png")));
     let im = &result.images;
@@ -181,6 +204,10 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
             write_atomic(path, |w| w.write_all(&bytes))?;
             written.push(path.clone());
         }
+        if let Some(path) = &glb_path {
+            write_glb_mesh(path, &result.mesh)?;
+            written.push(path.clone());
+        }
         Ok(())
     })();
     if let Err(e) = outcome {
@@ -192,6 +219,7 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     Ok(Written {
         json: json_path,
         pngs: png_paths,
+        glb: glb_path,
         metrics: result.metrics,
     })
 }

@@ -52,3 +52,23 @@ pub fn json(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap()
 }
+
+/// The JSON chunk of the binary glTF at `path`, after checking its 12-byte header (magic
+/// `glTF`, version 2, total length equal to the file's) and that the first chunk is JSON and
+/// fits in the file.
+pub fn glb_json(path: &Path) -> serde_json::Value {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap()) as usize;
+    assert!(bytes.len() >= 20, "{}: too short", path.display());
+    assert_eq!(&bytes[..4], b"glTF", "{}: magic", path.display());
+    assert_eq!(u32_at(4), 2, "{}: version", path.display());
+    assert_eq!(u32_at(8), bytes.len(), "{}: length header", path.display());
+    let json_len = u32_at(12);
+    assert_eq!(&bytes[16..20], b"JSON", "{}: first chunk", path.display());
+    assert!(
+        20 + json_len <= bytes.len(),
+        "{}: JSON chunk",
+        path.display()
+    );
+    serde_json::from_slice(&bytes[20..20 + json_len]).unwrap()
+}
