@@ -5,25 +5,10 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
 
+use common::{ffdkit, s, stderr};
 use ffdkit_geom::io::{read_cloud, write_cloud};
 use ffdkit_geom::{PointCloud, Vec3};
-
-fn ffdkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ffdkit"))
-        .args(args)
-        .output()
-        .expect("running ffdkit")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 temp path")
-}
 
 /// A small boat (6 planks × 1 000 points) in `dir`.
 fn small_boat(dir: &Path) {
