@@ -13,7 +13,8 @@
 //! f_tel = ς_a(Δξ − ξ_th)   f_uel = Σ_j ς_a(Δζ_j − ζ_th)   f_bnd = Σ_{j,l} ς_a(Δθ_{j,l} − θ_th)
 //! ε_cons = w_tel f_tel + w_uel f_uel + w_bnd f_bnd                                 (Eq. 18–21)
 //! ```
-//! with `ς_a(x) = 1/(1 + e^(−ax))`. Each sigmoid term is one residual `sqrt(w ς_a(Δ − th))`, so
+//! with `ς_a(x) = 1/(1 + e^(−ax))`; `f_tel` may have its own steepness `a_tel`
+//! ([`ConstraintParams::total_a`], an ffdkit extension). Each sigmoid term is one residual `sqrt(w ς_a(Δ − th))`, so
 //! the sum of squared residuals is `ε_cons` (DESIGN.md, "Constraints").
 //!
 //! Bending: Eq. 17 writes `(L_j)ᵀ L_{j+1}`. With `L`'s rows being the basis vectors (Eq. 6), the
@@ -86,6 +87,10 @@ pub struct ConstraintParams {
     pub bending_threshold: f64,
     /// `a` in `ς_a(x) = 1/(1 + e^(−ax))`.
     pub sigmoid_a: f64,
+    /// The steepness of the total-elasticity term alone, `a_tel` in `f_tel = ς_(a_tel)(Δξ − ξ_th)`
+    /// (an ffdkit extension); `None` uses [`ConstraintParams::sigmoid_a`], the paper's literal
+    /// form. See [`ConstraintParams::total_a`].
+    pub total_sigmoid_a: Option<f64>,
     /// The weights of Eq. 18.
     pub weights: ConstraintWeights,
     /// How `Δζ_j` is measured.
@@ -99,9 +104,25 @@ impl Default for ConstraintParams {
             uniform_threshold: 0.05,
             bending_threshold: 0.05,
             sigmoid_a: 100.0,
+            total_sigmoid_a: None,
             weights: ConstraintWeights::default(),
             uniform_form: UniformForm::Relative,
         }
+    }
+}
+
+impl ConstraintParams {
+    /// The steepness of the total-elasticity term: `total_sigmoid_a`, else `sigmoid_a`.
+    ///
+    /// Why a separate one: with Table 1's `a = 100` and `ξ_th = 0.005`, `a ξ_th = 0.5`, so
+    /// `ς_a(Δξ − ξ_th)` is no threshold but a nearly linear penalty inside the band (slope
+    /// `a ς(1 − ς) ≈ 24` at `Δξ = 0.002`); in metres it outweighs the alignment and holds every
+    /// length at its scanned value (≤ 0.01 % change on the synthetic boats), so stretches within
+    /// the band are never undone. The uniform and bending terms have `a·th = 5` and stay as they
+    /// are. A steep `a_tel` (e.g. 10 000: `a_tel ξ_th = 50`) makes the term flat
+    /// (`ς < 10⁻⁴`) below 80 % of `ξ_th` and a wall above it.
+    pub fn total_a(&self) -> f64 {
+        self.total_sigmoid_a.unwrap_or(self.sigmoid_a)
     }
 }
 
@@ -381,7 +402,12 @@ impl TimberConstraints {
         );
         let dev = self.deviations(current, params.uniform_form);
         let (a, w) = (params.sigmoid_a, &params.weights);
-        out[0] = sigmoid_residual(w.total, a, dev.total - params.total_threshold).0;
+        out[0] = sigmoid_residual(
+            w.total,
+            params.total_a(),
+            dev.total - params.total_threshold,
+        )
+        .0;
         let n = self.rest_fractions.len();
         for (o, d) in out[1..=n].iter_mut().zip(&dev.uniform) {
             *o = sigmoid_residual(w.uniform, a, d - params.uniform_threshold).0;
@@ -430,7 +456,12 @@ impl TimberConstraints {
         };
 
         // Total: r = ρ(|ξ/ξ̃ − 1| − ξ_th), d/dc_j = ρ' sgn / ξ̃ · dξ/dc_j.
-        let dr = sigmoid_residual(w.total, a, total.abs() - params.total_threshold).1;
+        let dr = sigmoid_residual(
+            w.total,
+            params.total_a(),
+            total.abs() - params.total_threshold,
+        )
+        .1;
         let coef = dr * sign(total) / self.rest_length;
         for (j, g) in dxi.iter().enumerate() {
             push_point(&mut rows[0], j, g * coef);
@@ -538,7 +569,7 @@ impl TimberConstraints {
         let a = params.sigmoid_a;
         let term = |d: f64, th: f64| sigmoid(a, d - th);
         let angles = || dev.bending.iter().flatten().copied();
-        let f_tel = term(dev.total, params.total_threshold);
+        let f_tel = sigmoid(params.total_a(), dev.total - params.total_threshold);
         let f_uel = dev
             .uniform
             .iter()

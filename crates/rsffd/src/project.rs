@@ -13,6 +13,8 @@
 //! uniform_form = "relative"   # or "absolute" (the paper's literal Δζ); an ffdkit extension
 //! bending = 0.05          # radians
 //! sigmoid_a = 100.0
+//! total_sigmoid_a = 10000.0  # the total term's own steepness (an ffdkit extension; the
+//!                            # paper's literal form: the same value as sigmoid_a)
 //! weights = { total = 1.0, uniform = 1.0, bending = 1.0 }
 //! max_iterations = 10000
 //! constraints = true
@@ -58,8 +60,16 @@ mod pairs;
 use pairs::inline_pairs;
 pub use pairs::read_pairs_csv;
 
+/// Default `a_tel` of the total-elasticity term, `total_sigmoid_a` (`a_tel ξ_th = 50` at
+/// `ξ_th = 0.005`: `ς < 10⁻⁴` below 80 % of the threshold). On the synthetic boats it is what
+/// makes Exp. 1 approach the truth: on the full 26 × 30 k boat RMS to truth 0.042 → 0.036 m,
+/// where Table 1's literal `a = 100` gives 0.042 → 0.168 m (lengths held at their scanned
+/// values, stretches never undone; [`ConstraintParams::total_a`]).
+pub const DEFAULT_TOTAL_SIGMOID_A: f64 = 10_000.0;
+
 /// The `[parameters]` table: the values in force for a run. Every key is optional; the defaults
-/// are the paper's [RS-FFD, Table 1 and Sect. 5.3]. Serialises (serde) as written in
+/// are the paper's [RS-FFD, Table 1 and Sect. 5.3], except the ffdkit extensions
+/// `uniform_form` and `total_sigmoid_a` ([`DEFAULT_TOTAL_SIGMOID_A`]). Serialises (serde) as written in
 /// the project file, for the run report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -86,6 +96,10 @@ pub struct Parameters {
     pub bending: f64,
     /// `a`, sigmoid steepness (100).
     pub sigmoid_a: f64,
+    /// `a_tel`, the total-elasticity term's own steepness ([`DEFAULT_TOTAL_SIGMOID_A`]; the
+    /// same value as `sigmoid_a` is the paper's literal form; see
+    /// [`ConstraintParams::total_a`] for why they differ by default).
+    pub total_sigmoid_a: f64,
     /// Constraint weights `w_tel, w_uel, w_bnd` (1, 1, 1; Eq. 18).
     pub weights: ConstraintWeights,
     /// Maximum Levenberg–Marquardt iterations (10 000).
@@ -113,6 +127,7 @@ impl Default for Parameters {
             uniform_form: c.uniform_form,
             bending: c.bending_threshold,
             sigmoid_a: c.sigmoid_a,
+            total_sigmoid_a: DEFAULT_TOTAL_SIGMOID_A,
             weights: c.weights,
             max_iterations: 10_000,
             constraints: true,
@@ -130,6 +145,7 @@ impl Parameters {
             uniform_threshold: self.uniform_elasticity,
             bending_threshold: self.bending,
             sigmoid_a: self.sigmoid_a,
+            total_sigmoid_a: Some(self.total_sigmoid_a),
             weights: self.weights,
             uniform_form: self.uniform_form,
         }
@@ -178,6 +194,7 @@ impl Parameters {
         non_negative("uniform_elasticity", self.uniform_elasticity)?;
         non_negative("bending", self.bending)?;
         positive("sigmoid_a", self.sigmoid_a)?;
+        positive("total_sigmoid_a", self.total_sigmoid_a)?;
         non_negative("weights.total", self.weights.total)?;
         non_negative("weights.uniform", self.weights.uniform)?;
         non_negative("weights.bending", self.weights.bending)

@@ -8,7 +8,7 @@ use std::path::Path;
 use ffdkit_geom::Vec3;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds};
 use ffdkit_rsffd::assembly::{Assembly, Solution, read_clouds, solve, solve_settings};
-use ffdkit_rsffd::project::{Overrides, Project};
+use ffdkit_rsffd::project::{Overrides, Parameters, Project};
 use ffdkit_rsffd::synth::boat::{Boat, BoatOptions, synth_boat};
 
 /// One run: its report and the RMS distance of its output to the truth.
@@ -17,10 +17,10 @@ struct Run {
     truth_rms: f64,
 }
 
-fn boat(dir: &Path) -> Boat {
+fn boat(dir: &Path, planks: usize, points_per_plank: usize) -> Boat {
     let boat = synth_boat(&BoatOptions {
-        planks: 6,
-        points_per_plank: 2000,
+        planks,
+        points_per_plank,
         seed: 1,
         ..BoatOptions::default()
     })
@@ -42,7 +42,19 @@ fn rms(a: &[(String, Vec<Vec3>)], boat: &Boat) -> f64 {
 }
 
 fn run(dir: &Path, boat: &Boat, overrides: Overrides, from_flat: bool) -> Run {
+    run_with(dir, boat, overrides, from_flat, |_| {})
+}
+
+/// [`run`] with the project's parameters changed by `tweak` first.
+fn run_with(
+    dir: &Path,
+    boat: &Boat,
+    overrides: Overrides,
+    from_flat: bool,
+    tweak: impl Fn(&mut Parameters),
+) -> Run {
     let mut project = Project::load(dir.join("project.toml")).unwrap();
+    tweak(&mut project.parameters);
     project.override_with(&overrides);
     let clouds = read_clouds(&project).unwrap();
     let assembly = Assembly::setup(&project, &clouds).unwrap();
@@ -72,6 +84,16 @@ fn run(dir: &Path, boat: &Boat, overrides: Overrides, from_flat: bool) -> Run {
     Run { report, truth_rms }
 }
 
+/// RMS distance of the as-scanned state to the truth.
+fn rms_scanned(boat: &Boat) -> f64 {
+    let scanned: Vec<(String, Vec<Vec3>)> = boat
+        .planks
+        .iter()
+        .map(|p| (p.name.clone(), p.scanned.clone()))
+        .collect();
+    rms(&scanned, boat)
+}
+
 fn largest_length_change(r: &Report) -> f64 {
     r.components
         .iter()
@@ -83,13 +105,8 @@ fn largest_length_change(r: &Report) -> f64 {
 fn the_papers_findings_hold_on_a_small_boat() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let boat = boat(dir);
-    let scanned: Vec<(String, Vec<Vec3>)> = boat
-        .planks
-        .iter()
-        .map(|p| (p.name.clone(), p.scanned.clone()))
-        .collect();
-    let rms_scanned = rms(&scanned, &boat);
+    let boat = boat(dir, 6, 2000);
+    let rms_scanned = rms_scanned(&boat);
 
     // Exp. 1: from the scanned state.
     let exp1 = run(dir, &boat, Overrides::default(), false);
@@ -157,4 +174,43 @@ fn the_papers_findings_hold_on_a_small_boat() {
         exp1.truth_rms
     );
     assert!(largest_length_change(&free.report) > largest_length_change(r1));
+}
+
+/// The total-elasticity term's own steepness (`total_sigmoid_a`, default 10 000) against the
+/// paper's literal one (`= sigmoid_a = 100`, `a ξ_th = 0.5`: a linear penalty inside the band
+/// that holds every length at its scanned value). On a wider boat (14 planks, 5 strakes) the
+/// literal form leaves the planks' stretches in, the misfit accumulates strake by strake and
+/// Exp. 1 ends farther from the truth than it started (0.051 → 0.069 m); the steep one undoes
+/// the stretches within the band and comes closer (→ 0.038 m).
+#[test]
+fn a_steep_total_elasticity_term_lets_exp1_approach_the_truth() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let boat = boat(dir, 14, 500);
+    let rms_scanned = rms_scanned(&boat);
+
+    let steep = run(dir, &boat, Overrides::default(), false);
+    let r = &steep.report;
+    assert!(r.converged, "stopped by {}", r.stop_reason);
+    assert!(r.mean_distance_final <= 0.2 * r.mean_distance_initial);
+    assert!(largest_length_change(r) <= 0.5, "{:?}", r.components);
+    assert!(r.overlaps_final <= r.overlaps_initial);
+    assert!(
+        steep.truth_rms < rms_scanned,
+        "RMS to truth {rms_scanned} -> {}",
+        steep.truth_rms
+    );
+    // Lengths do move (stretches of up to 0.2 % are undone), inside the band.
+    assert!(largest_length_change(r) > 0.05, "{:?}", r.components);
+
+    let literal = run_with(dir, &boat, Overrides::default(), false, |p| {
+        p.total_sigmoid_a = p.sigmoid_a;
+    });
+    assert!(
+        literal.truth_rms > steep.truth_rms,
+        "literal {} vs steep {}",
+        literal.truth_rms,
+        steep.truth_rms
+    );
+    assert!(largest_length_change(&literal.report) < 0.05);
 }

@@ -48,6 +48,8 @@ pub const KINK_FRACTION: f64 = 0.02;
 /// floor = Σ_terms w ς_a(−th)
 /// ```
 ///
+/// with `a = a_tel` ([`ConstraintParams::total_a`]) for the total term, `sigmoid_a` otherwise.
+///
 /// Two departures from the literal `sqrt(w ς_a(Δ − th))` (DESIGN.md), neither of which moves the
 /// minimiser beyond the smoothing:
 /// - **The constant floor `ς_a(−th)` is left out of the residual.** It is large (0.38 for the
@@ -69,7 +71,7 @@ pub fn constraint_residuals(
     let a = cp.sigmoid_a;
     let w = &cp.weights;
     let mut floor = 0.0;
-    let mut term = |weight: f64, d: f64, th: f64| {
+    let mut term = |weight: f64, d: f64, th: f64, a: f64| {
         let eps = KINK_FRACTION * th;
         let q = if eps > 0.0 {
             (d * d + eps * eps).sqrt() - eps
@@ -80,18 +82,18 @@ pub fn constraint_residuals(
         (weight * sigmoid(a, q - th) * sigmoid(a, th) * -(-a * q).exp_m1()).sqrt()
     };
     let mut out = Vec::with_capacity(piece.constraints.num_residuals());
-    out.push(term(w.total, dev.total, cp.total_threshold));
+    out.push(term(w.total, dev.total, cp.total_threshold, cp.total_a()));
     out.extend(
         dev.uniform
             .iter()
-            .map(|&d| term(w.uniform, d, cp.uniform_threshold))
+            .map(|&d| term(w.uniform, d, cp.uniform_threshold, a))
             .collect::<Vec<_>>(),
     );
     out.extend(
         dev.bending
             .iter()
             .flatten()
-            .map(|&d| term(w.bending, d, cp.bending_threshold))
+            .map(|&d| term(w.bending, d, cp.bending_threshold, a))
             .collect::<Vec<_>>(),
     );
     (out, floor)
