@@ -22,6 +22,11 @@
 //! - [`problem::constraint_residuals`]: the constant floor `ς_a(−th)` is left out of the residuals
 //!   (same minimiser, 26 instead of 9 433 iterations on a 6-plank boat) and `|Δ|` is rounded off
 //!   within 2 % of each threshold (without it the solver stalls at the scanned state).
+//! - The total-elasticity term has its own steepness, `a_tel = 10 000` by default
+//!   ([`crate::constraints::ConstraintParams::total_a`]): Table 1's `a = 100` with
+//!   `ξ_th = 0.005` is a linear penalty inside the band that never lets a scanned stretch be
+//!   undone; on the full synthetic boat Exp. 1 then moved away from the truth (RMS 0.042 →
+//!   0.168 m) where the steep term comes closer (→ 0.036 m).
 //! - A group is one piece fitted to its members' merged clouds; a `rest` cloud sets what the
 //!   constraints measure from by a parameter fit, the surface being fitted to the scanned cloud
 //!   ([`component`]).

@@ -103,10 +103,12 @@ pub fn constraint_residuals(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum AlignmentScale {
     /// `r = w (x̂_a − x̂_b)`: the alignment cost is the sum of squared pair distances over all
-    /// pairs (input units²). The default. Even so, with Table 1's constraint weights the
-    /// constrained lengths move by ≤ 0.01 % on the synthetic boats, where the paper's Table 2 has
-    /// up to ±0.43 %: the constraints' slope at `Δ = 0` still outweighs cm-sized gaps measured in
-    /// metres. The mean form below is ~`1/(n_p n_s)` weaker, far below the
+    /// pairs (input units²). The default. Even so, with Table 1's literal total-elasticity term
+    /// (`total_sigmoid_a = sigmoid_a = 100`) the constrained lengths move by ≤ 0.01 % on the
+    /// synthetic boats, where the paper's Table 2 has up to ±0.43 %: the term's slope inside the
+    /// band outweighs cm-sized gaps measured in metres (hence the steep default `a_tel`,
+    /// [`crate::project::DEFAULT_TOTAL_SIGMOID_A`]: lengths then move by up to 0.27 %). The mean
+    /// form below is ~`1/(n_p n_s)` weaker, far below the
     /// constraints' slope where they hold (`a ς(1 − ς)` at `Δ = 0`): on the 6-plank synthetic
     /// boat (seed 1) it took 6 918 iterations (42 s) and moved the planks away from the truth
     /// (RMS 0.044 → 0.086 m), where the sum form took 18 iterations (0.1 s) and came closer
