@@ -69,8 +69,8 @@ pub const DEFAULT_TOTAL_SIGMOID_A: f64 = 10_000.0;
 
 /// The `[parameters]` table: the values in force for a run. Every key is optional; the defaults
 /// are the paper's [RS-FFD, Table 1 and Sect. 5.3], except the ffdkit extensions
-/// `uniform_form` and `total_sigmoid_a` ([`DEFAULT_TOTAL_SIGMOID_A`]). Serialises (serde) as written in
-/// the project file, for the run report.
+/// `uniform_form` and `total_sigmoid_a` ([`DEFAULT_TOTAL_SIGMOID_A`]). Serialises (serde) as
+/// written in the project file, for the run report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Parameters {
