@@ -57,6 +57,13 @@ use crate::ruled::RuledOptions;
 /// Most overlap rounds of a run.
 pub const MAX_ROUNDS: usize = 20;
 
+/// The Levenberg–Marquardt `ftol` of a run (relative reduction of the cost per step; MINPACK's
+/// default is `sqrt(ε_machine) ≈ 1.5·10⁻⁸`). With the steep total-elasticity term the cost has
+/// a long flat valley: on the full 26 × 30 k synthetic boat Exp. 1 took 2 212 iterations
+/// (76 s solve) at MINPACK's value and 280 (8 s) at 10⁻⁶, for the same ε_reg (0.0029 m), lengths
+/// and overlaps and RMS to truth 0.0361 vs 0.0355 m.
+pub const FTOL: f64 = 1e-6;
+
 /// The set-up assembly: pieces and embedded correspondences.
 #[derive(Debug, Clone)]
 pub struct Assembly {
@@ -120,6 +127,7 @@ pub fn solve_settings(parameters: &Parameters) -> SolveSettings {
         overlap_radius: parameters.overlap.then_some(parameters.lambda),
         penalty: parameters.penalty,
         max_rounds: MAX_ROUNDS,
+        ftol: FTOL,
         alignment: problem::AlignmentScale::default(),
     }
 }

@@ -41,6 +41,8 @@ pub struct SolveSettings {
     pub penalty: f64,
     /// Most overlap rounds.
     pub max_rounds: usize,
+    /// The Levenberg–Marquardt `ftol` of every round ([`LmOptions::ftol`]).
+    pub ftol: f64,
     /// Scaling of the alignment residuals.
     pub alignment: AlignmentScale,
 }
@@ -183,6 +185,7 @@ pub fn solve(
         let free = problem.free_parameters();
         let options = LmOptions {
             max_iterations: settings.max_iterations - iterations,
+            ftol: settings.ftol,
             ..LmOptions::default()
         };
         let overlaps = count(&current);
@@ -322,6 +325,7 @@ mod tests {
             overlap_radius: Some(0.5),
             penalty: 5.0,
             max_rounds: MAX_TEST_ROUNDS,
+            ftol: LmOptions::default().ftol,
             alignment: AlignmentScale::Sum,
         }
     }
