@@ -58,9 +58,13 @@ fn clouds_in(dir: &Path) -> Result<Vec<(String, PathBuf)>, RsffdError> {
     let mut out = Vec::new();
     for entry in std::fs::read_dir(&root).map_err(io)? {
         let path = entry.map_err(io)?.path();
-        let stem = path.file_stem().and_then(|s| s.to_str()).map(str::to_string);
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .map(str::to_string);
         if let (true, Some(stem)) = (
-            path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ply")),
+            path.extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("ply")),
             stem,
         ) {
             out.push((stem, path));
