@@ -291,3 +291,18 @@ fn no_report_skips_it_and_a_report_failure_keeps_the_run() {
     assert!(failing.join("report.json").is_file(), "results kept: {err}");
     assert!(failing.join("components/p01.ply").is_file(), "{err}");
 }
+
+#[test]
+fn a_negative_pair_noise_is_refused_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("boat");
+    let out = ffdkit(&["synth", "boat", "--out", s(&out_dir), "--pair-noise=-0.01"]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("pair_noise") || err.contains("pair-noise"),
+        "{err}"
+    );
+    assert!(!out_dir.exists(), "output directory created: {err}");
+}

@@ -214,3 +214,46 @@ fn a_steep_total_elasticity_term_lets_exp1_approach_the_truth() {
     );
     assert!(largest_length_change(&literal.report) < 0.05);
 }
+
+/// The paper's Table 2 contrast [RS-FFD, Sect. 5.5]: its correspondences were picked by hand, and
+/// without the constraints "the slight difference or number of corresponding points would cause
+/// the overall balance to be lost" — timbers stretch beyond the ±0.5 % band to meet imprecise
+/// pairs, while with the constraints every timber stays within it. Modelled here by a 1 cm
+/// picking error on every hole position (manual picking on a scan is off by millimetres to a few
+/// centimetres); at the default 0.5 mm the unconstrained lengths have no reason to leave the band.
+/// (ε_reg cannot fall by 80 % at this noise: even a perfect assembly keeps the picking error.)
+#[test]
+fn without_constraints_hand_picked_pairs_stretch_timbers_beyond_the_band() {
+    for seed in [1, 2] {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let boat = synth_boat(&BoatOptions {
+            planks: 6,
+            points_per_plank: 2000,
+            pair_noise: 0.01,
+            seed,
+            ..BoatOptions::default()
+        })
+        .unwrap();
+        boat.write(dir).unwrap();
+        let constrained = run(dir, &boat, Overrides::default(), false);
+        let free = run(
+            dir,
+            &boat,
+            Overrides {
+                no_constraints: true,
+                ..Overrides::default()
+            },
+            false,
+        );
+        let (c, f) = (
+            largest_length_change(&constrained.report),
+            largest_length_change(&free.report),
+        );
+        assert!(c <= 0.5, "seed {seed}: constrained length change {c} %");
+        assert!(
+            f > 0.5,
+            "seed {seed}: unconstrained length change only {f} %"
+        );
+    }
+}

@@ -1,6 +1,7 @@
 //! `ffdkit synth boat --out DIR [--seed N] [--planks 26] [--length 42] [--points-per-plank 30000]
-//! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5]`: a synthetic hull of planks written
-//! as a ready assembly project (issue 4, item 4; [`ffdkit_rsffd::synth::boat`]).
+//! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5] [--pair-noise 0.0005]`: a synthetic
+//! hull of planks written as a ready assembly project (issue 4, item 4;
+//! [`ffdkit_rsffd::synth::boat`]).
 
 use std::path::PathBuf;
 
@@ -49,6 +50,10 @@ pub struct BoatArgs {
     /// Hole spacing along the seams (m).
     #[arg(long, default_value_t = 0.5)]
     pub pair_spacing: f64,
+    /// Hand-picking error of the hole positions: each pair end gets Gaussian noise of this σ per
+    /// axis (m, ≥ 0); manual picking on a scan is off by millimetres to a few centimetres.
+    #[arg(long, default_value_t = 0.0005)]
+    pub pair_noise: f64,
 }
 
 /// Generates and writes the data set.
@@ -61,8 +66,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         noise: a.noise,
         distortion: a.distortion,
         pair_spacing: a.pair_spacing,
+        pair_noise: a.pair_noise,
         seed: a.seed,
-        ..BoatOptions::default()
     })?;
     boat.write(&a.out)?;
     let pairs: usize = boat.correspondences.iter().map(|c| c.pairs.len()).sum();
