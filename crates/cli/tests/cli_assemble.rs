@@ -120,6 +120,36 @@ fn a_small_boat_end_to_end() {
         worst < 1e-5,
         "deform reproduces the assembly output: {worst}"
     );
+    // The same straight from params.json: byte-identical to the per-piece files' result.
+    let from_params = tmp.path().join("p02-from-params.ply");
+    let out = ffdkit(&[
+        "deform",
+        s(&boat.join("components/p02.ply")),
+        "--target",
+        s(&run.join("params.json")),
+        "--component",
+        "p02",
+        "--out",
+        s(&from_params),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read(&from_params).unwrap(),
+        std::fs::read(&deformed).unwrap()
+    );
+    let out = ffdkit(&[
+        "deform",
+        s(&boat.join("components/p02.ply")),
+        "--target",
+        s(&run.join("params.json")),
+        "--component",
+        "nope",
+        "--out",
+        s(&tmp.path().join("nope.ply")),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("no component named \"nope\""));
+    assert!(!tmp.path().join("nope.ply").exists());
     // compare: the run is closer to the truth than the scanned state.
     let json = tmp.path().join("cmp.json");
     let out = ffdkit(&[

@@ -1,11 +1,13 @@
 //! `ffdkit deform CLOUD --ruled RULED.json --target TARGET.json --out OUT`: deforms a timber by new
-//! control points and twist angles (RS-FFD, Sect. 3.2).
+//! control points and twist angles (RS-FFD, Sect. 3.2). With `--component NAME`, `--target` is an
+//! assembly's `params.json` and both the rest surface and the target come from NAME's entry.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use ffdkit_geom::io;
 use ffdkit_geom::{PointCloud, PropertyValues, Vec3};
+use ffdkit_rsffd::assembly::report::PieceParams;
 use ffdkit_rsffd::deform::{DeformedModel, Params};
 use ffdkit_rsffd::embed::embed;
 use ffdkit_rsffd::file::RuledSurfaceFile;
@@ -25,12 +27,21 @@ const CHUNK: usize = 65_536;
 pub struct Args {
     /// The timber's point cloud (PLY, OBJ, STL, E57, LAS/LAZ).
     pub cloud: PathBuf,
-    /// Its rest ruled surface (from `ffdkit fit`).
-    #[arg(long)]
-    pub ruled: PathBuf,
-    /// The target: RULED.json with new `control_points` and `twist` (radians).
+    /// Its rest ruled surface (from `ffdkit fit`); not with `--component`.
+    #[arg(
+        long,
+        required_unless_present = "component",
+        conflicts_with = "component"
+    )]
+    pub ruled: Option<PathBuf>,
+    /// The target: RULED.json with new `control_points` and `twist` (radians), or with
+    /// `--component` the `params.json` of an `ffdkit assemble` run.
     #[arg(long)]
     pub target: PathBuf,
+    /// Take the rest surface and the target of this component (or of its group) from the
+    /// `params.json` given as `--target`.
+    #[arg(long)]
+    pub component: Option<String>,
     /// The deformed cloud to write (same points, order and properties; normals rotated).
     #[arg(long)]
     pub out: PathBuf,
@@ -40,6 +51,19 @@ pub struct Args {
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Result<T> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
     serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// The rest surface and target of component `name` (or of the group it belongs to) from an
+/// assembly's `params.json`.
+fn piece_surfaces(path: &Path, name: &str) -> anyhow::Result<(RuledSurface, RuledSurfaceFile)> {
+    let pieces: Vec<PieceParams> = read_json(path)?;
+    let piece = pieces
+        .into_iter()
+        .find(|p| p.name == name || p.members.iter().any(|m| m == name))
+        .with_context(|| format!("{}: no component named \"{name}\"", path.display()))?;
+    let ruled = RuledSurface::try_from(piece.ruled)
+        .with_context(|| format!("{}: component \"{name}\"", path.display()))?;
+    Ok((ruled, piece.target))
 }
 
 /// The float values of property `name`, if the cloud has it as `f32`/`f64`.
@@ -113,13 +137,16 @@ pub fn deform_cloud(
 
 /// Deforms `args.cloud` from `args.ruled` to `args.target` and writes `args.out`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    refuse_input_as_output(
-        &args.out,
-        &[&args.cloud, &args.ruled, &args.target],
-        "--out",
-    )?;
-    let ruled: RuledSurface = read_json(&args.ruled)?;
-    let target: RuledSurfaceFile = read_json(&args.target)?;
+    let mut inputs: Vec<&Path> = vec![&args.cloud, &args.target];
+    inputs.extend(args.ruled.as_deref());
+    refuse_input_as_output(&args.out, &inputs, "--out")?;
+    let (ruled, target): (RuledSurface, RuledSurfaceFile) = match (&args.ruled, &args.component) {
+        (Some(ruled), _) => (read_json(ruled)?, read_json(&args.target)?),
+        (None, Some(name)) => piece_surfaces(&args.target, name)?,
+        (None, None) => {
+            anyhow::bail!("give --ruled RULED.json, or --component NAME with params.json")
+        }
+    };
     let params = ruled
         .params_from_file(&target)
         .with_context(|| format!("{}", args.target.display()))?;

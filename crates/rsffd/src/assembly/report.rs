@@ -9,7 +9,7 @@
 
 use std::io::Write;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::Assembly;
 use super::solve::{HistoryRow, Solution};
@@ -221,7 +221,7 @@ pub fn write_history(mut w: impl Write, rows: &[HistoryRow]) -> std::io::Result<
 
 /// One piece's entry of `params.json`: its rest ruled surface and the final target, each a
 /// [`RuledSurfaceFile`] (`ffdkit deform CLOUD --ruled R --target T` takes them as files).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PieceParams {
     /// The piece (group) name.
     pub name: String,
