@@ -101,6 +101,26 @@ fn largest_length_change(r: &Report) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Exp. 1's findings [RS-FFD, Sect. 5.4]: converged, ε_reg down by 80 %, every timber within the
+/// ±0.5 % length band, overlaps not increased, closer to the truth than the scanned state.
+fn assert_exp1_findings(run: &Run, rms_scanned: f64) {
+    let r = &run.report;
+    assert!(r.converged, "Exp. 1 stopped by {}", r.stop_reason);
+    assert!(
+        r.mean_distance_final <= 0.2 * r.mean_distance_initial,
+        "Exp. 1: eps_reg {} -> {} (must fall by 80 %)",
+        r.mean_distance_initial,
+        r.mean_distance_final
+    );
+    assert!(largest_length_change(r) <= 0.5, "{:?}", r.components);
+    assert!(r.overlaps_final <= r.overlaps_initial);
+    assert!(
+        run.truth_rms < rms_scanned,
+        "RMS to truth {rms_scanned} -> {}",
+        run.truth_rms
+    );
+}
+
 #[test]
 fn the_papers_findings_hold_on_a_small_boat() {
     let tmp = tempfile::tempdir().unwrap();
@@ -111,20 +131,7 @@ fn the_papers_findings_hold_on_a_small_boat() {
     // Exp. 1: from the scanned state.
     let exp1 = run(dir, &boat, Overrides::default(), false);
     let r1 = &exp1.report;
-    assert!(r1.converged, "Exp. 1 stopped by {}", r1.stop_reason);
-    assert!(
-        r1.mean_distance_final <= 0.2 * r1.mean_distance_initial,
-        "Exp. 1: eps_reg {} -> {} (must fall by 80 %)",
-        r1.mean_distance_initial,
-        r1.mean_distance_final
-    );
-    assert!(largest_length_change(r1) <= 0.5, "{:?}", r1.components);
-    assert!(r1.overlaps_final <= r1.overlaps_initial);
-    assert!(
-        exp1.truth_rms < rms_scanned,
-        "RMS to truth {rms_scanned} -> {}",
-        exp1.truth_rms
-    );
+    assert_exp1_findings(&exp1, rms_scanned);
 
     // Exp. 2: from the flattened state; the constraints hold, eps_reg is reported.
     let exp2 = run(dir, &boat, Overrides::default(), true);
@@ -191,15 +198,7 @@ fn a_steep_total_elasticity_term_lets_exp1_approach_the_truth() {
 
     let steep = run(dir, &boat, Overrides::default(), false);
     let r = &steep.report;
-    assert!(r.converged, "stopped by {}", r.stop_reason);
-    assert!(r.mean_distance_final <= 0.2 * r.mean_distance_initial);
-    assert!(largest_length_change(r) <= 0.5, "{:?}", r.components);
-    assert!(r.overlaps_final <= r.overlaps_initial);
-    assert!(
-        steep.truth_rms < rms_scanned,
-        "RMS to truth {rms_scanned} -> {}",
-        steep.truth_rms
-    );
+    assert_exp1_findings(&steep, rms_scanned);
     // Lengths do move (stretches of up to 0.2 % are undone), inside the band.
     assert!(largest_length_change(r) > 0.05, "{:?}", r.components);
 

@@ -322,20 +322,16 @@ mod tests {
         .unwrap();
         let model = DeformedModel::new(&piece.ruled, &piece.rest_params).unwrap();
         let moved = model.deform(&piece.embedding);
-        let rms = (moved
-            .iter()
-            .zip(&rest)
-            .map(|(a, b)| (a - b).norm_squared())
-            .sum::<f64>()
-            / rest.len() as f64)
-            .sqrt();
-        let before = (scanned
-            .iter()
-            .zip(&rest)
-            .map(|(a, b)| (a - b).norm_squared())
-            .sum::<f64>()
-            / rest.len() as f64)
-            .sqrt();
+        let rms_to_rest = |points: &[Vec3]| {
+            (points
+                .iter()
+                .zip(&rest)
+                .map(|(a, b)| (a - b).norm_squared())
+                .sum::<f64>()
+                / rest.len() as f64)
+                .sqrt()
+        };
+        let (rms, before) = (rms_to_rest(&moved), rms_to_rest(&scanned));
         assert!(rms < 0.1 * before, "rest fit rms {rms} vs {before}");
         let scanned_frames = DeformedModel::new(&piece.ruled, &piece.ruled.rest_params())
             .unwrap()
