@@ -333,3 +333,66 @@ fn a_negative_pair_noise_is_refused_and_writes_nothing() {
     assert!(err.contains("pair noise = -0.01"), "{err}");
     assert!(!out_dir.exists(), "output directory created: {err}");
 }
+
+/// Ctrl-C (SIGINT) during the solve stops it cleanly: exit 0, every output written, the report
+/// marked `"stop_reason": "interrupted"`. The signal is sent once the command has said it is
+/// solving (its handler is installed by then); the solve of this boat takes seconds.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_solve_and_writes_the_best_state() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    let out = ffdkit(&[
+        "synth",
+        "boat",
+        "--out",
+        s(&boat),
+        "--planks",
+        "26",
+        "--points-per-plank",
+        "500",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let run = tmp.path().join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ffdkit"))
+        .args(["assemble", s(&boat.join("project.toml")), "--out", s(&run)])
+        .args(["--quiet", "--no-report"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut said = Vec::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        let solving = line.contains("solving");
+        said.push(line);
+        if solving {
+            break;
+        }
+    }
+    assert!(
+        said.last().is_some_and(|l| l.contains("solving")),
+        "{said:?}"
+    );
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    said.extend(lines.map(Result::unwrap));
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{said:?}");
+    let report = common::json(&run.join("report.json"));
+    assert_eq!(report["stop_reason"], "interrupted", "{said:?}");
+    assert_eq!(report["converged"], false);
+    for k in 1..=26 {
+        assert!(
+            run.join(format!("components/p{k:02}.ply")).is_file(),
+            "p{k:02}"
+        );
+    }
+    assert!(run.join("params.json").is_file());
+}

@@ -100,6 +100,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         // A second handler cannot be installed in the same process; then Ctrl-C just kills.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
+    eprintln!(
+        "ffdkit: set up {} pieces in {setup:.1} s; solving (Ctrl-C stops and keeps the best state)",
+        assembly.pieces.len()
+    );
     let max = project.parameters.max_iterations as u64;
     let bar = if args.quiet {
         ProgressBar::hidden()
