@@ -54,21 +54,14 @@ fn l1_skeleton_of_a_curved_tube_follows_its_centre_line() {
         let cloud = tube(40_000, r, len, seed);
         let skel = l1_medial_skeleton(&cloud, &L1Options::default()).unwrap();
         let d: Vec<f64> = skel.points.iter().map(|p| truth.distance_to(p)).collect();
-        let k = d.len();
-        // The L1-medial points, re-centred: within 5 % of r of the true centre line.
-        let worst = d[1..k - 1].iter().copied().fold(0.0, f64::max);
+        // Every skeleton point — the re-centred L1 medians and the two ends extended to the
+        // cloud's extremes — within 5 % of r of the true centre line.
+        let worst = d.iter().copied().fold(0.0, f64::max);
         assert!(
             worst < 0.05 * r,
             "seed {seed}: worst distance {worst} ≥ 5 % of r = {r}"
         );
-        // The two end points are extrapolated to the cloud's extremes (end-slab centroids, beyond
-        // the paper): a one-sided estimate, 3-9 % of r over seeds 1-12.
-        assert!(
-            d[0].max(d[k - 1]) < 0.1 * r,
-            "seed {seed}: ends {} {}",
-            d[0],
-            d[k - 1]
-        );
+        let k = d.len();
         // Covers the length, end to end, in order along the helix.
         assert!(
             (skel.length() / len - 1.0).abs() < 0.03,

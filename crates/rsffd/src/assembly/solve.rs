@@ -386,6 +386,12 @@ mod tests {
         .unwrap();
         assert_eq!(stopped.stop_reason, StopReason::Interrupted);
         assert_eq!(stopped.iterations, 3);
-        assert!(stopped.last.mean_distance <= stopped.initial.mean_distance);
+        // The state returned is the best one recorded when the callback stopped the solve.
+        // (Not necessarily a lower ε_reg than the start: LM lowers the sum of squared pair
+        // distances, and the mean of the distances can rise while it does.)
+        assert_eq!(stopped.history.len(), 4, "start + 3 trial steps");
+        let best = stopped.history.last().unwrap();
+        assert_eq!(stopped.last.mean_distance, best.mean_distance);
+        assert_eq!(stopped.last.constraint_cost, best.constraint_cost);
     }
 }
