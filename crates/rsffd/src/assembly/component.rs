@@ -267,6 +267,50 @@ fn fit_params(
     Ok(block_to_params(&report.x))
 }
 
+/// Test pieces shared by the assembly modules' tests.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use super::{MemberCloud, Piece};
+    use crate::fit::FitSettings;
+    use crate::synth::{PlankDims, SampleOptions, sample_arc_plank};
+    use ffdkit_geom::Vec3;
+
+    /// A plank `length` m long, 0.4 m wide and 0.04 m thick, bent by `sagitta`, sampled at
+    /// `density` points/m² with `seed`, shifted sideways (+y) by `dy`, as a one-member piece.
+    pub(crate) fn side_plank(
+        name: &str,
+        length: f64,
+        sagitta: f64,
+        density: f64,
+        seed: u64,
+        dy: f64,
+        fixed: bool,
+    ) -> Piece {
+        let dims = PlankDims {
+            length,
+            width: 0.4,
+            thickness: 0.04,
+        };
+        let opts = SampleOptions {
+            density,
+            seed,
+            ..SampleOptions::default()
+        };
+        let points = sample_arc_plank(dims, sagitta, 0.0, &opts)
+            .unwrap()
+            .points
+            .iter()
+            .map(|p| p + Vec3::new(0.0, dy, 0.0))
+            .collect();
+        let member = MemberCloud {
+            name: name.into(),
+            points,
+            rest: None,
+        };
+        Piece::new(name, vec![member], fixed, &FitSettings::default()).unwrap()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -131,38 +131,11 @@ pub fn detect(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::assembly::component::MemberCloud;
-    use crate::fit::FitSettings;
-    use crate::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+    use crate::assembly::component::fixtures::side_plank;
 
-    /// A flat plank (0.4 m wide, 4 m long) shifted sideways by `dy`.
+    /// A gently bent plank (0.4 m wide, 4 m long) shifted sideways by `dy`.
     fn piece(name: &str, dy: f64, seed: u64) -> Piece {
-        let dims = PlankDims {
-            length: 4.0,
-            width: 0.4,
-            thickness: 0.04,
-        };
-        let shape = PlankShape::new(dims, Bend::Arc { sagitta: 0.05 }, Twist::None).unwrap();
-        let plank = sample_plank(
-            shape,
-            &SampleOptions {
-                density: 3000.0,
-                seed,
-                ..SampleOptions::default()
-            },
-        )
-        .unwrap();
-        let points = plank
-            .points
-            .iter()
-            .map(|p| p + Vec3::new(0.0, dy, 0.0))
-            .collect();
-        let cloud = MemberCloud {
-            name: name.into(),
-            points,
-            rest: None,
-        };
-        Piece::new(name, vec![cloud], false, &FitSettings::default()).unwrap()
+        side_plank(name, 4.0, 0.05, 3000.0, seed, dy, false)
     }
 
     #[test]

@@ -509,38 +509,22 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::assembly::component::MemberCloud;
-    use crate::fit::FitSettings;
+    use crate::assembly::component::fixtures::side_plank;
     use crate::lm::central_difference_jacobian;
-    use crate::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+    use crate::synth::SampleOptions;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     fn piece(name: &str, dy: f64, fixed: bool) -> Piece {
-        let dims = PlankDims {
-            length: 3.0,
-            width: 0.4,
-            thickness: 0.04,
-        };
-        let shape = PlankShape::new(dims, Bend::Arc { sagitta: 0.1 }, Twist::None).unwrap();
-        let points = sample_plank(
-            shape,
-            &SampleOptions {
-                density: 1000.0,
-                ..SampleOptions::default()
-            },
+        side_plank(
+            name,
+            3.0,
+            0.1,
+            1000.0,
+            SampleOptions::default().seed,
+            dy,
+            fixed,
         )
-        .unwrap()
-        .points
-        .iter()
-        .map(|p| p + Vec3::new(0.0, dy, 0.0))
-        .collect();
-        let member = MemberCloud {
-            name: name.into(),
-            points,
-            rest: None,
-        };
-        Piece::new(name, vec![member], fixed, &FitSettings::default()).unwrap()
     }
 
     #[test]
