@@ -7,6 +7,8 @@ mod cmd;
 mod paths;
 mod plot;
 mod report;
+mod run_folder;
+mod signals;
 
 use std::process::ExitCode;
 
@@ -47,7 +49,26 @@ enum Command {
     Vdm(cmd::vdm::Args),
 }
 
+/// A closed standard output (`ffdkit info FILE | head`) ends the program quietly with exit 0
+/// instead of a panic message: the standard library's `println!` panics on a broken pipe.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if payload.contains("failed printing to stdout") && payload.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Assemble(args) => cmd::assemble::run(args),
@@ -64,6 +85,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<signals::Interrupted>().is_some() => {
+            eprintln!("ffdkit: interrupted");
+            ExitCode::from(signals::EXIT_INTERRUPTED)
+        }
         Err(e) => {
             eprintln!("ffdkit: error: {}", one_line(&e));
             ExitCode::from(2)

@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{ffdkit, s, stderr};
+use common::{ffdkit, files_in, s, stderr};
 use ffdkit_geom::io::{read_cloud, write_cloud};
 use ffdkit_geom::{PointCloud, Vec3};
 
@@ -293,12 +293,14 @@ fn bad_inputs_are_one_line_errors_and_write_nothing() {
 }
 
 #[test]
-fn no_report_skips_it_and_a_report_failure_keeps_the_run() {
+fn no_report_skips_it_and_a_rerun_replaces_the_run_folder_whole() {
     let tmp = tempfile::tempdir().unwrap();
     let boat = tmp.path().join("boat");
     small_boat(&boat);
     let project = boat.join("project.toml");
     let run = tmp.path().join("run");
+    std::fs::create_dir_all(run.join("components")).unwrap();
+    std::fs::write(run.join("components/stale.ply"), b"from an earlier run").unwrap();
     let args = ["assemble", s(&project), "--out", s(&run), "--quiet"];
     let out = ffdkit(&[&args[..], &["--max-iterations", "3", "--no-report"]].concat());
     assert!(out.status.success(), "{}", stderr(&out));
@@ -306,20 +308,40 @@ fn no_report_skips_it_and_a_report_failure_keeps_the_run() {
     assert!(!run.join("report.html").exists());
     assert!(!run.join("figures").exists());
     assert!(!run.join("gltf").exists(), "no --gltf, no glTF");
+    assert!(
+        !run.join("components/stale.ply").exists(),
+        "stale file kept"
+    );
+    let names: Vec<String> = files_in(tmp.path());
+    assert_eq!(names, ["boat", "run"], "temporary folders left behind");
+}
 
-    // A directory where the page goes makes writing the report fail after the run.
-    let failing = tmp.path().join("failing");
-    std::fs::create_dir_all(failing.join("report.html")).unwrap();
-    let args = ["assemble", s(&project), "--out", s(&failing), "--quiet"];
-    let out = ffdkit(&[&args[..], &["--max-iterations", "3"]].concat());
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    let last = err.trim_end().lines().last().unwrap();
-    assert!(last.starts_with("ffdkit: error: "), "{err}");
-    assert!(last.contains("report could not be written"), "{err}");
-    assert!(last.contains("ffdkit report"), "{err}");
-    assert!(failing.join("report.json").is_file(), "results kept: {err}");
-    assert!(failing.join("components/p01.ply").is_file(), "{err}");
+/// The project's own folder, or any folder holding a file the project reads, is refused as
+/// `--out` before any work, and the inputs stay as they were.
+#[test]
+fn an_out_folder_holding_the_inputs_is_refused_and_the_inputs_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let project = boat.join("project.toml");
+    let before = std::fs::read(boat.join("components/p01.ply")).unwrap();
+    for out_dir in [
+        boat.clone(),
+        boat.join("components"),
+        boat.join("pairs/.."),
+        tmp.path().to_path_buf(),
+    ] {
+        let out = ffdkit(&["assemble", s(&project), "--out", s(&out_dir), "--quiet"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{}: {err}", out_dir.display());
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains("holds the input"), "{err}");
+    }
+    assert_eq!(
+        std::fs::read(boat.join("components/p01.ply")).unwrap(),
+        before
+    );
+    assert!(!boat.join("report.json").exists());
 }
 
 #[test]
@@ -334,8 +356,8 @@ fn a_negative_pair_noise_is_refused_and_writes_nothing() {
     assert!(!out_dir.exists(), "output directory created: {err}");
 }
 
-/// Ctrl-C (SIGINT) during the solve stops it cleanly: exit 0, every output written, the report
-/// marked `"stop_reason": "interrupted"`. The signal is sent once the command has said it is
+/// Ctrl-C (SIGINT) during the solve stops it cleanly: every output written, the report marked
+/// `"stop_reason": "interrupted"`, exit 130 so that scripts can tell it from a finished run. The signal is sent once the command has said it is
 /// solving (its handler is installed by then); the solve of this boat takes seconds.
 #[cfg(unix)]
 #[test]
@@ -384,7 +406,7 @@ fn ctrl_c_stops_the_solve_and_writes_the_best_state() {
     assert!(kill.success());
     said.extend(lines.map(Result::unwrap));
     let status = child.wait().unwrap();
-    assert!(status.success(), "{said:?}");
+    assert_eq!(status.code(), Some(130), "{said:?}");
     let report = common::json(&run.join("report.json"));
     assert_eq!(report["stop_reason"], "interrupted", "{said:?}");
     assert_eq!(report["converged"], false);

@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use ffdkit_geom::io::write_cloud;
 use ffdkit_geom::{PointCloud, Vec3};
-use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve, solve_settings};
+use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve};
 use ffdkit_rsffd::project::Project;
 use ffdkit_rsffd::synth::boat::{Boat, BoatOptions, synth_boat};
 
@@ -48,7 +48,7 @@ fn experiment(dir: &Path, boat: &Boat, from_flat: bool) {
         &assembly.pieces,
         &assembly.sets,
         start,
-        &solve_settings(&project.parameters),
+        &assembly.solve_settings(&project.parameters),
         |_| ControlFlow::Continue(()),
     )
     .expect("solve");
@@ -75,7 +75,7 @@ fn experiment(dir: &Path, boat: &Boat, from_flat: bool) {
         setup + solve_secs + writing,
         solution.iterations,
         solution.rounds,
-        serde_json::to_string(&solution.stop_reason).unwrap_or_default(),
+        solution.stop_reason,
         solution.initial.mean_distance,
         solution.last.mean_distance,
         solution.overlaps_initial,

@@ -259,6 +259,30 @@ impl RuledSurface {
         self.skeleton_method
     }
 
+    /// The same surface under a similarity: directrix control points and skeleton mapped by
+    /// `point`, the generator by `direction` (its linear part). A similarity maps a B-spline by
+    /// its control points exactly, and the rest length follows it.
+    ///
+    /// # Errors
+    /// Those of [`RuledSurface::new`] (none when the maps are a similarity).
+    pub fn mapped(
+        &self,
+        point: impl Fn(&Vec3) -> Vec3,
+        direction: impl Fn(&Vec3) -> Vec3,
+    ) -> Result<RuledSurface, RsffdError> {
+        let control = self.directrix.control_points().iter().map(&point).collect();
+        let directrix = Curve3::new(self.directrix.knots().clone(), control)?;
+        let mut out = RuledSurface::new(
+            directrix,
+            direction(&self.generator),
+            self.discrete_points,
+            self.options,
+        )?;
+        out.skeleton = self.skeleton.iter().map(&point).collect();
+        out.skeleton_method = self.skeleton_method;
+        Ok(out)
+    }
+
     /// The parameters that leave the timber as it is: rest control points, zero twist.
     pub fn rest_params(&self) -> Params {
         Params {

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use ffdkit_geom::Vec3;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds};
-use ffdkit_rsffd::assembly::{Assembly, Solution, read_clouds, solve, solve_settings};
+use ffdkit_rsffd::assembly::{Assembly, Solution, read_clouds, solve};
 use ffdkit_rsffd::project::{Overrides, Parameters, Project};
 use ffdkit_rsffd::synth::boat::{Boat, BoatOptions, synth_boat};
 
@@ -63,7 +63,7 @@ fn run_with(
         &assembly.pieces,
         &assembly.sets,
         start.clone(),
-        &solve_settings(&project.parameters),
+        &assembly.solve_settings(&project.parameters),
         |_| ControlFlow::Continue(()),
     )
     .unwrap();

@@ -13,8 +13,7 @@
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::Context;
@@ -23,16 +22,22 @@ use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_cloud;
 use ffdkit_geom::io::write_cloud;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
-use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve, solve_settings};
+use ffdkit_rsffd::assembly::solve::AssemblyStop;
+use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve};
 use ffdkit_rsffd::project::{Overrides, Project};
 use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::paths::{Output, check_outputs};
+use crate::run_folder::RunFolder;
 
 /// Arguments of `ffdkit assemble`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The project file (TOML: parameters, components, correspondences).
     pub project: PathBuf,
-    /// Output directory (created; existing files of the same names are replaced).
+    /// Output folder, written as a whole: filled beside it and renamed into place when
+    /// complete (an existing run of that name is replaced only then). Never the project's
+    /// folder nor any folder holding a file the project reads.
     #[arg(long)]
     pub out: PathBuf,
     /// Most Levenberg–Marquardt iterations (overrides the project).
@@ -73,10 +78,32 @@ fn create_dir(dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))
 }
 
+/// Every file `project` reads: the project file, every cloud and rest cloud, every pairs file.
+fn project_inputs<'a>(path: &'a Path, project: &'a Project) -> Vec<&'a Path> {
+    let mut inputs = vec![path];
+    for c in &project.components {
+        inputs.push(&c.points);
+        inputs.extend(c.rest.as_deref());
+    }
+    inputs.extend(
+        project
+            .correspondences
+            .iter()
+            .filter_map(|c| c.source.as_deref()),
+    );
+    inputs
+}
+
 /// Runs the assembly (module documentation).
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t_setup = Instant::now();
+    let stop = crate::signals::stop_flag();
     let mut project = Project::load(&args.project)?;
+    check_outputs(
+        &project_inputs(&args.project, &project),
+        &[Output::Dir(&args.out, "--out")],
+    )?;
+    let folder = RunFolder::create(&args.out)?;
     project.override_with(&Overrides {
         max_iterations: args.max_iterations,
         no_constraints: args.no_constraints,
@@ -90,16 +117,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.validate(&p.display().to_string())?;
         }
     }
+    crate::signals::check(&stop)?;
     let assembly = Assembly::setup(&project, &clouds)?;
+    crate::signals::check(&stop)?;
     let (start, flat_violations) = assembly.start(args.from_flat, &project.parameters)?;
     let setup = t_setup.elapsed().as_secs_f64();
+    crate::signals::check(&stop)?;
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second handler cannot be installed in the same process; then Ctrl-C just kills.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
     eprintln!(
         "ffdkit: set up {} pieces in {setup:.1} s; solving (Ctrl-C stops and keeps the best state)",
         assembly.pieces.len()
@@ -116,7 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar
     };
     let t_solve = Instant::now();
-    let settings = solve_settings(&project.parameters);
+    let settings = assembly.solve_settings(&project.parameters);
     let solution = solve(
         &assembly.pieces,
         &assembly.sets,
@@ -143,6 +167,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     // Everything in memory first, then written.
     let t_write = Instant::now();
+    let params = piece_params(&assembly, &solution.params)?;
     let deformed = assembly.deformed_members(&solution.params)?;
     let mut outputs: Vec<(String, PointCloud)> = Vec::with_capacity(deformed.len());
     for (name, positions) in deformed {
@@ -151,16 +176,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .expect("members are project components");
         let cloud = &clouds[index].0;
         let out = if cloud.property("nx").is_some() {
+            // Normals turn with the deformation: deform in input coordinates, as
+            // `ffdkit deform --component` does with params.json.
             let piece = assembly
                 .pieces
                 .iter()
                 .position(|p| p.members.iter().any(|m| m.name == name))
                 .expect("every member has a piece");
-            super::deform::deform_cloud(
-                cloud,
-                &assembly.pieces[piece].ruled,
-                &solution.params[piece],
-            )?
+            let ruled = assembly
+                .frame
+                .ruled_to_input(&assembly.pieces[piece].ruled)?;
+            let target = assembly.frame.params_to_input(&solution.params[piece]);
+            super::deform::deform_cloud(cloud, &ruled, &target)?
         } else {
             let mut out = cloud.clone();
             out.positions = positions;
@@ -168,34 +195,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         outputs.push((name, out));
     }
-    let params = piece_params(&assembly, &solution.params);
-    create_dir(&args.out.join("components"))?;
-    create_dir(&args.out.join("ruled"))?;
-    create_dir(&args.out.join("target"))?;
+    let dir = folder.path();
+    create_dir(&dir.join("components"))?;
+    create_dir(&dir.join("ruled"))?;
+    create_dir(&dir.join("target"))?;
     for (name, cloud) in &outputs {
-        write_cloud(
-            &args.out.join("components").join(format!("{name}.ply")),
-            cloud,
-        )?;
+        write_cloud(&dir.join("components").join(format!("{name}.ply")), cloud)?;
     }
     if args.gltf {
-        create_dir(&args.out.join("gltf"))?;
+        create_dir(&dir.join("gltf"))?;
         for (name, cloud) in &outputs {
-            write_glb_cloud(&args.out.join("gltf").join(format!("{name}.glb")), cloud)?;
+            write_glb_cloud(&dir.join("gltf").join(format!("{name}.glb")), cloud)?;
         }
     }
     for p in &params {
         write_json(
-            &args.out.join("ruled").join(format!("{}.json", p.name)),
+            &dir.join("ruled").join(format!("{}.json", p.name)),
             &p.ruled,
         )?;
         write_json(
-            &args.out.join("target").join(format!("{}.json", p.name)),
+            &dir.join("target").join(format!("{}.json", p.name)),
             &p.target,
         )?;
     }
-    write_json(&args.out.join("params.json"), &params)?;
-    write_atomic(&args.out.join("history.csv"), |w| {
+    write_json(&dir.join("params.json"), &params)?;
+    write_atomic(&dir.join("history.csv"), |w| {
         write_history(w, &solution.history)
     })?;
     let seconds = Seconds {
@@ -215,7 +239,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         flat_violations,
         seconds,
     )?;
-    write_json(&args.out.join("report.json"), &report)?;
+    write_json(&dir.join("report.json"), &report)?;
+    let page = if args.no_report {
+        Ok(None)
+    } else {
+        crate::report::write(dir).map(Some)
+    };
+    let out = folder.commit()?;
     let worst = report
         .components
         .iter()
@@ -230,7 +260,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         report.overlaps_initial,
         report.overlaps_final,
         report.iterations,
-        report.stop_reason,
+        solution.stop_reason,
         worst,
         seconds.setup,
         seconds.solve,
@@ -242,16 +272,49 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             report.flat_violations.join(", ")
         );
     }
-    if !args.no_report {
-        let page = crate::report::write(&args.out).with_context(|| {
-            format!(
+    warn_if_little_moved(&report, &project);
+    match page {
+        Ok(Some(_)) => eprintln!("ffdkit: report {}", out.join("report.html").display()),
+        Ok(None) => {}
+        Err(e) => {
+            return Err(e.context(format!(
                 "the run's results are in {}, but its report could not be written \
                  (retry with `ffdkit report {}`)",
-                args.out.display(),
-                args.out.display()
-            )
-        })?;
-        eprintln!("ffdkit: report {}", page.display());
+                out.display(),
+                out.display()
+            )));
+        }
+    }
+    if solution.stop_reason == AssemblyStop::Interrupted {
+        return Err(crate::signals::Interrupted.into());
     }
     Ok(())
+}
+
+/// Least relative fall of `ε_reg` a run should reach; below it [`warn_if_little_moved`] warns.
+const LITTLE_MOVED: f64 = 0.05;
+
+/// Prints a `warning:` line naming the likely causes when `ε_reg` fell by less than
+/// [`LITTLE_MOVED`] (and the run was not interrupted).
+fn warn_if_little_moved(report: &Report, project: &Project) {
+    let (before, after) = (report.mean_distance_initial, report.mean_distance_final);
+    if report.stop_reason == "interrupted" || before <= 0.0 || after < (1.0 - LITTLE_MOVED) * before
+    {
+        return;
+    }
+    let fixed: Vec<&str> = report
+        .components
+        .iter()
+        .filter(|c| c.fixed)
+        .map(|c| c.name.as_str())
+        .collect();
+    eprintln!(
+        "warning: eps_reg fell by only {:.1} % ({before:.6} -> {after:.6}); check that the pairs \
+         are in the clouds' units and each pair's a and b lie on components a and b \
+         (`ffdkit pairs check`), that lambda = {} suits the clouds' units, and that the fixed \
+         components ({}) do not hold everything in place",
+        100.0 * (1.0 - after / before),
+        project.parameters.lambda,
+        fixed.join(", ")
+    );
 }

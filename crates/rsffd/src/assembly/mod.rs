@@ -35,6 +35,7 @@
 //! Eq. 18 (floor included).
 
 pub mod component;
+pub mod frame;
 pub mod overlap;
 pub mod problem;
 pub mod report;
@@ -44,6 +45,7 @@ use ffdkit_geom::{PointCloud, Vec3};
 use rayon::prelude::*;
 
 pub use component::{MemberCloud, Piece};
+pub use frame::SolverFrame;
 pub use problem::PairSet;
 pub use solve::{Solution, SolveSettings, solve};
 
@@ -64,13 +66,15 @@ pub const MAX_ROUNDS: usize = 20;
 /// and overlaps and RMS to truth 0.0361 vs 0.0355 m.
 pub const FTOL: f64 = 1e-6;
 
-/// The set-up assembly: pieces and embedded correspondences.
+/// The set-up assembly: pieces and embedded correspondences, in the solver's frame.
 #[derive(Debug, Clone)]
 pub struct Assembly {
-    /// One piece per group, in the order of [`Project::groups`].
+    /// One piece per group, in the order of [`Project::groups`], in solver coordinates.
     pub pieces: Vec<Piece>,
     /// One set per correspondence, in project order.
     pub sets: Vec<PairSet>,
+    /// The map between the project's coordinates and the solver's ([`frame`]).
+    pub frame: SolverFrame,
 }
 
 /// A project's clouds as read from disk, in component order: the scanned cloud and the
@@ -116,28 +120,13 @@ pub fn fit_settings(parameters: &Parameters) -> FitSettings {
     }
 }
 
-/// The solver settings of a project's parameters.
-pub fn solve_settings(parameters: &Parameters) -> SolveSettings {
-    SolveSettings {
-        max_iterations: parameters.max_iterations,
-        constraints: parameters
-            .constraints
-            .then(|| parameters.constraint_params()),
-        twist: parameters.twist,
-        overlap_radius: parameters.overlap.then_some(parameters.lambda),
-        penalty: parameters.penalty,
-        max_rounds: MAX_ROUNDS,
-        ftol: FTOL,
-        alignment: problem::AlignmentScale::default(),
-    }
-}
-
 impl Assembly {
     /// Sets up the pieces of `project` from `clouds` (one per component, in order; positions
-    /// only are used) and embeds its correspondences.
+    /// only are used) and embeds its correspondences, all mapped into the solver's frame
+    /// ([`SolverFrame::of`] the component clouds) first.
     ///
     /// # Errors
-    /// Those of [`Piece::new`], naming the piece.
+    /// Those of [`SolverFrame::of`] and of [`Piece::new`], naming the piece.
     ///
     /// # Panics
     /// If `clouds` does not have one entry per component (a bug in the caller).
@@ -147,6 +136,9 @@ impl Assembly {
             project.components.len(),
             "one cloud per component"
         );
+        let frame = SolverFrame::of(clouds.iter().map(|(c, _)| c.positions.as_slice()))?;
+        let to_solver =
+            |points: &[Vec3]| -> Vec<Vec3> { points.iter().map(|p| frame.to_solver(p)).collect() };
         let settings = fit_settings(&project.parameters);
         let pieces = project
             .groups
@@ -157,8 +149,8 @@ impl Assembly {
                     .iter()
                     .map(|&i| MemberCloud {
                         name: project.components[i].name.clone(),
-                        points: clouds[i].0.positions.clone(),
-                        rest: clouds[i].1.as_ref().map(|r| r.positions.clone()),
+                        points: to_solver(&clouds[i].0.positions),
+                        rest: clouds[i].1.as_ref().map(|r| to_solver(&r.positions)),
                     })
                     .collect();
                 Piece::new(&g.name, members, g.fixed, &settings)
@@ -170,10 +162,40 @@ impl Assembly {
             .enumerate()
             .map(|(i, c)| {
                 let (a, b) = (project.components[c.a].group, project.components[c.b].group);
-                PairSet::new(i, &pieces, a, b, &c.pairs)
+                let pairs: Vec<(Vec3, Vec3)> = c
+                    .pairs
+                    .iter()
+                    .map(|(x, y)| (frame.to_solver(x), frame.to_solver(y)))
+                    .collect();
+                PairSet::new(i, &pieces, a, b, &pairs)
             })
             .collect();
-        Ok(Assembly { pieces, sets })
+        Ok(Assembly {
+            pieces,
+            sets,
+            frame,
+        })
+    }
+
+    /// The solver settings of a project's parameters for this assembly: its lengths (`λ`)
+    /// converted to solver units, its distances reported in input units.
+    pub fn solve_settings(&self, parameters: &Parameters) -> SolveSettings {
+        SolveSettings {
+            max_iterations: parameters.max_iterations,
+            constraints: parameters
+                .constraints
+                .then(|| parameters.constraint_params()),
+            twist: parameters.twist,
+            overlap_radius: parameters
+                .overlap
+                .then(|| self.frame.length_to_solver(parameters.lambda)),
+            penalty: parameters.penalty,
+            max_rounds: MAX_ROUNDS,
+            ftol: FTOL,
+            alignment: problem::AlignmentScale::default(),
+            round_tol: solve::ROUND_TOL,
+            report_unit: self.frame.scale,
+        }
     }
 
     /// The starting parameters: every piece as scanned, or with `from_flat` every free piece
@@ -214,8 +236,8 @@ impl Assembly {
         Ok((params, violations))
     }
 
-    /// Every member's full cloud deformed by `params` (one per piece), as `(name, points)` in
-    /// project component order of the groups.
+    /// Every member's full cloud deformed by `params` (one per piece, solver coordinates), as
+    /// `(name, points)` in input coordinates, in project component order of the groups.
     ///
     /// # Errors
     /// Those of [`DeformedModel::new`].
@@ -228,7 +250,11 @@ impl Assembly {
             let model = DeformedModel::new(&piece.ruled, p)?;
             let all = model.deform(&piece.embedding);
             for m in &piece.members {
-                out.push((m.name.clone(), all[m.range.clone()].to_vec()));
+                let points = all[m.range.clone()]
+                    .iter()
+                    .map(|q| self.frame.to_input(q))
+                    .collect();
+                out.push((m.name.clone(), points));
             }
         }
         Ok(out)

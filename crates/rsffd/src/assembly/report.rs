@@ -12,11 +12,10 @@ use std::io::Write;
 use serde::{Deserialize, Serialize};
 
 use super::Assembly;
-use super::solve::{HistoryRow, Solution};
+use super::solve::{AssemblyStop, HistoryRow, Solution};
 use crate::RsffdError;
 use crate::deform::{DeformedModel, Params};
 use crate::file::RuledSurfaceFile;
-use crate::lm::StopReason;
 use crate::project::Parameters;
 
 /// One row of the Table 2 list.
@@ -70,12 +69,17 @@ pub struct Report {
     pub iterations: usize,
     /// Overlap rounds.
     pub rounds: usize,
-    /// Whether a convergence test stopped the last round.
+    /// Whether the run converged: the last round met a convergence test and the overlap
+    /// rounds ended on their own.
     pub converged: bool,
-    /// `converged`, `max_iterations`, `interrupted` or `numerical_failure`.
+    /// `converged`, `max_iterations`, `max_rounds`, `stalled` or `interrupted`
+    /// ([`super::solve::AssemblyStop`]).
     pub stop_reason: String,
-    /// The convergence test that passed, if any (`ftol`, `xtol`, `gtol`, `zero_residual`).
+    /// When converged, the last round's convergence test (`ftol`, `xtol`, `gtol`,
+    /// `zero_residual`).
     pub convergence_test: Option<String>,
+    /// When converged, why the overlap rounds ended (`flags_repeated`, `settled`).
+    pub rounds_end: Option<String>,
     /// Whether the run started from the flattened state (Exp. 2).
     pub from_flat: bool,
     /// With `from_flat`: the pieces whose flat state exceeds a constraint threshold.
@@ -92,7 +96,8 @@ pub struct Report {
     pub distances_final: Vec<f64>,
 }
 
-/// `‖x̂_a,k − x̂_b,k‖` of every pair of every set at `params` (one per piece), in set order.
+/// `‖x̂_a,k − x̂_b,k‖` of every pair of every set at `params` (one per piece, solver
+/// coordinates), in set order, in input units.
 ///
 /// # Errors
 /// Those of [`DeformedModel::new`].
@@ -103,6 +108,7 @@ pub fn pair_distances(assembly: &Assembly, params: &[Params]) -> Result<Vec<f64>
         .zip(params)
         .map(|(piece, p)| DeformedModel::new(&piece.ruled, p))
         .collect::<Result<Vec<_>, _>>()?;
+    let frame = &assembly.frame;
     Ok(assembly
         .sets
         .iter()
@@ -111,7 +117,7 @@ pub fn pair_distances(assembly: &Assembly, params: &[Params]) -> Result<Vec<f64>
             set.ea
                 .iter()
                 .zip(&set.eb)
-                .map(move |(a, b)| (ma.point(a) - mb.point(b)).norm())
+                .map(move |(a, b)| frame.length_to_input((ma.point(a) - mb.point(b)).norm()))
         })
         .collect())
 }
@@ -129,21 +135,11 @@ pub struct RunInfo<'a> {
     pub from_flat: bool,
 }
 
-/// The stop reason as `(reason, convergence test)` strings.
-fn stop_strings(reason: StopReason) -> (String, Option<String>) {
-    let json = serde_json::to_value(reason).unwrap_or_default();
-    match json {
-        serde_json::Value::String(s) => (s, None),
-        serde_json::Value::Object(map) => {
-            let (key, inner) = map.into_iter().next().unwrap_or_default();
-            let test = inner
-                .get("which")
-                .and_then(|w| w.as_str())
-                .map(str::to_string);
-            (key, test)
-        }
-        _ => (format!("{reason:?}"), None),
-    }
+/// The name of a serialisable unit enum value (`"ftol"`, `"flags_repeated"`).
+fn name_of(value: &impl Serialize) -> Option<String> {
+    serde_json::to_value(value)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
 }
 
 impl Report {
@@ -159,9 +155,10 @@ impl Report {
         seconds: Seconds,
     ) -> Result<Report, RsffdError> {
         let mut components = Vec::new();
+        let frame = &assembly.frame;
         for (piece, p) in assembly.pieces.iter().zip(&solution.params) {
-            let initial = piece.constraints.rest_length();
-            let fin = DeformedModel::new(&piece.ruled, p)?.length();
+            let initial = frame.length_to_input(piece.constraints.rest_length());
+            let fin = frame.length_to_input(DeformedModel::new(&piece.ruled, p)?.length());
             for m in &piece.members {
                 components.push(ComponentReport {
                     name: m.name.clone(),
@@ -174,7 +171,10 @@ impl Report {
                 });
             }
         }
-        let (stop_reason, convergence_test) = stop_strings(solution.stop_reason);
+        let (convergence_test, rounds_end) = match solution.stop_reason {
+            AssemblyStop::Converged { test, rounds } => (name_of(&test), name_of(&rounds)),
+            _ => (None, None),
+        };
         Ok(Report {
             components,
             mean_distance_initial: solution.initial.mean_distance,
@@ -185,9 +185,10 @@ impl Report {
             overlaps_final: solution.overlaps_final,
             iterations: solution.iterations,
             rounds: solution.rounds,
-            converged: matches!(solution.stop_reason, StopReason::Converged { .. }),
-            stop_reason,
+            converged: solution.stop_reason.converged(),
+            stop_reason: solution.stop_reason.name().to_string(),
             convergence_test,
+            rounds_end,
             from_flat: run.from_flat,
             flat_violations,
             seconds,
@@ -233,17 +234,27 @@ pub struct PieceParams {
     pub target: RuledSurfaceFile,
 }
 
-/// The `params.json` entries of `params` (one per piece).
-pub fn piece_params(assembly: &Assembly, params: &[Params]) -> Vec<PieceParams> {
+/// The `params.json` entries of `params` (one per piece, solver coordinates), in input
+/// coordinates: `ffdkit deform` applies them to the input clouds as they are.
+///
+/// # Errors
+/// Those of [`super::SolverFrame::ruled_to_input`].
+pub fn piece_params(
+    assembly: &Assembly,
+    params: &[Params],
+) -> Result<Vec<PieceParams>, RsffdError> {
     assembly
         .pieces
         .iter()
         .zip(params)
-        .map(|(piece, p)| PieceParams {
-            name: piece.name.clone(),
-            members: piece.members.iter().map(|m| m.name.clone()).collect(),
-            ruled: piece.ruled.to_file(&piece.ruled.rest_params()),
-            target: piece.ruled.to_file(p),
+        .map(|(piece, p)| {
+            let ruled = assembly.frame.ruled_to_input(&piece.ruled)?;
+            Ok(PieceParams {
+                name: piece.name.clone(),
+                members: piece.members.iter().map(|m| m.name.clone()).collect(),
+                ruled: ruled.to_file(&ruled.rest_params()),
+                target: ruled.to_file(&assembly.frame.params_to_input(p)),
+            })
         })
         .collect()
 }

@@ -3,14 +3,22 @@
 //!
 //! ```text
 //! flags₀ = detect(start)
-//! round r: minimise Σ r² with weights w_sk = p if flags_r[s][k] else 1   (from the best state)
+//! round r: minimise Σ r² with weights w_sk = p if flags_r[s][k] else 1
+//!          (from the last round's state and damping: a warm start)
 //!          flags_{r+1} = detect(result)
-//! stop when flags_{r+1} equals the flags of this or any earlier round (a cycle), the
-//! iterations run out, the callback stops, or after `max_rounds` rounds
+//! the rounds end when flags_{r+1} equals the flags of this or any earlier round (a cycle),
+//! when ε_reg changed by at most `round_tol` (relative) over the round, when the iterations run
+//! out, when the callback stops, or after `max_rounds` rounds
 //! ```
 //!
 //! Iterations count trial steps over all rounds together; the history has one row per trial
 //! step (and one for the start) with the measures of the best state so far.
+//!
+//! The run's [`AssemblyStop`] says what happened, and says `converged` only when it did: the
+//! last round's Levenberg–Marquardt met a convergence test, the rounds ended on their own
+//! (flags repeated or ε_reg settled). A run that hits the round cap is `max_rounds`; one in which
+//! no trial step was ever accepted and the step test stopped it (the damping grew until the
+//! steps vanished) is `stalled`, as is one whose damped system could not be solved.
 
 use std::ops::ControlFlow;
 use std::sync::Mutex;
@@ -23,7 +31,7 @@ use super::problem::{AlignmentScale, AssemblyProblem, Evaluation, PairSet};
 use crate::RsffdError;
 use crate::constraints::ConstraintParams;
 use crate::deform::{DeformedModel, Params};
-use crate::lm::{LmOptions, LmReport, ParamSubset, StopReason, minimize};
+use crate::lm::{ConvergenceTest, LmOptions, LmReport, ParamSubset, StopReason, minimize};
 
 /// What [`solve`] does.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,6 +53,87 @@ pub struct SolveSettings {
     pub ftol: f64,
     /// Scaling of the alignment residuals.
     pub alignment: AlignmentScale,
+    /// The rounds end when `ε_reg` changes by at most this fraction over a round
+    /// ([`ROUND_TOL`]).
+    pub round_tol: f64,
+    /// The input length of one solver length unit: the history, the progress and the
+    /// solution's [`Evaluation`]s quote `ε_reg` multiplied by it, in input units (1 when the
+    /// pieces are in input coordinates; [`super::SolverFrame::scale`]).
+    pub report_unit: f64,
+}
+
+/// Default [`SolveSettings::round_tol`]: the rounds end once a round changes `ε_reg` by at most
+/// 0.1 %. Re-detected flags keep switching a few pairs on and off near a seam (the count
+/// wandered between 43 and 50 over 14 rounds on the synthetic boat) while `ε_reg` no longer
+/// moves; more rounds then only spend iterations.
+pub const ROUND_TOL: f64 = 1e-3;
+
+/// Why the overlap rounds ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoundsEnd {
+    /// The flags detected after a round were those of that or an earlier round.
+    FlagsRepeated,
+    /// `ε_reg` changed by at most [`SolveSettings::round_tol`] over the last round.
+    Settled,
+}
+
+/// Why [`solve`] stopped (module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "reason")]
+pub enum AssemblyStop {
+    /// The last round met `test` and the rounds ended by `rounds`.
+    Converged {
+        /// The Levenberg–Marquardt test of the last round.
+        test: ConvergenceTest,
+        /// Why the rounds ended.
+        rounds: RoundsEnd,
+    },
+    /// [`SolveSettings::max_iterations`] trial steps were taken.
+    MaxIterations,
+    /// [`SolveSettings::max_rounds`] rounds ran and the flags still changed.
+    MaxRounds,
+    /// No trial step lowered the cost, or the damped system could not be solved.
+    Stalled,
+    /// The callback stopped the run (Ctrl-C).
+    Interrupted,
+}
+
+impl AssemblyStop {
+    /// Whether the run converged.
+    pub fn converged(&self) -> bool {
+        matches!(self, AssemblyStop::Converged { .. })
+    }
+
+    /// The reason's name: `converged`, `max_iterations`, `max_rounds`, `stalled`,
+    /// `interrupted`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            AssemblyStop::Converged { .. } => "converged",
+            AssemblyStop::MaxIterations => "max_iterations",
+            AssemblyStop::MaxRounds => "max_rounds",
+            AssemblyStop::Stalled => "stalled",
+            AssemblyStop::Interrupted => "interrupted",
+        }
+    }
+}
+
+impl std::fmt::Display for AssemblyStop {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AssemblyStop::Converged { test, rounds } => {
+                let test = serde_json::to_value(test).unwrap_or_default();
+                let rounds = serde_json::to_value(rounds).unwrap_or_default();
+                write!(
+                    f,
+                    "converged ({}, rounds {})",
+                    test.as_str().unwrap_or("?"),
+                    rounds.as_str().unwrap_or("?").replace('_', " ")
+                )
+            }
+            other => f.write_str(&other.name().replace('_', " ")),
+        }
+    }
 }
 
 /// One row of the run's history.
@@ -71,8 +160,8 @@ pub struct Solution {
     pub iterations: usize,
     /// Overlap rounds run.
     pub rounds: usize,
-    /// Why the last round stopped.
-    pub stop_reason: StopReason,
+    /// Why the run stopped.
+    pub stop_reason: AssemblyStop,
     /// Measures at the start.
     pub initial: Evaluation,
     /// Measures at the end.
@@ -131,7 +220,7 @@ fn count(flags: &[Vec<bool>]) -> usize {
 
 /// Assembles `pieces` by moving their parameters from `start` (one per piece) to bring the
 /// pairs of `sets` together (module documentation). `callback` runs after every trial step;
-/// `ControlFlow::Break` stops with [`StopReason::Interrupted`] and the best state so far.
+/// `ControlFlow::Break` stops with [`AssemblyStop::Interrupted`] and the best state so far.
 ///
 /// # Errors
 /// [`RsffdError::NonFiniteStart`] when the residuals at `start` are not finite, and the errors
@@ -162,8 +251,10 @@ pub fn solve(
     let mut history = Vec::new();
     let mut iterations = 0;
     let mut rounds = 0;
-    let mut stop_reason;
-    loop {
+    let mut accepted_steps = 0;
+    let mut damping = LmOptions::default().initial_damping;
+    let unit = settings.report_unit;
+    let stop_reason = loop {
         let weights = current
             .iter()
             .map(|f| {
@@ -186,10 +277,12 @@ pub fn solve(
         let options = LmOptions {
             max_iterations: settings.max_iterations - iterations,
             ftol: settings.ftol,
+            initial_damping: damping,
             ..LmOptions::default()
         };
         let overlaps = count(&current);
         let mut best = Evaluation::default();
+        let mut round_start = f64::NAN;
         let mut interrupted = false;
         let (round, offset) = (rounds, iterations);
         let report = {
@@ -199,12 +292,18 @@ pub fn solve(
                 if info.iteration == 0 || info.accepted {
                     best = *stats.lock().unwrap_or_else(|e| e.into_inner());
                 }
+                if info.iteration == 0 {
+                    round_start = best.mean_distance;
+                } else {
+                    damping = info.mu;
+                }
+                accepted_steps += usize::from(info.accepted);
                 if info.iteration == 0 && offset > 0 {
                     return ControlFlow::Continue(());
                 }
                 let row = HistoryRow {
                     iteration: offset + info.iteration,
-                    mean_distance: best.mean_distance,
+                    mean_distance: best.mean_distance * unit,
                     constraint_cost: best.constraint_cost,
                     overlaps,
                 };
@@ -220,42 +319,58 @@ pub fn solve(
         };
         rounds += 1;
         iterations += report.iterations;
-        stop_reason = report.stop_reason;
         params = problem.split(&report.x);
         let next = flags(pieces, sets, &params, settings.overlap_radius)?;
         // Flags seen before (the last round's, or an earlier one's: a cycle) end the rounds.
         let repeated = next == current || seen.contains(&next);
+        let settled = (best.mean_distance - round_start).abs()
+            <= settings.round_tol * round_start.abs().max(f64::MIN_POSITIVE);
         seen.push(std::mem::replace(&mut current, next));
-        if interrupted
-            || repeated
-            || iterations >= settings.max_iterations
-            || rounds >= settings.max_rounds
-            || matches!(stop_reason, StopReason::NumericalFailure)
-        {
-            break;
+        // Only the step test passed and no step was ever accepted: the damping grew until the
+        // trial steps vanished, nothing moved.
+        let stuck = accepted_steps == 0
+            && report.stop_reason
+                == StopReason::Converged {
+                    which: ConvergenceTest::Xtol,
+                };
+        match report.stop_reason {
+            StopReason::Interrupted => break AssemblyStop::Interrupted,
+            _ if interrupted => break AssemblyStop::Interrupted,
+            StopReason::NumericalFailure => break AssemblyStop::Stalled,
+            StopReason::MaxIterations => break AssemblyStop::MaxIterations,
+            StopReason::Converged { .. } if stuck => break AssemblyStop::Stalled,
+            StopReason::Converged { which } if repeated || settled => {
+                break AssemblyStop::Converged {
+                    test: which,
+                    rounds: if repeated {
+                        RoundsEnd::FlagsRepeated
+                    } else {
+                        RoundsEnd::Settled
+                    },
+                };
+            }
+            StopReason::Converged { .. } if iterations >= settings.max_iterations => {
+                break AssemblyStop::MaxIterations;
+            }
+            StopReason::Converged { .. } if rounds >= settings.max_rounds => {
+                break AssemblyStop::MaxRounds;
+            }
+            StopReason::Converged { .. } => {}
         }
-    }
-    let initial = history
-        .first()
-        .map_or(Evaluation::default(), |h| Evaluation {
-            mean_distance: h.mean_distance,
-            constraint_cost: h.constraint_cost,
-        });
-    let last = history
-        .last()
-        .map_or(Evaluation::default(), |h| Evaluation {
-            mean_distance: h.mean_distance,
-            constraint_cost: h.constraint_cost,
-        });
+    };
+    let evaluation = |h: &HistoryRow| Evaluation {
+        mean_distance: h.mean_distance,
+        constraint_cost: h.constraint_cost,
+    };
     Ok(Solution {
         params,
         overlaps_final: count(&current),
+        initial: history.first().map_or(Evaluation::default(), evaluation),
+        last: history.last().map_or(Evaluation::default(), evaluation),
         history,
         iterations,
         rounds,
         stop_reason,
-        initial,
-        last,
         overlaps_initial,
     })
 }
@@ -327,6 +442,8 @@ mod tests {
             max_rounds: MAX_TEST_ROUNDS,
             ftol: LmOptions::default().ftol,
             alignment: AlignmentScale::Sum,
+            round_tol: ROUND_TOL,
+            report_unit: 1.0,
         }
     }
 
@@ -384,7 +501,7 @@ mod tests {
             }
         })
         .unwrap();
-        assert_eq!(stopped.stop_reason, StopReason::Interrupted);
+        assert_eq!(stopped.stop_reason, AssemblyStop::Interrupted);
         assert_eq!(stopped.iterations, 3);
         // The state returned is the best one recorded when the callback stopped the solve.
         // (Not necessarily a lower ε_reg than the start: LM lowers the sum of squared pair
