@@ -418,3 +418,68 @@ fn ctrl_c_stops_the_solve_and_writes_the_best_state() {
     }
     assert!(run.join("params.json").is_file());
 }
+
+/// Pairs in the wrong units or one pair 10⁶ away are caught before solving: a `warning:` per
+/// far pair; a file mostly far is an error (exit 2) that names it and says what it looks like,
+/// and `--allow-far-pairs` solves anyway. (Swapped files are recognised by their ends lying
+/// nearer the other side's cloud, `pair_check`'s unit test; this boat's hole pairs sit on the
+/// seam, equally near both planks, where no check can tell a from b.)
+#[test]
+fn far_and_wrong_unit_pairs_are_caught_before_solving() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let project = boat.join("project.toml");
+    let file = boat.join("pairs/p01-p02.csv");
+    let good = std::fs::read_to_string(&file).unwrap();
+    let rows: Vec<Vec<f64>> = good
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let write = |rows: &[Vec<f64>]| {
+        let mut text = String::from("ax,ay,az,bx,by,bz\n");
+        for r in rows {
+            let cells: Vec<String> = r.iter().map(f64::to_string).collect();
+            text += &(cells.join(",") + "\n");
+        }
+        std::fs::write(&file, text).unwrap();
+    };
+    let run = |extra: &[&str]| {
+        let out_dir = tmp.path().join("run");
+        let args = ["assemble", s(&project), "--out", s(&out_dir), "--quiet"];
+        let out = ffdkit(&[&args[..], &["--max-iterations", "2", "--no-report"], extra].concat());
+        (out.status.code(), stderr(&out))
+    };
+    let mm: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| r.iter().map(|v| v * 1e3).collect())
+        .collect();
+    write(&mm);
+    let (code, err) = run(&[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("look like millimetres"), "{err}");
+    let (code, err) = run(&["--allow-far-pairs"]);
+    assert_eq!(code, Some(0), "{err}");
+
+    let mut one_far = rows.clone();
+    one_far[0][3] += 1e6;
+    write(&one_far);
+    let (code, err) = run(&[]);
+    assert_eq!(code, Some(0), "{err}");
+    let warned: Vec<&str> = err.lines().filter(|l| l.starts_with("warning: ")).collect();
+    assert!(
+        warned
+            .iter()
+            .any(|l| l.contains("p01-p02.csv: pair 1 end b")),
+        "{err}"
+    );
+    let report = common::json(&tmp.path().join("run/report.json"));
+    assert_eq!(report["far_pairs"][0]["row"], 0, "{report}");
+    assert_eq!(report["far_pairs"][0]["side"], "b");
+
+    write(&rows);
+    let (code, err) = run(&[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!err.contains("far from"), "{err}");
+}

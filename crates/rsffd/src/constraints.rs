@@ -357,7 +357,11 @@ impl TimberConstraints {
 
     /// The signed quantities whose absolute values are the deviations: `ξ/ξ̃ − 1`, `ζ_j/ζ̃_j − 1`
     /// (or `ζ_j − ζ̃_j`) and the wrapped `θ − θ̃`.
-    fn signed(&self, current: &[FramePoint], form: UniformForm) -> (f64, Vec<f64>, Vec<[f64; 3]>) {
+    pub(crate) fn signed(
+        &self,
+        current: &[FramePoint],
+        form: UniformForm,
+    ) -> (f64, Vec<f64>, Vec<[f64; 3]>) {
         self.check_len(current);
         let (_, s, xi) = segments(current);
         let total = xi / self.rest_length - 1.0;

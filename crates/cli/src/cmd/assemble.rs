@@ -21,6 +21,7 @@ use ffdkit_geom::PointCloud;
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_cloud;
 use ffdkit_geom::io::write_cloud;
+use ffdkit_rsffd::assembly::pair_check::{FarPairReport, check_project};
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
 use ffdkit_rsffd::assembly::solve::AssemblyStop;
 use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve};
@@ -64,6 +65,60 @@ pub struct Args {
     /// Also write each deformed component as binary glTF, `DIR/gltf/NAME.glb`.
     #[arg(long)]
     pub gltf: bool,
+    /// Solve even when more than half of a correspondence's pairs lie far from their own
+    /// clouds (by default an error: such a file is usually in other units, or has a and b
+    /// swapped).
+    #[arg(long)]
+    pub allow_far_pairs: bool,
+}
+
+/// At most this many `warning:` lines per correspondence list its far pairs.
+const FAR_LINES: usize = 10;
+
+/// Checks every pair end against its own cloud before solving ([`check_project`]): a
+/// `warning:` line per far end (at most [`FAR_LINES`] per set), and an error naming the file and
+/// what it looks like when more than half of a set is far, unless `allow`.
+fn check_pairs(
+    project: &Project,
+    clouds: &ffdkit_rsffd::assembly::ProjectClouds,
+    allow: bool,
+) -> anyhow::Result<Vec<FarPairReport>> {
+    let mut far = Vec::new();
+    for (name, check) in check_project(project, clouds) {
+        for f in check.far.iter().take(FAR_LINES) {
+            eprintln!(
+                "warning: {name}: pair {} end {} is {:.6} from its own cloud (more than {:.6}); \
+                 check that pair",
+                f.row + 1,
+                f.side,
+                f.distance,
+                f.threshold
+            );
+        }
+        if check.far.len() > FAR_LINES {
+            eprintln!(
+                "warning: {name}: {} more far pair ends (all in report.json)",
+                check.far.len() - FAR_LINES
+            );
+        }
+        if check.is_bad() && !allow {
+            let why = check.diagnosis.map_or(
+                "they may be in other units or belong to other components",
+                |d| d.message(),
+            );
+            anyhow::bail!(
+                "{name}: {why} ({} of {} pairs far from their own clouds); fix the file, or \
+                 pass --allow-far-pairs to solve anyway",
+                check.far_pairs,
+                check.pairs
+            );
+        }
+        far.extend(check.far.into_iter().map(|end| FarPairReport {
+            file: name.clone(),
+            end,
+        }));
+    }
+    Ok(far)
 }
 
 /// Writes `value` as pretty JSON to `path`, atomically.
@@ -117,6 +172,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.validate(&p.display().to_string())?;
         }
     }
+    let far_pairs = check_pairs(&project, &clouds, args.allow_far_pairs)?;
     crate::signals::check(&stop)?;
     let assembly = Assembly::setup(&project, &clouds)?;
     crate::signals::check(&stop)?;
@@ -227,7 +283,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         solve: solve_secs,
         writing: t_write.elapsed().as_secs_f64(),
     };
-    let report = Report::new(
+    let mut report = Report::new(
         &assembly,
         &solution,
         RunInfo {
@@ -239,6 +295,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         flat_violations,
         seconds,
     )?;
+    report.far_pairs = far_pairs;
     write_json(&dir.join("report.json"), &report)?;
     let page = if args.no_report {
         Ok(None)

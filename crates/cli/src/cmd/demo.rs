@@ -186,6 +186,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 quiet: false,
                 no_report: false,
                 gltf: false,
+                allow_far_pairs: false,
             })
         })?;
         write_truth(&run_dir.join("components"), &run_dir)?;

@@ -37,6 +37,7 @@
 pub mod component;
 pub mod frame;
 pub mod overlap;
+pub mod pair_check;
 pub mod problem;
 pub mod report;
 pub mod solve;

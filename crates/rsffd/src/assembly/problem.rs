@@ -67,30 +67,32 @@ pub fn constraint_residuals(
     frames: &[crate::constraints::FramePoint],
     cp: &ConstraintParams,
 ) -> (Vec<f64>, f64) {
-    let dev = piece.constraints.deviations(frames, cp.uniform_form);
+    let (total, uniform, bending) = piece.constraints.signed(frames, cp.uniform_form);
     let a = cp.sigmoid_a;
     let w = &cp.weights;
     let mut floor = 0.0;
     let mut term = |weight: f64, d: f64, th: f64, a: f64| {
         let eps = KINK_FRACTION * th;
+        let sign = if d < 0.0 { -1.0 } else { 1.0 };
+        let d = d.abs();
         let q = if eps > 0.0 {
             (d * d + eps * eps).sqrt() - eps
         } else {
             d
         };
         floor += weight * sigmoid(a, -th);
-        (weight * sigmoid(a, q - th) * sigmoid(a, th) * -(-a * q).exp_m1()).sqrt()
+        sign * (weight * sigmoid(a, q - th) * sigmoid(a, th) * -(-a * q).exp_m1()).sqrt()
     };
     let mut out = Vec::with_capacity(piece.constraints.num_residuals());
-    out.push(term(w.total, dev.total, cp.total_threshold, cp.total_a()));
+    out.push(term(w.total, total, cp.total_threshold, cp.total_a()));
     out.extend(
-        dev.uniform
+        uniform
             .iter()
             .map(|&d| term(w.uniform, d, cp.uniform_threshold, a))
             .collect::<Vec<_>>(),
     );
     out.extend(
-        dev.bending
+        bending
             .iter()
             .flatten()
             .map(|&d| term(w.bending, d, cp.bending_threshold, a))

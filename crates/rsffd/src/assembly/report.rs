@@ -90,6 +90,9 @@ pub struct Report {
     pub parameters: Parameters,
     /// The project file (absolute when it could be resolved).
     pub project: String,
+    /// Pair ends farther from their own cloud than the check allows
+    /// ([`super::pair_check`]); empty when every pair sits on its clouds.
+    pub far_pairs: Vec<super::pair_check::FarPairReport>,
     /// Distance of every correspondence pair at the start, in set order (Fig. 15 histogram).
     pub distances_initial: Vec<f64>,
     /// Distance of every pair at the end.
@@ -197,6 +200,7 @@ impl Report {
                 .unwrap_or_else(|_| run.project.to_path_buf())
                 .display()
                 .to_string(),
+            far_pairs: Vec::new(),
             distances_initial: pair_distances(assembly, run.start)?,
             distances_final: pair_distances(assembly, &solution.params)?,
         })

@@ -1,0 +1,243 @@
+//! The restoration is a property of the physical problem, not of the numbers it is written in
+//! (the solver's frame, `assembly::frame`): the same project scaled by 10⁻³ and 10³ (λ scaled
+//! with it), moved to a UTM-like origin (5·10⁵, 4.1·10⁶, 50), rotated, or all of these at once,
+//! restores the same points once they are mapped back, in as many iterations (±2) and for the
+//! same stop reason. Checked on a small synthetic boat and on a bent pipe cut into three 0.3 m
+//! pieces, two of them bent and displaced as if scanned loose.
+//!
+//! Tolerance: 10⁻⁶ of the project's size. The frames of two similar projects agree to rounding
+//! (their principal axes up to sign, which the solver's scaling does not see), so the two solves
+//! take the same path and differ only by the rounding of the inputs' coordinates (≈ 10⁻¹⁰ of
+//! the project at a 4·10⁶ offset), carried through the fits and the iterations.
+//!
+//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test assembly_invariance`).
+
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use ffdkit_geom::{PointCloud, Vec3};
+use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, Solution, read_clouds, solve};
+use ffdkit_rsffd::project::Project;
+use ffdkit_rsffd::synth::boat::{BoatOptions, synth_boat};
+use nalgebra::{Rotation3, Unit};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A similarity `x ↦ s R x + t` applied to a whole project.
+#[derive(Debug, Clone, Copy)]
+struct Similarity {
+    scale: f64,
+    rotation: Rotation3<f64>,
+    translation: Vec3,
+}
+
+impl Similarity {
+    fn new(scale: f64, rotation: Rotation3<f64>, translation: Vec3) -> Self {
+        Similarity {
+            scale,
+            rotation,
+            translation,
+        }
+    }
+
+    fn apply(&self, x: &Vec3) -> Vec3 {
+        self.rotation * x * self.scale + self.translation
+    }
+
+    fn invert(&self, y: &Vec3) -> Vec3 {
+        self.rotation.inverse() * (y - self.translation) / self.scale
+    }
+}
+
+/// The transformations of the suite, by name.
+fn transforms() -> Vec<(&'static str, Similarity)> {
+    let none = Rotation3::identity();
+    let rot = Rotation3::from_axis_angle(&Unit::new_normalize(Vec3::new(0.3, -0.5, 0.8)), 2.1);
+    let utm = Vec3::new(5e5, 4.1e6, 50.0);
+    vec![
+        ("x 0.001", Similarity::new(1e-3, none, Vec3::zeros())),
+        ("x 1000", Similarity::new(1e3, none, Vec3::zeros())),
+        ("UTM offset", Similarity::new(1.0, none, utm)),
+        ("rotated", Similarity::new(1.0, rot, Vec3::zeros())),
+        ("mm, UTM, rotated", Similarity::new(1e3, rot, utm * 1e3)),
+    ]
+}
+
+/// The project with every cloud, pair and length mapped by `t`.
+fn mapped(project: &Project, clouds: &ProjectClouds, t: &Similarity) -> (Project, ProjectClouds) {
+    let mut p = project.clone();
+    p.parameters.lambda *= t.scale;
+    for c in &mut p.correspondences {
+        for (a, b) in &mut c.pairs {
+            (*a, *b) = (t.apply(a), t.apply(b));
+        }
+    }
+    let map = |c: &PointCloud| {
+        PointCloud::from_positions(c.positions.iter().map(|x| t.apply(x)).collect())
+    };
+    let clouds = clouds
+        .iter()
+        .map(|(c, r)| (map(c), r.as_ref().map(map)))
+        .collect();
+    (p, clouds)
+}
+
+/// Solves `project` and returns the solution and every member's restored points.
+fn restore(project: &Project, clouds: &ProjectClouds) -> (Solution, Vec<(String, Vec<Vec3>)>) {
+    let assembly = Assembly::setup(project, clouds).unwrap();
+    let (start, _) = assembly.start(false, &project.parameters).unwrap();
+    let solution = solve(
+        &assembly.pieces,
+        &assembly.sets,
+        start,
+        &assembly.solve_settings(&project.parameters),
+        |_| ControlFlow::Continue(()),
+    )
+    .unwrap();
+    let members = assembly.deformed_members(&solution.params).unwrap();
+    (solution, members)
+}
+
+/// The diagonal of the bounding box of every cloud.
+fn size(clouds: &ProjectClouds) -> f64 {
+    let (mut lo, mut hi) = (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY));
+    for p in clouds.iter().flat_map(|(c, _)| &c.positions) {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    (hi - lo).norm()
+}
+
+/// The suite (module documentation) on one project; returns the reference run's relative fall
+/// of ε_reg.
+fn assert_invariant(project: &Project, clouds: &ProjectClouds) -> f64 {
+    let (base, base_points) = restore(project, clouds);
+    let tolerance = 1e-6 * size(clouds);
+    for (name, t) in transforms() {
+        let (p, c) = mapped(project, clouds, &t);
+        let (sol, points) = restore(&p, &c);
+        let mut worst: f64 = 0.0;
+        for ((n0, a), (n1, b)) in base_points.iter().zip(&points) {
+            assert_eq!(n0, n1);
+            for (x, y) in a.iter().zip(b) {
+                worst = worst.max((x - t.invert(y)).norm());
+            }
+        }
+        assert!(
+            worst <= tolerance,
+            "{name}: restored points differ by {worst:e} after mapping back (tolerance {tolerance:e})"
+        );
+        assert!(
+            sol.iterations.abs_diff(base.iterations) <= 2,
+            "{name}: {} iterations against {}",
+            sol.iterations,
+            base.iterations
+        );
+        assert_eq!(sol.stop_reason, base.stop_reason, "{name}");
+        assert!(
+            (sol.last.mean_distance / t.scale - base.last.mean_distance).abs() <= tolerance,
+            "{name}: eps_reg {} against {} (scaled back)",
+            sol.last.mean_distance / t.scale,
+            base.last.mean_distance
+        );
+    }
+    1.0 - base.last.mean_distance / base.initial.mean_distance
+}
+
+#[test]
+fn a_small_boat_restores_the_same_in_any_units_origin_and_orientation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = synth_boat(&BoatOptions {
+        planks: 6,
+        points_per_plank: 1500,
+        seed: 3,
+        ..BoatOptions::default()
+    })
+    .unwrap();
+    boat.write(tmp.path()).unwrap();
+    let project = Project::load(tmp.path().join("project.toml")).unwrap();
+    let clouds = read_clouds(&project).unwrap();
+    let fall = assert_invariant(&project, &clouds);
+    assert!(fall >= 0.8, "eps_reg fell by {:.1} %", 100.0 * fall);
+}
+
+/// A bent pipe (bend radius 0.5 m, outer radius 40 mm, 0.9 m long) scanned as three 0.3 m
+/// pieces: `n` points per piece with 0.3 mm noise; the second and third piece bent by
+/// `sagitta` and displaced by a few millimetres and a degree or two, as loose pieces on a
+/// table; pairs: `ring` points around each cut, each as both sides were scanned and picked
+/// with a 0.3 mm error. Returns the project written
+/// to `dir`, in metres.
+fn pipe(dir: &Path, n: usize, sagitta: f64, ring: usize) -> Project {
+    let (bend, radius, piece) = (0.5, 0.04, 0.3);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    // Truth: the centreline is an arc of radius `bend` in the xy plane; a material point is
+    // (arc length σ, angle φ around the tube).
+    let truth = |sigma: f64, phi: f64| -> Vec3 {
+        let a = sigma / bend;
+        let centre = Vec3::new(bend * a.sin(), bend * (1.0 - a.cos()), 0.0);
+        let normal = Vec3::new(-a.sin(), a.cos(), 0.0);
+        centre + radius * (phi.cos() * normal + phi.sin() * Vec3::z())
+    };
+    // The scanned distortion of piece k: a bend about its own middle, then a small rigid move.
+    let distort = |k: usize, x: Vec3, sigma: f64| -> Vec3 {
+        if k == 0 {
+            return x;
+        }
+        let mid = (k as f64 + 0.5) * piece;
+        let s = (sigma - mid) / (0.5 * piece);
+        let bent = x + Vec3::z() * (sagitta * (1.0 - s * s));
+        let rot = Rotation3::from_euler_angles(0.01 * k as f64, -0.02, 0.015 * k as f64);
+        let centre = truth(mid, 0.0);
+        rot * (bent - centre) + centre + Vec3::new(0.004, -0.003 * k as f64, 0.005)
+    };
+    std::fs::create_dir_all(dir.join("components")).unwrap();
+    std::fs::create_dir_all(dir.join("pairs")).unwrap();
+    let mut toml = String::from("[parameters]\nlambda = 0.05\n\n");
+    for k in 0..3 {
+        let points: Vec<Vec3> = (0..n)
+            .map(|_| {
+                let sigma = piece * (k as f64 + rng.random_range(0.0..1.0));
+                let phi = rng.random_range(0.0..std::f64::consts::TAU);
+                let noise = Vec3::new(
+                    rng.random_range(-3e-4..3e-4),
+                    rng.random_range(-3e-4..3e-4),
+                    rng.random_range(-3e-4..3e-4),
+                );
+                distort(k, truth(sigma, phi), sigma) + noise
+            })
+            .collect();
+        let path = dir.join(format!("components/pipe{k}.ply"));
+        ffdkit_geom::io::write_cloud(&path, &PointCloud::from_positions(points)).unwrap();
+        toml +=
+            &format!("[[component]]\nname = \"pipe{k}\"\npoints = \"components/pipe{k}.ply\"\n\n");
+    }
+    for k in 0..2 {
+        let cut = (k + 1) as f64 * piece;
+        let mut csv = String::from("ax,ay,az,bx,by,bz\n");
+        for i in 0..ring {
+            let phi = std::f64::consts::TAU * i as f64 / ring as f64;
+            // The same material point at the cut, as each side was scanned, picked by hand
+            // with a 0.3 mm error.
+            let mut picked = |x: Vec3| x + Vec3::from_fn(|_, _| rng.random_range(-3e-4..3e-4));
+            let a = picked(distort(k, truth(cut, phi), cut));
+            let b = picked(distort(k + 1, truth(cut, phi), cut));
+            csv += &format!("{},{},{},{},{},{}\n", a.x, a.y, a.z, b.x, b.y, b.z);
+        }
+        std::fs::write(dir.join(format!("pairs/{k}.csv")), csv).unwrap();
+        toml += &format!(
+            "[[correspondence]]\na = \"pipe{k}\"\nb = \"pipe{}\"\npairs = \"pairs/{k}.csv\"\n\n",
+            k + 1
+        );
+    }
+    std::fs::write(dir.join("project.toml"), toml).unwrap();
+    Project::load(dir.join("project.toml")).unwrap()
+}
+
+#[test]
+fn a_pipe_in_three_short_pieces_restores_the_same_in_any_units_origin_and_orientation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let project = pipe(tmp.path(), 3000, 0.004, 12);
+    let clouds = read_clouds(&project).unwrap();
+    let fall = assert_invariant(&project, &clouds);
+    assert!(fall >= 0.9, "eps_reg fell by {:.1} %", 100.0 * fall);
+}
