@@ -139,7 +139,7 @@ pub fn check_set(pairs: &[(Vec3, Vec3)], a: &CloudIndex, b: &CloudIndex) -> SetC
         let mut any = false;
         for (side, x, cloud) in [("a", xa, a), ("b", xb, b)] {
             let distance = cloud.distance(x);
-            if !(distance <= cloud.threshold) {
+            if distance.is_nan() || distance > cloud.threshold {
                 far.push(FarPair {
                     row,
                     side: side.into(),
