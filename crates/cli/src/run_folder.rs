@@ -46,12 +46,21 @@ fn sync_tree(dir: &Path) -> std::io::Result<()> {
 
 impl RunFolder {
     /// Starts writing the run folder `target`: creates its parent if needed and the temporary
-    /// sibling, which proves the place writable before any work. An existing `target` that is
-    /// not a folder is refused.
-    pub(crate) fn create(target: &Path) -> anyhow::Result<RunFolder> {
+    /// sibling, which proves the place writable before any work. An existing `target` is
+    /// replaced at the end only when it is empty or an earlier run of the same kind, one that
+    /// holds the file `marker` (`report.json`, `project.toml`); anything else is refused here.
+    pub(crate) fn create(target: &Path, marker: &str) -> anyhow::Result<RunFolder> {
         if target.exists() && !target.is_dir() {
             bail!(
                 "{}: exists and is not a folder; choose another output folder",
+                target.display()
+            );
+        }
+        let empty = std::fs::read_dir(target).map_or(true, |mut d| d.next().is_none());
+        if target.is_dir() && !empty && !target.join(marker).is_file() {
+            bail!(
+                "{}: exists and is not an earlier ffdkit run (it has no {marker}), so it is not \
+                 replaced; choose a new or empty folder",
                 target.display()
             );
         }
@@ -120,7 +129,7 @@ mod tests {
         std::fs::create_dir(&target).unwrap();
         std::fs::write(target.join("report.json"), b"old").unwrap();
         {
-            let run = RunFolder::create(&target).unwrap();
+            let run = RunFolder::create(&target, "report.json").unwrap();
             std::fs::write(run.path().join("report.json"), b"new").unwrap();
         }
         assert_eq!(std::fs::read(target.join("report.json")).unwrap(), b"old");
@@ -133,7 +142,8 @@ mod tests {
         let target = dir.path().join("run");
         std::fs::create_dir_all(target.join("components")).unwrap();
         std::fs::write(target.join("components/stale.ply"), b"old").unwrap();
-        let run = RunFolder::create(&target).unwrap();
+        std::fs::write(target.join("report.json"), b"old").unwrap();
+        let run = RunFolder::create(&target, "report.json").unwrap();
         std::fs::create_dir(run.path().join("components")).unwrap();
         std::fs::write(run.path().join("components/a.ply"), b"new").unwrap();
         assert_eq!(run.commit().unwrap(), target);
@@ -150,6 +160,19 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("run");
         std::fs::write(&target, b"x").unwrap();
-        assert!(RunFolder::create(&target).is_err());
+        assert!(RunFolder::create(&target, "report.json").is_err());
+    }
+
+    #[test]
+    fn a_folder_that_is_not_an_earlier_run_is_not_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("photos");
+        std::fs::create_dir(&target).unwrap();
+        std::fs::write(target.join("holiday.jpg"), b"x").unwrap();
+        let e = RunFolder::create(&target, "report.json").unwrap_err();
+        assert!(e.to_string().contains("not an earlier ffdkit run"), "{e}");
+        let empty = dir.path().join("empty");
+        std::fs::create_dir(&empty).unwrap();
+        RunFolder::create(&empty, "report.json").unwrap();
     }
 }

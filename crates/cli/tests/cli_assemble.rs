@@ -301,6 +301,7 @@ fn no_report_skips_it_and_a_rerun_replaces_the_run_folder_whole() {
     let run = tmp.path().join("run");
     std::fs::create_dir_all(run.join("components")).unwrap();
     std::fs::write(run.join("components/stale.ply"), b"from an earlier run").unwrap();
+    std::fs::write(run.join("report.json"), b"{}").unwrap();
     let args = ["assemble", s(&project), "--out", s(&run), "--quiet"];
     let out = ffdkit(&[&args[..], &["--max-iterations", "3", "--no-report"]].concat());
     assert!(out.status.success(), "{}", stderr(&out));

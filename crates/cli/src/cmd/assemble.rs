@@ -158,7 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &project_inputs(&args.project, &project),
         &[Output::Dir(&args.out, "--out")],
     )?;
-    let folder = RunFolder::create(&args.out)?;
+    let folder = RunFolder::create(&args.out, "report.json")?;
     project.override_with(&Overrides {
         max_iterations: args.max_iterations,
         no_constraints: args.no_constraints,

@@ -8,7 +8,7 @@ use ffdkit_rsffd::flatten::{FlattenMode, flatten};
 
 use super::deform::deform_cloud;
 use super::fit::{FitArgs, fit_cloud, write_json};
-use crate::paths::refuse_input_as_output;
+use crate::paths::{Output, check_outputs};
 
 /// Arguments of `ffdkit flatten`.
 #[derive(clap::Args, Debug)]
@@ -31,10 +31,13 @@ pub struct Args {
 
 /// Fits, flattens and writes `args.out` (and `args.ruled_out`), reporting the length change.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    refuse_input_as_output(&args.out, &[&args.cloud], "--out")?;
-    if let Some(path) = &args.ruled_out {
-        refuse_input_as_output(path, &[&args.cloud], "--ruled-out")?;
-    }
+    let mut outputs = vec![Output::File(&args.out, "--out")];
+    outputs.extend(
+        args.ruled_out
+            .as_deref()
+            .map(|p| Output::File(p, "--ruled-out")),
+    );
+    check_outputs(&[&args.cloud], &outputs)?;
     let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
     let mode = if args.projection {
         FlattenMode::Projection

@@ -7,6 +7,8 @@ use std::path::PathBuf;
 
 use ffdkit_rsffd::synth::boat::{BoatOptions, synth_boat};
 
+use crate::run_folder::RunFolder;
+
 /// Arguments of `ffdkit synth`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -26,7 +28,8 @@ pub enum What {
 /// Arguments of `ffdkit synth boat`.
 #[derive(clap::Args, Debug)]
 pub struct BoatArgs {
-    /// Output directory (created).
+    /// Output folder, written as a whole (an earlier synthetic project there is replaced once
+    /// the new one is complete; any other non-empty folder is refused).
     #[arg(long)]
     pub out: PathBuf,
     /// Random seed.
@@ -59,6 +62,8 @@ pub struct BoatArgs {
 /// Generates and writes the data set.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let What::Boat(a) = args.what;
+    // Before the work: the folder must be new, empty or an earlier synthetic project.
+    let folder = RunFolder::create(&a.out, "project.toml")?;
     let boat = synth_boat(&BoatOptions {
         planks: a.planks,
         length: a.length,
@@ -69,7 +74,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         pair_noise: a.pair_noise,
         seed: a.seed,
     })?;
-    boat.write(&a.out)?;
+    boat.write(folder.path())?;
+    folder.commit()?;
     let pairs: usize = boat.correspondences.iter().map(|c| c.pairs.len()).sum();
     eprintln!(
         "ffdkit: wrote {} planks, {} correspondences ({} pairs) to {}",
