@@ -56,6 +56,34 @@ pub const ROLL_ITERATIONS: usize = 8;
 /// assert!((carry_rotation(&rest, &moved, ROLL_DAMPING) - q.matrix()).norm() < 1e-12);
 /// ```
 pub fn carry_rotation(rest: &[Vec3], current: &[Vec3], damping: f64) -> Matrix3<f64> {
+    carry(rest, current, damping, false).0
+}
+
+/// [`carry_rotation`] and its exact derivatives `∂R/∂q_{i,k}` with respect to each coordinate
+/// `k` of each current point `q_i` (column `3 i + k`), carried through every damped step:
+///
+/// ```text
+/// ∂H/∂q_{i,k} = e_k (p_i − p̄)ᵀ,   ∂μ = ρ ⟨H, ∂H⟩ / ‖H‖_F,   ∂M_k = ∂H + μ ∂R_k + ∂μ R_k
+/// R = polar(M),  S = Rᵀ M (symmetric):  ∂R = R [ω]×,  ω = (tr(S) I − S)⁻¹ vee(Rᵀ ∂M − ∂Mᵀ R)
+/// ```
+///
+/// (the last from `Rᵀ ∂M − ∂Mᵀ R = [ω]× S + S [ω]× = [(tr(S) I − S) ω]×`).
+pub fn carry_rotation_derivative(
+    rest: &[Vec3],
+    current: &[Vec3],
+    damping: f64,
+) -> (Matrix3<f64>, Vec<Matrix3<f64>>) {
+    carry(rest, current, damping, true)
+}
+
+/// The damped iteration of the module documentation; with `derivative`, also `∂R/∂q_{i,k}`
+/// (column `3 i + k`), else an empty list.
+fn carry(
+    rest: &[Vec3],
+    current: &[Vec3],
+    damping: f64,
+    derivative: bool,
+) -> (Matrix3<f64>, Vec<Matrix3<f64>>) {
     debug_assert_eq!(rest.len(), current.len());
     let n = rest.len() as f64;
     let p_bar = rest.iter().sum::<Vec3>() / n;
@@ -65,18 +93,57 @@ pub fn carry_rotation(rest: &[Vec3], current: &[Vec3], damping: f64) -> Matrix3<
         .zip(current)
         .map(|(p, q)| (q - q_bar) * (p - p_bar).transpose())
         .sum::<Matrix3<f64>>();
-    let mu = damping * h.norm();
+    let columns = if derivative { 3 * rest.len() } else { 0 };
     let mut r = Matrix3::identity();
-    if h.norm() == 0.0 {
-        return r;
+    let mut dr = vec![Matrix3::zeros(); columns];
+    let h_norm = h.norm();
+    if h_norm == 0.0 {
+        return (r, dr);
     }
+    // ∂H/∂q_{i,k} = e_k (p_i − p̄)ᵀ (the centroid's share sums to zero).
+    let dh: Vec<Matrix3<f64>> = (0..columns)
+        .map(|c| {
+            let mut m = Matrix3::zeros();
+            m.set_row(c % 3, &(rest[c / 3] - p_bar).transpose());
+            m
+        })
+        .collect();
+    let mu = damping * h_norm;
     if mu == 0.0 {
-        return polar_rotation(&h);
+        r = polar_rotation(&h);
+        polar_derivative(&r, &h, &dh, &mut dr);
+        return (r, dr);
     }
+    let dmu: Vec<f64> = dh.iter().map(|d| damping * h.dot(d) / h_norm).collect();
+    let mut dm = vec![Matrix3::zeros(); columns];
     for _ in 0..ROLL_ITERATIONS {
-        r = polar_rotation(&(h + r * mu));
+        let m = h + r * mu;
+        for (c, d) in dm.iter_mut().enumerate() {
+            *d = dh[c] + dr[c] * mu + r * dmu[c];
+        }
+        r = polar_rotation(&m);
+        polar_derivative(&r, &m, &dm, &mut dr);
     }
-    r
+    (r, dr)
+}
+
+/// The derivatives `∂R` of `R = polar(m)` along each of `dm` (formula at
+/// [`carry_rotation_derivative`]), written to `dr`.
+fn polar_derivative(r: &Matrix3<f64>, m: &Matrix3<f64>, dm: &[Matrix3<f64>], dr: &mut [Matrix3<f64>]) {
+    if dm.is_empty() {
+        return;
+    }
+    let s = r.tr_mul(m);
+    let Some(k) = (Matrix3::identity() * s.trace() - s).try_inverse() else {
+        // Two vanishing singular values: the rotation is undetermined (no finite derivative).
+        dr.iter_mut().for_each(|d| *d = Matrix3::zeros());
+        return;
+    };
+    for (d, dmc) in dr.iter_mut().zip(dm) {
+        let a = r.tr_mul(dmc) - dmc.tr_mul(r);
+        let omega = k * Vec3::new(a[(2, 1)], a[(0, 2)], a[(1, 0)]);
+        *d = r * omega.cross_matrix();
+    }
 }
 
 /// The rotation factor of `m` (the proper rotation maximising `tr(Rᵀ m)`), by SVD with the
@@ -172,6 +239,38 @@ mod tests {
         assert!(left > 0.05 && left < 0.08, "{left}");
         // Straight: no roll at all.
         assert!(recovered_roll(&sagitta(0.0), 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_derivative_matches_central_differences() {
+        // A bent polygon moved non-rigidly, damped (the run's setting) and plain Kabsch.
+        let p = bent_plank();
+        let q: Vec<Vec3> = p
+            .iter()
+            .enumerate()
+            .map(|(i, x)| {
+                let t = i as f64;
+                Rotation3::from_euler_angles(0.3, -0.2, 0.5) * x
+                    + Vec3::new(0.1 * t, -0.05 * t * t, 0.2 * (t - 1.5).abs())
+            })
+            .collect();
+        for damping in [ROLL_DAMPING, 1e-2, 0.0] {
+            let (r, dr) = carry_rotation_derivative(&p, &q, damping);
+            assert!((r - carry_rotation(&p, &q, damping)).norm() == 0.0);
+            assert_eq!(dr.len(), 12);
+            let h = 1e-6;
+            let mut largest: f64 = 0.0;
+            for (c, d) in dr.iter().enumerate() {
+                let (mut qp, mut qm) = (q.clone(), q.clone());
+                qp[c / 3][c % 3] += h;
+                qm[c / 3][c % 3] -= h;
+                let fd = (carry_rotation(&p, &qp, damping) - carry_rotation(&p, &qm, damping))
+                    / (2.0 * h);
+                assert!((fd - d).norm() <= 1e-7, "damping {damping} column {c}: {}", (fd - d).norm());
+                largest = largest.max(d.norm());
+            }
+            assert!(largest > 0.05, "the rotation must depend on the points ({largest})");
+        }
     }
 
     proptest! {

@@ -14,8 +14,10 @@
 //! ε_cons = w_tel f_tel + w_uel f_uel + w_bnd f_bnd                                 (Eq. 18–21)
 //! ```
 //! with `ς_a(x) = 1/(1 + e^(−ax))`; `f_tel` may have its own steepness `a_tel`
-//! ([`ConstraintParams::total_a`], an ffdkit extension). Each sigmoid term is one residual `sqrt(w ς_a(Δ − th))`, so
-//! the sum of squared residuals is `ε_cons` (DESIGN.md, "Constraints").
+//! ([`ConstraintParams::total_a`], an ffdkit extension). Each sigmoid term is one least-squares
+//! residual, its constant floor `ς_a(−th)` left out and `|Δ|` rounded off at zero, so that the
+//! sum of squared residuals plus the floor is `ε_cons` with smoothed deviations
+//! ([`TimberConstraints::residuals`]); [`TimberConstraints::jacobian`] is its exact derivative.
 //!
 //! Bending: Eq. 17 writes `(L_j)ᵀ L_{j+1}`. With `L`'s rows being the basis vectors (Eq. 6), the
 //! rotation of Eq. 16 about frame `j`'s own axes is `L_j L_{j+1}ᵀ` (entry `(a, b) = l_{j,a}·l_{j+1,b}`)
@@ -27,18 +29,18 @@
 //! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (`shared/seeds/000_*.txt`).
 
 use ffdkit_geom::Vec3;
-use nalgebra::Matrix3;
+use nalgebra::{DMatrix, Matrix3};
 
 use crate::RsffdError;
+use crate::euler::{euler_321, euler_derivative, wrap_angle};
 
 /// A discrete directrix point `c_j` and its frame `L_j`, whose ROWS are `l1` (tangent), `l2`
 /// (generator), `l3 = l1 × l2` [RS-FFD, Eq. 6].
 pub type FramePoint = (Vec3, Matrix3<f64>);
 
-/// Number of state entries per discrete point in [`TimberConstraints::jacobian`]'s columns: the
-/// point `c_j` (3) then the frame `L_j` row-major (9). Column `12 j + k` is `c_j[k]` for `k < 3`
-/// and `L_j[(k − 3) / 3][(k − 3) % 3]` otherwise.
-pub const STATE_PER_POINT: usize = 12;
+/// Smoothing of the deviations' kink at zero, as a fraction of each threshold (see
+/// [`TimberConstraints::residuals`]).
+pub const KINK_FRACTION: f64 = 0.02;
 
 /// The weights `w_tel, w_uel, w_bnd` of Eq. 18 (dimensionless; Table 1: all 1). In a project file:
 /// `weights = { total = 1.0, uniform = 1.0, bending = 1.0 }`.
@@ -138,57 +140,6 @@ pub fn sigmoid(a: f64, x: f64) -> f64 {
     }
 }
 
-/// The residual `sqrt(w · ς_a(x))` and its derivative `d/dx = sqrt(w) · a · sqrt(ς)(1 − ς) / 2`,
-/// finite for every finite or infinite `a·x` (`sqrt(ς)` is formed directly, so it does not
-/// underflow before `ς` does).
-pub fn sigmoid_residual(w: f64, a: f64, x: f64) -> (f64, f64) {
-    let z = a * x;
-    let sqrt_sig = if z >= 0.0 {
-        1.0 / (1.0 + (-z).exp()).sqrt()
-    } else {
-        (0.5 * z).exp() / (1.0 + z.exp()).sqrt()
-    };
-    let one_minus = sigmoid(a, -x);
-    let sw = w.sqrt();
-    (sw * sqrt_sig, sw * a * sqrt_sig * one_minus / 2.0)
-}
-
-/// The 3-2-1 Euler angles `[θ1, θ2, θ3]` of a rotation `m = R_3(θ3) R_2(θ2) R_1(θ1)`, where
-/// `R_k(θ)` turns by `θ` about the `k`-th coordinate axis [RS-FFD, Eq. 16]:
-/// ```text
-/// θ1 = atan2(m21, m22) ∈ (−π, π]     θ2 = −asin(m20) ∈ [−π/2, π/2]     θ3 = atan2(m10, m00) ∈ (−π, π]
-/// ```
-pub fn euler_321(m: &Matrix3<f64>) -> [f64; 3] {
-    [
-        m[(2, 1)].atan2(m[(2, 2)]),
-        -m[(2, 0)].clamp(-1.0, 1.0).asin(),
-        m[(1, 0)].atan2(m[(0, 0)]),
-    ]
-}
-
-/// The rotation `R_3(θ3) R_2(θ2) R_1(θ1)` of the angles `[θ1, θ2, θ3]` (inverse of [`euler_321`]
-/// for `θ2 ∈ (−π/2, π/2)`).
-pub fn rotation_321(theta: [f64; 3]) -> Matrix3<f64> {
-    let (s1, c1) = theta[0].sin_cos();
-    let (s2, c2) = theta[1].sin_cos();
-    let (s3, c3) = theta[2].sin_cos();
-    let r1 = Matrix3::new(1.0, 0.0, 0.0, 0.0, c1, -s1, 0.0, s1, c1);
-    let r2 = Matrix3::new(c2, 0.0, s2, 0.0, 1.0, 0.0, -s2, 0.0, c2);
-    let r3 = Matrix3::new(c3, -s3, 0.0, s3, c3, 0.0, 0.0, 0.0, 1.0);
-    r3 * r2 * r1
-}
-
-/// `x` wrapped to `(−π, π]`.
-fn wrap_angle(x: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    let w = x - tau * (x / tau).round();
-    if w <= -std::f64::consts::PI {
-        w + tau
-    } else {
-        w
-    }
-}
-
 /// The deviations of a current state from the rest state: `Δξ`, `Δζ_j` (`n_d − 1`) and
 /// `Δθ_{j,l}` (`n_d − 1` triples, `l = 1, 2, 3`).
 #[derive(Debug, Clone, PartialEq)]
@@ -211,8 +162,8 @@ pub struct ConstraintSummary {
     pub f_uel: f64,
     /// `f_bnd` (Eq. 21), unweighted.
     pub f_bnd: f64,
-    /// `ε_cons = w_tel f_tel + w_uel f_uel + w_bnd f_bnd` (Eq. 18), the sum of the squared
-    /// residuals.
+    /// `ε_cons = w_tel f_tel + w_uel f_uel + w_bnd f_bnd` (Eq. 18) of the literal deviations
+    /// (the residuals' `Σ r² + floor` is the same with the smoothed `|Δ|_ε`).
     pub cost: f64,
     /// Largest `Δξ`.
     pub max_total: f64,
@@ -282,9 +233,10 @@ fn relative_rotation(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {
 /// let s = tc.summary(&stretched, &p);
 /// assert_eq!(s.total_violations, 1);
 /// assert!((s.f_tel - sigmoid(p.sigmoid_a, 0.01 - p.total_threshold)).abs() < 1e-9);
+/// // Σ r² + floor is ε_cons, up to the rounding of |Δ| at zero.
 /// let mut r = vec![0.0; tc.num_residuals()];
-/// tc.residuals(&stretched, &p, &mut r);
-/// assert!((r.iter().map(|v| v * v).sum::<f64>() - s.cost).abs() < 1e-12);
+/// let floor = tc.residuals(&stretched, &p, &mut r);
+/// assert!((r.iter().map(|v| v * v).sum::<f64>() + floor - s.cost).abs() < 1e-3 * s.cost);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimberConstraints {
@@ -390,174 +342,133 @@ impl TimberConstraints {
         }
     }
 
-    /// Writes the `1 + 4 (n_d − 1)` residuals `sqrt(w ς_a(Δ − th))` of `current` into `out`.
+    /// The `1 + 4 (n_d − 1)` residuals of `current`, written to `out`, and the constant floor
+    /// they leave out, so that `Σ r² + floor` is `ε_cons` of Eq. 18 with smoothed deviations:
+    ///
+    /// ```text
+    /// q = |Δ|_ε = sqrt(Δ² + ε²) − ε,   ε = KINK_FRACTION · th
+    /// r = sqrt(w (ς_a(q − th) − ς_a(−th))) = sqrt(w ς_a(q − th) ς_a(th) (1 − e^(−a q)))
+    /// floor = Σ_terms w ς_a(−th)
+    /// ```
+    ///
+    /// with `a = a_tel` ([`ConstraintParams::total_a`]) for the total term, `sigmoid_a`
+    /// otherwise. Two departures from the literal `sqrt(w ς_a(Δ − th))`, neither of which moves
+    /// the minimiser beyond the smoothing:
+    /// - **The constant floor `ς_a(−th)` is left out of the residual.** It is large (0.38 for the
+    ///   total term at Table 1's `a·th = 0.5`), so the literal residuals are far from zero where
+    ///   the constraints hold; Gauss–Newton drops the `r ∇²r` curvature of such large residuals
+    ///   and crawled (9 433 iterations on a 6-plank boat). Without the floor the residual is about
+    ///   `sqrt(w ς' q)`, linear in `|Δ|` near zero, which Gauss–Newton models exactly.
+    /// - **The kink of `|Δ|` at zero is rounded off.** The scanned state has every `Δ = 0`
+    ///   exactly, where `|Δ|` has no derivative: a Gauss–Newton model sees no cost in any
+    ///   non-rigid move, proposes one, and every such step is rejected by the first-order rise of
+    ///   `|Δ|`, so the solver stalls at the start (found on a two-plank test). `|Δ|_ε` rises
+    ///   quadratically within `ε` of zero and is `|Δ| − ε` to within `ε²/(2|Δ|)` beyond.
     ///
     /// # Panics
     /// If `current` or `out` has the wrong length (bugs in the caller).
-    pub fn residuals(&self, current: &[FramePoint], params: &ConstraintParams, out: &mut [f64]) {
+    pub fn residuals(
+        &self,
+        current: &[FramePoint],
+        params: &ConstraintParams,
+        out: &mut [f64],
+    ) -> f64 {
         assert_eq!(
             out.len(),
             self.num_residuals(),
             "residual slice has the wrong length"
         );
-        let dev = self.deviations(current, params.uniform_form);
-        let (a, w) = (params.sigmoid_a, &params.weights);
-        out[0] = sigmoid_residual(
-            w.total,
-            params.total_a(),
-            dev.total - params.total_threshold,
-        )
-        .0;
-        let n = self.rest_fractions.len();
-        for (o, d) in out[1..=n].iter_mut().zip(&dev.uniform) {
-            *o = sigmoid_residual(w.uniform, a, d - params.uniform_threshold).0;
-        }
-        for (o, d) in out[1 + n..].iter_mut().zip(dev.bending.iter().flatten()) {
-            *o = sigmoid_residual(w.bending, a, d - params.bending_threshold).0;
-        }
+        let mut floor = 0.0;
+        self.terms(current, params, |i, t| {
+            out[i] = t.value;
+            floor += t.floor;
+        });
+        floor
     }
 
-    /// The Jacobian of [`TimberConstraints::residuals`] with respect to the state: `rows` (one per
-    /// residual, cleared first) receive `(column, ∂r/∂state)` with columns as in
-    /// [`STATE_PER_POINT`]. A `|·|` at exactly zero has derivative 0.
+    /// The derivatives of [`TimberConstraints::residuals`] along state tangents: column `k` of
+    /// `out` (`num_residuals × tangents.len()`, overwritten) is `Σ_s ∂r/∂state_s · t_k[s]` for
+    /// the tangent `t_k = tangents[k]` (per discrete point `(∂c_j, ∂L_j)`). Unit tangents give
+    /// the Jacobian with respect to the points and frames themselves; a parameterisation's
+    /// derivatives ([`crate::derivative::ModelDerivative::discrete_frames`]) give the chain rule:
     ///
-    /// The elasticity rows depend on the points only (the uniform rows on all of them, through
-    /// `ξ`); each bending row on the frames `L_j`, `L_{j+1}` only.
+    /// ```text
+    /// ∂r/∂Δ                     from the residual's formula (0 at Δ = 0, the kink of |Δ|_ε's root)
+    /// ∂ξ = Σ_j u_j · (∂c_{j+1} − ∂c_j),   ∂s_j = u_j · (∂c_{j+1} − ∂c_j)     [Eq. 14]
+    /// ∂Δξ = ∂ξ / ξ̃,   ∂ζ_j = ∂s_j/ξ − s_j ∂ξ/ξ²  (relative form: ∂Δζ_j = ∂ζ_j / ζ̃_j)   [Eq. 15]
+    /// ∂M = ∂L_j L_{j+1}ᵀ + L_j ∂L_{j+1}ᵀ,   ∂Δθ_{j,l} = Σ_ab ∂θ_l/∂M_ab ∂M_ab     [Eq. 16–17]
+    /// ```
     ///
     /// # Panics
-    /// If `current` or `rows` has the wrong length (bugs in the caller).
+    /// If `current`, a tangent or `out` has the wrong shape (bugs in the caller).
     pub fn jacobian(
         &self,
         current: &[FramePoint],
         params: &ConstraintParams,
-        rows: &mut [Vec<(usize, f64)>],
+        tangents: &[Vec<FramePoint>],
+        out: &mut DMatrix<f64>,
     ) {
         assert_eq!(
-            rows.len(),
-            self.num_residuals(),
-            "row slice has the wrong length"
+            out.shape(),
+            (self.num_residuals(), tangents.len()),
+            "one row per residual, one column per tangent"
         );
-        rows.iter_mut().for_each(Vec::clear);
-        let (total, uniform, bending) = self.signed(current, params.uniform_form);
+        let mut slope = vec![0.0; self.num_residuals()];
+        self.terms(current, params, |i, t| slope[i] = t.slope);
         let (e, s, xi) = segments(current);
-        let (a, w) = (params.sigmoid_a, &params.weights);
         let n = s.len();
         let units: Vec<Vec3> = e.iter().zip(&s).map(|(ej, sj)| ej / *sj).collect();
-        // dξ/dc_j = u_{j−1} − u_j (terms that exist).
-        let dxi: Vec<Vec3> = (0..=n)
-            .map(|j| {
-                let before = if j > 0 { units[j - 1] } else { Vec3::zeros() };
-                let after = if j < n { units[j] } else { Vec3::zeros() };
-                before - after
-            })
+        let rotations: Vec<Matrix3<f64>> = current
+            .windows(2)
+            .map(|w| relative_rotation(&w[0].1, &w[1].1))
             .collect();
-        let push_point = |row: &mut Vec<(usize, f64)>, j: usize, g: Vec3| {
-            row.extend((0..3).map(|k| (STATE_PER_POINT * j + k, g[k])));
-        };
-
-        // Total: r = ρ(|ξ/ξ̃ − 1| − ξ_th), d/dc_j = ρ' sgn / ξ̃ · dξ/dc_j.
-        let dr = sigmoid_residual(
-            w.total,
-            params.total_a(),
-            total.abs() - params.total_threshold,
-        )
-        .1;
-        let coef = dr * sign(total) / self.rest_length;
-        for (j, g) in dxi.iter().enumerate() {
-            push_point(&mut rows[0], j, g * coef);
-        }
-
-        // Uniform: ζ_j = s_j / ξ, dζ_j/dc = (ds_j/dc)/ξ − s_j/ξ² dξ/dc; relative divides by ζ̃_j.
-        for j in 0..n {
-            let dr = sigmoid_residual(w.uniform, a, uniform[j].abs() - params.uniform_threshold).1;
-            let scale = match params.uniform_form {
-                UniformForm::Relative => 1.0 / self.rest_fractions[j],
-                UniformForm::Absolute => 1.0,
-            };
-            let coef = dr * sign(uniform[j]) * scale;
-            let row = &mut rows[1 + j];
-            for (i, g) in dxi.iter().enumerate() {
-                let mut d = -s[j] / (xi * xi) * g;
-                if i == j {
-                    d -= units[j] / xi;
-                } else if i == j + 1 {
-                    d += units[j] / xi;
-                }
-                push_point(row, i, d * coef);
+        for (k, t) in tangents.iter().enumerate() {
+            assert_eq!(t.len(), n + 1, "one tangent entry per discrete point");
+            let mut col = out.column_mut(k);
+            let ds: Vec<f64> = (0..n).map(|j| units[j].dot(&(t[j + 1].0 - t[j].0))).collect();
+            let dxi: f64 = ds.iter().sum();
+            col[0] = slope[0] * dxi / self.rest_length;
+            for j in 0..n {
+                let dzeta = ds[j] / xi - s[j] * dxi / (xi * xi);
+                let scale = match params.uniform_form {
+                    UniformForm::Relative => 1.0 / self.rest_fractions[j],
+                    UniformForm::Absolute => 1.0,
+                };
+                col[1 + j] = slope[1 + j] * dzeta * scale;
             }
-        }
-
-        // Bending: θ(M), M = L_j L_{j+1}ᵀ, M_ab = Σ_c L_j[a][c] L_{j+1}[b][c].
-        for j in 0..n {
-            let (lj, lk) = (&current[j].1, &current[j + 1].1);
-            let m = relative_rotation(lj, lk);
-            for l in 0..3 {
-                let dr =
-                    sigmoid_residual(w.bending, a, bending[j][l].abs() - params.bending_threshold)
-                        .1;
-                let coef = dr * sign(bending[j][l]);
-                let row = &mut rows[1 + n + 3 * j + l];
-                for ((ra, rb), dm) in euler_gradient(&m, l) {
-                    for c in 0..3 {
-                        row.push((
-                            STATE_PER_POINT * j + 3 + 3 * ra + c,
-                            coef * dm * lk[(rb, c)],
-                        ));
-                        row.push((
-                            STATE_PER_POINT * (j + 1) + 3 + 3 * rb + c,
-                            coef * dm * lj[(ra, c)],
-                        ));
-                    }
+            for j in 0..n {
+                let (lj, lk) = (&current[j].1, &current[j + 1].1);
+                let dm = t[j].1 * lk.transpose() + lj * t[j + 1].1.transpose();
+                for l in 0..3 {
+                    let i = 1 + n + 3 * j + l;
+                    col[i] = slope[i] * euler_derivative(&rotations[j], &dm, l);
                 }
             }
         }
     }
 
-    /// The Jacobian of [`TimberConstraints::residuals`] with respect to the timber's parameters
-    /// (control points, twist angles), by the chain rule through the state:
-    /// ```text
-    /// ∂r_i/∂q_k = Σ_s ∂r_i/∂state_s · dstate[(s, k)]
-    /// ```
-    /// `dstate` is `12 n_d × p` (rows as in [`STATE_PER_POINT`], e.g. from differencing the
-    /// deformed discrete frames), `columns[k]` the global column of parameter `k`; `rows` (one per
-    /// residual, cleared first) receive `(columns[k], ∂r_i/∂q_k)` for the non-zero entries.
-    ///
-    /// # Panics
-    /// If the shapes disagree (bugs in the caller).
-    pub fn param_jacobian(
+    /// Calls `f(row, term)` for every residual row of `current` (layout in the type's
+    /// documentation).
+    fn terms(
         &self,
         current: &[FramePoint],
         params: &ConstraintParams,
-        dstate: &nalgebra::DMatrix<f64>,
-        columns: &[usize],
-        rows: &mut [Vec<(usize, f64)>],
+        mut f: impl FnMut(usize, Term),
     ) {
-        assert_eq!(
-            dstate.nrows(),
-            STATE_PER_POINT * self.num_points(),
-            "dstate must have 12 rows per point"
+        let (total, uniform, bending) = self.signed(current, params.uniform_form);
+        let (a, w) = (params.sigmoid_a, &params.weights);
+        f(
+            0,
+            Term::new(w.total, params.total_a(), params.total_threshold, total),
         );
-        assert_eq!(
-            dstate.ncols(),
-            columns.len(),
-            "one global column per parameter"
-        );
-        self.jacobian(current, params, rows);
-        let mut acc = vec![0.0; columns.len()];
-        for row in rows.iter_mut() {
-            acc.iter_mut().for_each(|v| *v = 0.0);
-            for &(s, v) in row.iter() {
-                for (a, d) in acc.iter_mut().zip(dstate.row(s).iter()) {
-                    *a += v * d;
-                }
-            }
-            row.clear();
-            row.extend(
-                columns
-                    .iter()
-                    .zip(&acc)
-                    .filter(|(_, v)| **v != 0.0)
-                    .map(|(&c, &v)| (c, v)),
+        let n = uniform.len();
+        for (j, d) in uniform.iter().enumerate() {
+            f(1 + j, Term::new(w.uniform, a, params.uniform_threshold, *d));
+        }
+        for (i, d) in bending.iter().flatten().enumerate() {
+            f(
+                1 + n + i,
+                Term::new(w.bending, a, params.bending_threshold, *d),
             );
         }
     }
@@ -596,36 +507,49 @@ impl TimberConstraints {
     }
 }
 
-/// `sgn(x)` with `sgn(0) = 0` (the subgradient the Jacobian uses at a kink).
-fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+/// One constraint term as a least-squares residual ([`TimberConstraints::residuals`]).
+#[derive(Debug, Clone, Copy)]
+struct Term {
+    /// `r = sqrt(w ς_a(q − th) ς_a(th) (1 − e^(−a q)))`.
+    value: f64,
+    /// `∂r/∂Δ`.
+    slope: f64,
+    /// `w ς_a(−th)`.
+    floor: f64,
 }
 
-/// The non-zero partial derivatives `((a, b), ∂θ_l/∂M_ab)` of angle `l` (0-based) of
-/// [`euler_321`].
-fn euler_gradient(m: &Matrix3<f64>, l: usize) -> Vec<((usize, usize), f64)> {
-    match l {
-        0 => {
-            let q = m[(2, 1)].powi(2) + m[(2, 2)].powi(2);
-            vec![((2, 1), m[(2, 2)] / q), ((2, 2), -m[(2, 1)] / q)]
-        }
-        1 => {
-            let c = 1.0 - m[(2, 0)].powi(2);
-            if c > 0.0 {
-                vec![((2, 0), -1.0 / c.sqrt())]
-            } else {
-                Vec::new()
-            }
-        }
-        _ => {
-            let q = m[(0, 0)].powi(2) + m[(1, 0)].powi(2);
-            vec![((1, 0), m[(0, 0)] / q), ((0, 0), -m[(1, 0)] / q)]
+impl Term {
+    /// The term of weight `w`, steepness `a` and threshold `th` at the signed deviation `delta`:
+    ///
+    /// ```text
+    /// G(q) = ς_a(q − th) ς_a(th) (1 − e^(−a q)),   r = sqrt(w G)
+    /// G'(q) = a ς_a(th) [ς_a(q − th) (1 − ς_a(q − th)) (1 − e^(−a q)) + ς_a(q − th) e^(−a q)]
+    /// ∂r/∂Δ = sqrt(w) G'(q) q'(Δ) / (2 sqrt(G)),   q' = Δ / sqrt(Δ² + ε²)
+    /// ```
+    ///
+    /// `r` behaves like `c |Δ|` at zero, so the slope there is the subgradient 0.
+    fn new(w: f64, a: f64, th: f64, delta: f64) -> Term {
+        let eps = KINK_FRACTION * th;
+        let (q, dq) = if eps > 0.0 {
+            let root = (delta * delta + eps * eps).sqrt();
+            (root - eps, delta / root)
+        } else {
+            (delta.abs(), delta.signum())
+        };
+        let sig = sigmoid(a, q - th);
+        let rise = -(-a * q).exp_m1();
+        let g = sig * sigmoid(a, th) * rise;
+        let value = (w * g).sqrt();
+        let slope = if g > 0.0 {
+            let dg = a * sigmoid(a, th) * sig * ((1.0 - sig) * rise + (-a * q).exp());
+            w.sqrt() * dg * dq / (2.0 * g.sqrt())
+        } else {
+            0.0
+        };
+        Term {
+            value,
+            slope,
+            floor: w * sigmoid(a, -th),
         }
     }
 }

@@ -152,6 +152,11 @@ impl<'a> DeformedModel<'a> {
         self.length
     }
 
+    /// The twist angles `α_i`, one per control point (radians).
+    pub fn twist_angles(&self) -> &[f64] {
+        &self.twist
+    }
+
     /// The scale factors `(1 + r1 m, 1 + r2 m, 1 + r3 m)` of Eq. 11, `m = ξ/ξ̃ − 1`.
     pub fn scale(&self) -> Vec3 {
         self.scale

@@ -12,6 +12,7 @@
 //! Deformation never re-projects.
 
 use ffdkit_geom::Vec3;
+use ffdkit_spline::Curve3;
 use nalgebra::Matrix3;
 use rayon::prelude::*;
 
@@ -45,6 +46,31 @@ impl EmbeddedPoint {
             d1 += q * self.dbasis[k];
         }
         (d, d1)
+    }
+
+    /// The directrix point `d(β)` itself (`(s, t, u) = 0`) with the basis of `curve` at `β`.
+    pub(crate) fn on_directrix(curve: &Curve3, beta: f64) -> EmbeddedPoint {
+        let (first, ders) = curve.knots().basis_derivs(beta, 1);
+        let mut e = EmbeddedPoint {
+            beta,
+            local: Vec3::zeros(),
+            first,
+            basis: [0.0; ORDER],
+            dbasis: [0.0; ORDER],
+        };
+        e.basis[..ders[0].len()].copy_from_slice(&ders[0]);
+        e.dbasis[..ders[1].len()].copy_from_slice(&ders[1]);
+        e
+    }
+
+    /// `(N_i(β_c), N_i'(β_c))` of control point `i` (zero outside the point's `p + 1` non-zero
+    /// basis functions; `order = p + 1`).
+    #[inline]
+    pub(crate) fn basis_of(&self, i: usize, order: usize) -> (f64, f64) {
+        match i.checked_sub(self.first) {
+            Some(k) if k < order => (self.basis[k], self.dbasis[k]),
+            _ => (0.0, 0.0),
+        }
     }
 
     /// The rest frame `L(β_c)` of this point in `ruled`.
@@ -95,17 +121,7 @@ impl Embedding {
 /// ```
 pub fn embed_point(ruled: &RuledSurface, x: &Vec3) -> EmbeddedPoint {
     let curve = ruled.directrix();
-    let beta = curve.project(x).t;
-    let (first, ders) = curve.knots().basis_derivs(beta, 1);
-    let mut e = EmbeddedPoint {
-        beta,
-        local: Vec3::zeros(),
-        first,
-        basis: [0.0; ORDER],
-        dbasis: [0.0; ORDER],
-    };
-    e.basis[..ders[0].len()].copy_from_slice(&ders[0]);
-    e.dbasis[..ders[1].len()].copy_from_slice(&ders[1]);
+    let mut e = EmbeddedPoint::on_directrix(curve, curve.project(x).t);
     let (d, d1) = e.directrix(curve.control_points(), curve.degree() + 1);
     e.local = frame_from(&d1, &ruled.generator()) * (x - d);
     e

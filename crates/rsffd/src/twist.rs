@@ -73,6 +73,47 @@ pub fn twist_angle(
     }
 }
 
+/// The gradient of [`twist_angle`]: `(α, g, ∂α/∂α_i)` with `g_i` the share of control point `i`
+/// in `∂α/∂at`, so that `∂α/∂at = Σ_i g_i` and `∂α/∂p_i = −g_i` [Eq. 8]:
+///
+/// ```text
+/// w_i = 1/d_i,  ∂w_i/∂at = −(at − p_i)/d_i³
+/// Normalised: α = Σ α_i w_i / W,  W = Σ w_j:        ∂α/∂w_i = (α_i − α)/W,          ∂α/∂α_i = w_i/W
+/// Paper:      α = Σ α_i w_i / √E, E = Σ w_j²:       ∂α/∂w_i = (α_i − α w_i/√E)/√E,  ∂α/∂α_i = w_i/√E
+/// ```
+///
+/// On a control point (`d_i = 0`, as at the clamped ends, where the directrix follows that
+/// control point) `α = α_i`: `∂α/∂α_i = 1` and no positional derivative.
+pub fn twist_angle_gradient(
+    at: &Vec3,
+    control_points: &[Vec3],
+    angles: &[f64],
+    weights: TwistWeights,
+) -> (f64, Vec<Vec3>, Vec<f64>) {
+    let n = control_points.len();
+    let mut g = vec![Vec3::zeros(); n];
+    let mut da = vec![0.0; n];
+    if let Some(i) = control_points.iter().position(|p| at == p) {
+        da[i] = 1.0;
+        return (angles[i], g, da);
+    }
+    let alpha = twist_angle(at, control_points, angles, weights);
+    let w: Vec<f64> = control_points.iter().map(|p| 1.0 / (at - p).norm()).collect();
+    let norm = match weights {
+        TwistWeights::Normalised => w.iter().sum::<f64>(),
+        TwistWeights::Paper => w.iter().map(|v| v * v).sum::<f64>().sqrt(),
+    };
+    for i in 0..n {
+        let dw = match weights {
+            TwistWeights::Normalised => (angles[i] - alpha) / norm,
+            TwistWeights::Paper => (angles[i] - alpha * w[i] / norm) / norm,
+        };
+        g[i] = (at - control_points[i]) * (-dw * w[i].powi(3));
+        da[i] = w[i] / norm;
+    }
+    (alpha, g, da)
+}
+
 /// The frame `frame` (rows `l1, l2, l3`) twisted by `alpha` radians right-handed about `l1`
 /// [Eq. 10]: rows `l1, cos α l2 + sin α l3, cos α l3 − sin α l2`.
 pub fn twist_frame(frame: &Matrix3<f64>, alpha: f64) -> Matrix3<f64> {
@@ -148,6 +189,49 @@ mod tests {
             assert_relative_eq!(near, -0.2, epsilon = 1e-8);
             assert_eq!(twist_angle(&c[1], &c, &angles, w), -0.2);
         }
+    }
+
+    #[test]
+    fn the_gradient_matches_central_differences() {
+        let c = ctrl();
+        let angles = [0.1, -0.2, 0.3, 0.05];
+        let at = Vec3::new(1.3, 0.1, -0.4);
+        let h = 1e-6;
+        for w in [TwistWeights::Normalised, TwistWeights::Paper] {
+            let (alpha, g, da) = twist_angle_gradient(&at, &c, &angles, w);
+            assert_eq!(alpha, twist_angle(&at, &c, &angles, w));
+            let grad_at: Vec3 = g.iter().sum();
+            for k in 0..3 {
+                let mut e = Vec3::zeros();
+                e[k] = h;
+                let fd = (twist_angle(&(at + e), &c, &angles, w)
+                    - twist_angle(&(at - e), &c, &angles, w))
+                    / (2.0 * h);
+                assert_relative_eq!(grad_at[k], fd, epsilon = 1e-8);
+                for i in 0..4 {
+                    let (mut cp, mut cm) = (c.clone(), c.clone());
+                    cp[i][k] += h;
+                    cm[i][k] -= h;
+                    let fd = (twist_angle(&at, &cp, &angles, w) - twist_angle(&at, &cm, &angles, w))
+                        / (2.0 * h);
+                    assert_relative_eq!(-g[i][k], fd, epsilon = 1e-8);
+                }
+            }
+            for i in 0..4 {
+                let (mut ap, mut am) = (angles, angles);
+                ap[i] += h;
+                am[i] -= h;
+                let fd =
+                    (twist_angle(&at, &c, &ap, w) - twist_angle(&at, &c, &am, w)) / (2.0 * h);
+                assert_relative_eq!(da[i], fd, epsilon = 1e-8);
+            }
+            assert!(grad_at.norm() > 0.01);
+        }
+        // On a control point: that point's angle, moved by it alone.
+        let (alpha, g, da) = twist_angle_gradient(&c[0], &c, &angles, TwistWeights::Normalised);
+        assert_eq!(alpha, 0.1);
+        assert_eq!(da, vec![1.0, 0.0, 0.0, 0.0]);
+        assert!(g.iter().all(|v| v.norm() == 0.0));
     }
 
     #[test]

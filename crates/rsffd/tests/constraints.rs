@@ -7,9 +7,9 @@ use approx::assert_relative_eq;
 use ffdkit_geom::Vec3;
 use ffdkit_rsffd::RsffdError;
 use ffdkit_rsffd::constraints::{
-    ConstraintParams, FramePoint, STATE_PER_POINT, TimberConstraints, UniformForm, euler_321,
-    rotation_321, sigmoid, sigmoid_residual,
+    ConstraintParams, FramePoint, KINK_FRACTION, TimberConstraints, UniformForm, sigmoid,
 };
+use ffdkit_rsffd::euler::{euler_321, rotation_321};
 use nalgebra::{Matrix3, Rotation3, Unit};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -47,13 +47,21 @@ fn rigid(state: &[FramePoint], rot: &Rotation3<f64>, shift: Vec3) -> Vec<FramePo
 }
 
 fn residuals(tc: &TimberConstraints, state: &[FramePoint], p: &ConstraintParams) -> Vec<f64> {
+    residuals_and_floor(tc, state, p).0
+}
+
+fn residuals_and_floor(
+    tc: &TimberConstraints,
+    state: &[FramePoint],
+    p: &ConstraintParams,
+) -> (Vec<f64>, f64) {
     let mut r = vec![0.0; tc.num_residuals()];
-    tc.residuals(state, p, &mut r);
-    r
+    let floor = tc.residuals(state, p, &mut r);
+    (r, floor)
 }
 
 #[test]
-fn rest_state_costs_the_sigmoid_at_minus_threshold() {
+fn rest_state_costs_the_floor_alone() {
     let rest = timber(20, 0.4, 0.2);
     let tc = TimberConstraints::new(&rest).unwrap();
     let p = ConstraintParams::default();
@@ -62,34 +70,60 @@ fn rest_state_costs_the_sigmoid_at_minus_threshold() {
     assert_eq!(dev.total, 0.0);
     assert!(dev.uniform.iter().all(|&d| d.abs() < 1e-14));
     assert!(dev.bending.iter().flatten().all(|&d| d < 1e-14));
-    let r = residuals(&tc, &rest, &p);
+    // Every residual vanishes; the floor is Σ w ς_a(−th), ε_cons of the rest state.
+    let (r, floor) = residuals_and_floor(&tc, &rest, &p);
+    assert!(r.iter().all(|v| v.abs() < 1e-5), "{r:?}");
     let a = p.sigmoid_a;
-    assert_relative_eq!(
-        r[0] * r[0],
-        sigmoid(a, -p.total_threshold),
-        max_relative = 1e-12
-    );
-    for &v in &r[1..20] {
-        assert_relative_eq!(
-            v * v,
-            sigmoid(a, -p.uniform_threshold),
-            max_relative = 1e-10
-        );
-    }
-    for &v in &r[20..] {
-        assert_relative_eq!(
-            v * v,
-            sigmoid(a, -p.bending_threshold),
-            max_relative = 1e-10
-        );
-    }
+    let expected = sigmoid(p.total_a(), -p.total_threshold)
+        + 19.0 * sigmoid(a, -p.uniform_threshold)
+        + 57.0 * sigmoid(a, -p.bending_threshold);
+    assert_relative_eq!(floor, expected, max_relative = 1e-14);
     let s = tc.summary(&rest, &p);
     assert!(!s.violated());
     assert_relative_eq!(
         s.cost,
-        r.iter().map(|v| v * v).sum::<f64>(),
-        max_relative = 1e-12
+        r.iter().map(|v| v * v).sum::<f64>() + floor,
+        max_relative = 1e-9
     );
+}
+
+#[test]
+fn squared_residuals_plus_floor_are_the_smoothed_cost() {
+    // Σ r² + floor = Σ w ς_a(|Δ|_ε − th) (Eq. 18 with |Δ|_ε = sqrt(Δ² + ε²) − ε), for states on
+    // both sides of the thresholds, against the deviations summed here.
+    let rest = timber(10, 0.4, 0.2);
+    let tc = TimberConstraints::new(&rest).unwrap();
+    let p = ConstraintParams::default();
+    let smooth = |d: f64, th: f64| {
+        let eps = KINK_FRACTION * th;
+        (d * d + eps * eps).sqrt() - eps
+    };
+    for (bend, twist, stretch) in [(0.42, 0.21, 1.001), (0.6, 0.5, 1.03), (0.4, 0.2, 0.99)] {
+        let state: Vec<FramePoint> = timber(10, bend, twist)
+            .iter()
+            .map(|(c, l)| (c * stretch, *l))
+            .collect();
+        let dev = tc.deviations(&state, p.uniform_form);
+        let w = &p.weights;
+        let mut expected = w.total
+            * sigmoid(
+                p.total_a(),
+                smooth(dev.total, p.total_threshold) - p.total_threshold,
+            );
+        for d in &dev.uniform {
+            expected +=
+                w.uniform * sigmoid(p.sigmoid_a, smooth(*d, p.uniform_threshold) - p.uniform_threshold);
+        }
+        for d in dev.bending.iter().flatten() {
+            expected +=
+                w.bending * sigmoid(p.sigmoid_a, smooth(*d, p.bending_threshold) - p.bending_threshold);
+        }
+        let (r, floor) = residuals_and_floor(&tc, &state, &p);
+        let sum = r.iter().map(|v| v * v).sum::<f64>() + floor;
+        assert_relative_eq!(sum, expected, max_relative = 1e-12);
+        // |Δ|_ε ≤ |Δ| and ς_a rises: the literal cost is never below the smoothed one.
+        assert!(tc.summary(&state, &p).cost >= sum);
+    }
 }
 
 #[test]
@@ -228,40 +262,25 @@ fn euler_321_round_trips_and_matches_eq_16() {
 }
 
 #[test]
-fn sigmoid_residual_is_finite_at_extremes() {
-    for x in [-1e308, -1e6, -10.0, -1e-3, 0.0, 1e-3, 10.0, 1e6, 1e308] {
-        let (r, d) = sigmoid_residual(2.0, 100.0, x);
-        assert!(r.is_finite() && d.is_finite(), "x = {x}: ({r}, {d})");
-        assert!(
-            (0.0..=2f64.sqrt()).contains(&r) && d >= 0.0,
-            "x = {x}: ({r}, {d})"
-        );
-    }
-    // sqrt(ς) is formed directly: e^(−500) survives where ς = e^(−1000) underflows.
-    let (r, _) = sigmoid_residual(1.0, 100.0, -10.0);
-    assert_relative_eq!(r, (-500f64).exp(), max_relative = 1e-12);
+fn sigmoid_and_residuals_are_finite_at_extremes() {
     assert_eq!(sigmoid(100.0, 1e308), 1.0);
     assert_eq!(sigmoid(100.0, -1e308), 0.0);
-    // The naive formula agrees where it is safe.
-    for x in [-0.3f64, -0.01, 0.0, 0.02, 0.3] {
-        let naive = (3.0 / (1.0 + (-100.0 * x).exp())).sqrt();
-        assert_relative_eq!(
-            sigmoid_residual(3.0, 100.0, x).0,
-            naive,
-            max_relative = 1e-14
-        );
-    }
-    // The derivative against central differences, where the residual is not tiny (the
-    // difference quotient of a value near 1e-7 loses its digits to rounding).
-    for x in [-0.05, -0.01, 0.0, 0.02, 0.05] {
-        let h = 1e-7;
-        let fd = (sigmoid_residual(3.0, 100.0, x + h).0 - sigmoid_residual(3.0, 100.0, x - h).0)
-            / (2.0 * h);
-        assert_relative_eq!(sigmoid_residual(3.0, 100.0, x).1, fd, max_relative = 1e-6);
+    assert_relative_eq!(sigmoid(100.0, 0.01), 1.0 / (1.0 + (-1f64).exp()), max_relative = 1e-15);
+    // A state stretched a hundredfold: every residual and derivative finite, none above √w.
+    let rest = timber(6, 0.3, 0.2);
+    let tc = TimberConstraints::new(&rest).unwrap();
+    let p = ConstraintParams::default();
+    for scale in [1e-6, 100.0, 1e150] {
+        let state: Vec<FramePoint> = rest.iter().map(|(c, l)| (c * scale, *l)).collect();
+        let r = residuals(&tc, &state, &p);
+        assert!(r.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)), "{r:?}");
+        let mut jac = nalgebra::DMatrix::zeros(tc.num_residuals(), 12 * 6);
+        tc.jacobian(&state, &p, &unit_tangents(6), &mut jac);
+        assert!(jac.iter().all(|v| v.is_finite()), "scale {scale}");
     }
 }
 
-/// The state as one flat vector, `STATE_PER_POINT` entries per point.
+/// The state as one flat vector, 12 entries per point: `c_j`, then `L_j` row-major.
 fn flatten(state: &[FramePoint]) -> Vec<f64> {
     state
         .iter()
@@ -274,12 +293,23 @@ fn flatten(state: &[FramePoint]) -> Vec<f64> {
 }
 
 fn unflatten(v: &[f64]) -> Vec<FramePoint> {
-    v.chunks(STATE_PER_POINT)
+    v.chunks(12)
         .map(|s| {
             (
                 Vec3::new(s[0], s[1], s[2]),
                 Matrix3::from_row_slice(&s[3..]),
             )
+        })
+        .collect()
+}
+
+/// One unit tangent per entry of [`flatten`]'s vector, for `n` points.
+fn unit_tangents(n: usize) -> Vec<Vec<FramePoint>> {
+    (0..12 * n)
+        .map(|k| {
+            let mut v = vec![0.0; 12 * n];
+            v[k] = 1.0;
+            unflatten(&v)
         })
         .collect()
 }
@@ -303,14 +333,8 @@ fn check_jacobian(form: UniformForm) {
         *v = *v * 1.02 + rng.random_range(-0.01..0.01);
     }
     let current = unflatten(&x);
-    let mut rows = vec![Vec::new(); tc.num_residuals()];
-    tc.jacobian(&current, &p, &mut rows);
     let mut analytic = nalgebra::DMatrix::<f64>::zeros(tc.num_residuals(), x.len());
-    for (i, row) in rows.iter().enumerate() {
-        for &(k, v) in row {
-            analytic[(i, k)] += v;
-        }
-    }
+    tc.jacobian(&current, &p, &unit_tangents(8), &mut analytic);
     let h = 1e-6;
     for k in 0..x.len() {
         let mut xp = x.clone();
@@ -365,8 +389,8 @@ fn degenerate_rest_states_are_errors() {
 }
 
 #[test]
-fn param_jacobian_is_the_chain_rule_through_the_state() {
-    // The state an affine function of 5 parameters: state(q) = s0 + A q.
+fn jacobian_along_tangents_is_the_chain_rule_through_the_state() {
+    // The state an affine function of 5 parameters: state(q) = s0 + A q; tangents = A's columns.
     let rest = timber(6, 0.3, 0.2);
     let tc = TimberConstraints::new(&rest).unwrap();
     let p = ConstraintParams {
@@ -382,9 +406,12 @@ fn param_jacobian_is_the_chain_rule_through_the_state() {
         let s: Vec<f64> = (&a * dq).iter().zip(&s0).map(|(d, s)| s + d).collect();
         unflatten(&s)
     };
-    let columns = [40, 41, 7, 8, 100];
-    let mut rows = vec![Vec::new(); tc.num_residuals()];
-    tc.param_jacobian(&state(&q0), &p, &a, &columns, &mut rows);
+    let tangents: Vec<Vec<FramePoint>> = a
+        .column_iter()
+        .map(|c| unflatten(c.as_slice()))
+        .collect();
+    let mut jac = nalgebra::DMatrix::zeros(tc.num_residuals(), 5);
+    tc.jacobian(&state(&q0), &p, &tangents, &mut jac);
     let h = 1e-6;
     let mut checked = 0;
     for k in 0..5 {
@@ -395,12 +422,8 @@ fn param_jacobian_is_the_chain_rule_through_the_state() {
             residuals(&tc, &state(&qp), &p),
             residuals(&tc, &state(&qm), &p),
         );
-        for (i, row) in rows.iter().enumerate() {
-            let an: f64 = row
-                .iter()
-                .filter(|(c, _)| *c == columns[k])
-                .map(|(_, v)| v)
-                .sum();
+        for i in 0..tc.num_residuals() {
+            let an = jac[(i, k)];
             let fd = (rp[i] - rm[i]) / (2.0 * h);
             assert!(
                 (fd - an).abs() <= 1e-6 * (1.0 + an.abs()),
@@ -410,5 +433,4 @@ fn param_jacobian_is_the_chain_rule_through_the_state() {
         }
     }
     assert!(checked > 20, "too few non-trivial derivatives ({checked})");
-    assert!(rows.iter().flatten().all(|(c, _)| columns.contains(c)));
 }

@@ -19,7 +19,7 @@
 //! - [`problem::AlignmentScale::Sum`] (`c_s = 1`) by default rather than `1/sqrt(n_p n_s)`: with
 //!   the mean form and Table 1's weights the constraints' slope at the scanned state freezes every
 //!   timber's shape.
-//! - [`problem::constraint_residuals`]: the constant floor `ς_a(−th)` is left out of the residuals
+//! - [`crate::constraints::TimberConstraints::residuals`]: the constant floor `ς_a(−th)` is left out of the residuals
 //!   (same minimiser, 26 instead of 9 433 iterations on a 6-plank boat) and `|Δ|` is rounded off
 //!   within 2 % of each threshold (without it the solver stalls at the scanned state).
 //! - The total-elasticity term has its own steepness, `a_tel = 10 000` by default
@@ -129,6 +129,7 @@ pub fn solve_settings(parameters: &Parameters) -> SolveSettings {
         max_rounds: MAX_ROUNDS,
         ftol: FTOL,
         alignment: problem::AlignmentScale::default(),
+        jacobian: problem::JacobianMode::default(),
     }
 }
 

@@ -11,92 +11,43 @@
 //! alignment, per correspondence set s (n_p sets) and pair k (n_s pairs), 3 rows:
 //!     r = w_sk (x̂_a,k − x̂_b,k) · c_s,   w_sk = p where overlap was flagged, else 1,
 //!     c_s = 1 (default) or 1/sqrt(n_p n_s) ([`AlignmentScale`])
-//! constraints, per free piece, 1 + 4 (n_d − 1) rows: [`constraint_residuals`]   [Eq. 19–21]
+//! constraints, per free piece, 1 + 4 (n_d − 1) rows:
+//!     [`crate::constraints::TimberConstraints::residuals`]                        [Eq. 19–21]
 //! ```
 //!
 //! so `Σ r² = Σ_s c_s² Σ_k w_sk² ‖x̂_a,k − x̂_b,k‖² + ε_cons − floor`. A residual touches one
-//! or two pieces; the Jacobian is formed piece by piece, by central differences on that piece's
-//! own `≤ 4 n_c` parameters (`2 · 4 n_c` deformations of its few correspondence points and
-//! discrete frames), never over the whole parameter vector.
+//! or two pieces; the Jacobian is formed piece by piece on that piece's own `≤ 4 n_c`
+//! parameters, exactly ([`JacobianMode::Analytic`]: [`crate::derivative`] for the points and
+//! discrete frames, [`crate::constraints::TimberConstraints::jacobian`] for the constraints) or
+//! by central differences ([`JacobianMode::Fd`]), never over the whole parameter vector.
 
 use std::sync::Mutex;
 
 use ffdkit_geom::Vec3;
 use rayon::prelude::*;
 
+use nalgebra::DMatrix;
+
 use super::component::{Piece, block_to_params};
-use crate::constraints::{ConstraintParams, sigmoid};
+use crate::constraints::ConstraintParams;
 use crate::deform::DeformedModel;
+use crate::derivative::ModelDerivative;
 use crate::embed::{EmbeddedPoint, embed_point};
 use crate::lm::{LeastSquaresProblem, SparseJacobian};
 
 /// Relative central-difference step: `h = FD_STEP · max(1, |x_k|)`.
 pub const FD_STEP: f64 = 1e-6;
 
-/// Smoothing of the deviations' kink at zero, as a fraction of each threshold (see
-/// [`constraint_residuals`]).
-pub const KINK_FRACTION: f64 = 0.02;
-
-/// The constraint terms of one piece as least-squares residuals (layout of
-/// [`crate::constraints::TimberConstraints::residuals`], `1 + 4 (n_d − 1)` rows) and the
-/// constant floor they leave out, so that `Σ r² + floor` is `ε_cons` of Eq. 18 with smoothed
-/// deviations:
-///
-/// ```text
-/// q = |Δ|_ε = sqrt(Δ² + ε²) − ε,   ε = KINK_FRACTION · th
-/// r = sqrt(w (ς_a(q − th) − ς_a(−th))) = sqrt(w ς_a(q − th) ς_a(th) (1 − e^(−a q)))
-/// floor = Σ_terms w ς_a(−th)
-/// ```
-///
-/// with `a = a_tel` ([`ConstraintParams::total_a`]) for the total term, `sigmoid_a` otherwise.
-///
-/// Two departures from the literal `sqrt(w ς_a(Δ − th))` (DESIGN.md), neither of which moves the
-/// minimiser beyond the smoothing:
-/// - **The constant floor `ς_a(−th)` is left out of the residual.** It is large (0.38 for the
-///   total term at Table 1's `a·th = 0.5`), so the literal residuals are far from zero where the
-///   constraints hold; Gauss–Newton drops the `r ∇²r` curvature of such large residuals and
-///   crawled (9 433 iterations on a 6-plank boat). Without the floor the residual is about
-///   `sqrt(w ς' q)`, linear in `|Δ|` near zero, which Gauss–Newton models exactly.
-/// - **The kink of `|Δ|` at zero is rounded off.** The scanned state has every `Δ = 0` exactly,
-///   where `|Δ|` has no derivative: a Gauss–Newton model sees no cost in any non-rigid move,
-///   proposes one, and every such step is rejected by the first-order rise of `|Δ|`, so the
-///   solver stalls at the start (found on a two-plank test). `|Δ|_ε` rises quadratically within
-///   `ε` of zero and is `|Δ| − ε` to within `ε²/(2|Δ|)` beyond.
-pub fn constraint_residuals(
-    piece: &Piece,
-    frames: &[crate::constraints::FramePoint],
-    cp: &ConstraintParams,
-) -> (Vec<f64>, f64) {
-    let dev = piece.constraints.deviations(frames, cp.uniform_form);
-    let a = cp.sigmoid_a;
-    let w = &cp.weights;
-    let mut floor = 0.0;
-    let mut term = |weight: f64, d: f64, th: f64, a: f64| {
-        let eps = KINK_FRACTION * th;
-        let q = if eps > 0.0 {
-            (d * d + eps * eps).sqrt() - eps
-        } else {
-            d
-        };
-        floor += weight * sigmoid(a, -th);
-        (weight * sigmoid(a, q - th) * sigmoid(a, th) * -(-a * q).exp_m1()).sqrt()
-    };
-    let mut out = Vec::with_capacity(piece.constraints.num_residuals());
-    out.push(term(w.total, dev.total, cp.total_threshold, cp.total_a()));
-    out.extend(
-        dev.uniform
-            .iter()
-            .map(|&d| term(w.uniform, d, cp.uniform_threshold, a))
-            .collect::<Vec<_>>(),
-    );
-    out.extend(
-        dev.bending
-            .iter()
-            .flatten()
-            .map(|&d| term(w.bending, d, cp.bending_threshold, a))
-            .collect::<Vec<_>>(),
-    );
-    (out, floor)
+/// How [`AssemblyProblem`] forms its Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JacobianMode {
+    /// Exactly, by the chain rule through the RS-FFD ([`crate::derivative`],
+    /// [`crate::constraints::TimberConstraints::jacobian`]). The default.
+    #[default]
+    Analytic,
+    /// By central differences on each piece's own parameters (`2 · 4 n_c` deformations of its
+    /// correspondence points and discrete frames): a check of the analytic one.
+    Fd,
 }
 
 /// How the alignment residuals are scaled.
@@ -189,6 +140,10 @@ struct PieceEval {
     floor: f64,
 }
 
+/// One derivative column of a piece: its global column and the derivatives of the piece's
+/// points (per touching set side) and constraint residuals.
+type Column = (usize, PieceEval);
+
 /// Which side of a set a piece holds.
 #[derive(Debug, Clone, Copy)]
 enum Side {
@@ -205,6 +160,7 @@ pub struct AssemblyProblem<'a> {
     constraints: Option<ConstraintParams>,
     twist: bool,
     alignment: AlignmentScale,
+    jacobian: JacobianMode,
     /// Per piece: the set sides it holds, `(set, side)`.
     touches: Vec<Vec<(usize, Side)>>,
     /// Per set: the slot of its `a` and `b` side in their pieces' `touches`.
@@ -275,6 +231,7 @@ impl<'a> AssemblyProblem<'a> {
             constraints,
             twist,
             alignment,
+            jacobian: JacobianMode::default(),
             touches,
             slots,
             col0,
@@ -284,6 +241,14 @@ impl<'a> AssemblyProblem<'a> {
             num_residuals: rows,
             last: vec![PieceEval::default(); pieces.len()],
             stats,
+        }
+    }
+
+    /// The same problem forming its Jacobian by `mode` (default [`JacobianMode::Analytic`]).
+    pub fn with_jacobian(self, mode: JacobianMode) -> Self {
+        AssemblyProblem {
+            jacobian: mode,
+            ..self
         }
     }
 
@@ -344,7 +309,11 @@ impl<'a> AssemblyProblem<'a> {
             })
             .collect();
         let (constraints, floor) = match (&self.constraints, self.row0[c]) {
-            (Some(cp), Some(_)) => constraint_residuals(piece, &model.discrete_frames(), cp),
+            (Some(cp), Some(_)) => {
+                let mut r = vec![0.0; piece.constraints.num_residuals()];
+                let floor = piece.constraints.residuals(&model.discrete_frames(), cp, &mut r);
+                (r, floor)
+            }
             _ => (Vec::new(), 0.0),
         };
         Some(PieceEval {
@@ -352,6 +321,106 @@ impl<'a> AssemblyProblem<'a> {
             constraints,
             floor,
         })
+    }
+
+    /// Number of free columns of piece `c`: `4 n_c`, or `3 n_c` with twist off (0 if fixed).
+    fn width(&self, c: usize) -> usize {
+        let p = &self.pieces[c];
+        match (p.fixed, self.twist) {
+            (true, _) => 0,
+            (false, true) => 4 * p.num_control_points(),
+            (false, false) => 3 * p.num_control_points(),
+        }
+    }
+
+    /// The derivative columns of piece `c`'s free parameters at `block`, exactly (module
+    /// documentation); none where the parameters are invalid.
+    fn analytic_columns(&self, c: usize, block: &[f64]) -> Vec<Column> {
+        let piece = &self.pieces[c];
+        let width = self.width(c);
+        if width == 0 {
+            return Vec::new();
+        }
+        let Ok(model) = DeformedModel::new(&piece.ruled, &block_to_params(block)) else {
+            return Vec::new();
+        };
+        let deriv = ModelDerivative::new(&model);
+        let mut out: Vec<PieceEval> = vec![PieceEval::default(); width];
+        let mut buffer = vec![Vec3::zeros(); deriv.num_columns()];
+        for &(s, side) in &self.touches[c] {
+            let set = &self.sets[s];
+            let e = match side {
+                Side::A => &set.ea,
+                Side::B => &set.eb,
+            };
+            out.iter_mut()
+                .for_each(|o| o.points.push(Vec::with_capacity(e.len())));
+            for ep in e {
+                deriv.point(ep, &mut buffer);
+                for (o, d) in out.iter_mut().zip(&buffer) {
+                    o.points.last_mut().expect("pushed above").push(*d);
+                }
+            }
+        }
+        if let (Some(cp), Some(_)) = (&self.constraints, self.row0[c]) {
+            let tangents = deriv.discrete_frames();
+            let mut dr = DMatrix::zeros(piece.constraints.num_residuals(), width);
+            piece
+                .constraints
+                .jacobian(&model.discrete_frames(), cp, &tangents[..width], &mut dr);
+            for (o, col) in out.iter_mut().zip(dr.column_iter()) {
+                o.constraints = col.iter().copied().collect();
+            }
+        }
+        out.into_iter()
+            .enumerate()
+            .map(|(j, e)| (self.col0[c] + j, e))
+            .collect()
+    }
+
+    /// The derivative columns of piece `c`'s free parameters at `block` by central differences
+    /// (one-sided at the edge of the valid region).
+    fn fd_columns(&self, c: usize, block: &[f64]) -> Vec<Column> {
+        let mut block = block.to_vec();
+        (0..self.width(c))
+            .filter_map(|j| {
+                let v = block[j];
+                let h = FD_STEP * v.abs().max(1.0);
+                block[j] = v + h;
+                let plus = self.eval_piece(c, &block);
+                block[j] = v - h;
+                let minus = self.eval_piece(c, &block);
+                block[j] = v;
+                // One-sided at the edge of the valid region (a twist at ±π).
+                let base = &self.last[c];
+                let (hi, lo, span) = match (plus, minus) {
+                    (Some(p), Some(m)) => (p, m, 2.0 * h),
+                    (Some(p), None) => (p, base.clone(), h),
+                    (None, Some(m)) => (base.clone(), m, h),
+                    (None, None) => return None,
+                };
+                let points = hi
+                    .points
+                    .iter()
+                    .zip(&lo.points)
+                    .map(|(a, b)| a.iter().zip(b).map(|(p, q)| (p - q) / span).collect())
+                    .collect();
+                let constraints = hi
+                    .constraints
+                    .iter()
+                    .zip(&lo.constraints)
+                    .map(|(p, q)| (p - q) / span)
+                    .collect();
+                Some((
+                    self.col0[c] + j,
+                    PieceEval {
+                        points,
+                        constraints,
+                        floor: 0.0,
+                    },
+                ))
+            })
+            .collect()
     }
 
     /// The deformed `(a, b)` points of pair `k` of set `s`.
@@ -421,59 +490,11 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
     }
 
     fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian) {
-        // Per free piece and free column: (d points per slot, d constraint residuals).
-        type Column = (usize, PieceEval);
-        let width = |p: &Piece| {
-            let n_c = p.num_control_points();
-            if self.twist { 4 * n_c } else { 3 * n_c }
-        };
         let columns: Vec<Vec<Column>> = (0..self.pieces.len())
             .into_par_iter()
-            .map(|c| {
-                let piece = &self.pieces[c];
-                if piece.fixed {
-                    return Vec::new();
-                }
-                let mut block = self.block(x, c).to_vec();
-                (0..width(piece))
-                    .filter_map(|j| {
-                        let v = block[j];
-                        let h = FD_STEP * v.abs().max(1.0);
-                        block[j] = v + h;
-                        let plus = self.eval_piece(c, &block);
-                        block[j] = v - h;
-                        let minus = self.eval_piece(c, &block);
-                        block[j] = v;
-                        // One-sided at the edge of the valid region (a twist at ±π).
-                        let base = &self.last[c];
-                        let (hi, lo, span) = match (plus, minus) {
-                            (Some(p), Some(m)) => (p, m, 2.0 * h),
-                            (Some(p), None) => (p, base.clone(), h),
-                            (None, Some(m)) => (base.clone(), m, h),
-                            (None, None) => return None,
-                        };
-                        let points = hi
-                            .points
-                            .iter()
-                            .zip(&lo.points)
-                            .map(|(a, b)| a.iter().zip(b).map(|(p, q)| (p - q) / span).collect())
-                            .collect();
-                        let constraints = hi
-                            .constraints
-                            .iter()
-                            .zip(&lo.constraints)
-                            .map(|(p, q)| (p - q) / span)
-                            .collect();
-                        Some((
-                            self.col0[c] + j,
-                            PieceEval {
-                                points,
-                                constraints,
-                                floor: 0.0,
-                            },
-                        ))
-                    })
-                    .collect()
+            .map(|c| match self.jacobian {
+                JacobianMode::Analytic => self.analytic_columns(c, self.block(x, c)),
+                JacobianMode::Fd => self.fd_columns(c, self.block(x, c)),
             })
             .collect();
         for (s, set) in self.sets.iter().enumerate() {
@@ -510,6 +531,7 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
 mod tests {
     use super::*;
     use crate::assembly::component::fixtures::side_plank;
+    use crate::constraints::sigmoid;
     use crate::lm::central_difference_jacobian;
     use crate::synth::SampleOptions;
     use rand::{RngExt, SeedableRng};
@@ -527,28 +549,52 @@ mod tests {
         )
     }
 
-    #[test]
-    fn blockwise_jacobian_matches_central_differences_of_the_whole_problem() {
-        let pieces = vec![piece("a", 0.0, false), piece("b", 0.45, false)];
-        let pairs: Vec<(Vec3, Vec3)> = (0..5)
-            .map(|i| {
-                let x = -1.2 + 0.6 * i as f64;
-                (Vec3::new(x, 0.2, 0.05), Vec3::new(x, 0.25, 0.06))
+    /// A group of two side-by-side planks (merged into one piece) shifted by `dy`.
+    fn group(dy: f64) -> Piece {
+        let members = [("g1", dy), ("g2", dy + 0.4)]
+            .iter()
+            .map(|&(name, y)| crate::assembly::component::MemberCloud {
+                name: name.into(),
+                points: piece(name, y, false).points,
+                rest: None,
             })
             .collect();
-        let sets = vec![PairSet::new(0, &pieces, 0, 1, &pairs)];
+        Piece::new("g", members, false, &crate::fit::FitSettings::default()).unwrap()
+    }
+
+    /// Pairs along the seam between a piece at `y0` and the next (0.05 m apart).
+    fn seam(y0: f64, n: usize) -> Vec<(Vec3, Vec3)> {
+        (0..n)
+            .map(|i| {
+                let x = -1.2 + 2.4 * i as f64 / (n - 1) as f64;
+                (Vec3::new(x, y0, 0.05), Vec3::new(x, y0 + 0.05, 0.06))
+            })
+            .collect()
+    }
+
+    /// Compares the run code's Jacobian (in `mode`) with central differences of the whole
+    /// residual vector at a random state away from the rest kink, over the free columns.
+    fn check_jacobian(mode: JacobianMode, twist: bool, seed: u64) {
+        // A fixed plank, a free one and a free group: sets a–b, b–g and a–g.
+        let pieces = vec![piece("a", 0.0, true), piece("b", 0.45, false), group(0.9)];
+        let sets = vec![
+            PairSet::new(0, &pieces, 0, 1, &seam(0.2, 5)),
+            PairSet::new(1, &pieces, 1, 2, &seam(0.65, 6)),
+            PairSet::new(2, &pieces, 0, 2, &seam(0.2, 4)),
+        ];
         let stats = Mutex::new(Evaluation::default());
         let mut problem = AssemblyProblem::new(
             &pieces,
             &sets,
-            vec![vec![1.0, 5.0, 1.0, 5.0, 1.0]],
+            vec![vec![1.0, 5.0, 1.0, 5.0, 1.0], vec![1.0; 6], vec![5.0; 4]],
             Some(ConstraintParams::default()),
             AlignmentScale::Mean,
-            true,
+            twist,
             &stats,
-        );
+        )
+        .with_jacobian(mode);
         // Away from the rest state (where |Δ| has its rounded kink) by a random perturbation.
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let rest: Vec<_> = pieces.iter().map(|p| p.ruled.rest_params()).collect();
         let x: Vec<f64> = problem
             .layout(&rest)
@@ -559,14 +605,103 @@ mod tests {
         problem.residuals(&x, &mut r);
         let mut jac = SparseJacobian::new(problem.num_residuals(), problem.num_params());
         problem.jacobian(&x, &mut jac);
-        let blockwise = jac.to_dense();
+        let run = jac.to_dense();
         let dense = central_difference_jacobian(&mut problem, &x, FD_STEP);
+        let free = problem.free_parameters();
+        assert_eq!(free.len(), if twist { 32 } else { 24 });
+        let mut diff: f64 = 0.0;
+        for c in 0..problem.num_params() {
+            let column = (run.column(c) - dense.column(c)).amax();
+            if free.contains(&c) {
+                diff = diff.max(column);
+            } else {
+                assert_eq!(run.column(c).amax(), 0.0, "column {c} is held fixed");
+            }
+        }
         let scale = dense.amax();
-        let diff = (&blockwise - &dense).amax();
         assert!(
             diff <= 1e-6 * scale,
-            "blockwise vs dense central differences: {diff} (scale {scale})"
+            "{mode:?}, twist {twist}: run vs central differences {diff} (scale {scale})"
         );
-        assert_eq!(problem.free_parameters().len(), problem.num_params());
+        // The constraint rows are exercised (not only the alignment).
+        let first_constraint = 3 * sets.iter().map(PairSet::len).sum::<usize>();
+        let constraint_rows = run.rows(first_constraint, run.nrows() - first_constraint);
+        assert!(constraint_rows.amax() > 0.1, "{}", constraint_rows.amax());
+    }
+
+    #[test]
+    fn analytic_jacobian_matches_central_differences_with_twist() {
+        check_jacobian(JacobianMode::Analytic, true, 7);
+        check_jacobian(JacobianMode::Analytic, true, 8);
+    }
+
+    #[test]
+    fn analytic_jacobian_matches_central_differences_without_twist() {
+        check_jacobian(JacobianMode::Analytic, false, 9);
+    }
+
+    #[test]
+    fn blockwise_fd_jacobian_matches_central_differences_of_the_whole_problem() {
+        check_jacobian(JacobianMode::Fd, true, 7);
+    }
+
+    #[test]
+    fn constraint_cost_is_the_squared_residuals_plus_the_floor() {
+        // Σ r² + floor = ε_cons of Eq. 18 with the smoothed deviations |Δ|_ε, summed
+        // independently here from the deviations.
+        let pieces = vec![piece("a", 0.0, false), group(0.45)];
+        let sets = vec![PairSet::new(0, &pieces, 0, 1, &seam(0.2, 5))];
+        let stats = Mutex::new(Evaluation::default());
+        let cp = ConstraintParams::default();
+        let mut problem = AssemblyProblem::new(
+            &pieces,
+            &sets,
+            vec![vec![1.0; 5]],
+            Some(cp),
+            AlignmentScale::Sum,
+            true,
+            &stats,
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let rest: Vec<_> = pieces.iter().map(|p| p.ruled.rest_params()).collect();
+        let x: Vec<f64> = problem
+            .layout(&rest)
+            .iter()
+            .map(|v| v + rng.random_range(-0.05..0.05))
+            .collect();
+        let mut r = vec![0.0; problem.num_residuals()];
+        problem.residuals(&x, &mut r);
+        let cost = stats.lock().unwrap().constraint_cost;
+        let smooth = |d: f64, th: f64| {
+            let eps = crate::constraints::KINK_FRACTION * th;
+            (d * d + eps * eps).sqrt() - eps
+        };
+        let mut expected = 0.0;
+        let mut violated = 0;
+        for (p, params) in pieces.iter().zip(problem.split(&x)) {
+            let model = DeformedModel::new(&p.ruled, &params).unwrap();
+            let dev = p.constraints.deviations(&model.discrete_frames(), cp.uniform_form);
+            let w = &cp.weights;
+            let a = cp.sigmoid_a;
+            expected += w.total
+                * sigmoid(
+                    cp.total_a(),
+                    smooth(dev.total, cp.total_threshold) - cp.total_threshold,
+                );
+            violated += usize::from(dev.total > cp.total_threshold);
+            for d in &dev.uniform {
+                expected += w.uniform * sigmoid(a, smooth(*d, cp.uniform_threshold) - cp.uniform_threshold);
+                violated += usize::from(*d > cp.uniform_threshold);
+            }
+            for d in dev.bending.iter().flatten() {
+                expected += w.bending * sigmoid(a, smooth(*d, cp.bending_threshold) - cp.bending_threshold);
+                violated += usize::from(*d > cp.bending_threshold);
+            }
+        }
+        assert!(violated > 0, "the state must break some thresholds");
+        assert!(
+            (cost - expected).abs() <= 1e-12 * expected,
+            "Σ r² + floor = {cost}, ε_cons = {expected}"
+        );
     }
 }

@@ -19,7 +19,7 @@ use ffdkit_geom::Vec3;
 
 use super::component::Piece;
 use super::overlap::{OverlapScene, detect};
-use super::problem::{AlignmentScale, AssemblyProblem, Evaluation, PairSet};
+use super::problem::{AlignmentScale, AssemblyProblem, Evaluation, JacobianMode, PairSet};
 use crate::RsffdError;
 use crate::constraints::ConstraintParams;
 use crate::deform::{DeformedModel, Params};
@@ -45,6 +45,8 @@ pub struct SolveSettings {
     pub ftol: f64,
     /// Scaling of the alignment residuals.
     pub alignment: AlignmentScale,
+    /// How the Jacobian is formed (`--jacobian fd` checks the analytic one).
+    pub jacobian: JacobianMode,
 }
 
 /// One row of the run's history.
@@ -180,7 +182,8 @@ pub fn solve(
             settings.alignment,
             settings.twist,
             &stats,
-        );
+        )
+        .with_jacobian(settings.jacobian);
         let full = problem.layout(&params);
         let free = problem.free_parameters();
         let options = LmOptions {
@@ -327,6 +330,7 @@ mod tests {
             max_rounds: MAX_TEST_ROUNDS,
             ftol: LmOptions::default().ftol,
             alignment: AlignmentScale::Sum,
+            jacobian: JacobianMode::Analytic,
         }
     }
 
