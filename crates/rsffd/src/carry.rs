@@ -129,7 +129,12 @@ fn carry(
 
 /// The derivatives `∂R` of `R = polar(m)` along each of `dm` (formula at
 /// [`carry_rotation_derivative`]), written to `dr`.
-fn polar_derivative(r: &Matrix3<f64>, m: &Matrix3<f64>, dm: &[Matrix3<f64>], dr: &mut [Matrix3<f64>]) {
+fn polar_derivative(
+    r: &Matrix3<f64>,
+    m: &Matrix3<f64>,
+    dm: &[Matrix3<f64>],
+    dr: &mut [Matrix3<f64>],
+) {
     if dm.is_empty() {
         return;
     }
@@ -266,10 +271,17 @@ mod tests {
                 qm[c / 3][c % 3] -= h;
                 let fd = (carry_rotation(&p, &qp, damping) - carry_rotation(&p, &qm, damping))
                     / (2.0 * h);
-                assert!((fd - d).norm() <= 1e-7, "damping {damping} column {c}: {}", (fd - d).norm());
+                assert!(
+                    (fd - d).norm() <= 1e-7,
+                    "damping {damping} column {c}: {}",
+                    (fd - d).norm()
+                );
                 largest = largest.max(d.norm());
             }
-            assert!(largest > 0.05, "the rotation must depend on the points ({largest})");
+            assert!(
+                largest > 0.05,
+                "the rotation must depend on the points ({largest})"
+            );
         }
     }
 

@@ -425,7 +425,9 @@ impl TimberConstraints {
         for (k, t) in tangents.iter().enumerate() {
             assert_eq!(t.len(), n + 1, "one tangent entry per discrete point");
             let mut col = out.column_mut(k);
-            let ds: Vec<f64> = (0..n).map(|j| units[j].dot(&(t[j + 1].0 - t[j].0))).collect();
+            let ds: Vec<f64> = (0..n)
+                .map(|j| units[j].dot(&(t[j + 1].0 - t[j].0)))
+                .collect();
             let dxi: f64 = ds.iter().sum();
             col[0] = slope[0] * dxi / self.rest_length;
             for j in 0..n {

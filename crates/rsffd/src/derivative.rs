@@ -100,7 +100,10 @@ impl<'m, 'a> ModelDerivative<'m, 'a> {
         let discrete: Vec<EmbeddedPoint> = (0..ruled.discrete_points())
             .map(|j| EmbeddedPoint::on_directrix(curve, ruled.discrete_param(j)))
             .collect();
-        let points: Vec<Vec3> = discrete.iter().map(|e| e.directrix(ctrl, order).0).collect();
+        let points: Vec<Vec3> = discrete
+            .iter()
+            .map(|e| e.directrix(ctrl, order).0)
+            .collect();
         let mut stretch = vec![0.0; 3 * ctrl.len()];
         for (j, w) in points.windows(2).enumerate() {
             let u = (w[1] - w[0]).normalize();
@@ -312,7 +315,10 @@ mod tests {
                 }
             }
             assert!(worst <= 1e-7, "{weights:?}, twist {twist}: {worst}");
-            assert!(largest > 0.5, "the derivatives must be exercised ({largest})");
+            assert!(
+                largest > 0.5,
+                "the derivatives must be exercised ({largest})"
+            );
         }
     }
 }

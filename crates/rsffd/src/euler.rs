@@ -52,11 +52,7 @@ pub(crate) fn euler_derivative(m: &Matrix3<f64>, dm: &Matrix3<f64>, l: usize) ->
         }
         1 => {
             let c = 1.0 - m[(2, 0)].powi(2);
-            if c > 0.0 {
-                -dm[(2, 0)] / c.sqrt()
-            } else {
-                0.0
-            }
+            if c > 0.0 { -dm[(2, 0)] / c.sqrt() } else { 0.0 }
         }
         _ => {
             let q = m[(0, 0)].powi(2) + m[(1, 0)].powi(2);

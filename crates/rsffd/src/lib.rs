@@ -14,14 +14,16 @@
 //! - [`compare`]: point-by-point distances between same-named clouds of two directories.
 //! - [`synth`]: synthetic planks (bent, twisted, noisy, with holes) and their ground truth, for
 //!   tests and demos.
-//! - [`constraints`]: the physical constraint terms (total, uniform elasticity, bending, Eq. 14–21).
+//! - [`constraints`]: the physical constraint terms (total, uniform elasticity, bending, Eq. 14–21)
+//!   as least-squares residuals with their exact Jacobian; [`euler`]: the Euler angles of Eq. 16.
 //! - [`lm`]: Levenberg–Marquardt on the normal equations, for problems with sparse Jacobian rows.
 //! - [`project`]: the assembly project file (TOML): parameters, components, correspondences.
 //! - [`error`]: the crate's error type [`RsffdError`].
 //! - [`ruled`]: the rest ruled surface (directrix, generator, frames, rest length);
 //!   [`fit`] estimates it from a cloud; [`file`](mod@file) is its JSON form.
 //! - [`embed`]: a cloud's foot-point parameters and local coordinates (embed once).
-//! - [`deform`]: deformation by control points, twist and anisotropy ([`twist`], [`carry`]).
+//! - [`deform`]: deformation by control points, twist and anisotropy ([`twist`], [`carry`]);
+//!   [`derivative`]: its exact derivatives with respect to the parameters.
 //! - [`flatten`]: straightening a timber's directrix (Exp. 2).
 
 pub mod assembly;

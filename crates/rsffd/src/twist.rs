@@ -98,7 +98,10 @@ pub fn twist_angle_gradient(
         return (angles[i], g, da);
     }
     let alpha = twist_angle(at, control_points, angles, weights);
-    let w: Vec<f64> = control_points.iter().map(|p| 1.0 / (at - p).norm()).collect();
+    let w: Vec<f64> = control_points
+        .iter()
+        .map(|p| 1.0 / (at - p).norm())
+        .collect();
     let norm = match weights {
         TwistWeights::Normalised => w.iter().sum::<f64>(),
         TwistWeights::Paper => w.iter().map(|v| v * v).sum::<f64>().sqrt(),
@@ -212,7 +215,8 @@ mod tests {
                     let (mut cp, mut cm) = (c.clone(), c.clone());
                     cp[i][k] += h;
                     cm[i][k] -= h;
-                    let fd = (twist_angle(&at, &cp, &angles, w) - twist_angle(&at, &cm, &angles, w))
+                    let fd = (twist_angle(&at, &cp, &angles, w)
+                        - twist_angle(&at, &cm, &angles, w))
                         / (2.0 * h);
                     assert_relative_eq!(-g[i][k], fd, epsilon = 1e-8);
                 }
@@ -221,8 +225,7 @@ mod tests {
                 let (mut ap, mut am) = (angles, angles);
                 ap[i] += h;
                 am[i] -= h;
-                let fd =
-                    (twist_angle(&at, &c, &ap, w) - twist_angle(&at, &c, &am, w)) / (2.0 * h);
+                let fd = (twist_angle(&at, &c, &ap, w) - twist_angle(&at, &c, &am, w)) / (2.0 * h);
                 assert_relative_eq!(da[i], fd, epsilon = 1e-8);
             }
             assert!(grad_at.norm() > 0.01);

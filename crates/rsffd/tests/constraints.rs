@@ -111,12 +111,18 @@ fn squared_residuals_plus_floor_are_the_smoothed_cost() {
                 smooth(dev.total, p.total_threshold) - p.total_threshold,
             );
         for d in &dev.uniform {
-            expected +=
-                w.uniform * sigmoid(p.sigmoid_a, smooth(*d, p.uniform_threshold) - p.uniform_threshold);
+            expected += w.uniform
+                * sigmoid(
+                    p.sigmoid_a,
+                    smooth(*d, p.uniform_threshold) - p.uniform_threshold,
+                );
         }
         for d in dev.bending.iter().flatten() {
-            expected +=
-                w.bending * sigmoid(p.sigmoid_a, smooth(*d, p.bending_threshold) - p.bending_threshold);
+            expected += w.bending
+                * sigmoid(
+                    p.sigmoid_a,
+                    smooth(*d, p.bending_threshold) - p.bending_threshold,
+                );
         }
         let (r, floor) = residuals_and_floor(&tc, &state, &p);
         let sum = r.iter().map(|v| v * v).sum::<f64>() + floor;
@@ -265,7 +271,11 @@ fn euler_321_round_trips_and_matches_eq_16() {
 fn sigmoid_and_residuals_are_finite_at_extremes() {
     assert_eq!(sigmoid(100.0, 1e308), 1.0);
     assert_eq!(sigmoid(100.0, -1e308), 0.0);
-    assert_relative_eq!(sigmoid(100.0, 0.01), 1.0 / (1.0 + (-1f64).exp()), max_relative = 1e-15);
+    assert_relative_eq!(
+        sigmoid(100.0, 0.01),
+        1.0 / (1.0 + (-1f64).exp()),
+        max_relative = 1e-15
+    );
     // A state stretched a hundredfold: every residual and derivative finite, none above √w.
     let rest = timber(6, 0.3, 0.2);
     let tc = TimberConstraints::new(&rest).unwrap();
@@ -273,7 +283,10 @@ fn sigmoid_and_residuals_are_finite_at_extremes() {
     for scale in [1e-6, 100.0, 1e150] {
         let state: Vec<FramePoint> = rest.iter().map(|(c, l)| (c * scale, *l)).collect();
         let r = residuals(&tc, &state, &p);
-        assert!(r.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)), "{r:?}");
+        assert!(
+            r.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)),
+            "{r:?}"
+        );
         let mut jac = nalgebra::DMatrix::zeros(tc.num_residuals(), 12 * 6);
         tc.jacobian(&state, &p, &unit_tangents(6), &mut jac);
         assert!(jac.iter().all(|v| v.is_finite()), "scale {scale}");
@@ -406,10 +419,7 @@ fn jacobian_along_tangents_is_the_chain_rule_through_the_state() {
         let s: Vec<f64> = (&a * dq).iter().zip(&s0).map(|(d, s)| s + d).collect();
         unflatten(&s)
     };
-    let tangents: Vec<Vec<FramePoint>> = a
-        .column_iter()
-        .map(|c| unflatten(c.as_slice()))
-        .collect();
+    let tangents: Vec<Vec<FramePoint>> = a.column_iter().map(|c| unflatten(c.as_slice())).collect();
     let mut jac = nalgebra::DMatrix::zeros(tc.num_residuals(), 5);
     tc.jacobian(&state(&q0), &p, &tangents, &mut jac);
     let h = 1e-6;

@@ -311,7 +311,9 @@ impl<'a> AssemblyProblem<'a> {
         let (constraints, floor) = match (&self.constraints, self.row0[c]) {
             (Some(cp), Some(_)) => {
                 let mut r = vec![0.0; piece.constraints.num_residuals()];
-                let floor = piece.constraints.residuals(&model.discrete_frames(), cp, &mut r);
+                let floor = piece
+                    .constraints
+                    .residuals(&model.discrete_frames(), cp, &mut r);
                 (r, floor)
             }
             _ => (Vec::new(), 0.0),
@@ -680,7 +682,9 @@ mod tests {
         let mut violated = 0;
         for (p, params) in pieces.iter().zip(problem.split(&x)) {
             let model = DeformedModel::new(&p.ruled, &params).unwrap();
-            let dev = p.constraints.deviations(&model.discrete_frames(), cp.uniform_form);
+            let dev = p
+                .constraints
+                .deviations(&model.discrete_frames(), cp.uniform_form);
             let w = &cp.weights;
             let a = cp.sigmoid_a;
             expected += w.total
@@ -690,11 +694,13 @@ mod tests {
                 );
             violated += usize::from(dev.total > cp.total_threshold);
             for d in &dev.uniform {
-                expected += w.uniform * sigmoid(a, smooth(*d, cp.uniform_threshold) - cp.uniform_threshold);
+                expected +=
+                    w.uniform * sigmoid(a, smooth(*d, cp.uniform_threshold) - cp.uniform_threshold);
                 violated += usize::from(*d > cp.uniform_threshold);
             }
             for d in dev.bending.iter().flatten() {
-                expected += w.bending * sigmoid(a, smooth(*d, cp.bending_threshold) - cp.bending_threshold);
+                expected +=
+                    w.bending * sigmoid(a, smooth(*d, cp.bending_threshold) - cp.bending_threshold);
                 violated += usize::from(*d > cp.bending_threshold);
             }
         }
