@@ -222,7 +222,7 @@ fn relative_rotation(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {
 ///
 /// ```
 /// use ffdkit_geom::Vec3;
-/// use ffdkit_rsffd::constraints::{ConstraintParams, TimberConstraints, sigmoid};
+/// use ffdkit_rsffd::constraints::{ConstraintParams, KINK_FRACTION, TimberConstraints, sigmoid};
 /// use nalgebra::Matrix3;
 ///
 /// // A straight timber of 4 m, stretched by 1 %: Δξ = 0.01 exceeds ξ_th = 0.005.
@@ -233,10 +233,13 @@ fn relative_rotation(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {
 /// let s = tc.summary(&stretched, &p);
 /// assert_eq!(s.total_violations, 1);
 /// assert!((s.f_tel - sigmoid(p.sigmoid_a, 0.01 - p.total_threshold)).abs() < 1e-9);
-/// // Σ r² + floor is ε_cons, up to the rounding of |Δ| at zero.
+/// // The total residual: r² = ς_a(|Δξ|_ε − ξ_th) − ς_a(−ξ_th), |Δ|_ε = sqrt(Δ² + ε²) − ε.
 /// let mut r = vec![0.0; tc.num_residuals()];
-/// let floor = tc.residuals(&stretched, &p, &mut r);
-/// assert!((r.iter().map(|v| v * v).sum::<f64>() + floor - s.cost).abs() < 1e-3 * s.cost);
+/// tc.residuals(&stretched, &p, &mut r);
+/// let eps = KINK_FRACTION * p.total_threshold;
+/// let q = (0.01f64.powi(2) + eps * eps).sqrt() - eps;
+/// let (a, th) = (p.sigmoid_a, p.total_threshold);
+/// assert!((r[0] * r[0] - (sigmoid(a, q - th) - sigmoid(a, -th))).abs() < 1e-9);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimberConstraints {
