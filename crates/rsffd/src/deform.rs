@@ -152,6 +152,11 @@ impl<'a> DeformedModel<'a> {
         self.length
     }
 
+    /// The twist angles `α_i`, one per control point (radians).
+    pub fn twist_angles(&self) -> &[f64] {
+        &self.twist
+    }
+
     /// The scale factors `(1 + r1 m, 1 + r2 m, 1 + r3 m)` of Eq. 11, `m = ξ/ξ̃ − 1`.
     pub fn scale(&self) -> Vec3 {
         self.scale
@@ -391,7 +396,12 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        #![proptest_config(ProptestConfig {
+            cases: 64,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(20261216),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
 
         #[test]
         fn identity_for_any_rest_surface(

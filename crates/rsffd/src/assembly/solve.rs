@@ -27,7 +27,7 @@ use ffdkit_geom::Vec3;
 
 use super::component::Piece;
 use super::overlap::{OverlapScene, detect};
-use super::problem::{AlignmentScale, AssemblyProblem, Evaluation, PairSet};
+use super::problem::{AlignmentScale, AssemblyProblem, Evaluation, JacobianMode, PairSet};
 use crate::RsffdError;
 use crate::constraints::ConstraintParams;
 use crate::deform::{DeformedModel, Params};
@@ -60,6 +60,8 @@ pub struct SolveSettings {
     /// solution's [`Evaluation`]s quote `ε_reg` multiplied by it, in input units (1 when the
     /// pieces are in input coordinates; [`super::SolverFrame::scale`]).
     pub report_unit: f64,
+    /// How the Jacobian is formed (`--jacobian fd` checks the analytic one).
+    pub jacobian: JacobianMode,
 }
 
 /// Default [`SolveSettings::round_tol`]: the rounds end once a round changes `ε_reg` by at most
@@ -271,7 +273,8 @@ pub fn solve(
             settings.alignment,
             settings.twist,
             &stats,
-        );
+        )
+        .with_jacobian(settings.jacobian);
         let full = problem.layout(&params);
         let free = problem.free_parameters();
         let options = LmOptions {
@@ -444,6 +447,7 @@ mod tests {
             alignment: AlignmentScale::Sum,
             round_tol: ROUND_TOL,
             report_unit: 1.0,
+            jacobian: JacobianMode::Analytic,
         }
     }
 
