@@ -95,7 +95,11 @@ fn las_and_laz_round_trip() {
         let (_dir, path) = temp(name);
         io::write_cloud(&path, &cloud).unwrap();
         let back = io::read_cloud(&path).unwrap();
-        assert_eq!(back.properties, cloud.properties, "{name}");
+        for p in &cloud.properties {
+            assert_eq!(back.property(&p.name), Some(p), "{name}");
+        }
+        // Point format 3: its other fields read as zeros.
+        assert_eq!(back.properties.len(), 12 + 4, "{name}");
         // Extent 100 m: half-extent 50 fits 2e9 steps of 1e-7 m, so positions are within 0.5e-7.
         let worst = back
             .positions
@@ -229,15 +233,10 @@ fn dispatch_rules() {
     );
     assert!(!out.exists());
 
-    assert_eq!(
-        Format::Las
-            .dropped_properties(&sample_cloud(1, 2, Scalar::F32))
-            .len(),
-        8
-    );
-    assert!(
-        Format::Ply
-            .dropped_properties(&sample_cloud(1, 2, Scalar::F32))
-            .is_empty()
-    );
+    let sample = io::Geometry::from_cloud(sample_cloud(1, 2, Scalar::F32));
+    // LAS keeps every property (the ones it has no field for as extra bytes).
+    assert!(Format::Las.losses(&sample).unwrap().is_empty());
+    assert!(Format::Ply.losses(&sample).unwrap().is_empty());
+    let obj = Format::Obj.losses(&sample).unwrap();
+    assert!(obj.len() == 1 && obj[0].contains("'red'"), "{obj:?}");
 }

@@ -56,6 +56,7 @@ fn meshes_round_trip_with_vertex_properties() {
     let g = Geometry {
         cloud,
         triangles: mesh.triangles,
+        metadata: Default::default(),
     };
     for encoding in ENCODINGS {
         assert_eq!(parse(&encode(&g, encoding)).unwrap(), g, "{encoding:?}");

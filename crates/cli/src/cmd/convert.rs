@@ -30,37 +30,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         Encoding::Binary
     };
-    let geometry = io::read(&args.input)?;
-    let dropped = format.dropped_properties(&geometry.cloud);
-    if !dropped.is_empty() {
-        eprintln!(
-            "ffdkit: warning: {} cannot store {}; dropped",
+    let mut geometry = io::read(&args.input)?;
+    let mut losses = format.losses(&geometry)?;
+    if !format.holds_triangles() && !geometry.triangles.is_empty() {
+        losses.push(format!(
+            "{} stores points only; the {} triangles are dropped and the vertices written",
             format.name(),
-            dropped
-                .iter()
-                .map(|n| format!("'{n}'"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
+            geometry.triangles.len()
+        ));
+        geometry.triangles.clear();
     }
-    let triangles: &[[u32; 3]] = if format.holds_triangles() {
-        &geometry.triangles
-    } else {
-        if !geometry.triangles.is_empty() {
-            eprintln!(
-                "ffdkit: warning: {} stores points only; the {} triangles are dropped and the vertices written",
-                format.name(),
-                geometry.triangles.len()
-            );
-        }
-        &[]
-    };
-    io::write(&args.output, &geometry.cloud, triangles, encoding)?;
+    if !losses.is_empty() {
+        eprintln!("warning: {}", losses.join("; "));
+    }
+    io::write_geometry(&args.output, &geometry, encoding)?;
     println!(
         "{}: {} points, {} triangles ({})",
         args.output.display(),
         geometry.cloud.len(),
-        triangles.len(),
+        geometry.triangles.len(),
         format.name()
     );
     Ok(())

@@ -6,12 +6,13 @@
 //! | `.obj` | ✓ ([`obj`]) | ✓ | vertices, faces (polygons fanned) |
 //! | `.stl` | ✓ ASCII and binary ([`stl`], `stl_io`) | ✓ binary | triangles (`f32`, vertices welded on reading) |
 //! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | — | points, intensity, colour |
-//! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, intensity, colour, classification, GPS time |
+//! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, every field of point formats 0–10, extra bytes, header and (E)VLRs |
 //! | `.glb` | — | ✓ ([`gltf`], export only, not dispatched here) | points or triangles, colour |
 //!
 //! Every reader returns a [`Geometry`]: a [`PointCloud`] (the points or mesh vertices with their
-//! properties) plus triangles, empty for scan formats. Every writer goes through
-//! [`atomic::write_atomic`], so a failed write leaves no file behind. [`Format::dropped_properties`]
+//! properties) plus triangles, empty for scan formats, and the file's [`Metadata`] (what
+//! [`write_geometry`] needs to write the same format back without loss). Every writer goes through
+//! [`atomic::write_atomic`], so a failed write leaves no file behind. [`Format::losses`]
 //! says what a format cannot store. Positions survive exactly in PLY (at their stored precision)
 //! and OBJ, at `f32` in STL, to within half the chosen scale in LAS (see [`las`]).
 
@@ -40,6 +41,17 @@ pub struct Geometry {
     pub cloud: PointCloud,
     /// Vertex indices of each triangle; empty for a bare cloud.
     pub triangles: Vec<[u32; 3]>,
+    /// What the file held besides points and triangles.
+    pub metadata: Metadata,
+}
+
+/// What a file holds besides points, properties and triangles, kept so that writing the same
+/// format back loses nothing.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Metadata {
+    /// The header of a LAS/LAZ file: version, point format, scale/offset, system identifier,
+    /// creation date, every VLR and EVLR ([`las`]).
+    pub las: Option<Box<::las::Header>>,
 }
 
 impl Geometry {
@@ -48,6 +60,7 @@ impl Geometry {
         Geometry {
             cloud,
             triangles: Vec::new(),
+            metadata: Metadata::default(),
         }
     }
 
@@ -65,6 +78,7 @@ impl Geometry {
         Geometry {
             cloud,
             triangles: mesh.triangles,
+            metadata: Metadata::default(),
         }
     }
 
@@ -192,19 +206,20 @@ impl Format {
         matches!(self, Format::Ply | Format::Obj | Format::Stl)
     }
 
-    /// The names of `cloud`'s properties that this format cannot store (a write drops them).
-    pub fn dropped_properties(self, cloud: &PointCloud) -> Vec<String> {
-        let kept = |name: &str| match self {
-            Format::Ply => true,
-            Format::Las | Format::Laz => las::KEPT.contains(&name),
-            Format::Obj | Format::Stl | Format::E57 => false,
-        };
-        cloud
-            .properties
-            .iter()
-            .filter(|p| !kept(&p.name))
-            .map(|p| p.name.clone())
-            .collect()
+    /// What writing `geometry` in this format ([`write_geometry`]) cannot keep, one phrase each
+    /// (for a single `warning:` line); empty when nothing is lost. Triangles are not counted
+    /// (see [`Format::holds_triangles`]).
+    pub fn losses(self, geometry: &Geometry) -> Result<Vec<String>, GeomError> {
+        let cloud = &geometry.cloud;
+        let all = || las::quoted(cloud.properties.iter().map(|p| p.name.as_str()));
+        Ok(match self {
+            Format::Ply => Vec::new(),
+            Format::Las | Format::Laz => las::losses(cloud, geometry.metadata.las.as_deref())?,
+            Format::Obj | Format::Stl | Format::E57 if !cloud.properties.is_empty() => {
+                vec![format!("{} cannot store {}; dropped", self.name(), all())]
+            }
+            Format::Obj | Format::Stl | Format::E57 => Vec::new(),
+        })
     }
 }
 
@@ -243,6 +258,33 @@ pub fn write(
     triangles: &[[u32; 3]],
     encoding: Encoding,
 ) -> Result<(), GeomError> {
+    write_parts(path, cloud, triangles, &Metadata::default(), encoding)
+}
+
+/// Writes `geometry` like [`write`], using its [`Metadata`] where the format has room for it
+/// (a LAS/LAZ header when writing LAS/LAZ).
+pub fn write_geometry(
+    path: &Path,
+    geometry: &Geometry,
+    encoding: Encoding,
+) -> Result<(), GeomError> {
+    write_parts(
+        path,
+        &geometry.cloud,
+        &geometry.triangles,
+        &geometry.metadata,
+        encoding,
+    )
+}
+
+/// [`write_geometry`] from its parts.
+fn write_parts(
+    path: &Path,
+    cloud: &PointCloud,
+    triangles: &[[u32; 3]],
+    metadata: &Metadata,
+    encoding: Encoding,
+) -> Result<(), GeomError> {
     let format = Format::from_path(path)?;
     let unsupported = |message: String| {
         Err(GeomError::Unsupported {
@@ -274,8 +316,8 @@ pub fn write(
                 f.name()
             ))
         }
-        (Format::Las, Encoding::Binary) => las::write(path, cloud, false),
-        (Format::Laz, Encoding::Binary) => las::write(path, cloud, true),
+        (Format::Las, Encoding::Binary) => las::write(path, cloud, metadata.las.as_deref(), false),
+        (Format::Laz, Encoding::Binary) => las::write(path, cloud, metadata.las.as_deref(), true),
         (Format::E57, Encoding::Binary) => unsupported(
             "ffdkit reads E57 but does not write it; write the cloud as .ply, .las or .laz".into(),
         ),

@@ -75,6 +75,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
     let geometry = Geometry {
         cloud: PointCloud::from_positions(positions),
         triangles,
+        metadata: Default::default(),
     };
     geometry.validate(&path.display().to_string())?;
     Ok(geometry)

@@ -66,7 +66,11 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
         .collect::<Result<Vec<_>, GeomError>>()?;
     let mut cloud = PointCloud::from_positions(positions);
     cloud.position_scalar = Scalar::F32;
-    let geometry = Geometry { cloud, triangles };
+    let geometry = Geometry {
+        cloud,
+        triangles,
+        metadata: Default::default(),
+    };
     geometry.validate(&path.display().to_string())?;
     if geometry.triangles.is_empty() {
         return Err(GeomError::Degenerate {

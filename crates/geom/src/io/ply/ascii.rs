@@ -184,6 +184,7 @@ pub(super) fn decode(
             position_scalar,
         },
         triangles: faces.triangles,
+        metadata: Default::default(),
     })
 }
 

@@ -85,6 +85,7 @@ pub(super) fn decode<const BE: bool>(
     Ok(Geometry {
         cloud,
         triangles: faces.triangles,
+        metadata: Default::default(),
     })
 }
 
