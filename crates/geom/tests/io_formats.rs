@@ -164,7 +164,10 @@ fn las_written_by_the_las_crate() {
 fn e57_every_scan_posed_with_intensity_and_colour() {
     let (_dir, path) = temp("scans.e57");
     let expected = write_e57(&path);
-    let cloud = io::read_cloud(&path).unwrap();
+    let geometry = io::read(&path).unwrap();
+    // Intensity as stored; the limits (here those of the u16 type) kept beside it.
+    assert_eq!(geometry.metadata.e57_intensity_limits, Some([0.0, 65535.0]));
+    let cloud = geometry.cloud;
     assert_eq!(cloud.len(), expected.len(), "invalid points skipped");
     for (i, (p, intensity, colour)) in expected.iter().enumerate() {
         assert!(
@@ -204,10 +207,6 @@ fn dispatch_rules() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("LAS stores points only"), "{e}");
-    let e = io::write_cloud(&path.with_extension("e57"), &cloud)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("does not write"), "{e}");
     let e = io::read_cloud(&path.with_extension("xyz"))
         .unwrap_err()
         .to_string();

@@ -5,7 +5,7 @@
 //! | `.ply` | ✓ ([`ply`], own code) | ✓ binary LE (default), ASCII, BE | points + any scalar vertex properties, faces |
 //! | `.obj` | ✓ ([`obj`]) | ✓ | vertices, faces (polygons fanned) |
 //! | `.stl` | ✓ ASCII and binary ([`stl`], `stl_io`) | ✓ binary | triangles (`f32`, vertices welded on reading) |
-//! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | — | points, intensity, colour |
+//! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | ✓ one scan | points, intensity (raw, limits kept), colour |
 //! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, every field of point formats 0–10, extra bytes, header and (E)VLRs |
 //! | `.glb` | — | ✓ ([`gltf`], export only, not dispatched here) | points or triangles, colour |
 //!
@@ -52,6 +52,9 @@ pub struct Metadata {
     /// The header of a LAS/LAZ file: version, point format, scale/offset, system identifier,
     /// creation date, every VLR and EVLR ([`las`]).
     pub las: Option<Box<::las::Header>>,
+    /// The intensity limits `[min, max]` of an E57 file's scans (the union over the scans), the
+    /// range its raw `intensity` values are measured in ([`e57`]).
+    pub e57_intensity_limits: Option<[f64; 2]>,
 }
 
 impl Geometry {
@@ -214,11 +217,27 @@ impl Format {
         let all = || las::quoted(cloud.properties.iter().map(|p| p.name.as_str()));
         Ok(match self {
             Format::Ply => Vec::new(),
-            Format::Las | Format::Laz => las::losses(cloud, geometry.metadata.las.as_deref())?,
-            Format::Obj | Format::Stl | Format::E57 if !cloud.properties.is_empty() => {
+            Format::Las | Format::Laz => las::losses(cloud, &geometry.metadata)?,
+            Format::E57 => {
+                let dropped: Vec<&str> = cloud
+                    .properties
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .filter(|n| !e57::KEPT.contains(n))
+                    .collect();
+                if dropped.is_empty() {
+                    Vec::new()
+                } else {
+                    vec![format!(
+                        "E57 cannot store {}; dropped",
+                        las::quoted(dropped.into_iter())
+                    )]
+                }
+            }
+            Format::Obj | Format::Stl if !cloud.properties.is_empty() => {
                 vec![format!("{} cannot store {}; dropped", self.name(), all())]
             }
-            Format::Obj | Format::Stl | Format::E57 => Vec::new(),
+            Format::Obj | Format::Stl => Vec::new(),
         })
     }
 }
@@ -316,11 +335,9 @@ fn write_parts(
                 f.name()
             ))
         }
-        (Format::Las, Encoding::Binary) => las::write(path, cloud, metadata.las.as_deref(), false),
-        (Format::Laz, Encoding::Binary) => las::write(path, cloud, metadata.las.as_deref(), true),
-        (Format::E57, Encoding::Binary) => unsupported(
-            "ffdkit reads E57 but does not write it; write the cloud as .ply, .las or .laz".into(),
-        ),
+        (Format::Las, Encoding::Binary) => las::write(path, cloud, metadata, false),
+        (Format::Laz, Encoding::Binary) => las::write(path, cloud, metadata, true),
+        (Format::E57, Encoding::Binary) => e57::write(path, cloud, metadata.e57_intensity_limits),
     }
 }
 

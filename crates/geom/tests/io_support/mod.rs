@@ -166,7 +166,7 @@ pub fn write_e57(path: &Path) -> Vec<(Vec3, f32, [u8; 3])> {
                 } else {
                     p
                 };
-                expected.push((world, intensity as f32 / 65535.0, colour));
+                expected.push((world, intensity as f32, colour));
             }
         }
         pc.finalize().unwrap();

@@ -6,7 +6,7 @@
 //! and the whole header in [`Metadata::las`](super::Metadata::las): version, point format,
 //! scale and offset, system identifier, generating software, creation date, GPS time type, GUID,
 //! every VLR and EVLR (so the coordinate system survives). Points are decoded from the raw
-//! records in batches of 2^20, so a header that claims more points than the file holds gives an
+//! records in batches (at most 2^20 points, 64 MiB), so a header that claims more points than the file holds gives an
 //! error, not a giant allocation.
 //!
 //! Writing with a kept header reuses its point format when the cloud still has every field the
@@ -17,12 +17,15 @@
 //! axis `offset` = the middle of the bounding box and `scale` = the finest power of ten from
 //! 10⁻⁹ at which the half-extent fits, so positions come back within `scale / 2`. Integer
 //! intensity and colour are written as they are (8-bit colour scaled by 257 to 16 bits),
-//! floating-point ones taken as normalised to [0, 1] (× 65535); every other property the format
+//! floating-point colour taken as normalised to [0, 1] (× 65535), floating-point intensity
+//! mapped from the source's E57 intensity limits (else [0, 1]) to 0..65535, with a note in
+//! [`losses`]; every other property the format
 //! has no field for becomes an extra-bytes dimension of its own type. Only properties whose
 //! names do not fit a descriptor (32 bytes) are dropped ([`losses`] says so).
 
 mod extra;
 mod fields;
+mod guard;
 
 use std::io::Cursor;
 use std::path::Path;
@@ -31,17 +34,40 @@ use ::las::point::Format;
 use ::las::{Builder, Header, PointDataBuilder, Transform, Vector, raw};
 
 use self::extra::{Layout, is_extra_bytes_vlr};
-use super::Geometry;
 use super::atomic::write_atomic;
+use super::{Geometry, Metadata};
 use crate::Vec3;
 use crate::cloud::{PointCloud, Property, PropertyValues};
 use crate::error::GeomError;
 
-/// Points read or written per batch.
+/// Points read or written per batch, at most.
 const BATCH: u64 = 1 << 20;
 
-/// Reads a LAS or LAZ file: every point field and extra byte, and the header.
+/// Bytes of point records decoded per batch, at most (64 MiB).
+const BATCH_BYTES: u64 = 1 << 26;
+
+/// Reads a LAS or LAZ file: every point field and extra byte, and the header. The file's
+/// records are checked against its size first ([`guard`]), and a panic in the decoder is caught
+/// and returned as an error naming the file.
 pub fn read(path: &Path) -> Result<Geometry, GeomError> {
+    guard::check(path)?;
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| decode(path))).unwrap_or_else(
+        |panic| {
+            let message = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(GeomError::parse(
+                path,
+                format!("LAS: the decoder failed on malformed data ({message})"),
+            ))
+        },
+    )
+}
+
+/// [`read`] after the checks.
+fn decode(path: &Path) -> Result<Geometry, GeomError> {
     let err = |e: ::las::Error| GeomError::parse(path, format!("LAS: {e}"));
     let mut reader = ::las::Reader::from_path(path).map_err(err)?;
     let header = reader.header().clone();
@@ -49,7 +75,10 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     let standard = fields::fields(&format);
     let layout = Layout::read(&all_vlrs(&header), format.extra_bytes as usize);
     let total = header.number_of_points();
-    let room = total.min(BATCH) as usize;
+    let batch_points = BATCH
+        .min(BATCH_BYTES / u64::from(format.len()).max(1))
+        .max(1);
+    let room = total.min(batch_points) as usize;
     let mut properties: Vec<Property> = standard
         .iter()
         .map(|&(name, scalar)| fields::empty(name, scalar, room))
@@ -65,7 +94,9 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     let mut batch = PointDataBuilder::new().for_header(&header).build();
     let mut read = 0;
     while read < total {
-        let n = reader.fill_points(BATCH, &mut batch).map_err(err)?;
+        let n = reader
+            .fill_points(batch_points.min(total - read), &mut batch)
+            .map_err(err)?;
         if n == 0 {
             return Err(GeomError::parse(
                 path,
@@ -108,24 +139,27 @@ struct Plan<'a> {
     layout: Layout,
     /// The kept header to start from, when its point format is reused.
     kept: Option<&'a Header>,
+    /// The range float intensity is measured in, mapped to 0..65535.
+    intensity_range: [f64; 2],
     /// Write LAS 1.4 whatever the kept header's version (it cannot count the returns).
     needs_1_4: bool,
     /// What the write cannot keep, one phrase each.
     losses: Vec<String>,
 }
 
-/// What writing `cloud` as LAS (with the header `kept` from its source, if any) cannot keep,
+/// What writing `cloud` as LAS (with the [`Metadata`] of its source) cannot keep,
 /// one phrase each; empty when the write is lossless (positions at the file's scale).
-pub fn losses(cloud: &PointCloud, kept: Option<&Header>) -> Result<Vec<String>, GeomError> {
-    Ok(plan(cloud, kept, "")?.losses)
+pub fn losses(cloud: &PointCloud, metadata: &Metadata) -> Result<Vec<String>, GeomError> {
+    Ok(plan(cloud, metadata, "")?.losses)
 }
 
 /// Chooses point format, transforms and extra bytes for `cloud`.
 fn plan<'a>(
     cloud: &'a PointCloud,
-    kept: Option<&'a Header>,
+    metadata: &'a Metadata,
     what: &str,
 ) -> Result<Plan<'a>, GeomError> {
+    let kept = metadata.las.as_deref();
     let has = |name: &str| cloud.property(name).is_some();
     let exceeds = |name: &str, max: f64| {
         cloud
@@ -168,6 +202,19 @@ fn plan<'a>(
             layout.size
         ),
     })?;
+    let float_intensity = cloud
+        .property("intensity")
+        .is_some_and(|p| matches!(p.values, PropertyValues::F32(_) | PropertyValues::F64(_)));
+    let intensity_range = match metadata.e57_intensity_limits {
+        Some([lo, hi]) if hi > lo => [lo, hi],
+        _ => [0.0, 1.0],
+    };
+    if float_intensity {
+        losses.push(format!(
+            "LAS stores intensity as 16-bit integers; the float intensity is rescaled from [{}, {}] to 0..65535",
+            intensity_range[0], intensity_range[1]
+        ));
+    }
     // Before 1.4 the header counts points by return number 1 to 5 only, in 32 bits.
     let legacy = kept.is_some_and(|h| h.version() < ::las::Version::new(1, 4));
     let needs_1_4 = legacy && (exceeds("return_number", 5.0) || cloud.len() > u32::MAX as usize);
@@ -196,6 +243,7 @@ fn plan<'a>(
         layout,
         kept,
         needs_1_4,
+        intensity_range,
         losses,
     })
 }
@@ -279,17 +327,18 @@ fn fresh_transforms(cloud: &PointCloud, what: &str) -> Result<Vector<Transform>,
 }
 
 /// Writes `cloud` as LAS (LAS 1.4 unless a kept header says otherwise), LASzip-compressed when
-/// `compressed`, atomically. `kept` is the header of the file the cloud was read from, if any.
+/// `compressed`, atomically. `metadata` is that of the file the cloud was read from (its LAS
+/// header, its E57 intensity limits), if any.
 pub fn write(
     path: &Path,
     cloud: &PointCloud,
-    kept: Option<&Header>,
+    metadata: &Metadata,
     compressed: bool,
 ) -> Result<(), GeomError> {
     let what = path.display().to_string();
     cloud.validate(&what)?;
     let err = |e: ::las::Error| GeomError::parse(path, format!("LAS: {e}"));
-    let mut plan = plan(cloud, kept, &what)?;
+    let mut plan = plan(cloud, metadata, &what)?;
     plan.format.is_compressed = compressed;
     let header = header(&plan).map_err(err)?;
     let standard = fields::fields(&plan.format);
@@ -306,7 +355,7 @@ pub fn write(
         for i in start..end {
             for (v, &(name, prop)) in values.iter_mut().zip(&columns) {
                 *v = match prop {
-                    Some(p) => standard_value(path, name, &p.values, i, &plan.format)?,
+                    Some(p) => standard_value(path, name, &p.values, i, &plan)?,
                     None => 0.0,
                 };
             }
@@ -374,10 +423,14 @@ fn standard_value(
     name: &str,
     values: &PropertyValues,
     i: usize,
-    format: &Format,
+    plan: &Plan,
 ) -> Result<f64, GeomError> {
-    if matches!(name, "intensity" | "red" | "green" | "blue") {
-        return Ok(to_u16(values, i, name != "intensity").into());
+    let format = &plan.format;
+    if name == "intensity" {
+        return Ok(to_u16(values, i, false, plan.intensity_range).into());
+    }
+    if matches!(name, "red" | "green" | "blue") {
+        return Ok(to_u16(values, i, true, [0.0, 1.0]).into());
     }
     let v = values.get_f64(i);
     let (lo, hi) = fields::range(name, format);
@@ -404,11 +457,13 @@ const SCALES: [f64; 19] = [
 ];
 
 /// Value `i` as a 16-bit LAS value: integers as they are (8-bit colour × 257 when
-/// `widen_u8`), floats as normalised to [0, 1] (× 65535), clamped to 0..65535.
-fn to_u16(values: &PropertyValues, i: usize, widen_u8: bool) -> u16 {
+/// `widen_u8`), floats mapped from `[lo, hi]` to 0..65535, clamped to 0..65535.
+fn to_u16(values: &PropertyValues, i: usize, widen_u8: bool, [lo, hi]: [f64; 2]) -> u16 {
     let v = match values {
         PropertyValues::U8(v) if widen_u8 => return v[i] as u16 * 257,
-        PropertyValues::F32(_) | PropertyValues::F64(_) => values.get_f64(i) * 65535.0,
+        PropertyValues::F32(_) | PropertyValues::F64(_) => {
+            (values.get_f64(i) - lo) / (hi - lo) * 65535.0
+        }
         _ => values.get_f64(i),
     };
     v.round().clamp(0.0, 65535.0) as u16
