@@ -1,11 +1,11 @@
-//! OBJ, STL, LAS/LAZ and E57 through `ffdkit_geom::io`: round trips, files written by the
+//! OBJ, OFF, STL, glTF, LAS/LAZ and E57 through `ffdkit_geom::io`: round trips, files written by the
 //! format crates' own writers read back with ours, dispatch rules, malformed files.
 
 mod io_support;
 
 use std::path::{Path, PathBuf};
 
-use ffdkit_geom::io::{self, Format};
+use ffdkit_geom::io::{self, Format, Geometry};
 use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, TriMesh, Vec3};
 use io_support::{octahedron, random_mesh, sample_cloud, write_e57};
 
@@ -238,4 +238,81 @@ fn dispatch_rules() {
     assert!(Format::Ply.losses(&sample).unwrap().is_empty());
     let obj = Format::Obj.losses(&sample).unwrap();
     assert!(obj.len() == 1 && obj[0].contains("'red'"), "{obj:?}");
+}
+
+#[test]
+fn off_reads_comments_polygons_face_colours_and_round_trips() {
+    let (_dir, path) = temp("g.off");
+    std::fs::write(
+        &path,
+        "OFF # Geomview\n# a unit square and a triangle\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 0.5 1.25\n\
+         4 0 1 2 3 255 0 0\n3 0 1 4 0.5 0.5 0.5 1\n",
+    )
+    .unwrap();
+    let g = io::read(&path).unwrap();
+    assert_eq!(g.cloud.len(), 5);
+    assert_eq!(g.cloud.positions[4], Vec3::new(0.5, 0.5, 1.25));
+    assert_eq!(g.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 1, 4]]);
+    let mesh = random_mesh(9, 30);
+    let (_d2, out) = temp("m.off");
+    io::write_mesh(&out, &mesh).unwrap();
+    assert_eq!(io::read_mesh(&out).unwrap(), mesh);
+    // COFF: u8 colours kept.
+    let mut coloured = Geometry::from_mesh(octahedron());
+    for (name, k) in [("red", 1u8), ("green", 2), ("blue", 3)] {
+        coloured.cloud.properties.push(Property {
+            name: name.into(),
+            values: PropertyValues::U8((0..6).map(|i| i * 40 + k).collect()),
+        });
+    }
+    assert!(Format::Off.losses(&coloured).unwrap().is_empty());
+    io::write_geometry(&out, &coloured, io::Encoding::Binary).unwrap();
+    let back = io::read(&out).unwrap();
+    assert!(std::fs::read_to_string(&out).unwrap().starts_with("COFF\n"));
+    for name in ["red", "green", "blue"] {
+        assert_eq!(back.cloud.property(name), coloured.cloud.property(name));
+    }
+    assert_eq!(
+        back.cloud.property("alpha").unwrap().values,
+        PropertyValues::U8(vec![255; 6])
+    );
+    for (text, needle) in [
+        ("PLY\n", "not OFF or COFF"),
+        (
+            "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+            "refers to vertex 7",
+        ),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n", "ends in vertex 2"),
+        ("OFF\n99999999 0 0\n0 0 0\n", "cannot fit"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "at least 3"),
+    ] {
+        std::fs::write(&path, text).unwrap();
+        let e = io::read(&path).unwrap_err().to_string();
+        assert!(e.contains("g.off") && e.contains(needle), "{e}");
+    }
+}
+
+#[test]
+fn glb_is_written_for_meshes_and_clouds() {
+    let (_dir, path) = temp("o.glb");
+    let mesh = Geometry::from_mesh(octahedron());
+    io::write_geometry(&path, &mesh, io::Encoding::Binary).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    assert_eq!(
+        u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
+        bytes.len()
+    );
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    assert_eq!(json["meshes"][0]["primitives"][0]["mode"], 4);
+    assert_eq!(json["accessors"][0]["count"], 6);
+    io::write_cloud(&path, &sample_cloud(2, 10, Scalar::F32)).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    assert_eq!(json["meshes"][0]["primitives"][0]["mode"], 0);
+    assert!(json["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"].is_number());
+    let e = io::read(&path).unwrap_err().to_string();
+    assert!(e.contains("does not read"), "{e}");
 }

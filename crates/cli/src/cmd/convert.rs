@@ -9,9 +9,9 @@ use crate::paths::refuse_input_as_output;
 /// Arguments of `ffdkit convert`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The file to read (PLY, OBJ, STL, E57, LAS/LAZ).
+    /// The file to read (PLY, OBJ, OFF, STL, E57, LAS/LAZ).
     pub input: PathBuf,
-    /// The file to write (PLY, OBJ, STL, LAS/LAZ); never the input.
+    /// The file to write (PLY, OBJ, OFF, STL, E57, LAS/LAZ, glTF `.glb`); never the input.
     pub output: PathBuf,
     /// Write PLY as ASCII instead of binary little-endian.
     #[arg(long)]

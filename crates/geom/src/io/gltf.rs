@@ -48,11 +48,7 @@ const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 /// The cloud's [`PointCloud::validate`] errors; [`GeomError::Degenerate`] beyond `u32::MAX`
 /// points; [`GeomError::Io`] when the file cannot be written.
 pub fn write_glb_cloud(path: &Path, cloud: &PointCloud) -> Result<(), GeomError> {
-    let what = path.display().to_string();
-    cloud.validate(&what)?;
-    let colours = colours(cloud);
-    let bytes = encode(&cloud.positions, colours.as_deref(), None, &what)?;
-    write_atomic(path, |w| w.write_all(&bytes))
+    write_glb(path, cloud, &[])
 }
 
 /// Writes `mesh` as a `.glb` indexed triangle mesh (mode `TRIANGLES`), atomically.
@@ -64,6 +60,20 @@ pub fn write_glb_mesh(path: &Path, mesh: &TriMesh) -> Result<(), GeomError> {
     let what = path.display().to_string();
     mesh.validate(&what)?;
     let bytes = encode(&mesh.vertices, None, Some(&mesh.triangles), &what)?;
+    write_atomic(path, |w| w.write_all(&bytes))
+}
+
+/// Writes `cloud` (with `COLOR_0` when it has colours) as a `.glb` point cloud, or as a mesh over
+/// `triangles` when there are any, atomically.
+///
+/// # Errors
+/// As [`write_glb_cloud`], and triangle indices out of range.
+pub fn write_glb(path: &Path, cloud: &PointCloud, triangles: &[[u32; 3]]) -> Result<(), GeomError> {
+    let what = path.display().to_string();
+    super::validate(cloud, triangles, &what)?;
+    let colours = colours(cloud);
+    let triangles = (!triangles.is_empty()).then_some(triangles);
+    let bytes = encode(&cloud.positions, colours.as_deref(), triangles, &what)?;
     write_atomic(path, |w| w.write_all(&bytes))
 }
 

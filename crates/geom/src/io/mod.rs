@@ -7,7 +7,8 @@
 //! | `.stl` | ✓ ASCII and binary ([`stl`], `stl_io`) | ✓ binary | triangles (`f32`, vertices welded on reading) |
 //! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | ✓ one scan | points, intensity (raw, limits kept), colour |
 //! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, every field of point formats 0–10, extra bytes, header and (E)VLRs |
-//! | `.glb` | — | ✓ ([`gltf`], export only, not dispatched here) | points or triangles, colour |
+//! | `.off` | ✓ OFF, COFF ([`off`], own code) | ✓ | vertices, faces (polygons fanned), vertex colour |
+//! | `.glb` | — | ✓ ([`gltf`], export only) | points or triangles, colour |
 //!
 //! Every reader returns a [`Geometry`]: a [`PointCloud`] (the points or mesh vertices with their
 //! properties) plus triangles, empty for scan formats, and the file's [`Metadata`] (what
@@ -21,6 +22,7 @@ pub mod e57;
 pub mod gltf;
 pub mod las;
 pub mod obj;
+pub mod off;
 pub mod ply;
 pub mod stl;
 
@@ -159,6 +161,10 @@ pub enum Format {
     Ply,
     /// Wavefront OBJ (`.obj`).
     Obj,
+    /// Object File Format (`.off`).
+    Off,
+    /// Binary glTF 2.0 (`.glb`), written only.
+    Glb,
     /// STL, ASCII or binary (`.stl`).
     Stl,
     /// ASTM E57 laser scans (`.e57`).
@@ -179,6 +185,8 @@ impl Format {
         Ok(match ext.as_deref() {
             Some("ply") => Format::Ply,
             Some("obj") => Format::Obj,
+            Some("off") => Format::Off,
+            Some("glb") => Format::Glb,
             Some("stl") => Format::Stl,
             Some("e57") => Format::E57,
             Some("las") => Format::Las,
@@ -186,7 +194,7 @@ impl Format {
             _ => {
                 return Err(GeomError::Unsupported {
                     path: path.into(),
-                    message: "unknown extension; use .ply, .obj, .stl, .e57, .las or .laz".into(),
+                    message: "unknown extension; use .ply, .obj, .off, .stl, .e57, .las or .laz (or .glb to write)".into(),
                 });
             }
         })
@@ -197,6 +205,8 @@ impl Format {
         match self {
             Format::Ply => "PLY",
             Format::Obj => "OBJ",
+            Format::Off => "OFF",
+            Format::Glb => "glTF",
             Format::Stl => "STL",
             Format::E57 => "E57",
             Format::Las => "LAS",
@@ -206,7 +216,23 @@ impl Format {
 
     /// True for formats that store triangles.
     pub fn holds_triangles(self) -> bool {
-        matches!(self, Format::Ply | Format::Obj | Format::Stl)
+        matches!(
+            self,
+            Format::Ply | Format::Obj | Format::Off | Format::Stl | Format::Glb
+        )
+    }
+
+    /// True when this format (OFF, glTF) stores property `name` of `cloud`: the colour channels
+    /// (and OFF's alpha) when they are `u8` (glTF also `u16`).
+    fn keeps_colour(self, cloud: &PointCloud, name: &str) -> bool {
+        let rgb = ["red", "green", "blue"].iter().all(|c| {
+            cloud.property(c).is_some_and(|p| match p.values {
+                PropertyValues::U8(_) => true,
+                PropertyValues::U16(_) => self == Format::Glb,
+                _ => false,
+            })
+        });
+        rgb && (["red", "green", "blue"].contains(&name))
     }
 
     /// What writing `geometry` in this format ([`write_geometry`]) cannot keep, one phrase each
@@ -234,6 +260,23 @@ impl Format {
                     )]
                 }
             }
+            Format::Off | Format::Glb => {
+                let dropped: Vec<&str> = cloud
+                    .properties
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .filter(|n| !self.keeps_colour(cloud, n))
+                    .collect();
+                if dropped.is_empty() {
+                    Vec::new()
+                } else {
+                    vec![format!(
+                        "{} cannot store {}; dropped",
+                        self.name(),
+                        las::quoted(dropped.into_iter())
+                    )]
+                }
+            }
             Format::Obj | Format::Stl if !cloud.properties.is_empty() => {
                 vec![format!("{} cannot store {}; dropped", self.name(), all())]
             }
@@ -257,6 +300,11 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     match Format::from_path(path)? {
         Format::Ply => ply::read(path),
         Format::Obj => obj::parse(&read_bytes(path)?, path),
+        Format::Off => off::parse(&read_bytes(path)?, path),
+        Format::Glb => Err(GeomError::Unsupported {
+            path: path.into(),
+            message: "ffdkit writes glTF but does not read it; read .ply, .obj, .off, .stl, .e57, .las or .laz".into(),
+        }),
         Format::Stl => stl::parse(&read_bytes(path)?, path),
         Format::E57 => e57::read(path),
         Format::Las | Format::Laz => las::read(path),
@@ -328,13 +376,16 @@ fn write_parts(
         }
         (Format::Ply, Encoding::Ascii) => ply::write(path, cloud, triangles, PlyEncoding::Ascii),
         (Format::Obj, _) => obj::write(path, cloud, triangles),
+        (Format::Off, _) => off::write(path, cloud, triangles),
+        (Format::Glb, Encoding::Binary) => gltf::write_glb(path, cloud, triangles),
         (Format::Stl, Encoding::Binary) => stl::write(path, cloud, triangles),
-        (f @ (Format::Stl | Format::Las | Format::Laz | Format::E57), Encoding::Ascii) => {
-            unsupported(format!(
-                "ffdkit writes {} as binary only; drop the ASCII option",
-                f.name()
-            ))
-        }
+        (
+            f @ (Format::Stl | Format::Las | Format::Laz | Format::E57 | Format::Glb),
+            Encoding::Ascii,
+        ) => unsupported(format!(
+            "ffdkit writes {} as binary only; drop the ASCII option",
+            f.name()
+        )),
         (Format::Las, Encoding::Binary) => las::write(path, cloud, metadata, false),
         (Format::Laz, Encoding::Binary) => las::write(path, cloud, metadata, true),
         (Format::E57, Encoding::Binary) => e57::write(path, cloud, metadata.e57_intensity_limits),
