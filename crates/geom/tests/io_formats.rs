@@ -316,3 +316,41 @@ fn glb_is_written_for_meshes_and_clouds() {
     let e = io::read(&path).unwrap_err().to_string();
     assert!(e.contains("does not read"), "{e}");
 }
+
+#[test]
+fn float32_positions_far_from_the_origin_are_warned_about() {
+    let (_dir, path) = temp("utm.ply");
+    let mut cloud = PointCloud::from_positions(
+        (0..50)
+            .map(|i| {
+                let p = Vec3::new(
+                    512_000.0 + i as f64 * 0.2,
+                    4_100_000.0 + i as f64 * 0.1,
+                    12.0,
+                );
+                p.map(|c| c as f32 as f64)
+            })
+            .collect(),
+    );
+    cloud.position_scalar = Scalar::F32;
+    io::write_cloud(&path, &cloud).unwrap();
+    let back = io::read_cloud(&path).unwrap();
+    // Read as given: the f32 values, exactly, as f64.
+    assert_eq!(back.positions, cloud.positions);
+    assert_eq!(back.position_scalar, Scalar::F32);
+    let w = io::coarse_f32_positions(&back).expect("a warning at UTM northings");
+    // 4.1e6 lies in [2^21, 2^22): float32 spacing 2^(21-23) = 0.25.
+    assert!(
+        w.contains("resolves only 0.25 file units") && w.contains("float64"),
+        "{w}"
+    );
+    // The same shape near the origin, or stored as f64, needs no warning.
+    let mut near = cloud.clone();
+    for p in &mut near.positions {
+        *p -= Vec3::new(512_000.0, 4_100_000.0, 0.0);
+    }
+    assert_eq!(io::coarse_f32_positions(&near), None);
+    let mut wide = cloud;
+    wide.position_scalar = Scalar::F64;
+    assert_eq!(io::coarse_f32_positions(&wide), None);
+}

@@ -31,6 +31,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Encoding::Binary
     };
     let mut geometry = io::read(&args.input)?;
+    if let Some(w) = io::coarse_f32_positions(&geometry.cloud) {
+        eprintln!("warning: {}: {w}", args.input.display());
+    }
     let mut losses = format.losses(&geometry)?;
     if !format.holds_triangles() && !geometry.triangles.is_empty() {
         losses.push(format!(

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use ffdkit_geom::io::{self, atomic::write_atomic};
-use ffdkit_rsffd::fit::FitSettings;
+use ffdkit_rsffd::fit::{FitQuality, FitSettings};
 use ffdkit_rsffd::ruled::{RuledOptions, RuledSurface, SkeletonMethod};
 use ffdkit_rsffd::twist::TwistWeights;
 
@@ -103,6 +103,9 @@ pub fn fit_cloud(
 ) -> anyhow::Result<(ffdkit_geom::PointCloud, RuledSurface)> {
     let settings = fit.settings()?;
     let cloud = io::read_cloud(path)?;
+    if let Some(w) = io::coarse_f32_positions(&cloud) {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     let ruled = RuledSurface::fit(&cloud.positions, &settings)
         .with_context(|| format!("{}", path.display()))?;
     Ok((cloud, ruled))
@@ -115,17 +118,33 @@ pub fn write_json(path: &Path, json: &impl serde::Serialize) -> anyhow::Result<(
     Ok(())
 }
 
-/// Fits the ruled surface of `args.cloud` and writes it to `args.out`.
+/// Fits the ruled surface of `args.cloud` and writes it to `args.out`, with its
+/// [`FitQuality`] under `quality` (ignored when the surface is loaded); prints one `warning:`
+/// line per problem the quality shows.
 pub fn run(args: Args) -> anyhow::Result<()> {
     refuse_input_as_output(&args.out, &[&args.cloud], "--out")?;
     let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
-    write_json(&args.out, &ruled)?;
+    let quality = FitQuality::of(&ruled, &cloud.positions);
+    let mut json = serde_json::to_value(&ruled)?;
+    if let serde_json::Value::Object(map) = &mut json {
+        map.insert("quality".into(), serde_json::to_value(quality)?);
+    }
+    write_json(&args.out, &json)?;
+    for w in quality.warnings() {
+        eprintln!("warning: {}: {w}", args.cloud.display());
+    }
     eprintln!(
-        "ffdkit: fitted {} points: directrix length {:.6}, {} control points, {} skeleton points",
+        "ffdkit: fitted {} points: directrix length {:.6}, {} control points, {} skeleton points; \
+         coverage {:.3}, RMS residual {:.3e}, elongation {:.1}, {} branch(es), outside {:.2}",
         cloud.len(),
         ruled.length(),
         ruled.directrix().control_points().len(),
-        ruled.skeleton().len()
+        ruled.skeleton().len(),
+        quality.coverage,
+        quality.rms_residual,
+        quality.elongation,
+        quality.branches,
+        quality.outside
     );
     Ok(())
 }

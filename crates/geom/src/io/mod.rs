@@ -392,6 +392,33 @@ fn write_parts(
     }
 }
 
+/// Coarsest float32 resolution accepted without a warning, as a fraction of the cloud's size.
+pub const F32_RESOLUTION: f64 = 1e-4;
+
+/// A warning (one sentence, to print after the file's name) when `cloud`'s positions were
+/// stored as `f32` so far from the origin that `f32` resolves them coarsely: the spacing of
+/// `f32` values at the largest coordinate magnitude `m`, `2^(⌊log₂ m⌋ − 23)`, exceeds
+/// [`F32_RESOLUTION`] of the cloud's extent (at UTM northings of 4.1·10⁶ it is 0.25). The
+/// positions are used as read (`f64` from then on); the precision was lost when they were
+/// written. `None` for `f64` positions or clouds near the origin.
+pub fn coarse_f32_positions(cloud: &PointCloud) -> Option<String> {
+    if cloud.position_scalar != Scalar::F32 {
+        return None;
+    }
+    let (lo, hi) = cloud.bounds()?;
+    let m = lo.abs().max().max(hi.abs().max());
+    let extent = (hi - lo).max();
+    let resolution = 2f64.powi(m.log2().floor() as i32 - 23);
+    (extent > 0.0 && resolution > F32_RESOLUTION * extent).then(|| {
+        format!(
+            "positions are stored as float32 at coordinates up to {m:.0}, where float32 resolves only \
+             {resolution} file units ({:.1e} of the cloud's size); store them as float64 or subtract an \
+             offset before writing them",
+            resolution / extent
+        )
+    })
+}
+
 /// Reads a point cloud (a mesh file gives its vertices), validated: at least one point, all
 /// coordinates finite.
 pub fn read_cloud(path: &Path) -> Result<PointCloud, GeomError> {
