@@ -148,19 +148,23 @@ impl FitQuality {
         let mut w = Vec::new();
         if self.elongation < MIN_ELONGATION {
             w.push(format!(
-                "the cloud is only {:.1} times as long as it is wide (a timber is at least {MIN_ELONGATION}):                  it is not timber-like and a ruled surface describes it poorly; crop it to one timber",
+                "the cloud is only {:.1} times as long as it is wide (a timber is at least {MIN_ELONGATION}): \
+                 it is not timber-like and a ruled surface describes it poorly; crop it to one \
+                 timber",
                 self.elongation
             ));
         }
         if self.branches > 1 {
             w.push(format!(
-                "the cloud has {} branches along the directrix (points far across it): crop it to one                  member, or fit with --skeleton slices or more --control-points",
+                "the cloud has {} branches along the directrix (points far across it): crop it to one \
+                 member, or fit with --skeleton slices or more --control-points",
                 self.branches
             ));
         }
         if self.coverage < MIN_COVERAGE {
             w.push(format!(
-                "the directrix spans only {:.2} of the cloud's extent (at least {MIN_COVERAGE}):                  fit with --skeleton slices or more --control-points, or crop stray points",
+                "the directrix spans only {:.2} of the cloud's extent (at least {MIN_COVERAGE}): \
+                 fit with --skeleton slices or more --control-points, or crop stray points",
                 self.coverage
             ));
         }
