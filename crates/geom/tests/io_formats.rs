@@ -1,11 +1,11 @@
-//! OBJ, STL, LAS/LAZ and E57 through `ffdkit_geom::io`: round trips, files written by the
+//! OBJ, OFF, STL, glTF, LAS/LAZ and E57 through `ffdkit_geom::io`: round trips, files written by the
 //! format crates' own writers read back with ours, dispatch rules, malformed files.
 
 mod io_support;
 
 use std::path::{Path, PathBuf};
 
-use ffdkit_geom::io::{self, Format};
+use ffdkit_geom::io::{self, Format, Geometry};
 use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, TriMesh, Vec3};
 use io_support::{octahedron, random_mesh, sample_cloud, write_e57};
 
@@ -95,7 +95,11 @@ fn las_and_laz_round_trip() {
         let (_dir, path) = temp(name);
         io::write_cloud(&path, &cloud).unwrap();
         let back = io::read_cloud(&path).unwrap();
-        assert_eq!(back.properties, cloud.properties, "{name}");
+        for p in &cloud.properties {
+            assert_eq!(back.property(&p.name), Some(p), "{name}");
+        }
+        // Point format 3: its other fields read as zeros.
+        assert_eq!(back.properties.len(), 12 + 4, "{name}");
         // Extent 100 m: half-extent 50 fits 2e9 steps of 1e-7 m, so positions are within 0.5e-7.
         let worst = back
             .positions
@@ -160,7 +164,10 @@ fn las_written_by_the_las_crate() {
 fn e57_every_scan_posed_with_intensity_and_colour() {
     let (_dir, path) = temp("scans.e57");
     let expected = write_e57(&path);
-    let cloud = io::read_cloud(&path).unwrap();
+    let geometry = io::read(&path).unwrap();
+    // Intensity as stored; the limits (here those of the u16 type) kept beside it.
+    assert_eq!(geometry.metadata.e57_intensity_limits, Some([0.0, 65535.0]));
+    let cloud = geometry.cloud;
     assert_eq!(cloud.len(), expected.len(), "invalid points skipped");
     for (i, (p, intensity, colour)) in expected.iter().enumerate() {
         assert!(
@@ -200,10 +207,6 @@ fn dispatch_rules() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("LAS stores points only"), "{e}");
-    let e = io::write_cloud(&path.with_extension("e57"), &cloud)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("does not write"), "{e}");
     let e = io::read_cloud(&path.with_extension("xyz"))
         .unwrap_err()
         .to_string();
@@ -229,15 +232,125 @@ fn dispatch_rules() {
     );
     assert!(!out.exists());
 
+    let sample = io::Geometry::from_cloud(sample_cloud(1, 2, Scalar::F32));
+    // LAS keeps every property (the ones it has no field for as extra bytes).
+    assert!(Format::Las.losses(&sample).unwrap().is_empty());
+    assert!(Format::Ply.losses(&sample).unwrap().is_empty());
+    let obj = Format::Obj.losses(&sample).unwrap();
+    assert!(obj.len() == 1 && obj[0].contains("'red'"), "{obj:?}");
+}
+
+#[test]
+fn off_reads_comments_polygons_face_colours_and_round_trips() {
+    let (_dir, path) = temp("g.off");
+    std::fs::write(
+        &path,
+        "OFF # Geomview\n# a unit square and a triangle\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 0.5 1.25\n\
+         4 0 1 2 3 255 0 0\n3 0 1 4 0.5 0.5 0.5 1\n",
+    )
+    .unwrap();
+    let g = io::read(&path).unwrap();
+    assert_eq!(g.cloud.len(), 5);
+    assert_eq!(g.cloud.positions[4], Vec3::new(0.5, 0.5, 1.25));
+    assert_eq!(g.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 1, 4]]);
+    let mesh = random_mesh(9, 30);
+    let (_d2, out) = temp("m.off");
+    io::write_mesh(&out, &mesh).unwrap();
+    assert_eq!(io::read_mesh(&out).unwrap(), mesh);
+    // COFF: u8 colours kept.
+    let mut coloured = Geometry::from_mesh(octahedron());
+    for (name, k) in [("red", 1u8), ("green", 2), ("blue", 3)] {
+        coloured.cloud.properties.push(Property {
+            name: name.into(),
+            values: PropertyValues::U8((0..6).map(|i| i * 40 + k).collect()),
+        });
+    }
+    assert!(Format::Off.losses(&coloured).unwrap().is_empty());
+    io::write_geometry(&out, &coloured, io::Encoding::Binary).unwrap();
+    let back = io::read(&out).unwrap();
+    assert!(std::fs::read_to_string(&out).unwrap().starts_with("COFF\n"));
+    for name in ["red", "green", "blue"] {
+        assert_eq!(back.cloud.property(name), coloured.cloud.property(name));
+    }
     assert_eq!(
-        Format::Las
-            .dropped_properties(&sample_cloud(1, 2, Scalar::F32))
-            .len(),
-        8
+        back.cloud.property("alpha").unwrap().values,
+        PropertyValues::U8(vec![255; 6])
     );
+    for (text, needle) in [
+        ("PLY\n", "not OFF or COFF"),
+        (
+            "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+            "refers to vertex 7",
+        ),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n", "ends in vertex 2"),
+        ("OFF\n99999999 0 0\n0 0 0\n", "cannot fit"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "at least 3"),
+    ] {
+        std::fs::write(&path, text).unwrap();
+        let e = io::read(&path).unwrap_err().to_string();
+        assert!(e.contains("g.off") && e.contains(needle), "{e}");
+    }
+}
+
+#[test]
+fn glb_is_written_for_meshes_and_clouds() {
+    let (_dir, path) = temp("o.glb");
+    let mesh = Geometry::from_mesh(octahedron());
+    io::write_geometry(&path, &mesh, io::Encoding::Binary).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    assert_eq!(
+        u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
+        bytes.len()
+    );
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    assert_eq!(json["meshes"][0]["primitives"][0]["mode"], 4);
+    assert_eq!(json["accessors"][0]["count"], 6);
+    io::write_cloud(&path, &sample_cloud(2, 10, Scalar::F32)).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    assert_eq!(json["meshes"][0]["primitives"][0]["mode"], 0);
+    assert!(json["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"].is_number());
+    let e = io::read(&path).unwrap_err().to_string();
+    assert!(e.contains("does not read"), "{e}");
+}
+
+#[test]
+fn float32_positions_far_from_the_origin_are_warned_about() {
+    let (_dir, path) = temp("utm.ply");
+    let mut cloud = PointCloud::from_positions(
+        (0..50)
+            .map(|i| {
+                let p = Vec3::new(
+                    512_000.0 + i as f64 * 0.2,
+                    4_100_000.0 + i as f64 * 0.1,
+                    12.0,
+                );
+                p.map(|c| c as f32 as f64)
+            })
+            .collect(),
+    );
+    cloud.position_scalar = Scalar::F32;
+    io::write_cloud(&path, &cloud).unwrap();
+    let back = io::read_cloud(&path).unwrap();
+    // Read as given: the f32 values, exactly, as f64.
+    assert_eq!(back.positions, cloud.positions);
+    assert_eq!(back.position_scalar, Scalar::F32);
+    let w = io::coarse_f32_positions(&back).expect("a warning at UTM northings");
+    // 4.1e6 lies in [2^21, 2^22): float32 spacing 2^(21-23) = 0.25.
     assert!(
-        Format::Ply
-            .dropped_properties(&sample_cloud(1, 2, Scalar::F32))
-            .is_empty()
+        w.contains("resolves only 0.25 file units") && w.contains("float64"),
+        "{w}"
     );
+    // The same shape near the origin, or stored as f64, needs no warning.
+    let mut near = cloud.clone();
+    for p in &mut near.positions {
+        *p -= Vec3::new(512_000.0, 4_100_000.0, 0.0);
+    }
+    assert_eq!(io::coarse_f32_positions(&near), None);
+    let mut wide = cloud;
+    wide.position_scalar = Scalar::F64;
+    assert_eq!(io::coarse_f32_positions(&wide), None);
 }

@@ -9,9 +9,9 @@ use crate::paths::refuse_input_as_output;
 /// Arguments of `ffdkit convert`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The file to read (PLY, OBJ, STL, E57, LAS/LAZ).
+    /// The file to read (PLY, OBJ, OFF, STL, E57, LAS/LAZ).
     pub input: PathBuf,
-    /// The file to write (PLY, OBJ, STL, LAS/LAZ); never the input.
+    /// The file to write (PLY, OBJ, OFF, STL, E57, LAS/LAZ, glTF `.glb`); never the input.
     pub output: PathBuf,
     /// Write PLY as ASCII instead of binary little-endian.
     #[arg(long)]
@@ -30,37 +30,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         Encoding::Binary
     };
-    let geometry = io::read(&args.input)?;
-    let dropped = format.dropped_properties(&geometry.cloud);
-    if !dropped.is_empty() {
-        eprintln!(
-            "ffdkit: warning: {} cannot store {}; dropped",
-            format.name(),
-            dropped
-                .iter()
-                .map(|n| format!("'{n}'"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
+    let mut geometry = io::read(&args.input)?;
+    if let Some(w) = io::coarse_f32_positions(&geometry.cloud) {
+        eprintln!("warning: {}: {w}", args.input.display());
     }
-    let triangles: &[[u32; 3]] = if format.holds_triangles() {
-        &geometry.triangles
-    } else {
-        if !geometry.triangles.is_empty() {
-            eprintln!(
-                "ffdkit: warning: {} stores points only; the {} triangles are dropped and the vertices written",
-                format.name(),
-                geometry.triangles.len()
-            );
-        }
-        &[]
-    };
-    io::write(&args.output, &geometry.cloud, triangles, encoding)?;
+    let mut losses = format.losses(&geometry)?;
+    if !format.holds_triangles() && !geometry.triangles.is_empty() {
+        losses.push(format!(
+            "{} stores points only; the {} triangles are dropped and the vertices written",
+            format.name(),
+            geometry.triangles.len()
+        ));
+        geometry.triangles.clear();
+    }
+    if !losses.is_empty() {
+        eprintln!("warning: {}", losses.join("; "));
+    }
+    io::write_geometry(&args.output, &geometry, encoding)?;
     println!(
         "{}: {} points, {} triangles ({})",
         args.output.display(),
         geometry.cloud.len(),
-        triangles.len(),
+        geometry.triangles.len(),
         format.name()
     );
     Ok(())

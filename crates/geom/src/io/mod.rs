@@ -5,13 +5,15 @@
 //! | `.ply` | ✓ ([`ply`], own code) | ✓ binary LE (default), ASCII, BE | points + any scalar vertex properties, faces |
 //! | `.obj` | ✓ ([`obj`]) | ✓ | vertices, faces (polygons fanned) |
 //! | `.stl` | ✓ ASCII and binary ([`stl`], `stl_io`) | ✓ binary | triangles (`f32`, vertices welded on reading) |
-//! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | — | points, intensity, colour |
-//! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, intensity, colour, classification, GPS time |
-//! | `.glb` | — | ✓ ([`gltf`], export only, not dispatched here) | points or triangles, colour |
+//! | `.e57` | ✓ every scan, poses applied ([`e57`], `e57`) | ✓ one scan | points, intensity (raw, limits kept), colour |
+//! | `.las` `.laz` | ✓ ([`las`], `las`) | ✓ | points, every field of point formats 0–10, extra bytes, header and (E)VLRs |
+//! | `.off` | ✓ OFF, COFF ([`off`], own code) | ✓ | vertices, faces (polygons fanned), vertex colour |
+//! | `.glb` | — | ✓ ([`gltf`], export only) | points or triangles, colour |
 //!
 //! Every reader returns a [`Geometry`]: a [`PointCloud`] (the points or mesh vertices with their
-//! properties) plus triangles, empty for scan formats. Every writer goes through
-//! [`atomic::write_atomic`], so a failed write leaves no file behind. [`Format::dropped_properties`]
+//! properties) plus triangles, empty for scan formats, and the file's [`Metadata`] (what
+//! [`write_geometry`] needs to write the same format back without loss). Every writer goes through
+//! [`atomic::write_atomic`], so a failed write leaves no file behind. [`Format::losses`]
 //! says what a format cannot store. Positions survive exactly in PLY (at their stored precision)
 //! and OBJ, at `f32` in STL, to within half the chosen scale in LAS (see [`las`]).
 
@@ -20,6 +22,7 @@ pub mod e57;
 pub mod gltf;
 pub mod las;
 pub mod obj;
+pub mod off;
 pub mod ply;
 pub mod stl;
 
@@ -40,6 +43,20 @@ pub struct Geometry {
     pub cloud: PointCloud,
     /// Vertex indices of each triangle; empty for a bare cloud.
     pub triangles: Vec<[u32; 3]>,
+    /// What the file held besides points and triangles.
+    pub metadata: Metadata,
+}
+
+/// What a file holds besides points, properties and triangles, kept so that writing the same
+/// format back loses nothing.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Metadata {
+    /// The header of a LAS/LAZ file: version, point format, scale/offset, system identifier,
+    /// creation date, every VLR and EVLR ([`las`]).
+    pub las: Option<Box<::las::Header>>,
+    /// The intensity limits `[min, max]` of an E57 file's scans (the union over the scans), the
+    /// range its raw `intensity` values are measured in ([`e57`]).
+    pub e57_intensity_limits: Option<[f64; 2]>,
 }
 
 impl Geometry {
@@ -48,6 +65,7 @@ impl Geometry {
         Geometry {
             cloud,
             triangles: Vec::new(),
+            metadata: Metadata::default(),
         }
     }
 
@@ -65,6 +83,7 @@ impl Geometry {
         Geometry {
             cloud,
             triangles: mesh.triangles,
+            metadata: Metadata::default(),
         }
     }
 
@@ -142,6 +161,10 @@ pub enum Format {
     Ply,
     /// Wavefront OBJ (`.obj`).
     Obj,
+    /// Object File Format (`.off`).
+    Off,
+    /// Binary glTF 2.0 (`.glb`), written only.
+    Glb,
     /// STL, ASCII or binary (`.stl`).
     Stl,
     /// ASTM E57 laser scans (`.e57`).
@@ -162,6 +185,8 @@ impl Format {
         Ok(match ext.as_deref() {
             Some("ply") => Format::Ply,
             Some("obj") => Format::Obj,
+            Some("off") => Format::Off,
+            Some("glb") => Format::Glb,
             Some("stl") => Format::Stl,
             Some("e57") => Format::E57,
             Some("las") => Format::Las,
@@ -169,7 +194,7 @@ impl Format {
             _ => {
                 return Err(GeomError::Unsupported {
                     path: path.into(),
-                    message: "unknown extension; use .ply, .obj, .stl, .e57, .las or .laz".into(),
+                    message: "unknown extension; use .ply, .obj, .off, .stl, .e57, .las or .laz (or .glb to write)".into(),
                 });
             }
         })
@@ -180,6 +205,8 @@ impl Format {
         match self {
             Format::Ply => "PLY",
             Format::Obj => "OBJ",
+            Format::Off => "OFF",
+            Format::Glb => "glTF",
             Format::Stl => "STL",
             Format::E57 => "E57",
             Format::Las => "LAS",
@@ -189,22 +216,72 @@ impl Format {
 
     /// True for formats that store triangles.
     pub fn holds_triangles(self) -> bool {
-        matches!(self, Format::Ply | Format::Obj | Format::Stl)
+        matches!(
+            self,
+            Format::Ply | Format::Obj | Format::Off | Format::Stl | Format::Glb
+        )
     }
 
-    /// The names of `cloud`'s properties that this format cannot store (a write drops them).
-    pub fn dropped_properties(self, cloud: &PointCloud) -> Vec<String> {
-        let kept = |name: &str| match self {
-            Format::Ply => true,
-            Format::Las | Format::Laz => las::KEPT.contains(&name),
-            Format::Obj | Format::Stl | Format::E57 => false,
-        };
-        cloud
-            .properties
-            .iter()
-            .filter(|p| !kept(&p.name))
-            .map(|p| p.name.clone())
-            .collect()
+    /// True when this format (OFF, glTF) stores property `name` of `cloud`: the colour channels
+    /// (and OFF's alpha) when they are `u8` (glTF also `u16`).
+    fn keeps_colour(self, cloud: &PointCloud, name: &str) -> bool {
+        let rgb = ["red", "green", "blue"].iter().all(|c| {
+            cloud.property(c).is_some_and(|p| match p.values {
+                PropertyValues::U8(_) => true,
+                PropertyValues::U16(_) => self == Format::Glb,
+                _ => false,
+            })
+        });
+        rgb && (["red", "green", "blue"].contains(&name))
+    }
+
+    /// What writing `geometry` in this format ([`write_geometry`]) cannot keep, one phrase each
+    /// (for a single `warning:` line); empty when nothing is lost. Triangles are not counted
+    /// (see [`Format::holds_triangles`]).
+    pub fn losses(self, geometry: &Geometry) -> Result<Vec<String>, GeomError> {
+        let cloud = &geometry.cloud;
+        let all = || las::quoted(cloud.properties.iter().map(|p| p.name.as_str()));
+        Ok(match self {
+            Format::Ply => Vec::new(),
+            Format::Las | Format::Laz => las::losses(cloud, &geometry.metadata)?,
+            Format::E57 => {
+                let dropped: Vec<&str> = cloud
+                    .properties
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .filter(|n| !e57::KEPT.contains(n))
+                    .collect();
+                if dropped.is_empty() {
+                    Vec::new()
+                } else {
+                    vec![format!(
+                        "E57 cannot store {}; dropped",
+                        las::quoted(dropped.into_iter())
+                    )]
+                }
+            }
+            Format::Off | Format::Glb => {
+                let dropped: Vec<&str> = cloud
+                    .properties
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .filter(|n| !self.keeps_colour(cloud, n))
+                    .collect();
+                if dropped.is_empty() {
+                    Vec::new()
+                } else {
+                    vec![format!(
+                        "{} cannot store {}; dropped",
+                        self.name(),
+                        las::quoted(dropped.into_iter())
+                    )]
+                }
+            }
+            Format::Obj | Format::Stl if !cloud.properties.is_empty() => {
+                vec![format!("{} cannot store {}; dropped", self.name(), all())]
+            }
+            Format::Obj | Format::Stl => Vec::new(),
+        })
     }
 }
 
@@ -223,6 +300,11 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     match Format::from_path(path)? {
         Format::Ply => ply::read(path),
         Format::Obj => obj::parse(&read_bytes(path)?, path),
+        Format::Off => off::parse(&read_bytes(path)?, path),
+        Format::Glb => Err(GeomError::Unsupported {
+            path: path.into(),
+            message: "ffdkit writes glTF but does not read it; read .ply, .obj, .off, .stl, .e57, .las or .laz".into(),
+        }),
         Format::Stl => stl::parse(&read_bytes(path)?, path),
         Format::E57 => e57::read(path),
         Format::Las | Format::Laz => las::read(path),
@@ -241,6 +323,33 @@ pub fn write(
     path: &Path,
     cloud: &PointCloud,
     triangles: &[[u32; 3]],
+    encoding: Encoding,
+) -> Result<(), GeomError> {
+    write_parts(path, cloud, triangles, &Metadata::default(), encoding)
+}
+
+/// Writes `geometry` like [`write`], using its [`Metadata`] where the format has room for it
+/// (a LAS/LAZ header when writing LAS/LAZ).
+pub fn write_geometry(
+    path: &Path,
+    geometry: &Geometry,
+    encoding: Encoding,
+) -> Result<(), GeomError> {
+    write_parts(
+        path,
+        &geometry.cloud,
+        &geometry.triangles,
+        &geometry.metadata,
+        encoding,
+    )
+}
+
+/// [`write_geometry`] from its parts.
+fn write_parts(
+    path: &Path,
+    cloud: &PointCloud,
+    triangles: &[[u32; 3]],
+    metadata: &Metadata,
     encoding: Encoding,
 ) -> Result<(), GeomError> {
     let format = Format::from_path(path)?;
@@ -267,19 +376,47 @@ pub fn write(
         }
         (Format::Ply, Encoding::Ascii) => ply::write(path, cloud, triangles, PlyEncoding::Ascii),
         (Format::Obj, _) => obj::write(path, cloud, triangles),
+        (Format::Off, _) => off::write(path, cloud, triangles),
+        (Format::Glb, Encoding::Binary) => gltf::write_glb(path, cloud, triangles),
         (Format::Stl, Encoding::Binary) => stl::write(path, cloud, triangles),
-        (f @ (Format::Stl | Format::Las | Format::Laz | Format::E57), Encoding::Ascii) => {
-            unsupported(format!(
-                "ffdkit writes {} as binary only; drop the ASCII option",
-                f.name()
-            ))
-        }
-        (Format::Las, Encoding::Binary) => las::write(path, cloud, false),
-        (Format::Laz, Encoding::Binary) => las::write(path, cloud, true),
-        (Format::E57, Encoding::Binary) => unsupported(
-            "ffdkit reads E57 but does not write it; write the cloud as .ply, .las or .laz".into(),
-        ),
+        (
+            f @ (Format::Stl | Format::Las | Format::Laz | Format::E57 | Format::Glb),
+            Encoding::Ascii,
+        ) => unsupported(format!(
+            "ffdkit writes {} as binary only; drop the ASCII option",
+            f.name()
+        )),
+        (Format::Las, Encoding::Binary) => las::write(path, cloud, metadata, false),
+        (Format::Laz, Encoding::Binary) => las::write(path, cloud, metadata, true),
+        (Format::E57, Encoding::Binary) => e57::write(path, cloud, metadata.e57_intensity_limits),
     }
+}
+
+/// Coarsest float32 resolution accepted without a warning, as a fraction of the cloud's size.
+pub const F32_RESOLUTION: f64 = 1e-4;
+
+/// A warning (one sentence, to print after the file's name) when `cloud`'s positions were
+/// stored as `f32` so far from the origin that `f32` resolves them coarsely: the spacing of
+/// `f32` values at the largest coordinate magnitude `m`, `2^(⌊log₂ m⌋ − 23)`, exceeds
+/// [`F32_RESOLUTION`] of the cloud's extent (at UTM northings of 4.1·10⁶ it is 0.25). The
+/// positions are used as read (`f64` from then on); the precision was lost when they were
+/// written. `None` for `f64` positions or clouds near the origin.
+pub fn coarse_f32_positions(cloud: &PointCloud) -> Option<String> {
+    if cloud.position_scalar != Scalar::F32 {
+        return None;
+    }
+    let (lo, hi) = cloud.bounds()?;
+    let m = lo.abs().max().max(hi.abs().max());
+    let extent = (hi - lo).max();
+    let resolution = 2f64.powi(m.log2().floor() as i32 - 23);
+    (extent > 0.0 && resolution > F32_RESOLUTION * extent).then(|| {
+        format!(
+            "positions are stored as float32 at coordinates up to {m:.0}, where float32 resolves only \
+             {resolution} file units ({:.1e} of the cloud's size); store them as float64 or subtract an \
+             offset before writing them",
+            resolution / extent
+        )
+    })
 }
 
 /// Reads a point cloud (a mesh file gives its vertices), validated: at least one point, all
