@@ -28,12 +28,13 @@
 //! [RS-FFD] seed 000 (`shared/seeds/000_*.txt`).
 
 mod jacobian;
+pub mod mgh;
 mod subset;
+mod trust;
 
 use std::ops::ControlFlow;
 
 use nalgebra::DVector;
-use nalgebra::linalg::Cholesky;
 
 use crate::RsffdError;
 
@@ -159,10 +160,11 @@ pub struct LmReport {
     pub stop_reason: StopReason,
 }
 
-/// Damping beyond which the solver gives up on factoring `JᵀJ + μD`.
-const MAX_DAMPING: f64 = 1e32;
 /// Minimum gain ratio for a trial point to be accepted (MINPACK's `1e-4`).
 const ACCEPT_RATIO: f64 = 1e-4;
+/// The first trust radius is at most this multiple of `‖D x0‖` (MINPACK's `factor`), or this
+/// value itself when `x0 = 0`.
+const STEP_BOUND: f64 = 100.0;
 
 /// Minimises `F(x) = Σ r_i(x)²` from `x0` by Levenberg–Marquardt (see the module docs).
 ///
@@ -197,7 +199,9 @@ const ACCEPT_RATIO: f64 = 1e-4;
 /// ```
 ///
 /// # Errors
-/// [`RsffdError::NonFiniteStart`] if the residuals at `x0` are not finite.
+/// [`RsffdError::NonFiniteStart`] if a residual at `x0` is not finite. A start whose residuals
+/// are finite but whose `F` overflows is accepted (the solver works with `‖r‖`, computed without
+/// overflow); its `initial_cost` is then `+∞`.
 ///
 /// # Panics
 /// If `x0.len() != problem.num_params()` (a bug in the caller).
@@ -218,12 +222,14 @@ where
     let mut x = DVector::from_column_slice(x0);
     let mut r = vec![0.0; m];
     problem.residuals(x.as_slice(), &mut r);
-    let mut cost = sum_of_squares(&r);
-    if !cost.is_finite() {
-        return Err(RsffdError::NonFiniteStart { cost });
+    if !r.iter().all(|v| v.is_finite()) {
+        return Err(RsffdError::NonFiniteStart {
+            cost: sum_of_squares(&r),
+        });
     }
+    let mut r_norm = euclidean_norm(&r);
+    let mut cost = sum_of_squares(&r);
     let initial_cost = cost;
-    let zero_cost = f64::EPSILON * f64::EPSILON * initial_cost;
     let (ftol, xtol, gtol) = (
         options.ftol.max(f64::EPSILON),
         options.xtol.max(f64::EPSILON),
@@ -233,8 +239,9 @@ where
     let mut jac = SparseJacobian::new(m, n);
     let mut trial_r = vec![0.0; m];
     let mut scale = DVector::<f64>::zeros(n);
-    let mut mu = options.initial_damping;
-    let mut nu = 2.0;
+    let mut radius = 0.0;
+    let mut lambda = 0.0;
+    let mut first_step = true;
     let mut iteration = 0;
     let mut jacobian_evaluations = 0;
 
@@ -243,7 +250,7 @@ where
         cost,
         trial_cost: cost,
         step_norm: 0.0,
-        mu,
+        mu: lambda,
         gain_ratio: f64::NAN,
         accepted: false,
     };
@@ -251,93 +258,130 @@ where
         if callback(&start).is_break() {
             break 'solve StopReason::Interrupted;
         }
-        if cost == 0.0 {
+        if r_norm == 0.0 {
             break 'solve StopReason::Converged {
                 which: ConvergenceTest::ZeroResidual,
             };
         }
         loop {
-            // Linearise at the current (accepted) point.
+            // Linearise at the current (accepted) point; D_k = max over iterations of ‖J_k‖.
             jac.clear();
             problem.jacobian(x.as_slice(), &mut jac);
             jacobian_evaluations += 1;
-            let (jtj, jtr) = jac.normal_equations(&r);
-            if !jtr.iter().chain(jtj.iter()).all(|v| v.is_finite()) {
+            let column_norms = jac.column_norms();
+            if !column_norms.iter().all(|c| c.is_finite()) {
                 break 'solve StopReason::NumericalFailure;
             }
-            for k in 0..n {
-                let d = jtj[(k, k)];
-                scale[k] = if jacobian_evaluations == 1 && d == 0.0 {
+            for (d, &c) in scale.iter_mut().zip(&column_norms) {
+                *d = if jacobian_evaluations == 1 && c == 0.0 {
                     1.0
                 } else {
-                    scale[k].max(d)
+                    d.max(c)
                 };
             }
-            if gradient_cosine(&jtj, &jtr, cost) <= gtol {
+            let (a, b) = jac.scaled_normal_equations(&r, scale.as_slice(), r_norm);
+            if !b.iter().chain(a.iter()).all(|v| v.is_finite()) {
+                break 'solve StopReason::NumericalFailure;
+            }
+            let mut x_norm = scale.component_mul(&x).norm();
+            if jacobian_evaluations == 1 {
+                radius = if x_norm > 0.0 {
+                    STEP_BOUND * x_norm
+                } else {
+                    STEP_BOUND
+                };
+            }
+            // MINPACK's gradient test: the cosine between r and each column of J.
+            let cosine = (0..n)
+                .filter(|&k| column_norms[k] > 0.0)
+                .map(|k| b[k].abs() * scale[k] / column_norms[k])
+                .fold(0.0, f64::max);
+            if cosine <= gtol {
                 break 'solve StopReason::Converged {
                     which: ConvergenceTest::Gtol,
                 };
             }
-            let x_norm = scale.zip_map(&x, |d, xk| d * xk * xk).sum().sqrt();
 
-            // Trial steps with increasing damping until one is accepted.
+            // Trial steps, shrinking the trust radius, until one is accepted.
             loop {
                 if iteration >= options.max_iterations {
                     break 'solve StopReason::MaxIterations;
                 }
-                let Some(step) = damped_step(&jtj, &jtr, &scale, &mut mu, &mut nu) else {
+                let Some(step) = trust::levenberg_step(&a, &b, radius / r_norm, lambda) else {
                     break 'solve StopReason::NumericalFailure;
                 };
+                lambda = step.lambda;
+                let step_norm = step.q.norm() * r_norm;
+                let trial = &x + step.q.component_div(&scale) * r_norm;
+                if first_step {
+                    radius = radius.min(step_norm);
+                }
                 iteration += 1;
-                let trial = &x + &step;
                 problem.residuals(trial.as_slice(), &mut trial_r);
-                let trial_cost = sum_of_squares(&trial_r);
-                // Predicted reduction F(x) − ‖r + Jδ‖² = −δᵀg + μ δᵀDδ (g = Jᵀr), as (JᵀJ + μD)δ = −g.
-                let scaled_step_sq = scale.zip_map(&step, |d, s| d * s * s).sum();
-                let predicted = -step.dot(&jtr) + mu * scaled_step_sq;
-                let actual = if trial_cost.is_finite() {
-                    cost - trial_cost
+                let trial_norm = if trial_r.iter().all(|v| v.is_finite()) {
+                    euclidean_norm(&trial_r)
                 } else {
-                    f64::NEG_INFINITY
+                    f64::INFINITY
                 };
-                let gain_ratio = if predicted > 0.0 {
+                let trial_cost = sum_of_squares(&trial_r);
+                // Relative reductions of F, actual and predicted by the linear model
+                // [Moré 1978, Eq. 4.4]: ‖r + Jp‖² = ‖r‖²(1 − 2·pred…), with the damping term.
+                let actual = if 0.1 * trial_norm < r_norm {
+                    1.0 - (trial_norm / r_norm).powi(2)
+                } else {
+                    -1.0
+                };
+                let model = (&a * &step.q).dot(&step.q).max(0.0);
+                let damping = lambda * step.q.norm_squared();
+                let predicted = model + 2.0 * damping;
+                let directional = -(model + damping);
+                let gain_ratio = if predicted != 0.0 {
                     actual / predicted
                 } else {
-                    f64::NEG_INFINITY
+                    0.0
                 };
-                let accepted = gain_ratio > ACCEPT_RATIO;
-                let step_norm = scaled_step_sq.sqrt();
-                let cost_before = cost;
+                // Trust-region update [Moré 1978, §7].
+                if gain_ratio <= 0.25 {
+                    let mut shrink = if actual >= 0.0 {
+                        0.5
+                    } else {
+                        0.5 * directional / (directional + 0.5 * actual)
+                    };
+                    if 0.1 * trial_norm >= r_norm || !(shrink >= 0.1) {
+                        shrink = 0.1;
+                    }
+                    radius = shrink * radius.min(step_norm / 0.1);
+                    lambda /= shrink;
+                } else if lambda == 0.0 || gain_ratio >= 0.75 {
+                    radius = step_norm / 0.5;
+                    lambda *= 0.5;
+                }
+                let accepted = gain_ratio >= ACCEPT_RATIO;
                 let info = IterationInfo {
                     iteration,
                     cost,
                     trial_cost,
                     step_norm,
-                    mu,
+                    mu: step.lambda,
                     gain_ratio,
                     accepted,
                 };
                 if accepted {
                     x = trial;
                     std::mem::swap(&mut r, &mut trial_r);
+                    r_norm = trial_norm;
                     cost = trial_cost;
-                    mu *= (1.0 - (2.0 * gain_ratio - 1.0).powi(3)).max(1.0 / 3.0);
-                    nu = 2.0;
-                } else {
-                    mu *= nu;
-                    nu *= 2.0;
+                    x_norm = scale.component_mul(&x).norm();
+                    first_step = false;
                 }
                 if callback(&IterationInfo { cost, ..info }).is_break() {
                     break 'solve StopReason::Interrupted;
                 }
-                let which = if cost <= zero_cost {
+                let which = if cost < f64::MIN_POSITIVE {
                     Some(ConvergenceTest::ZeroResidual)
-                } else if actual.abs() <= ftol * cost_before
-                    && predicted <= ftol * cost_before
-                    && gain_ratio <= 2.0
-                {
+                } else if actual.abs() <= ftol && predicted <= ftol && gain_ratio <= 2.0 {
                     Some(ConvergenceTest::Ftol)
-                } else if step_norm <= xtol * x_norm {
+                } else if radius <= xtol * x_norm {
                     Some(ConvergenceTest::Xtol)
                 } else {
                     None
@@ -361,45 +405,18 @@ where
     })
 }
 
-/// `Σ r_i²`.
+/// `Σ r_i²` (`+∞` if it overflows).
 fn sum_of_squares(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum()
 }
 
-/// MINPACK's gradient test value `max_k |g_k| / (sqrt(A_kk) · ‖r‖)` over columns with
-/// `A_kk > 0`, for `A = JᵀJ`, `g = Jᵀr`, `cost = ‖r‖²`.
-fn gradient_cosine(jtj: &nalgebra::DMatrix<f64>, jtr: &DVector<f64>, cost: f64) -> f64 {
-    let r_norm = cost.sqrt();
-    (0..jtr.len())
-        .filter(|&k| jtj[(k, k)] > 0.0)
-        .map(|k| jtr[k].abs() / (jtj[(k, k)].sqrt() * r_norm))
-        .fold(0.0, f64::max)
-}
-
-/// Solves `(A + μD) δ = −g` by Cholesky, raising `μ` (Nielsen's `ν` schedule) while the damped
-/// matrix is not numerically positive definite. `None` once `μ` exceeds [`MAX_DAMPING`].
-fn damped_step(
-    jtj: &nalgebra::DMatrix<f64>,
-    jtr: &DVector<f64>,
-    scale: &DVector<f64>,
-    mu: &mut f64,
-    nu: &mut f64,
-) -> Option<DVector<f64>> {
-    while *mu <= MAX_DAMPING {
-        let mut damped = jtj.clone();
-        for (k, d) in scale.iter().enumerate() {
-            damped[(k, k)] += *mu * d;
-        }
-        if let Some(chol) = Cholesky::new(damped) {
-            let step = -chol.solve(jtr);
-            if step.iter().all(|v| v.is_finite()) {
-                return Some(step);
-            }
-        }
-        *mu *= *nu;
-        *nu *= 2.0;
+/// `‖r‖`, without overflow or underflow: the entries are scaled by the largest first.
+fn euclidean_norm(r: &[f64]) -> f64 {
+    let largest = r.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+    if largest == 0.0 || !largest.is_finite() {
+        return largest;
     }
-    None
+    largest * r.iter().map(|v| (v / largest).powi(2)).sum::<f64>().sqrt()
 }
 
 /// The dense `m × n` Jacobian of `problem` at `x` by central differences,

@@ -90,28 +90,82 @@ impl SparseJacobian {
         dense
     }
 
-    /// The normal equations `(JᵀJ, Jᵀr)`: an `n × n` symmetric matrix and an `n`-vector.
-    ///
-    /// ```text
-    /// (JᵀJ)[a][b] = Σ_i J[i][a] J[i][b]      (Jᵀr)[a] = Σ_i J[i][a] r_i
-    /// ```
-    /// Cost `Σ_i nnz(row i)²`: each row adds its own outer product.
+    /// The Euclidean norm of every column, `c_k = (Σ_i J[i][k]²)^½` (repeated entries of a row
+    /// summed first), computed without overflow: each column is scaled by its largest entry.
     ///
     /// # Panics
-    /// If `r.len() != m` or an entry's column is `≥ n` (bugs in the caller).
-    pub fn normal_equations(&self, r: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
+    /// If an entry's column is `≥ n` (a bug in the problem that filled it).
+    pub fn column_norms(&self) -> Vec<f64> {
+        let merged = self.merged_entries();
+        let mut largest = vec![0.0f64; self.num_cols];
+        for &(k, v) in &merged {
+            largest[k] = largest[k].max(v.abs());
+        }
+        let mut sums = vec![0.0; self.num_cols];
+        for &(k, v) in &merged {
+            if largest[k] > 0.0 {
+                sums[k] += (v / largest[k]).powi(2);
+            }
+        }
+        largest
+            .iter()
+            .zip(&sums)
+            .map(|(l, s)| l * s.sqrt())
+            .collect()
+    }
+
+    /// Every row's entries with repeated columns summed, all rows concatenated.
+    fn merged_entries(&self) -> Vec<(usize, f64)> {
+        let mut slot = vec![usize::MAX; self.num_cols];
+        let mut merged: Vec<(usize, f64)> = Vec::with_capacity(self.num_entries());
+        for row in &self.rows {
+            let first = merged.len();
+            for &(k, v) in row {
+                if slot[k] != usize::MAX && slot[k] >= first {
+                    merged[slot[k]].1 += v;
+                } else {
+                    slot[k] = merged.len();
+                    merged.push((k, v));
+                }
+            }
+        }
+        merged
+    }
+
+    /// The normal equations of the column-scaled system `Ĵ = J D⁻¹`, `r̂ = r / ρ`:
+    /// ```text
+    /// Â = ĴᵀĴ,  Â[a][b] = Σ_i J[i][a] J[i][b] / (D_a D_b)      b̂ = Ĵᵀr̂,  b̂[a] = Σ_i J[i][a] r_i / (D_a ρ)
+    /// ```
+    /// an `n × n` symmetric matrix and an `n`-vector. With `D_k ≥ ‖column k‖` and `ρ = ‖r‖`
+    /// every entry of both lies in `[−1, 1]`, so nothing overflows however large `J` and `r`
+    /// are. Cost `Σ_i nnz(row i)²`: each row adds its own outer product.
+    ///
+    /// # Panics
+    /// If `r.len() != m`, `col_scale.len() != n` or an entry's column is `≥ n` (bugs in the
+    /// caller).
+    pub fn scaled_normal_equations(
+        &self,
+        r: &[f64],
+        col_scale: &[f64],
+        r_scale: f64,
+    ) -> (DMatrix<f64>, DVector<f64>) {
         assert_eq!(
             r.len(),
             self.num_rows(),
             "residual vector length differs from Jacobian rows"
         );
         let n = self.num_cols;
+        assert_eq!(col_scale.len(), n, "column scale length differs from columns");
         let mut jtj = DMatrix::zeros(n, n);
         let mut jtr = DVector::zeros(n);
+        let mut scaled = Vec::new();
         for (row, &ri) in self.rows.iter().zip(r) {
-            for &(a, va) in row {
+            scaled.clear();
+            scaled.extend(row.iter().map(|&(k, v)| (k, v / col_scale[k])));
+            let ri = ri / r_scale;
+            for &(a, va) in &scaled {
                 jtr[a] += va * ri;
-                for &(b, vb) in row {
+                for &(b, vb) in &scaled {
                     if b <= a {
                         jtj[(a, b)] += va * vb;
                     }
@@ -139,18 +193,37 @@ mod tests {
         for i in 0..m {
             for _ in 0..4 {
                 // Repeated columns are allowed and must be summed.
-                let k = rng.random_range(0..n);
+                let k = rng.random_range(0..n / 2);
                 jac.push(i, k, rng.random_range(-2.0..2.0));
             }
         }
         let r: Vec<f64> = (0..m).map(|_| rng.random_range(-1.0..1.0)).collect();
         let dense = jac.to_dense();
-        let (jtj, jtr) = jac.normal_equations(&r);
-        let expected_jtj = dense.transpose() * &dense;
-        let expected_jtr = dense.transpose() * DVector::from_vec(r);
+        let scale: Vec<f64> = (0..n).map(|k| 0.5 + k as f64).collect();
+        let (jtj, jtr) = jac.scaled_normal_equations(&r, &scale, 3.0);
+        let d_inv = DMatrix::from_diagonal(&DVector::from_iterator(n, scale.iter().map(|s| 1.0 / s)));
+        let scaled = &dense * &d_inv;
+        let expected_jtj = scaled.transpose() * &scaled;
+        let expected_jtr = scaled.transpose() * DVector::from_vec(r) / 3.0;
         assert_relative_eq!(jtj.as_slice(), expected_jtj.as_slice(), epsilon = 1e-12);
         assert_relative_eq!(jtr.as_slice(), expected_jtr.as_slice(), epsilon = 1e-12);
         assert_eq!(SparseJacobian::from_dense(&dense).to_dense(), dense);
+        let norms = jac.column_norms();
+        for (k, c) in norms.iter().enumerate() {
+            assert_relative_eq!(*c, dense.column(k).norm(), max_relative = 1e-14);
+        }
+    }
+
+    #[test]
+    fn huge_entries_do_not_overflow() {
+        let mut jac = SparseJacobian::new(2, 1);
+        jac.push(0, 0, 3e200);
+        jac.push(1, 0, 4e200);
+        let norms = jac.column_norms();
+        assert_relative_eq!(norms[0], 5e200, max_relative = 1e-15);
+        let (jtj, jtr) = jac.scaled_normal_equations(&[1e300, 0.0], &norms, 1e300);
+        assert_relative_eq!(jtj[(0, 0)], 1.0, max_relative = 1e-15);
+        assert_relative_eq!(jtr[0], 0.6, max_relative = 1e-15);
     }
 
     #[test]
