@@ -162,6 +162,9 @@ pub struct LmReport {
 
 /// Minimum gain ratio for a trial point to be accepted (MINPACK's `1e-4`).
 const ACCEPT_RATIO: f64 = 1e-4;
+/// Jacobians with at most this many entries `m·n` are factored by dense QR, larger ones by
+/// the normal equations.
+const DENSE_LIMIT: usize = 1 << 16;
 /// The first trust radius is at most this multiple of `‖D x0‖` (MINPACK's `factor`), or this
 /// value itself when `x0 = 0`.
 const STEP_BOUND: f64 = 100.0;
@@ -279,10 +282,22 @@ where
                     d.max(c)
                 };
             }
-            let (a, b) = jac.scaled_normal_equations(&r, scale.as_slice(), r_norm);
-            if !b.iter().chain(a.iter()).all(|v| v.is_finite()) {
+            let system = if m * n <= DENSE_LIMIT {
+                let mut dense = jac.to_dense();
+                for (mut column, d) in dense.column_iter_mut().zip(scale.iter()) {
+                    column /= *d;
+                }
+                let scaled_r: Vec<f64> = r.iter().map(|v| v / r_norm).collect();
+                trust::ScaledSystem::qr(dense, &scaled_r)
+            } else {
+                let (a, b) = jac.scaled_normal_equations(&r, scale.as_slice(), r_norm);
+                trust::ScaledSystem::Normal { a, b }
+            };
+            let b = system.gradient();
+            if !b.iter().all(|v| v.is_finite()) {
                 break 'solve StopReason::NumericalFailure;
             }
+            let b_norm = b.norm();
             let mut x_norm = scale.component_mul(&x).norm();
             if jacobian_evaluations == 1 {
                 radius = if x_norm > 0.0 {
@@ -307,7 +322,7 @@ where
                 if iteration >= options.max_iterations {
                     break 'solve StopReason::MaxIterations;
                 }
-                let Some(step) = trust::levenberg_step(&a, &b, radius / r_norm, lambda) else {
+                let Some(step) = trust::levenberg_step(&system, b_norm, radius / r_norm, lambda) else {
                     break 'solve StopReason::NumericalFailure;
                 };
                 lambda = step.lambda;
@@ -331,7 +346,7 @@ where
                 } else {
                     -1.0
                 };
-                let model = (&a * &step.q).dot(&step.q).max(0.0);
+                let model = system.model(&step.q);
                 let damping = lambda * step.q.norm_squared();
                 let predicted = model + 2.0 * damping;
                 let directional = -(model + damping);

@@ -11,12 +11,105 @@
 //! `Â + λI = LLᵀ`, kept within bounds `[λ_l, λ_u]` that tighten as it goes.
 
 use nalgebra::linalg::Cholesky;
-use nalgebra::{DMatrix, DVector, Dyn};
+use nalgebra::{DMatrix, DVector};
 
 /// Iterations of the `λ` search (MINPACK's 10).
 const MAX_SEARCH: usize = 10;
 /// Relative tolerance on `‖q‖ = Δ` (MINPACK's 0.1).
 const RADIUS_TOL: f64 = 0.1;
+
+/// The linearised, column-scaled problem `min ‖Ĵ q + r̂‖` at one point, factored once.
+pub(super) enum ScaledSystem {
+    /// The normal equations `Â = ĴᵀĴ`, `b̂ = Ĵᵀr̂` (for large sparse Jacobians: `Â` is `n × n`
+    /// whatever `m`).
+    Normal {
+        /// `Â`.
+        a: DMatrix<f64>,
+        /// `b̂`.
+        b: DVector<f64>,
+    },
+    /// `Ĵ = Q R` by Householder QR, with `c = Qᵀ r̂` (its first `n` entries). Used for small
+    /// Jacobians: `R` keeps the accuracy that `Â = RᵀR` squares away, which matters near
+    /// singular minimisers [Moré 1978, §3].
+    Qr {
+        /// The `n × n` upper-triangular `R`.
+        r: DMatrix<f64>,
+        /// The first `n` entries of `Qᵀ r̂`.
+        c: DVector<f64>,
+    },
+}
+
+impl ScaledSystem {
+    /// The QR form of a dense scaled Jacobian `Ĵ` (`m × n`) and scaled residuals `r̂`.
+    pub(super) fn qr(j: DMatrix<f64>, r: &[f64]) -> Self {
+        let n = j.ncols();
+        let (j, mut c) = if j.nrows() >= n {
+            (j, DVector::from_column_slice(r))
+        } else {
+            // Fewer residuals than parameters: pad with zero rows (zero residuals).
+            let mut padded = DMatrix::zeros(n, n);
+            padded.rows_mut(0, j.nrows()).copy_from(&j);
+            let mut c = DVector::zeros(n);
+            c.rows_mut(0, r.len()).copy_from_slice(r);
+            (padded, c)
+        };
+        let qr = j.qr();
+        qr.q_tr_mul(&mut c);
+        let r = qr.r();
+        Self::Qr {
+            r,
+            c: c.rows(0, n).into_owned(),
+        }
+    }
+
+    /// `b̂ = Ĵᵀ r̂`, the scaled gradient.
+    pub(super) fn gradient(&self) -> DVector<f64> {
+        match self {
+            Self::Normal { b, .. } => b.clone(),
+            Self::Qr { r, c } => r.tr_mul(c),
+        }
+    }
+
+    /// `‖Ĵ q‖²`, the model's quadratic term.
+    pub(super) fn model(&self, q: &DVector<f64>) -> f64 {
+        match self {
+            Self::Normal { a, .. } => (a * q).dot(q).max(0.0),
+            Self::Qr { r, .. } => (r * q).norm_squared(),
+        }
+    }
+
+    /// The solution `q(λ)` of `(Â + λI) q = −b̂` and a lower-triangular `L` with
+    /// `LLᵀ = Â + λI`; `None` if the system is numerically singular or the step not finite.
+    fn solve(&self, lambda: f64) -> Option<(DVector<f64>, DMatrix<f64>)> {
+        let (q, l) = match self {
+            Self::Normal { a, b } => {
+                let mut damped = a.clone();
+                for k in 0..a.nrows() {
+                    damped[(k, k)] += lambda;
+                }
+                let chol = Cholesky::new(damped)?;
+                (-chol.solve(b), chol.l())
+            }
+            Self::Qr { r, c } if lambda == 0.0 => (-r.solve_upper_triangular(c)?, r.transpose()),
+            Self::Qr { r, c } => {
+                // min ‖[R; √λ I] q + [c; 0]‖ by a second QR.
+                let n = r.nrows();
+                let mut stacked = DMatrix::zeros(2 * n, n);
+                stacked.rows_mut(0, n).copy_from(r);
+                stacked
+                    .rows_mut(n, n)
+                    .set_diagonal(&DVector::from_element(n, lambda.sqrt()));
+                let mut rhs = DVector::zeros(2 * n);
+                rhs.rows_mut(0, n).copy_from(c);
+                let qr = stacked.qr();
+                qr.q_tr_mul(&mut rhs);
+                let r2 = qr.r();
+                (-r2.solve_upper_triangular(&rhs.rows(0, n))?, r2.transpose())
+            }
+        };
+        q.iter().all(|v| v.is_finite()).then_some((q, l))
+    }
+}
 
 /// A step of the scaled system and the Levenberg parameter that produced it.
 pub(super) struct Step {
@@ -26,47 +119,34 @@ pub(super) struct Step {
     pub lambda: f64,
 }
 
-/// `q(λ)` and the Cholesky factor it came from, or `None` if `Â + λI` is not numerically
-/// positive definite or the step is not finite.
-fn solve(a: &DMatrix<f64>, b: &DVector<f64>, lambda: f64) -> Option<(DVector<f64>, Cholesky<f64, Dyn>)> {
-    let mut damped = a.clone();
-    for k in 0..a.nrows() {
-        damped[(k, k)] += lambda;
-    }
-    let chol = Cholesky::new(damped)?;
-    let q = -chol.solve(b);
-    q.iter().all(|v| v.is_finite()).then_some((q, chol))
-}
-
 /// The Newton correction `(φ/Δ) / ‖L⁻¹ q/‖q‖‖²` of `λ` at a step `q` of length `q_norm`.
-fn correction(chol: &Cholesky<f64, Dyn>, q: &DVector<f64>, q_norm: f64, radius: f64) -> f64 {
-    let w = chol
-        .l_dirty()
+fn correction(l: &DMatrix<f64>, q: &DVector<f64>, q_norm: f64, radius: f64) -> f64 {
+    let w = l
         .solve_lower_triangular(&(q / q_norm))
         .map_or(f64::NAN, |w| w.norm_squared());
     (q_norm - radius) / radius / w
 }
 
 /// The step for trust radius `radius` (in the scaled units of `q`), starting the `λ` search
-/// from `lambda` (the previous iteration's). `None` if no `λ` gives a finite step.
+/// from `lambda` (the previous iteration's). `b_norm` is `‖b̂‖`. `None` if no `λ` gives a
+/// finite step.
 pub(super) fn levenberg_step(
-    a: &DMatrix<f64>,
-    b: &DVector<f64>,
+    system: &ScaledSystem,
+    b_norm: f64,
     radius: f64,
     lambda: f64,
 ) -> Option<Step> {
-    let b_norm = b.norm();
     // Gauss–Newton, and the lower bound on λ it gives when Â is positive definite.
     let (mut lower, mut phi) = (0.0, f64::INFINITY);
-    if let Some((q, chol)) = solve(a, b, 0.0) {
+    if let Some((q, l)) = system.solve(0.0) {
         let q_norm = q.norm();
         phi = q_norm - radius;
         if phi <= RADIUS_TOL * radius {
             return Some(Step { q, lambda: 0.0 });
         }
-        let l = correction(&chol, &q, q_norm, radius);
-        if l.is_finite() {
-            lower = l.max(0.0);
+        let bound = correction(&l, &q, q_norm, radius);
+        if bound.is_finite() {
+            lower = bound.max(0.0);
         }
     }
     let mut upper = b_norm / radius;
@@ -79,7 +159,7 @@ pub(super) fn levenberg_step(
         if lambda == 0.0 {
             lambda = f64::MIN_POSITIVE.max(1e-3 * upper);
         }
-        let Some((q, chol)) = solve(a, b, lambda) else {
+        let Some((q, l)) = system.solve(lambda) else {
             lower = lower.max(lambda);
             lambda = (10.0 * lambda).max(f64::EPSILON);
             continue;
@@ -93,7 +173,7 @@ pub(super) fn levenberg_step(
         if done || q_norm == 0.0 {
             return Some(Step { q, lambda });
         }
-        let step = correction(&chol, &q, q_norm, radius);
+        let step = correction(&l, &q, q_norm, radius);
         best = Some(Step { q, lambda });
         if phi > 0.0 {
             lower = lower.max(lambda);
@@ -110,35 +190,56 @@ pub(super) fn levenberg_step(
 
 #[cfg(test)]
 mod tests {
-    use super::levenberg_step;
+    use super::{ScaledSystem, levenberg_step};
     use approx::assert_relative_eq;
     use nalgebra::{DMatrix, DVector};
 
+    /// The normal-equation and QR forms of `min ‖J q + r‖`.
+    fn both(j: &DMatrix<f64>, r: &[f64]) -> [ScaledSystem; 2] {
+        let rv = DVector::from_column_slice(r);
+        [
+            ScaledSystem::Normal {
+                a: j.transpose() * j,
+                b: j.transpose() * &rv,
+            },
+            ScaledSystem::qr(j.clone(), r),
+        ]
+    }
+
     #[test]
     fn gauss_newton_inside_the_radius_and_damped_step_on_it() {
-        let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.3, 0.3, 0.5]);
-        let b = DVector::from_vec(vec![0.4, -0.2]);
+        let j = DMatrix::from_row_slice(3, 2, &[1.0, 0.3, 0.0, 0.5, 0.2, -0.4]);
+        let r = [0.4, -0.2, 0.1];
+        let a = j.transpose() * &j;
+        let b = j.transpose() * DVector::from_column_slice(&r);
         let gn = -a.clone().cholesky().unwrap().solve(&b);
-        let step = levenberg_step(&a, &b, 2.0 * gn.norm(), 0.0).unwrap();
-        assert_eq!(step.lambda, 0.0);
-        assert_relative_eq!(step.q, gn, epsilon = 1e-14);
-        // A radius a quarter of the Gauss–Newton length: the step has that length to 10 %, and
-        // solves the damped system with the λ returned.
-        let radius = 0.25 * gn.norm();
-        let step = levenberg_step(&a, &b, radius, 0.0).unwrap();
-        assert!(step.lambda > 0.0);
-        assert!((step.q.norm() - radius).abs() <= 0.1 * radius, "{}", step.q.norm());
-        let residual = (&a + DMatrix::identity(2, 2) * step.lambda) * &step.q + &b;
-        assert!(residual.norm() < 1e-12);
+        for system in both(&j, &r) {
+            assert_relative_eq!(system.gradient(), b, epsilon = 1e-14);
+            assert_relative_eq!(system.model(&gn), (&j * &gn).norm_squared(), epsilon = 1e-14);
+            let step = levenberg_step(&system, b.norm(), 2.0 * gn.norm(), 0.0).unwrap();
+            assert_eq!(step.lambda, 0.0);
+            assert_relative_eq!(step.q, gn, epsilon = 1e-13);
+            // A radius a quarter of the Gauss–Newton length: the step has that length to 10 %,
+            // and solves the damped system with the λ returned.
+            let radius = 0.25 * gn.norm();
+            let step = levenberg_step(&system, b.norm(), radius, 0.0).unwrap();
+            assert!(step.lambda > 0.0);
+            assert!((step.q.norm() - radius).abs() <= 0.1 * radius, "{}", step.q.norm());
+            let residual = (&a + DMatrix::identity(2, 2) * step.lambda) * &step.q + &b;
+            assert!(residual.norm() < 1e-12, "{residual}");
+        }
     }
 
     #[test]
     fn singular_matrix_still_gives_a_step_on_the_radius() {
         // Rank one: Gauss–Newton does not exist.
-        let a = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
-        let b = DVector::from_vec(vec![0.5, 0.5]);
-        let step = levenberg_step(&a, &b, 0.1, 0.0).unwrap();
-        assert!((step.q.norm() - 0.1).abs() <= 0.01, "{}", step.q.norm());
-        assert!(step.q.dot(&b) < 0.0);
+        let j = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 0.0, 0.0]);
+        let r = [0.5, 0.3];
+        for system in both(&j, &r) {
+            let b = system.gradient();
+            let step = levenberg_step(&system, b.norm(), 0.1, 0.0).unwrap();
+            assert!((step.q.norm() - 0.1).abs() <= 0.01, "{}", step.q.norm());
+            assert!(step.q.dot(&b) < 0.0);
+        }
     }
 }
