@@ -1,5 +1,6 @@
 //! Runs the Levenberg–Marquardt solver on the 53 starts of MINPACK's test driver (the 18
-//! Moré–Garbow–Hillstrom least-squares problems) with default options, prints one line per start
+//! Moré–Garbow–Hillstrom least-squares problems) with the driver's options (default tolerances,
+//! at most `100 (n + 1)` evaluations), prints one line per start
 //! and the totals, and with `--json OUT.json` writes the results as a JSON list of
 //! `{"problem", "n", "m", "factor", "ssq", "nfev", "njev", "stop"}` (`ssq` the final `Σ f_i²`,
 //! `nfev` counting the starting point's evaluation as MINPACK does).
@@ -12,7 +13,7 @@ use std::ops::ControlFlow;
 use std::process::ExitCode;
 
 use ffdkit_rsffd::lm::mgh::driver_starts;
-use ffdkit_rsffd::lm::{ConvergenceTest, LmOptions, StopReason, minimize};
+use ffdkit_rsffd::lm::{ConvergenceTest, StopReason, minimize};
 
 /// The stopping reason as one word.
 fn stop_name(stop: StopReason) -> &'static str {
@@ -44,7 +45,7 @@ fn main() -> ExitCode {
     println!("prob   n   m factor           ssq  nfev  njev  stop");
     for start in driver_starts() {
         let mut problem = start.problem;
-        let result = minimize(&mut problem, &start.x0(), &LmOptions::default(), |_| {
+        let result = minimize(&mut problem, &start.x0(), &start.driver_options(), |_| {
             ControlFlow::Continue(())
         });
         let report = match result {
@@ -57,7 +58,7 @@ fn main() -> ExitCode {
                 return ExitCode::FAILURE;
             }
         };
-        let nfev = report.iterations + 1;
+        let nfev = report.residual_evaluations();
         let stop = stop_name(report.stop_reason);
         total_nfev += nfev;
         total_njev += report.jacobian_evaluations;

@@ -160,6 +160,13 @@ pub struct LmReport {
     pub stop_reason: StopReason,
 }
 
+impl LmReport {
+    /// Residual evaluations made: one per trial step and one at the start (MINPACK's `nfev`).
+    pub fn residual_evaluations(&self) -> usize {
+        self.iterations + 1
+    }
+}
+
 /// Minimum gain ratio for a trial point to be accepted (MINPACK's `1e-4`).
 const ACCEPT_RATIO: f64 = 1e-4;
 /// Jacobians with at most this many entries `m·n` are factored by dense QR, larger ones by

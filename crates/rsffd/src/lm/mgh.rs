@@ -13,7 +13,7 @@
 
 mod functions;
 
-use super::{LeastSquaresProblem, SparseJacobian};
+use super::{LeastSquaresProblem, LmOptions, SparseJacobian};
 
 /// `(problem, n, m, tries)` of the MINPACK driver's data file: each problem is started from
 /// `x0`, then `10·x0`, `100·x0` for as many tries as listed (53 starts in all).
@@ -122,6 +122,17 @@ impl MghProblem {
             17 => vec![0.5, 1.5, -1.0, 0.01, 0.02],
             18 => vec![1.3, 0.65, 0.65, 0.7, 0.6, 3.0, 5.0, 7.0, 2.0, 4.5, 5.5],
             p => unreachable!("MINPACK problem numbers are 1–18, not {p}"),
+        }
+    }
+}
+
+impl MghStart {
+    /// The options of MINPACK's driver (`lmder1`): tolerances `sqrt(ε)` (the defaults) and at
+    /// most `100 (n + 1)` residual evaluations, the start's included.
+    pub fn driver_options(&self) -> LmOptions {
+        LmOptions {
+            max_iterations: 100 * (self.problem.n + 1) - 1,
+            ..LmOptions::default()
         }
     }
 }
