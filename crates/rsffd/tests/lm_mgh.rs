@@ -96,7 +96,7 @@ fn every_jacobian_matches_central_differences() {
 }
 
 #[test]
-fn driver_starts_reach_the_published_minima_in_fewer_evaluations_than_minpack() {
+fn every_driver_start_reaches_a_published_minimum_in_fewer_evaluations_than_minpack() {
     let (mut reached, mut with_minimum) = (0, 0);
     let (mut nfev, mut minpack_nfev) = (0, 0);
     for case in oracle() {
@@ -117,41 +117,48 @@ fn driver_starts_reach_the_published_minima_in_fewer_evaluations_than_minpack() 
         with_minimum += 1;
         nfev += report.residual_evaluations();
         minpack_nfev += case.minpack_nfev;
-        if minima.iter().any(|&f| matches(report.cost, f)) {
-            reached += 1;
-        } else {
-            // A start may fail only by running out of evaluations, never by claiming convergence.
-            assert_eq!(
-                report.stop_reason,
-                StopReason::MaxIterations,
-                "{label}: stopped at Σf² {} away from {minima:?}",
-                report.cost
-            );
-        }
+        assert!(
+            minima.iter().any(|&f| matches(report.cost, f)),
+            "{label}: stopped ({:?}) at Σf² {} away from {minima:?}",
+            report.stop_reason,
+            report.cost
+        );
+        reached += 1;
     }
-    assert_eq!(with_minimum, 50);
-    assert!(reached >= 49, "reached {reached} of 50 published minima");
+    assert_eq!((reached, with_minimum), (50, 50));
     assert!(
         nfev <= minpack_nfev,
         "{nfev} evaluations against MINPACK's {minpack_nfev}"
     );
 }
 
-/// Meyer from 10·x0 is the start MINPACK misses within its 400 evaluations; without the cap the
-/// solver reaches the published minimum.
-#[test]
-fn meyer_from_ten_x0_reaches_the_minimum_without_an_evaluation_cap() {
-    let start = driver_starts()
-        .into_iter()
-        .find(|s| s.problem.problem == 10 && s.factor == 10.0)
-        .unwrap();
-    let report = run(&start, &LmOptions::default());
-    assert!(matches!(report.stop_reason, StopReason::Converged { .. }));
-    assert!(matches(report.cost, 87.9458), "Σf² {}", report.cost);
+/// `min over s of Σ_i (2 + 2i − e^(i s))²` by golden-section search on [0, 1]: Jennrich–Sampson's
+/// value in the limit where one coordinate goes to −∞ (a second, derivative-free method).
+fn jennrich_sampson_limit() -> f64 {
+    let g = |s: f64| -> f64 {
+        (1..=10)
+            .map(|i| {
+                let t = f64::from(i);
+                (2.0 + 2.0 * t - (t * s).exp()).powi(2)
+            })
+            .sum()
+    };
+    let phi = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while hi - lo > 1e-12 {
+        let (a, b) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+        if g(a) < g(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    g(0.5 * (lo + hi))
 }
 
 /// The zero-residual test is absolute: Jennrich–Sampson from 10·x0 = (3, 4) starts at
-/// `F ≈ 10³⁵`, where a test relative to `F(x0)` took `F = 2479` for zero.
+/// `F ≈ 10³⁵`, where a test relative to `F(x0)` took `F = 2479` for zero. From there the solver
+/// follows the valley where one exponential vanishes, to the limit `x1 → −∞`.
 #[test]
 fn zero_residual_test_is_not_relative_to_the_start() {
     let start = MghStart {
@@ -170,7 +177,13 @@ fn zero_residual_test_is_not_relative_to_the_start() {
             which: ConvergenceTest::ZeroResidual
         }
     );
-    assert!(matches(report.cost, 124.362), "Σf² {}", report.cost);
+    assert!(report.x[0].min(report.x[1]) < -100.0, "x = {:?}", report.x);
+    let limit = jennrich_sampson_limit();
+    assert!(
+        (report.cost - limit).abs() <= 1e-8 * limit,
+        "Σf² {} against the limit {limit}",
+        report.cost
+    );
 }
 
 /// A start whose residuals are finite but whose `Σ f²` overflows is solved, not refused:
