@@ -1,31 +1,36 @@
-//! Levenberg–Marquardt on the normal equations, for problems with sparse Jacobian rows.
+//! Levenberg–Marquardt with a trust region, after MINPACK's `lmder` [Moré 1978], for problems
+//! with sparse Jacobian rows.
 //!
 //! Minimises the sum of squares
 //! ```text
 //! F(x) = Σ_i r_i(x)²          x ∈ Rⁿ, r ∈ Rᵐ
 //! ```
 //! (the form of [Moré et al. 1981] and of Eq. 22 in [RS-FFD], whose terms are sums of
-//! squared residuals). Each iteration solves, by Cholesky,
+//! squared residuals). Each iteration takes the step `p` that minimises the linear model within
+//! a trust region of radius `Δ` in the scaled norm `‖D p‖`:
 //! ```text
-//! (JᵀJ + μ D) δ = −Jᵀr          D = diag(JᵀJ), kept as a running maximum [Moré 1978]
+//! (JᵀJ + λ D²) p = −Jᵀr,   λ ≥ 0 such that ‖D p‖ ≈ Δ (or λ = 0 inside it)   [Moré 1978, Eq. 3.2]
 //! ```
-//! and accepts the trial `x + δ` when the gain ratio
+//! with `D_k` the largest norm of Jacobian column `k` seen so far. The system is solved in
+//! column-scaled form (module `trust`): by dense QR of `J D⁻¹` for small problems, by Cholesky
+//! of the scaled normal equations for large sparse ones (the assembly's), whose entries all lie
+//! in `[−1, 1]`. The trial `x + p` is accepted when the gain ratio
 //! ```text
-//! ρ = (F(x) − F(x + δ)) / (F(x) − ‖r + Jδ‖²)
+//! ρ = (1 − ‖r(x + p)‖² / ‖r‖²) / (‖J p‖² / ‖r‖² + 2 λ ‖D p‖² / ‖r‖²)
 //! ```
-//! exceeds 10⁻⁴. The damping follows [Nielsen 1999]: on acceptance `μ ← μ·max(1/3, 1 − (2ρ − 1)³)`,
-//! `ν ← 2`; on rejection `μ ← μ·ν`, `ν ← 2ν`. Stopping follows MINPACK's `lmder` tests (ftol on
-//! actual and predicted relative reduction, xtol on the scaled step, gtol on the scaled gradient
-//! cosine).
+//! is at least 10⁻⁴; `Δ` shrinks (by 0.1–0.5) when `ρ ≤ 1/4` and grows to `1.75 ‖D p‖` when
+//! `ρ ≥ 3/4` [Moré 1978, §7]. Stopping follows `lmder`'s tests (ftol on the actual and predicted
+//! relative reduction, xtol on `Δ` relative to `‖D x‖`, gtol on the gradient cosine). Everything
+//! is computed from `‖r‖` without overflow, so a start whose `F` overflows is solved too.
 //!
 //! No crate fits 400+ parameters with sparse rows (DESIGN.md), hence this one; JᵀJ is dense
 //! `n × n`, fine up to a few thousand parameters. Parameters held fixed are left out of the
-//! problem with [`ParamSubset`].
+//! problem with [`ParamSubset`]. [`mgh`] holds MINPACK's test problems, on which the solver
+//! reaches the published minima in fewer evaluations than MINPACK (the `mgh` example).
 //!
 //! References: [Moré et al. 1981] Moré, Garbow & Hillstrom, "Testing unconstrained optimization
 //! software", ACM TOMS 7(1); [Moré 1978] "The Levenberg–Marquardt algorithm: implementation and
-//! theory", LNM 630; [Nielsen 1999] "Damping parameter in Marquardt's method", IMM-REP-1999-05;
-//! [RS-FFD] seed 000 (`shared/seeds/000_*.txt`).
+//! theory", LNM 630; [RS-FFD] seed 000 (`shared/seeds/000_*.txt`).
 
 mod jacobian;
 pub mod mgh;
@@ -68,14 +73,16 @@ pub trait LeastSquaresProblem {
 pub struct LmOptions {
     /// Stop when both the actual and the predicted relative reduction of `F` are `≤ ftol`.
     pub ftol: f64,
-    /// Stop when the scaled step `‖D^½ δ‖ ≤ xtol · ‖D^½ x‖`.
+    /// Stop when the trust radius `Δ ≤ xtol · ‖D x‖` (it bounds the scaled step `‖D p‖`).
     pub xtol: f64,
     /// Stop when `max_k |(Jᵀr)_k| / (sqrt((JᵀJ)_kk) · ‖r‖) ≤ gtol` (the cosine between `r` and
     /// each column of `J`).
     pub gtol: f64,
     /// Maximum number of trial steps (each costs one residual evaluation).
     pub max_iterations: usize,
-    /// Initial damping `μ₀` relative to `D` (dimensionless).
+    /// Initial Levenberg parameter `λ₀` relative to `D²` (dimensionless): where the first
+    /// step's search for `λ` starts. The search then fits `λ` to the trust radius, so this only
+    /// changes how many factorisations the first step takes.
     pub initial_damping: f64,
 }
 
@@ -101,7 +108,8 @@ pub enum ConvergenceTest {
     Xtol,
     /// The residual vector is (numerically) orthogonal to every Jacobian column.
     Gtol,
-    /// The residuals vanished to working precision: `F ≤ ε² · F(x0)` (ε the machine epsilon).
+    /// The residuals vanished: `F` is zero or below the smallest normal `f64` (≈ 2.2·10⁻³⁰⁸),
+    /// an absolute test (MINPACK stops on an exactly zero residual).
     ZeroResidual,
 }
 
@@ -133,9 +141,9 @@ pub struct IterationInfo {
     pub cost: f64,
     /// `F` at this trial point (equal to `cost` at iteration 0).
     pub trial_cost: f64,
-    /// Scaled step length `‖D^½ δ‖` of this trial (0 at iteration 0).
+    /// Scaled step length `‖D p‖` of this trial (0 at iteration 0).
     pub step_norm: f64,
-    /// Damping `μ` used for this trial.
+    /// Levenberg parameter `λ` of this trial (0 for a Gauss–Newton step), relative to `D²`.
     pub mu: f64,
     /// Gain ratio `ρ` of this trial (NaN at iteration 0).
     pub gain_ratio: f64,
@@ -256,7 +264,7 @@ where
     let mut trial_r = vec![0.0; m];
     let mut scale = DVector::<f64>::zeros(n);
     let mut radius = 0.0;
-    let mut lambda = 0.0;
+    let mut lambda = options.initial_damping.max(0.0);
     let mut first_step = true;
     let mut iteration = 0;
     let mut jacobian_evaluations = 0;
@@ -537,7 +545,7 @@ mod tests {
     #[test]
     fn callback_stops_early_and_best_state_is_returned() {
         let mut problem = Shifted {
-            target: vec![10.0, -20.0],
+            target: vec![1e3, -2e3],
         };
         let mut costs = Vec::new();
         let rep = minimize(&mut problem, &[0.0, 0.0], &LmOptions::default(), |info| {

@@ -214,11 +214,11 @@ mod tests {
         let b = j.transpose() * DVector::from_column_slice(&r);
         let gn = -a.clone().cholesky().unwrap().solve(&b);
         for system in both(&j, &r) {
-            assert_relative_eq!(system.gradient(), b, epsilon = 1e-14);
+            assert_relative_eq!(system.gradient().as_slice(), b.as_slice(), epsilon = 1e-14);
             assert_relative_eq!(system.model(&gn), (&j * &gn).norm_squared(), epsilon = 1e-14);
             let step = levenberg_step(&system, b.norm(), 2.0 * gn.norm(), 0.0).unwrap();
             assert_eq!(step.lambda, 0.0);
-            assert_relative_eq!(step.q, gn, epsilon = 1e-13);
+            assert_relative_eq!(step.q.as_slice(), gn.as_slice(), epsilon = 1e-13);
             // A radius a quarter of the Gauss–Newton length: the step has that length to 10 %,
             // and solves the damped system with the λ returned.
             let radius = 0.25 * gn.norm();
