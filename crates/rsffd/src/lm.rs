@@ -343,7 +343,8 @@ where
                 if iteration >= options.max_iterations {
                     break 'solve StopReason::MaxIterations;
                 }
-                let Some(step) = trust::levenberg_step(&system, b_norm, radius / r_norm, lambda) else {
+                let Some(step) = trust::levenberg_step(&system, b_norm, radius / r_norm, lambda)
+                else {
                     break 'solve StopReason::NumericalFailure;
                 };
                 lambda = step.lambda;
@@ -383,7 +384,7 @@ where
                     } else {
                         0.5 * directional / (directional + 0.5 * actual)
                     };
-                    if 0.1 * trial_norm >= r_norm || !(shrink >= 0.1) {
+                    if 0.1 * trial_norm >= r_norm || shrink.is_nan() || shrink < 0.1 {
                         shrink = 0.1;
                     }
                     radius = shrink * radius.min(step_norm / 0.1);

@@ -103,7 +103,10 @@ fn every_driver_start_reaches_a_published_minimum_in_fewer_evaluations_than_minp
         let start = case.start;
         let report = run(&start, &start.driver_options());
         let p = start.problem;
-        let label = format!("problem {} n {} m {} ×{}", p.problem, p.n, p.m, start.factor);
+        let label = format!(
+            "problem {} n {} m {} ×{}",
+            p.problem, p.n, p.m, start.factor
+        );
         let Some(minima) = &case.published else {
             // No published minimum: MINPACK's result is the oracle.
             assert!(
@@ -170,7 +173,11 @@ fn zero_residual_test_is_not_relative_to_the_start() {
         factor: 10.0,
     };
     let report = run(&start, &LmOptions::default());
-    assert!(report.initial_cost > 1e34, "F(x0) = {}", report.initial_cost);
+    assert!(
+        report.initial_cost > 1e34,
+        "F(x0) = {}",
+        report.initial_cost
+    );
     assert_ne!(
         report.stop_reason,
         StopReason::Converged {
@@ -231,9 +238,12 @@ fn bard_minimum_with_finite_difference_jacobian() {
         m: 15,
     };
     let mut numeric = Numeric(bard);
-    let report = minimize(&mut numeric, &bard.standard_start(), &LmOptions::default(), |_| {
-        ControlFlow::Continue(())
-    })
+    let report = minimize(
+        &mut numeric,
+        &bard.standard_start(),
+        &LmOptions::default(),
+        |_| ControlFlow::Continue(()),
+    )
     .unwrap();
     assert!(matches(report.cost, 8.21487e-3), "Σf² {}", report.cost);
 }

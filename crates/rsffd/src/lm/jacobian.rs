@@ -155,7 +155,11 @@ impl SparseJacobian {
             "residual vector length differs from Jacobian rows"
         );
         let n = self.num_cols;
-        assert_eq!(col_scale.len(), n, "column scale length differs from columns");
+        assert_eq!(
+            col_scale.len(),
+            n,
+            "column scale length differs from columns"
+        );
         let mut jtj = DMatrix::zeros(n, n);
         let mut jtr = DVector::zeros(n);
         let mut scaled = Vec::new();
@@ -201,7 +205,8 @@ mod tests {
         let dense = jac.to_dense();
         let scale: Vec<f64> = (0..n).map(|k| 0.5 + k as f64).collect();
         let (jtj, jtr) = jac.scaled_normal_equations(&r, &scale, 3.0);
-        let d_inv = DMatrix::from_diagonal(&DVector::from_iterator(n, scale.iter().map(|s| 1.0 / s)));
+        let d_inv =
+            DMatrix::from_diagonal(&DVector::from_iterator(n, scale.iter().map(|s| 1.0 / s)));
         let scaled = &dense * &d_inv;
         let expected_jtj = scaled.transpose() * &scaled;
         let expected_jtr = scaled.transpose() * DVector::from_vec(r) / 3.0;

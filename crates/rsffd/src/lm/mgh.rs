@@ -13,6 +13,8 @@
 
 mod functions;
 
+use nalgebra::DMatrix;
+
 use super::{LeastSquaresProblem, LmOptions, SparseJacobian};
 
 /// `(problem, n, m, tries)` of the MINPACK driver's data file: each problem is started from
@@ -151,11 +153,14 @@ impl LeastSquaresProblem for MghProblem {
     }
 
     fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian) {
-        let mut dense = vec![0.0; self.m * self.n];
-        functions::jacobian(self.problem, x, self.m, &mut dense);
-        for (i, row) in dense.chunks_exact(self.n).enumerate() {
-            jac.row_mut(i)
-                .extend(row.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, v)| (k, *v)));
+        let mut dense = DMatrix::zeros(self.m, self.n);
+        functions::jacobian(self.problem, x, &mut dense);
+        for (i, row) in jac.rows_mut().iter_mut().enumerate() {
+            row.extend(
+                (0..self.n)
+                    .map(|k| (k, dense[(i, k)]))
+                    .filter(|(_, v)| *v != 0.0),
+            );
         }
     }
 }

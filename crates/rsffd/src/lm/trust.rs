@@ -215,7 +215,11 @@ mod tests {
         let gn = -a.clone().cholesky().unwrap().solve(&b);
         for system in both(&j, &r) {
             assert_relative_eq!(system.gradient().as_slice(), b.as_slice(), epsilon = 1e-14);
-            assert_relative_eq!(system.model(&gn), (&j * &gn).norm_squared(), epsilon = 1e-14);
+            assert_relative_eq!(
+                system.model(&gn),
+                (&j * &gn).norm_squared(),
+                epsilon = 1e-14
+            );
             let step = levenberg_step(&system, b.norm(), 2.0 * gn.norm(), 0.0).unwrap();
             assert_eq!(step.lambda, 0.0);
             assert_relative_eq!(step.q.as_slice(), gn.as_slice(), epsilon = 1e-13);
@@ -224,7 +228,11 @@ mod tests {
             let radius = 0.25 * gn.norm();
             let step = levenberg_step(&system, b.norm(), radius, 0.0).unwrap();
             assert!(step.lambda > 0.0);
-            assert!((step.q.norm() - radius).abs() <= 0.1 * radius, "{}", step.q.norm());
+            assert!(
+                (step.q.norm() - radius).abs() <= 0.1 * radius,
+                "{}",
+                step.q.norm()
+            );
             let residual = (&a + DMatrix::identity(2, 2) * step.lambda) * &step.q + &b;
             assert!(residual.norm() < 1e-12, "{residual}");
         }

@@ -3,6 +3,8 @@
 
 use std::f64::consts::TAU;
 
+use nalgebra::DMatrix;
+
 /// Bard data `y_i`.
 const BARD_Y: [f64; 15] = [
     0.14, 0.18, 0.22, 0.25, 0.29, 0.32, 0.35, 0.39, 0.37, 0.58, 0.73, 0.96, 1.34, 2.10, 4.39,
@@ -23,16 +25,16 @@ const MEYER_Y: [f64; 16] = [
 /// Osborne 1 data `y_i`.
 const OSBORNE1_Y: [f64; 33] = [
     0.844, 0.908, 0.932, 0.936, 0.925, 0.908, 0.881, 0.85, 0.818, 0.784, 0.751, 0.718, 0.685,
-    0.658, 0.628, 0.603, 0.58, 0.558, 0.538, 0.522, 0.506, 0.49, 0.478, 0.467, 0.457, 0.448,
-    0.438, 0.431, 0.424, 0.42, 0.414, 0.411, 0.406,
+    0.658, 0.628, 0.603, 0.58, 0.558, 0.538, 0.522, 0.506, 0.49, 0.478, 0.467, 0.457, 0.448, 0.438,
+    0.431, 0.424, 0.42, 0.414, 0.411, 0.406,
 ];
 /// Osborne 2 data `y_i`.
 const OSBORNE2_Y: [f64; 65] = [
     1.366, 1.191, 1.112, 1.013, 0.991, 0.885, 0.831, 0.847, 0.786, 0.725, 0.746, 0.679, 0.608,
     0.655, 0.616, 0.606, 0.602, 0.626, 0.651, 0.724, 0.649, 0.649, 0.694, 0.644, 0.624, 0.661,
-    0.612, 0.558, 0.533, 0.495, 0.5, 0.423, 0.395, 0.375, 0.372, 0.391, 0.396, 0.405, 0.428,
-    0.429, 0.523, 0.562, 0.607, 0.653, 0.672, 0.708, 0.633, 0.668, 0.645, 0.632, 0.591, 0.559,
-    0.597, 0.625, 0.739, 0.71, 0.729, 0.72, 0.636, 0.581, 0.428, 0.292, 0.162, 0.098, 0.054,
+    0.612, 0.558, 0.533, 0.495, 0.5, 0.423, 0.395, 0.375, 0.372, 0.391, 0.396, 0.405, 0.428, 0.429,
+    0.523, 0.562, 0.607, 0.653, 0.672, 0.708, 0.633, 0.668, 0.645, 0.632, 0.591, 0.559, 0.597,
+    0.625, 0.739, 0.71, 0.729, 0.72, 0.636, 0.581, 0.428, 0.292, 0.162, 0.098, 0.054,
 ];
 
 /// Bard's `(u_i, v_i, w_i) = (i, 16 − i, min(u_i, v_i))` for 0-based `i`.
@@ -84,7 +86,9 @@ pub(super) fn residuals(nprob: usize, x: &[f64], f: &mut [f64]) {
             }
         }
         3 => {
-            let s: f64 = (1..n.saturating_sub(1)).map(|j| (j + 1) as f64 * x[j]).sum();
+            let s: f64 = (1..n.saturating_sub(1))
+                .map(|j| (j + 1) as f64 * x[j])
+                .sum();
             for (i, fi) in f.iter_mut().enumerate() {
                 *fi = i as f64 * s - 1.0;
             }
@@ -185,8 +189,7 @@ pub(super) fn residuals(nprob: usize, x: &[f64], f: &mut [f64]) {
         17 => {
             for (i, fi) in f.iter_mut().enumerate() {
                 let t = 10.0 * i as f64;
-                *fi = OSBORNE1_Y[i]
-                    - (x[0] + x[1] * (-x[3] * t).exp() + x[2] * (-x[4] * t).exp());
+                *fi = OSBORNE1_Y[i] - (x[0] + x[1] * (-x[3] * t).exp() + x[2] * (-x[4] * t).exp());
             }
         }
         18 => {
@@ -204,15 +207,14 @@ pub(super) fn residuals(nprob: usize, x: &[f64], f: &mut [f64]) {
     }
 }
 
-/// Writes the Jacobian `∂f_i/∂x_j` of problem `nprob` at `x` into `jac`, dense and row-major
-/// (`m × n`, already zeroed).
-pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
-    let n = x.len();
-    let mut rows: Vec<&mut [f64]> = jac.chunks_exact_mut(n).collect();
+/// Writes the Jacobian `∂f_i/∂x_j` of problem `nprob` at `x` into `jac` (`m × n`, already
+/// zeroed).
+pub(super) fn jacobian(nprob: usize, x: &[f64], jac: &mut DMatrix<f64>) {
+    let (m, n) = jac.shape();
     match nprob {
         1 => {
             for i in 0..m {
-                let r = &mut *rows[i];
+                let mut r = jac.row_mut(i);
                 r.fill(-2.0 / m as f64);
                 if i < n {
                     r[i] += 1.0;
@@ -221,7 +223,7 @@ pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
         }
         2 => {
             for i in 0..m {
-                for (j, v) in rows[i].iter_mut().enumerate() {
+                for (j, v) in jac.row_mut(i).iter_mut().enumerate() {
                     *v = ((i + 1) * (j + 1)) as f64;
                 }
             }
@@ -229,46 +231,51 @@ pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
         3 => {
             for i in 1..m - 1 {
                 for j in 1..n - 1 {
-                    rows[i][j] = (i * (j + 1)) as f64;
+                    jac[(i, j)] = (i * (j + 1)) as f64;
                 }
             }
         }
         4 => {
-            rows[0].copy_from_slice(&[-20.0 * x[0], 10.0]);
-            rows[1][0] = -1.0;
+            jac.row_mut(0).copy_from_slice(&[-20.0 * x[0], 10.0]);
+            jac[(1, 0)] = -1.0;
         }
         5 => {
             let rr = x[0] * x[0] + x[1] * x[1];
             let (a, b) = (TAU * rr, rr.sqrt());
-            rows[0].copy_from_slice(&[100.0 * x[1] / a, -100.0 * x[0] / a, 10.0]);
-            rows[1].copy_from_slice(&[10.0 * x[0] / b, 10.0 * x[1] / b, 0.0]);
-            rows[2][2] = 1.0;
+            jac.row_mut(0)
+                .copy_from_slice(&[100.0 * x[1] / a, -100.0 * x[0] / a, 10.0]);
+            jac.row_mut(1)
+                .copy_from_slice(&[10.0 * x[0] / b, 10.0 * x[1] / b, 0.0]);
+            jac[(2, 2)] = 1.0;
         }
         6 => {
             let (s5, s10) = (5f64.sqrt(), 10f64.sqrt());
             let (a, b) = (2.0 * (x[1] - 2.0 * x[2]), 2.0 * s10 * (x[0] - x[3]));
-            rows[0].copy_from_slice(&[1.0, 10.0, 0.0, 0.0]);
-            rows[1].copy_from_slice(&[0.0, 0.0, s5, -s5]);
-            rows[2].copy_from_slice(&[0.0, a, -2.0 * a, 0.0]);
-            rows[3].copy_from_slice(&[b, 0.0, 0.0, -b]);
+            jac.row_mut(0).copy_from_slice(&[1.0, 10.0, 0.0, 0.0]);
+            jac.row_mut(1).copy_from_slice(&[0.0, 0.0, s5, -s5]);
+            jac.row_mut(2).copy_from_slice(&[0.0, a, -2.0 * a, 0.0]);
+            jac.row_mut(3).copy_from_slice(&[b, 0.0, 0.0, -b]);
         }
         7 => {
-            rows[0].copy_from_slice(&[1.0, x[1] * (10.0 - 3.0 * x[1]) - 2.0]);
-            rows[1].copy_from_slice(&[1.0, x[1] * (2.0 + 3.0 * x[1]) - 14.0]);
+            jac.row_mut(0)
+                .copy_from_slice(&[1.0, x[1] * (10.0 - 3.0 * x[1]) - 2.0]);
+            jac.row_mut(1)
+                .copy_from_slice(&[1.0, x[1] * (2.0 + 3.0 * x[1]) - 14.0]);
         }
         8 => {
             for i in 0..m {
                 let (u, v, w) = bard_uvw(i);
                 let d = (v * x[1] + w * x[2]).powi(2);
-                rows[i].copy_from_slice(&[-1.0, u * v / d, u * w / d]);
+                jac.row_mut(i)
+                    .copy_from_slice(&[-1.0, u * v / d, u * w / d]);
             }
         }
         9 => {
-            for i in 0..m {
-                let u = KO_U[i];
+            for (i, &u) in KO_U.iter().enumerate().take(m) {
                 let (a, b) = (u * (u + x[1]), u * (u + x[2]) + x[3]);
                 let (j1, j2) = (-a / b, -u * x[0] / b);
-                rows[i].copy_from_slice(&[j1, j2, j1 * j2, j1 * j2 / u]);
+                jac.row_mut(i)
+                    .copy_from_slice(&[j1, j2, j1 * j2, j1 * j2 / u]);
             }
         }
         10 => {
@@ -276,27 +283,27 @@ pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
                 let d = 5.0 * (i + 1) as f64 + 45.0 + x[2];
                 let e = (x[1] / d).exp();
                 let j2 = x[0] * e / d;
-                rows[i].copy_from_slice(&[e, j2, -x[1] / d * j2]);
+                jac.row_mut(i).copy_from_slice(&[e, j2, -x[1] / d * j2]);
             }
         }
         11 => {
             for i in 0..29 {
                 let (t, _, s2) = watson_sums(i, x);
                 let mut p = 1.0 / t;
-                for (j, v) in rows[i].iter_mut().enumerate() {
+                for (j, v) in jac.row_mut(i).iter_mut().enumerate() {
                     *v = p * (j as f64 - 2.0 * t * s2);
                     p *= t;
                 }
             }
-            rows[29][0] = 1.0;
-            rows[30][0] = -2.0 * x[0];
-            rows[30][1] = 1.0;
+            jac[(29, 0)] = 1.0;
+            jac[(30, 0)] = -2.0 * x[0];
+            jac[(30, 1)] = 1.0;
         }
         12 => {
             for i in 0..m {
                 let s = (i + 1) as f64;
                 let t = s / 10.0;
-                rows[i].copy_from_slice(&[
+                jac.row_mut(i).copy_from_slice(&[
                     -t * (-t * x[0]).exp(),
                     t * (-t * x[1]).exp(),
                     (-s).exp() - (-t).exp(),
@@ -306,7 +313,8 @@ pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
         13 => {
             for i in 0..m {
                 let t = (i + 1) as f64;
-                rows[i].copy_from_slice(&[-t * (t * x[0]).exp(), -t * (t * x[1]).exp()]);
+                jac.row_mut(i)
+                    .copy_from_slice(&[-t * (t * x[0]).exp(), -t * (t * x[1]).exp()]);
             }
         }
         14 => {
@@ -314,7 +322,7 @@ pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
                 let t = (i + 1) as f64 / 5.0;
                 let a = 2.0 * (x[0] + t * x[1] - t.exp());
                 let b = 2.0 * (x[2] + t.sin() * x[3] - t.cos());
-                rows[i].copy_from_slice(&[a, t * a, b, t.sin() * b]);
+                jac.row_mut(i).copy_from_slice(&[a, t * a, b, t.sin() * b]);
             }
         }
         15 => {
@@ -324,7 +332,7 @@ pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
                 let two_y = 2.0 * t_cur;
                 let (mut d_prev, mut d_cur) = (0.0, 2.0);
                 for i in 0..m {
-                    rows[i][j] = d_cur / n as f64;
+                    jac[(i, j)] = d_cur / n as f64;
                     (d_prev, d_cur) = (d_cur, 4.0 * t_cur + two_y * d_cur - d_prev);
                     (t_prev, t_cur) = (t_cur, two_y * t_cur - t_prev);
                 }
@@ -332,27 +340,28 @@ pub(super) fn jacobian(nprob: usize, x: &[f64], m: usize, jac: &mut [f64]) {
         }
         16 => {
             for i in 0..n - 1 {
-                let r = &mut *rows[i];
+                let mut r = jac.row_mut(i);
                 r.fill(1.0);
                 r[i] = 2.0;
             }
             for j in 0..n {
                 let others: f64 = (0..n).filter(|&k| k != j).map(|k| x[k]).product();
-                rows[n - 1][j] = others;
+                jac[(n - 1, j)] = others;
             }
         }
         17 => {
             for i in 0..m {
                 let t = 10.0 * i as f64;
                 let (a, b) = ((-x[3] * t).exp(), (-x[4] * t).exp());
-                rows[i].copy_from_slice(&[-1.0, -a, -b, t * x[1] * a, t * x[2] * b]);
+                jac.row_mut(i)
+                    .copy_from_slice(&[-1.0, -a, -b, t * x[1] * a, t * x[2] * b]);
             }
         }
         18 => {
             for i in 0..m {
                 let t = i as f64 / 10.0;
                 let e = (-x[4] * t).exp();
-                let r = &mut *rows[i];
+                let mut r = jac.row_mut(i);
                 r[0] = -e;
                 r[4] = t * x[0] * e;
                 for k in 0..3 {
