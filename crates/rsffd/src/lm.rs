@@ -361,8 +361,9 @@ where
                     f64::INFINITY
                 };
                 let trial_cost = sum_of_squares(&trial_r);
-                // Relative reductions of F, actual and predicted by the linear model
-                // [Moré 1978, Eq. 4.4]: ‖r + Jp‖² = ‖r‖²(1 − 2·pred…), with the damping term.
+                // Relative reductions of F, actual (−1 when ‖r‖ grows tenfold or more, as MINPACK) and
+                // predicted by the linear model: (F − ‖r + Jp‖²)/F = ‖Jp‖²/F + 2λ‖Dp‖²/F, as
+                // (JᵀJ + λD²)p = −Jᵀr [Moré 1978, Eq. 4.4].
                 let actual = if 0.1 * trial_norm < r_norm {
                     1.0 - (trial_norm / r_norm).powi(2)
                 } else {

@@ -135,6 +135,44 @@ fn every_driver_start_reaches_a_published_minimum_in_fewer_evaluations_than_minp
     );
 }
 
+/// Where Moré, Garbow & Hillstrom give the minimiser, the driver starts end there: Rosenbrock
+/// at (1, 1), the helical valley at (1, 0, 0), Box 3-D at (1, 10, 1), (10, 1, −1) or on the line
+/// x1 = x2, x3 = 0. Brown almost-linear's f = 1 is listed at (0, …, 0, n + 1), inside a set
+/// that is flat to working precision (f_i = 0 for i < n and a product of n − 1 near-zero
+/// factors): ends there must have those residuals (to 10⁻⁸, F being 1 to 10⁻¹⁶).
+#[test]
+fn driver_starts_end_at_the_published_minimisers() {
+    let near = |x: &[f64], target: &[f64], tol: f64| {
+        x.iter().zip(target).all(|(a, b)| (a - b).abs() <= tol)
+    };
+    let mut checked = 0;
+    for start in driver_starts() {
+        let report = run(&start, &start.driver_options());
+        let (x, p) = (&report.x, start.problem);
+        let ok = match p.problem {
+            4 => near(x, &[1.0, 1.0], 1e-8),
+            5 => near(x, &[1.0, 0.0, 0.0], 1e-8),
+            12 => {
+                near(x, &[1.0, 10.0, 1.0], 1e-6)
+                    || near(x, &[10.0, 1.0, -1.0], 1e-6)
+                    || ((x[0] - x[1]).abs() <= 1e-6 && x[2].abs() <= 1e-6)
+            }
+            16 if matches(report.cost, 1.0) => {
+                let mut r = vec![0.0; p.m];
+                let mut problem = p;
+                problem.residuals(x, &mut r);
+                let mut target = vec![0.0; p.m];
+                target[p.m - 1] = -1.0;
+                near(&r, &target, 1e-8)
+            }
+            _ => continue,
+        };
+        assert!(ok, "{p:?} ×{}: ended at {x:?}", start.factor);
+        checked += 1;
+    }
+    assert_eq!(checked, 3 + 3 + 1 + 2);
+}
+
 /// `min over s of Σ_i (2 + 2i − e^(i s))²` by golden-section search on [0, 1]: Jennrich–Sampson's
 /// value in the limit where one coordinate goes to −∞ (a second, derivative-free method).
 fn jennrich_sampson_limit() -> f64 {
