@@ -11,7 +11,7 @@
 //! `Â + λI = LLᵀ`, kept within bounds `[λ_l, λ_u]` that tighten as it goes.
 
 use nalgebra::linalg::Cholesky;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Dyn, PermutationSequence};
 
 /// Iterations of the `λ` search (MINPACK's 10).
 const MAX_SEARCH: usize = 10;
@@ -28,14 +28,16 @@ pub(super) enum ScaledSystem {
         /// `b̂`.
         b: DVector<f64>,
     },
-    /// `Ĵ = Q R` by Householder QR, with `c = Qᵀ r̂` (its first `n` entries). Used for small
-    /// Jacobians: `R` keeps the accuracy that `Â = RᵀR` squares away, which matters near
-    /// singular minimisers [Moré 1978, §3].
+    /// `Ĵ P = Q R` by Householder QR with column pivoting (as MINPACK), with `c = Qᵀ r̂` (its
+    /// first `n` entries). Used for small Jacobians: `R` keeps the accuracy that `Â = RᵀR`
+    /// squares away, which matters near singular minimisers [Moré 1978, §3].
     Qr {
         /// The `n × n` upper-triangular `R`.
         r: DMatrix<f64>,
         /// The first `n` entries of `Qᵀ r̂`.
         c: DVector<f64>,
+        /// The column permutation `P`.
+        p: PermutationSequence<Dyn>,
     },
 }
 
@@ -53,12 +55,12 @@ impl ScaledSystem {
             c.rows_mut(0, r.len()).copy_from_slice(r);
             (padded, c)
         };
-        let qr = j.qr();
+        let qr = j.col_piv_qr();
         qr.q_tr_mul(&mut c);
-        let r = qr.r();
         Self::Qr {
-            r,
+            r: qr.r(),
             c: c.rows(0, n).into_owned(),
+            p: qr.p().clone(),
         }
     }
 
@@ -66,7 +68,11 @@ impl ScaledSystem {
     pub(super) fn gradient(&self) -> DVector<f64> {
         match self {
             Self::Normal { b, .. } => b.clone(),
-            Self::Qr { r, c } => r.tr_mul(c),
+            Self::Qr { r, c, p } => {
+                let mut b = r.tr_mul(c);
+                p.inv_permute_rows(&mut b);
+                b
+            }
         }
     }
 
@@ -74,40 +80,59 @@ impl ScaledSystem {
     pub(super) fn model(&self, q: &DVector<f64>) -> f64 {
         match self {
             Self::Normal { a, .. } => (a * q).dot(q).max(0.0),
-            Self::Qr { r, .. } => (r * q).norm_squared(),
+            Self::Qr { r, p, .. } => {
+                let mut z = q.clone();
+                p.permute_rows(&mut z);
+                (r * z).norm_squared()
+            }
         }
     }
 
-    /// The solution `q(λ)` of `(Â + λI) q = −b̂` and a lower-triangular `L` with
-    /// `LLᵀ = Â + λI`; `None` if the system is numerically singular or the step not finite.
-    fn solve(&self, lambda: f64) -> Option<(DVector<f64>, DMatrix<f64>)> {
-        let (q, l) = match self {
+    /// The solution `q(λ)` of `(Â + λI) q = −b̂` and `‖L⁻¹ q/‖q‖‖²` for `LLᵀ = Â + λI` (the
+    /// derivative term of the `λ` iteration); `None` if the system is numerically singular or
+    /// the step not finite.
+    fn solve(&self, lambda: f64) -> Option<(DVector<f64>, f64)> {
+        let curvature = |l: &DMatrix<f64>, z: &DVector<f64>| {
+            l.solve_lower_triangular(&(z / z.norm()))
+                .map_or(f64::NAN, |w| w.norm_squared())
+        };
+        let (q, w) = match self {
             Self::Normal { a, b } => {
                 let mut damped = a.clone();
                 for k in 0..a.nrows() {
                     damped[(k, k)] += lambda;
                 }
                 let chol = Cholesky::new(damped)?;
-                (-chol.solve(b), chol.l())
+                let q = -chol.solve(b);
+                let w = curvature(&chol.l(), &q);
+                (q, w)
             }
-            Self::Qr { r, c } if lambda == 0.0 => (-r.solve_upper_triangular(c)?, r.transpose()),
-            Self::Qr { r, c } => {
-                // min ‖[R; √λ I] q + [c; 0]‖ by a second QR.
-                let n = r.nrows();
-                let mut stacked = DMatrix::zeros(2 * n, n);
-                stacked.rows_mut(0, n).copy_from(r);
-                stacked
-                    .rows_mut(n, n)
-                    .set_diagonal(&DVector::from_element(n, lambda.sqrt()));
-                let mut rhs = DVector::zeros(2 * n);
-                rhs.rows_mut(0, n).copy_from(c);
-                let qr = stacked.qr();
-                qr.q_tr_mul(&mut rhs);
-                let r2 = qr.r();
-                (-r2.solve_upper_triangular(&rhs.rows(0, n))?, r2.transpose())
+            Self::Qr { r, c, p } => {
+                // In permuted variables z = Pᵀq: min ‖R z + c‖, damped by a second QR of
+                // [R; √λ I] [Moré 1978, §3].
+                let (z, r2) = if lambda == 0.0 {
+                    (-r.solve_upper_triangular(c)?, r.clone())
+                } else {
+                    let n = r.nrows();
+                    let mut stacked = DMatrix::zeros(2 * n, n);
+                    stacked.rows_mut(0, n).copy_from(r);
+                    stacked
+                        .rows_mut(n, n)
+                        .set_diagonal(&DVector::from_element(n, lambda.sqrt()));
+                    let mut rhs = DVector::zeros(2 * n);
+                    rhs.rows_mut(0, n).copy_from(c);
+                    let qr = stacked.qr();
+                    qr.q_tr_mul(&mut rhs);
+                    let r2 = qr.r();
+                    (-r2.solve_upper_triangular(&rhs.rows(0, n))?, r2)
+                };
+                let w = curvature(&r2.transpose(), &z);
+                let mut q = z;
+                p.inv_permute_rows(&mut q);
+                (q, w)
             }
         };
-        q.iter().all(|v| v.is_finite()).then_some((q, l))
+        q.iter().all(|v| v.is_finite()).then_some((q, w))
     }
 }
 
@@ -119,12 +144,9 @@ pub(super) struct Step {
     pub lambda: f64,
 }
 
-/// The Newton correction `(φ/Δ) / ‖L⁻¹ q/‖q‖‖²` of `λ` at a step `q` of length `q_norm`.
-fn correction(l: &DMatrix<f64>, q: &DVector<f64>, q_norm: f64, radius: f64) -> f64 {
-    let w = l
-        .solve_lower_triangular(&(q / q_norm))
-        .map_or(f64::NAN, |w| w.norm_squared());
-    (q_norm - radius) / radius / w
+/// The Newton correction `(φ/Δ) / ‖L⁻¹ q/‖q‖‖²` of `λ` at a step of length `q_norm`.
+fn correction(curvature: f64, q_norm: f64, radius: f64) -> f64 {
+    (q_norm - radius) / radius / curvature
 }
 
 /// The step for trust radius `radius` (in the scaled units of `q`), starting the `λ` search
@@ -138,13 +160,13 @@ pub(super) fn levenberg_step(
 ) -> Option<Step> {
     // Gauss–Newton, and the lower bound on λ it gives when Â is positive definite.
     let (mut lower, mut phi) = (0.0, f64::INFINITY);
-    if let Some((q, l)) = system.solve(0.0) {
+    if let Some((q, w)) = system.solve(0.0) {
         let q_norm = q.norm();
         phi = q_norm - radius;
         if phi <= RADIUS_TOL * radius {
             return Some(Step { q, lambda: 0.0 });
         }
-        let bound = correction(&l, &q, q_norm, radius);
+        let bound = correction(w, q_norm, radius);
         if bound.is_finite() {
             lower = bound.max(0.0);
         }
@@ -159,7 +181,7 @@ pub(super) fn levenberg_step(
         if lambda == 0.0 {
             lambda = f64::MIN_POSITIVE.max(1e-3 * upper);
         }
-        let Some((q, l)) = system.solve(lambda) else {
+        let Some((q, w)) = system.solve(lambda) else {
             lower = lower.max(lambda);
             lambda = (10.0 * lambda).max(f64::EPSILON);
             continue;
@@ -173,7 +195,7 @@ pub(super) fn levenberg_step(
         if done || q_norm == 0.0 {
             return Some(Step { q, lambda });
         }
-        let step = correction(&l, &q, q_norm, radius);
+        let step = correction(w, q_norm, radius);
         best = Some(Step { q, lambda });
         if phi > 0.0 {
             lower = lower.max(lambda);
