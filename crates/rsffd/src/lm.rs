@@ -180,8 +180,9 @@ const ACCEPT_RATIO: f64 = 1e-4;
 /// Growth of the trust radius after a good step, `Δ ← EXPAND · ‖D p‖`. MINPACK uses 2; 1.75
 /// was chosen by measuring the MINPACK test set (53 starts): with 2 the curved valleys of
 /// Kowalik–Osborne (100·x0) and Meyer (10·x0) make the radius alternate between a step that is
-/// too long and one that is too short, and take 500 and 1772 evaluations; 1.7–1.8 take 330–345
-/// and 201–212 (1.5, 1.6, 1.9 and 2.5 do not).
+/// too long and one that is too short, and take 509 and 1772 evaluations (MINPACK's limits are
+/// 500 and 400); 1.7, 1.75 and 1.8 take 330–345 and 201–212, while 1.5, 1.6, 1.9 and 2.5 each
+/// exceed one of the limits.
 const EXPAND: f64 = 1.75;
 /// Jacobians with at most this many entries `m·n` are factored by dense QR, larger ones by
 /// the normal equations.
