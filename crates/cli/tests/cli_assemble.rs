@@ -484,3 +484,45 @@ fn far_and_wrong_unit_pairs_are_caught_before_solving() {
     assert_eq!(code, Some(0), "{err}");
     assert!(!err.contains("far from"), "{err}");
 }
+
+/// `--jacobian fd` checks the analytic Jacobian end to end: both restore the small boat to about
+/// the same ε_reg; the report carries each component's fit quality.
+#[test]
+fn the_fd_jacobian_restores_like_the_analytic_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let project = boat.join("project.toml");
+    let mut finals = Vec::new();
+    for mode in ["analytic", "fd"] {
+        let run = tmp.path().join(mode);
+        let out = ffdkit(&[
+            "assemble",
+            s(&project),
+            "--out",
+            s(&run),
+            "--quiet",
+            "--no-report",
+            "--jacobian",
+            mode,
+        ]);
+        assert!(out.status.success(), "{mode}: {}", stderr(&out));
+        let report = common::json(&run.join("report.json"));
+        assert_eq!(report["converged"], true, "{mode}: {report}");
+        let q = &report["components"][1]["quality"];
+        assert!(q["coverage"].as_f64().unwrap() > 0.9, "{q}");
+        assert!(q["elongation"].as_f64().unwrap() > 3.0, "{q}");
+        let (a, b) = (
+            report["mean_distance_initial"].as_f64().unwrap(),
+            report["mean_distance_final"].as_f64().unwrap(),
+        );
+        assert!(b < 0.2 * a, "{mode}: eps_reg {a} -> {b}");
+        finals.push(b);
+    }
+    assert!(
+        (finals[0] - finals[1]).abs() <= 0.05 * finals[0],
+        "analytic {} vs fd {}",
+        finals[0],
+        finals[1]
+    );
+}

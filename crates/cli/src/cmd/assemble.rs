@@ -20,11 +20,13 @@ use anyhow::Context;
 use ffdkit_geom::PointCloud;
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_cloud;
-use ffdkit_geom::io::write_cloud;
+use ffdkit_geom::io::{coarse_f32_positions, write_cloud};
 use ffdkit_rsffd::assembly::pair_check::{FarPairReport, check_project};
+use ffdkit_rsffd::assembly::problem::JacobianMode;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
 use ffdkit_rsffd::assembly::solve::AssemblyStop;
-use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve};
+use ffdkit_rsffd::assembly::{Assembly, SolveSettings, read_clouds, solve};
+use ffdkit_rsffd::fit::FitQuality;
 use ffdkit_rsffd::project::{Overrides, Project};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -65,11 +67,33 @@ pub struct Args {
     /// Also write each deformed component as binary glTF, `DIR/gltf/NAME.glb`.
     #[arg(long)]
     pub gltf: bool,
+    /// How the solver's Jacobian is formed: `analytic` (exact, the default) or `fd` (central
+    /// differences, a check of the analytic one; about 4 times slower).
+    #[arg(long, value_enum, default_value_t = JacobianArg::Analytic)]
+    pub jacobian: JacobianArg,
     /// Solve even when more than half of a correspondence's pairs lie far from their own
     /// clouds (by default an error: such a file is usually in other units, or has a and b
     /// swapped).
     #[arg(long)]
     pub allow_far_pairs: bool,
+}
+
+/// `--jacobian`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JacobianArg {
+    /// By the chain rule through the RS-FFD.
+    Analytic,
+    /// By central differences.
+    Fd,
+}
+
+impl From<JacobianArg> for JacobianMode {
+    fn from(a: JacobianArg) -> Self {
+        match a {
+            JacobianArg::Analytic => JacobianMode::Analytic,
+            JacobianArg::Fd => JacobianMode::Fd,
+        }
+    }
 }
 
 /// At most this many `warning:` lines per correspondence list its far pairs.
@@ -168,6 +192,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let clouds = read_clouds(&project)?;
     for ((cloud, rest), c) in clouds.iter().zip(&project.components) {
         cloud.validate(&c.points.display().to_string())?;
+        if let Some(w) = coarse_f32_positions(cloud) {
+            eprintln!("warning: {}: {w}", c.points.display());
+        }
         if let (Some(r), Some(p)) = (rest, &c.rest) {
             r.validate(&p.display().to_string())?;
         }
@@ -175,6 +202,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let far_pairs = check_pairs(&project, &clouds, args.allow_far_pairs)?;
     crate::signals::check(&stop)?;
     let assembly = Assembly::setup(&project, &clouds)?;
+    for piece in &assembly.pieces {
+        for w in FitQuality::of(&piece.ruled, &piece.points).warnings() {
+            eprintln!("warning: {}: {w}", piece.name);
+        }
+    }
     crate::signals::check(&stop)?;
     let (start, flat_violations) = assembly.start(args.from_flat, &project.parameters)?;
     let setup = t_setup.elapsed().as_secs_f64();
@@ -196,7 +228,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar
     };
     let t_solve = Instant::now();
-    let settings = assembly.solve_settings(&project.parameters);
+    let settings = SolveSettings {
+        jacobian: args.jacobian.into(),
+        ..assembly.solve_settings(&project.parameters)
+    };
     let solution = solve(
         &assembly.pieces,
         &assembly.sets,

@@ -187,6 +187,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 no_report: false,
                 gltf: false,
                 allow_far_pairs: false,
+                jacobian: assemble::JacobianArg::Analytic,
             })
         })?;
         write_truth(&run_dir.join("components"), &run_dir)?;

@@ -16,6 +16,7 @@ use super::solve::{AssemblyStop, HistoryRow, Solution};
 use crate::RsffdError;
 use crate::deform::{DeformedModel, Params};
 use crate::file::RuledSurfaceFile;
+use crate::fit::FitQuality;
 use crate::project::Parameters;
 
 /// One row of the Table 2 list.
@@ -35,6 +36,8 @@ pub struct ComponentReport {
     pub final_length: f64,
     /// `100 (final / initial − 1)`.
     pub length_change_pct: f64,
+    /// How well its piece's rest ruled surface fits the piece's cloud (lengths in input units).
+    pub quality: FitQuality,
 }
 
 /// Seconds per stage.
@@ -160,6 +163,8 @@ impl Report {
         let mut components = Vec::new();
         let frame = &assembly.frame;
         for (piece, p) in assembly.pieces.iter().zip(&solution.params) {
+            let mut quality = FitQuality::of(&piece.ruled, &piece.points);
+            quality.rms_residual = frame.length_to_input(quality.rms_residual);
             let initial = frame.length_to_input(piece.constraints.rest_length());
             let fin = frame.length_to_input(DeformedModel::new(&piece.ruled, p)?.length());
             for m in &piece.members {
@@ -171,6 +176,7 @@ impl Report {
                     initial_length: initial,
                     final_length: fin,
                     length_change_pct: 100.0 * (fin / initial - 1.0),
+                    quality,
                 });
             }
         }
