@@ -23,6 +23,7 @@
 
 pub mod axis;
 pub mod error;
+pub mod exact;
 pub mod extrude;
 pub mod fairmap;
 pub mod matching;

@@ -8,18 +8,20 @@ use ffdkit_geom::knn::KdTree2;
 use ffdkit_geom::raster::Mask;
 use serde::Serialize;
 
+use crate::exact::compare_exact;
 use crate::pipeline::Mode;
-use crate::silhouette::{Framing, outline_of};
+use crate::silhouette::Framing;
 
-/// Two silhouettes rasterised on one common grid.
+/// Two silhouettes compared exactly ([`crate::exact`]), and rasterised on one common grid for
+/// pictures.
 #[derive(Debug, Clone)]
 pub struct Comparison {
-    /// `|A ∩ B| / |A ∪ B|` of the two coverage rasters.
+    /// `|A ∩ B| / |A ∪ B|` of the exact silhouettes.
     pub iou: f64,
-    /// Symmetric Hausdorff distance between the two outer boundaries divided by the diagonal of
-    /// B's outline box (dimensionless).
+    /// Symmetric Hausdorff distance between the two exact silhouette boundaries divided by the
+    /// diagonal of B's bounding box (dimensionless).
     pub hausdorff: f64,
-    /// The common grid.
+    /// The common grid of the pictures.
     pub framing: Framing,
     /// Coverage of A.
     pub a: Mask,
@@ -27,8 +29,8 @@ pub struct Comparison {
     pub b: Mask,
 }
 
-/// Rasterises the projected meshes A (`a_points`, `a_triangles`) and B on one `resolution²`
-/// grid framing both, and compares them. `None` if either covers nothing.
+/// Compares the projected meshes A (`a_points`, `a_triangles`) and B exactly and rasterises both
+/// on one `resolution²` grid framing both. `None` if either covers no area.
 pub fn compare(
     a_points: &[Vec2],
     a_triangles: &[[u32; 3]],
@@ -36,28 +38,22 @@ pub fn compare(
     b_triangles: &[[u32; 3]],
     resolution: usize,
 ) -> Option<Comparison> {
+    let exact = compare_exact(a_points, a_triangles, b_points, b_triangles)?;
     let (alo, ahi) = bounds_of(a_points)?;
     let (blo, bhi) = bounds_of(b_points)?;
     let framing = Framing::around(alo.inf(&blo), ahi.sup(&bhi), resolution);
-    let a = framing.rasterize(a_points, a_triangles);
-    let b = framing.rasterize(b_points, b_triangles);
-    let iou = a.iou(&b);
-    let oa = outline_of(&a, &framing)?;
-    let ob = outline_of(&b, &framing)?;
-    let diag = (ob.bounds.1 - ob.bounds.0).norm();
-    let hausdorff = hausdorff(&oa.points, &ob.points) / diag;
     Some(Comparison {
-        iou,
-        hausdorff,
+        iou: exact.iou,
+        hausdorff: exact.hausdorff,
         framing,
-        a,
-        b,
+        a: framing.rasterize(a_points, a_triangles),
+        b: framing.rasterize(b_points, b_triangles),
     })
 }
 
 /// Symmetric Hausdorff distance `max(max_{p∈A} d(p, B), max_{q∈B} d(q, A))` between two point
-/// sets (here: densely traced contours, points at most a pixel apart, so the distance to the
-/// polyline is this within half a pixel). Both must be non-empty.
+/// sets (here: densely sampled boundaries, so the distance to the polyline is this within half a
+/// spacing). Both must be non-empty.
 pub fn hausdorff(a: &[Vec2], b: &[Vec2]) -> f64 {
     let one_way = |from: &[Vec2], to: &[Vec2]| {
         let tree = KdTree2::new(to);
@@ -168,20 +164,15 @@ mod tests {
     }
 
     #[test]
-    fn shifted_squares_compare_as_expected() {
+    fn pictures_agree_with_the_exact_numbers() {
+        // Raster IoU of the pictures, a second method, within a few pixels' worth of the exact.
         let (a, ta) = square(Vec2::new(0.0, 0.0), 1.0);
         let (b, tb) = square(Vec2::new(0.5, 0.0), 1.0);
-        let c = compare(&a, &ta, &b, &tb, 512).unwrap();
-        // Overlap ½, union 3/2.
-        assert!((c.iou - 1.0 / 3.0).abs() < 0.01, "{}", c.iou);
-        // Farthest contour point from the other: a corner ½ away; diagonal √2.
-        assert!(
-            (c.hausdorff - 0.5 / 2f64.sqrt()).abs() < 0.01,
-            "{}",
-            c.hausdorff
-        );
+        let c = compare(&a, &ta, &b, &tb, 1024).unwrap();
+        assert!((c.iou - 1.0 / 3.0).abs() < 1e-9, "{}", c.iou);
+        assert!((c.a.iou(&c.b) - c.iou).abs() < 0.005, "{}", c.a.iou(&c.b));
         let same = compare(&a, &ta, &a, &ta, 256).unwrap();
-        assert_eq!((same.iou, same.hausdorff), (1.0, 0.0));
+        assert!((same.iou - 1.0).abs() < 1e-12 && same.hausdorff < 1e-12);
     }
 
     #[test]

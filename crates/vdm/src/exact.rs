@@ -1,0 +1,236 @@
+//! Exact silhouettes: the union of a mesh's projected triangles as polygons, and the IoU and
+//! boundary Hausdorff distance of two such silhouettes.
+//!
+//! The silhouette of a mesh seen from a view is the union `S = ⋃_t π(t)` of its projected
+//! triangles (each oriented counter-clockwise, filled by the non-zero rule). The boolean operations
+//! are i_overlay's (exact on its integer snap grid, `2⁻³⁰` of the extent), so
+//!
+//! ```text
+//! IoU(A, B) = |A ∩ B| / (|A| + |B| − |A ∩ B|)
+//! ```
+//!
+//! carries no raster error. This measures the results; the pipeline's silhouettes are rasters.
+
+use ffdkit_geom::Vec2;
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::core::overlay_rule::OverlayRule;
+use i_overlay::float::overlay::FloatOverlay;
+
+/// A polygon set as i_overlay returns it: shapes, each an outer contour (CCW) then holes (CW).
+pub type Shapes = Vec<Vec<Vec<[f64; 2]>>>;
+
+/// Boundary points per diagonal of the framing box when the Hausdorff distance is measured: the
+/// distance to a densified polyline is within half a spacing (`1/8192` of the diagonal) of the
+/// distance to the polyline.
+const HAUSDORFF_SAMPLES_PER_DIAGONAL: f64 = 4096.0;
+
+/// Exact comparison of two silhouettes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactComparison {
+    /// `|A ∩ B| / |A ∪ B|`.
+    pub iou: f64,
+    /// Symmetric Hausdorff distance between the whole boundaries (outer contours and holes of
+    /// every part) of A and B, divided by the diagonal of B's bounding box.
+    pub hausdorff: f64,
+    /// `|A|`.
+    pub area_a: f64,
+    /// `|B|`.
+    pub area_b: f64,
+    /// `|A ∩ B|`.
+    pub area_ab: f64,
+}
+
+/// The projected triangles `points[t]`, each as a counter-clockwise contour; those of zero area
+/// (edge-on) are left out, as they cover nothing.
+fn ccw_triangles(points: &[Vec2], triangles: &[[u32; 3]]) -> Vec<Vec<[f64; 2]>> {
+    triangles
+        .iter()
+        .filter_map(|t| {
+            let [a, b, c] = t.map(|i| points[i as usize]);
+            let cross = (b - a).perp(&(c - a));
+            let q = |p: Vec2| [p.x, p.y];
+            if cross > 0.0 {
+                Some(vec![q(a), q(b), q(c)])
+            } else if cross < 0.0 {
+                Some(vec![q(a), q(c), q(b)])
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+/// Area of a polygon set: outer contours count positive, holes (clockwise) negative.
+fn area(shapes: &Shapes) -> f64 {
+    shapes
+        .iter()
+        .flatten()
+        .map(|c| {
+            let n = c.len();
+            0.5 * (0..n)
+                .map(|k| {
+                    let (p, q) = (c[k], c[(k + 1) % n]);
+                    p[0] * q[1] - q[0] * p[1]
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}
+
+/// Every boundary edge of `shapes` sampled at spacing at most `h` (vertices included).
+fn boundary_points(shapes: &Shapes, h: f64) -> Vec<Vec2> {
+    let mut out = Vec::new();
+    for c in shapes.iter().flatten() {
+        for k in 0..c.len() {
+            let (p, q) = (c[k], c[(k + 1) % c.len()]);
+            let (p, q) = (Vec2::new(p[0], p[1]), Vec2::new(q[0], q[1]));
+            let n = ((q - p).norm() / h).ceil().max(1.0) as usize;
+            out.extend((0..n).map(|j| p + (q - p) * (j as f64 / n as f64)));
+        }
+    }
+    out
+}
+
+/// The exact silhouette of the projected mesh `(points, triangles)`: the union of its triangles.
+pub fn silhouette(points: &[Vec2], triangles: &[[u32; 3]]) -> Shapes {
+    let subj = ccw_triangles(points, triangles);
+    let clip: Vec<Vec<[f64; 2]>> = Vec::new();
+    FloatOverlay::with_subj_and_clip(&subj, &clip).overlay(OverlayRule::Subject, FillRule::NonZero)
+}
+
+/// Compares the silhouettes of the projected meshes A (`a_points`, `a_triangles`) and B exactly.
+/// `None` if either covers no area.
+pub fn compare_exact(
+    a_points: &[Vec2],
+    a_triangles: &[[u32; 3]],
+    b_points: &[Vec2],
+    b_triangles: &[[u32; 3]],
+) -> Option<ExactComparison> {
+    let (a, b) = (
+        ccw_triangles(a_points, a_triangles),
+        ccw_triangles(b_points, b_triangles),
+    );
+    let mut overlay = FloatOverlay::with_subj_and_clip(&a, &b);
+    let graph = overlay.build_graph_view(FillRule::NonZero)?;
+    let mut buffer = Default::default();
+    let sa = graph.extract_shapes(OverlayRule::Subject, &mut buffer);
+    let sb = graph.extract_shapes(OverlayRule::Clip, &mut buffer);
+    let sab = graph.extract_shapes(OverlayRule::Intersect, &mut buffer);
+    let (area_a, area_b, area_ab) = (area(&sa), area(&sb), area(&sab));
+    if area_a <= 0.0 || area_b <= 0.0 {
+        return None;
+    }
+    let corners = sb.iter().flatten().flatten();
+    let (lo, hi) = corners.fold(
+        (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY)),
+        |(lo, hi), p| {
+            let p = Vec2::new(p[0], p[1]);
+            (lo.inf(&p), hi.sup(&p))
+        },
+    );
+    let diag = (hi - lo).norm();
+    let h = diag / HAUSDORFF_SAMPLES_PER_DIAGONAL;
+    let (pa, pb) = (boundary_points(&sa, h), boundary_points(&sb, h));
+    Some(ExactComparison {
+        iou: area_ab / (area_a + area_b - area_ab),
+        hausdorff: crate::metrics::hausdorff(&pa, &pb) / diag,
+        area_a,
+        area_b,
+        area_ab,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ffdkit_geom::Vec3;
+    use ffdkit_geom::primitives::Primitive;
+    use std::f64::consts::PI;
+
+    fn square(lo: Vec2, side: f64) -> (Vec<Vec2>, Vec<[u32; 3]>) {
+        let p = vec![
+            lo,
+            lo + Vec2::new(side, 0.0),
+            lo + Vec2::new(side, side),
+            lo + Vec2::new(0.0, side),
+        ];
+        // One triangle clockwise: orientation must not matter.
+        (p, vec![[0, 1, 2], [0, 3, 2]])
+    }
+
+    #[test]
+    fn shifted_squares_in_closed_form() {
+        let (a, ta) = square(Vec2::new(0.0, 0.0), 1.0);
+        let (b, tb) = square(Vec2::new(0.5, 0.25), 1.0);
+        let c = compare_exact(&a, &ta, &b, &tb).unwrap();
+        // Overlap ½ · ¾ = 3/8, union 2 − 3/8.
+        assert!((c.iou - 0.375 / 1.625).abs() < 1e-7, "{}", c.iou);
+        assert!((c.area_a - 1.0).abs() < 1e-7 && (c.area_ab - 0.375).abs() < 1e-7);
+        // Farthest boundary point from the other boundary: A's corner (0, 0), nearest to B's
+        // corner (½, ¼) (and B's corner (3/2, 5/4) to A's (1, 1)); B's diagonal is √2.
+        let want = (0.5f64.powi(2) + 0.25f64.powi(2)).sqrt() / 2f64.sqrt();
+        assert!(
+            (c.hausdorff - want).abs() < 2e-4,
+            "{} vs {want}",
+            c.hausdorff
+        );
+    }
+
+    #[test]
+    fn overlapping_triangles_count_once_and_holes_count_negative() {
+        // The same square twice over is still one square.
+        let (a, ta) = square(Vec2::zeros(), 2.0);
+        let doubled: Vec<[u32; 3]> = ta.iter().chain(ta.iter()).copied().collect();
+        assert!((area(&silhouette(&a, &doubled)) - 4.0).abs() < 1e-7);
+        // A torus seen along its axis: the annulus between the polygons of radius R ± r.
+        let n = 48;
+        let torus = Primitive::Torus.mesh(n).unwrap();
+        let pts: Vec<Vec2> = torus.vertices.iter().map(|p| p.xy()).collect();
+        let s = silhouette(&pts, &torus.triangles);
+        assert_eq!(s.len(), 1, "one part");
+        assert_eq!(s[0].len(), 2, "outer contour and one hole");
+        let (rmax, rmin) = pts.iter().fold((0.0f64, f64::INFINITY), |(hi, lo), p| {
+            (hi.max(p.norm()), lo.min(p.norm()))
+        });
+        let ngon = |r: f64| 0.5 * n as f64 * r * r * (2.0 * PI / n as f64).sin();
+        let want = ngon(rmax) - ngon(rmin);
+        assert!(
+            (area(&s) - want).abs() < 1e-6 * want,
+            "{} vs {want}",
+            area(&s)
+        );
+    }
+
+    #[test]
+    fn sphere_against_cube_in_closed_form() {
+        // A UV sphere (radius 1, n segments) seen along z is the regular n-gon of circumradius 1,
+        // the cube [-1, 1]³ the square of side 2, which contains it: IoU = ngon / 4.
+        let n = 64;
+        let sphere = Primitive::Sphere.mesh(n).unwrap();
+        let cube = Primitive::Cube.mesh(4).unwrap();
+        let xy = |m: &ffdkit_geom::TriMesh| m.vertices.iter().map(Vec3::xy).collect::<Vec<_>>();
+        let c =
+            compare_exact(&xy(&sphere), &sphere.triangles, &xy(&cube), &cube.triangles).unwrap();
+        let ngon = 0.5 * n as f64 * (2.0 * PI / n as f64).sin();
+        assert!(
+            (c.iou - ngon / 4.0).abs() < 1e-7,
+            "{} vs {}",
+            c.iou,
+            ngon / 4.0
+        );
+        // The square's corner is √2 − 1 from the circle; the diagonal is 2√2.
+        let want = (2f64.sqrt() - 1.0) / (2.0 * 2f64.sqrt());
+        assert!(
+            (c.hausdorff - want).abs() < 2e-4,
+            "{} vs {want}",
+            c.hausdorff
+        );
+    }
+
+    #[test]
+    fn nothing_to_compare_is_none() {
+        let (a, ta) = square(Vec2::zeros(), 1.0);
+        let flat = vec![Vec2::zeros(), Vec2::new(1.0, 0.0), Vec2::new(2.0, 0.0)];
+        assert!(compare_exact(&a, &ta, &flat, &[[0, 1, 2]]).is_none());
+    }
+}
