@@ -18,6 +18,7 @@ pub mod polygon;
 pub mod primitives;
 pub mod raster;
 pub mod render;
+pub mod self_intersection;
 pub mod skeleton;
 
 pub use cloud::{PointCloud, Property, PropertyValues, Scalar};

@@ -19,6 +19,7 @@ use ffdkit_geom::Vec2;
 use ffdkit_spline::{Fairing, KnotVector, SolvePath, Surface, Vector};
 
 use crate::error::VdmError;
+use crate::injectivity::jacobian_positive;
 use crate::matching::Pair;
 
 /// Margin `m` between the normalised outlines and the border of the spline's domain.
@@ -154,6 +155,22 @@ impl FairMap {
         from_domain(self.surface.eval(q.x, q.y))
     }
 
+    /// Whether `det ∂S/∂(u, v) > 0` is proven ([`jacobian_positive`]) on every knot cell holding
+    /// one of the normalised `points`. Sufficient, not necessary: `false` means "not shown".
+    pub fn proven_fold_free(&self, points: &[Vec2]) -> bool {
+        let (ku, kv) = (self.surface.knots_u(), self.surface.knots_v());
+        let mut cells: Vec<(usize, usize)> = points
+            .iter()
+            .map(|&x| {
+                let d = to_domain(x);
+                (ku.span(d.x), kv.span(d.y))
+            })
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        jacobian_positive(&self.surface, &cells)
+    }
+
     /// `min det ∂S/∂(u, v)` over the normalised points `points` (e.g. a dense sample of the
     /// base silhouette, where the mesh is: folds elsewhere move no vertex); `+∞` when empty.
     pub fn min_jacobian_at(&self, points: &[Vec2]) -> f64 {
@@ -201,6 +218,7 @@ mod tests {
                 assert!((m.map(p) - affine(p)).norm() < 1e-8, "at {p:?}");
             }
         }
+        assert!(m.proven_fold_free(&[Vec2::new(0.3, 0.6), Vec2::new(0.9, 0.1)]));
         // det of the affine part, 0.8·0.9 + 0.3·0.2 = 0.78, everywhere.
         assert!((m.min_jacobian.0 - 0.78).abs() < 1e-8);
         assert!((m.min_jacobian_at(&[Vec2::new(0.3, 0.6)]) - 0.78).abs() < 1e-8);
@@ -229,6 +247,9 @@ mod tests {
         let inner: Vec<Vec2> = circle(24, c, 0.1);
         assert!(m.min_jacobian_at(&inner) <= 0.0 || m.min_jacobian_at(&[c]) <= 0.0);
         assert!(m.surface.jacobian_det(m.min_jacobian.1, m.min_jacobian.2) <= 0.0);
+        // Where it folds, no proof can be had; on the fixed outer ring it need not be.
+        let (u, v) = (m.min_jacobian.1, m.min_jacobian.2);
+        assert!(!m.proven_fold_free(&[from_domain(Vec2::new(u, v))]));
     }
 
     #[test]

@@ -18,14 +18,16 @@
 //! let cube = Primitive::Cube.mesh(4).unwrap();
 //! let opts = VdmOptions { resolution: 256, ..VdmOptions::default() };
 //! let r = build(&sphere, &cube, Vec3::z(), Vec3::x(), &opts).unwrap();
-//! assert!(r.metrics.iou_view1 > 0.95 && !r.metrics.folds);
+//! assert!(r.metrics.iou_view1 > 0.95 && r.metrics.output.self_intersecting_faces == 0);
 //! ```
 
 pub mod axis;
+pub mod certificate;
 pub mod error;
 pub mod exact;
 pub mod extrude;
 pub mod fairmap;
+pub mod injectivity;
 pub mod matching;
 pub mod metrics;
 pub mod pipeline;

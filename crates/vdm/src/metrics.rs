@@ -8,6 +8,7 @@ use ffdkit_geom::knn::KdTree2;
 use ffdkit_geom::raster::Mask;
 use serde::Serialize;
 
+use crate::certificate::Printability;
 use crate::exact::compare_exact;
 use crate::pipeline::Mode;
 use crate::silhouette::Framing;
@@ -118,7 +119,9 @@ pub struct Metrics {
     /// Smallest Jacobian determinant over the map's whole domain (folds outside the silhouette
     /// move no vertex).
     pub min_jacobian_det_domain: f64,
-    /// Whether the planar map folds over inside the base silhouette (`min_jacobian_det ≤ 0`).
+    /// Whether the planar map may fold over where the mesh is: `false` only when it is shown not
+    /// to (free mode: [`crate::fairmap::FairMap::proven_fold_free`] on every knot cell holding a
+    /// vertex or a silhouette pixel; axis mode: every row map increasing).
     pub folds: bool,
     /// `"kkt"`, `"least-squares: REASON"` (free mode) or `"rows"` (axis mode).
     pub solver: String,
@@ -138,9 +141,10 @@ pub struct Metrics {
     pub target_components: usize,
     /// Enclosed volume of the output over the base's.
     pub volume_ratio: f64,
-    /// Whether the output is watertight (closed, consistently oriented; the FFD keeps the base's
-    /// connectivity, so this is the base's watertightness, after subdivision).
-    pub watertight: bool,
+    /// The base mesh (after subdivision, the same surface) as measured.
+    pub input: Printability,
+    /// The output as measured: self-intersections are what the deformation can add.
+    pub output: Printability,
     /// Output vertex count.
     pub vertices: usize,
     /// Output triangle count.

@@ -5,13 +5,14 @@ use std::fmt;
 use std::str::FromStr;
 use std::time::Instant;
 
-use ffdkit_geom::primitives::{is_watertight, signed_volume};
+use ffdkit_geom::primitives::signed_volume;
 use ffdkit_geom::raster::Mask;
 use ffdkit_geom::{TriMesh, Vec2, Vec3};
 use ffdkit_spline::SolvePath;
 use serde::Serialize;
 
 use crate::axis::AxisMap;
+use crate::certificate::Printability;
 use crate::error::VdmError;
 use crate::extrude::{extrude, output_box, subdivide_long_edges};
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
@@ -219,6 +220,9 @@ pub fn build(
                 min_det,
             } = FairMap::solve_without_folds(&pairs, opts.grid, opts.nu, &interior)?;
             // Measured on every requested pair, also those the thinning left out.
+            let mut where_mesh = interior.clone();
+            where_mesh.extend(base.vertices.iter().map(|p| n1.apply(v1.project(p))));
+            let proven = fm.proven_fold_free(&where_mesh);
             let residual = pairs
                 .iter()
                 .map(|(p, q)| (fm.map(*p) - q).norm())
@@ -234,6 +238,7 @@ pub fn build(
             let planar = Planar {
                 constraints: used,
                 residual,
+                folds: !proven,
                 min_det,
                 min_det_domain: fm.min_jacobian.0,
                 solver,
@@ -253,6 +258,7 @@ pub fn build(
             let planar = Planar {
                 constraints: Vec::new(),
                 residual: map.max_residual(),
+                folds: min_det <= 0.0,
                 min_det,
                 min_det_domain: min_det,
                 solver: "rows".to_string(),
@@ -305,7 +311,7 @@ pub fn build(
         max_constraint_residual: planar.residual,
         min_jacobian_det: planar.min_det,
         min_jacobian_det_domain: planar.min_det_domain,
-        folds: planar.min_det <= 0.0,
+        folds: planar.folds,
         solver: planar.solver,
         outline_control_points: planar.capacity,
         split_rows: planar.split_rows,
@@ -314,7 +320,8 @@ pub fn build(
         base_components: s1.components,
         target_components: s2.components,
         volume_ratio: signed_volume(&mesh) / signed_volume(&base),
-        watertight: is_watertight(&mesh),
+        input: Printability::of(&base),
+        output: Printability::of(&mesh),
         vertices: mesh.vertices.len(),
         triangles: mesh.triangles.len(),
         seconds,
@@ -339,6 +346,7 @@ pub fn build(
 struct Planar {
     constraints: Vec<Pair>,
     residual: f64,
+    folds: bool,
     min_det: f64,
     min_det_domain: f64,
     solver: String,

@@ -18,7 +18,7 @@ fn output_round_trips_through_obj_ply_stl() {
             ..VdmOptions::default()
         };
         let r = build(&base, &target, Vec3::x(), -Vec3::y(), &opts).unwrap();
-        assert!(r.metrics.watertight);
+        assert!(r.metrics.output.watertight);
         let dir = tempfile::tempdir().unwrap();
         for ext in ["obj", "ply", "stl"] {
             let path = dir.path().join(format!("m.{ext}"));

@@ -34,7 +34,8 @@ fn free_mode_sphube_looks_like_a_cube_from_v1() {
         m.max_constraint_residual
     );
     assert!(m.samples_used >= 8 && m.samples_used <= 200);
-    assert!(m.watertight);
+    assert!(m.output.watertight && m.output.manifold);
+    assert_eq!(m.output.self_intersecting_faces, 0);
 }
 
 #[test]
@@ -49,7 +50,8 @@ fn axis_mode_sphube_keeps_the_side_view() {
     );
     assert!(m.min_jacobian_det > 0.0 && !m.folds);
     assert!(m.split_rows.is_empty());
-    assert!(m.watertight);
+    assert!(m.output.watertight && m.output.manifold);
+    assert_eq!(m.output.self_intersecting_faces, 0);
 }
 
 #[test]
