@@ -82,10 +82,14 @@ pub fn faces_intersect(mesh: &TriMesh, a: usize, b: usize) -> bool {
         .collect();
     let (pa, pb) = (mesh.corners(a), mesh.corners(b));
     match shared[..] {
+        [] if one_side(&pa, &pb, None) || one_side(&pb, &pa, None) => false,
         [] => (0..3).any(|k| {
             segment_meets_triangle(pa[k], pa[(k + 1) % 3], &pb)
                 || segment_meets_triangle(pb[k], pb[(k + 1) % 3], &pa)
         }),
+        // B meets A's plane only at the shared vertex when its other two are strictly on one side
+        // (and the other way round): nothing else in common.
+        [(i, j)] if one_side(&pa, &pb, Some(j)) || one_side(&pb, &pa, Some(i)) => false,
         [(i, j)] => {
             let opposite = |p: &[Vec3; 3], k: usize| (p[(k + 1) % 3], p[(k + 2) % 3]);
             let (a0, a1) = opposite(&pa, i);
@@ -108,6 +112,18 @@ pub fn faces_intersect(mesh: &TriMesh, a: usize, b: usize) -> bool {
         }
         _ => true,
     }
+}
+
+/// Whether the vertices of `b` other than `shared` (a vertex of `a`, so on its plane) lie
+/// strictly on one side of the plane of `a` (Möller's first rejection). The shared vertex is not
+/// evaluated: an exact zero is the predicates' slowest case.
+fn one_side(a: &[Vec3; 3], b: &[Vec3; 3], shared: Option<usize>) -> bool {
+    let [p, q, r] = a.map(c3);
+    let s: Vec<f64> = (0..3)
+        .filter(|&k| Some(k) != shared)
+        .map(|k| orient3d(p, q, r, c3(b[k])))
+        .collect();
+    s.iter().all(|&x| x > 0.0) || s.iter().all(|&x| x < 0.0)
 }
 
 /// Whether the closed segment `[a, b]` and the closed triangle `t` share a point (exact).

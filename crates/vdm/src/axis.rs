@@ -105,12 +105,23 @@ impl AxisMap {
         }
     }
 
-    /// `(s_a(a, b), b)`: only `a` changes.
+    /// `(s_a(a, b), b)`: only `a` changes. A vertex outside the base row's interval (between
+    /// two rows of different width, or a pixel outside the traced silhouette) keeps its distance
+    /// to the nearer end (slope 1 in normalised units) instead of following the row map extended,
+    /// whose slope `(hi₂ − lo₂) / (hi₁ − lo₁)` is unbounded on thin rows: such vertices land as
+    /// far outside the target's row as they were outside the base's, and the map stays
+    /// increasing in `a` (injective).
     pub fn map(&self, p: Vec2) -> Vec2 {
         let q = self.base_norm.apply(p);
         let (lo1, hi1) = self.base.interval(q.y);
         let (lo2, hi2) = self.target.interval(q.y);
-        let x = lo2 + (q.x - lo1) * (hi2 - lo2) / (hi1 - lo1);
+        let x = if q.x <= lo1 {
+            lo2 + (q.x - lo1)
+        } else if q.x >= hi1 {
+            hi2 + (q.x - hi1)
+        } else {
+            lo2 + (q.x - lo1) * (hi2 - lo2) / (hi1 - lo1)
+        };
         Vec2::new(self.out.lo.x + x * self.out.size.x, p.y)
     }
 

@@ -33,6 +33,16 @@ impl Printability {
             manifold: is_manifold(mesh),
         }
     }
+
+    /// Measures `moved`, a mesh with the same triangles as the one `self` was measured on:
+    /// watertightness and manifoldness depend on the triangles only and are carried over, the
+    /// self-intersections are counted anew.
+    pub fn of_moved(&self, moved: &TriMesh) -> Self {
+        Printability {
+            self_intersecting_faces: self_intersecting_faces(moved).len(),
+            ..*self
+        }
+    }
 }
 
 /// Whether `mesh` is an oriented 2-manifold, possibly with boundary: no face repeats a vertex,
@@ -95,7 +105,9 @@ mod tests {
     #[test]
     fn primitives_are_printable() {
         for p in Primitive::ALL {
-            let c = Printability::of(&p.mesh(16).unwrap());
+            let m = p.mesh(16).unwrap();
+            let c = Printability::of(&m);
+            assert_eq!(c.of_moved(&m), c);
             assert_eq!(
                 c,
                 Printability {

@@ -296,6 +296,7 @@ pub fn build(
         opts.resolution,
     )
     .ok_or_else(|| zero("output mesh", &v2))?;
+    let input = Printability::of(&base);
     let metrics = Metrics {
         mode: opts.mode,
         view1: v1.toward.into(),
@@ -320,8 +321,8 @@ pub fn build(
         base_components: s1.components,
         target_components: s2.components,
         volume_ratio: signed_volume(&mesh) / signed_volume(&base),
-        input: Printability::of(&base),
-        output: Printability::of(&mesh),
+        output: input.of_moved(&mesh),
+        input,
         vertices: mesh.vertices.len(),
         triangles: mesh.triangles.len(),
         seconds,

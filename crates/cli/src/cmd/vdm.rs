@@ -18,6 +18,7 @@ use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_mesh;
 use ffdkit_geom::io::{self, Encoding, Format, Geometry};
 use ffdkit_geom::primitives::Primitive;
+use ffdkit_vdm::pipeline::MIN_SAMPLES;
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 use serde::Serialize;
 
@@ -92,6 +93,9 @@ pub(crate) struct Written {
     pub glb: Option<PathBuf>,
     /// What was measured.
     pub metrics: Metrics,
+    /// The `warning:` line when the output adds self-intersections (naming the option that
+    /// avoids them, if one of those tried does).
+    pub warning: Option<String>,
 }
 
 /// Builds the model and writes its files, then prints what it wrote.
@@ -113,8 +117,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         m.hausdorff_view1,
         m.hausdorff_view2,
         m.min_jacobian_det,
-        if m.folds { " (folds over!)" } else { "" }
+        if m.folds { " (not shown fold-free)" } else { "" }
     );
+    if let Some(w) = &written.warning {
+        eprintln!("{w}");
+    }
     println!("{}", written.json.display());
     for p in written.pngs.iter().chain(&written.glb) {
         println!("{}", p.display());
@@ -165,6 +172,32 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     let base = load(&args.base, args.builtin_resolution)?;
     let target = load(&args.target, args.builtin_resolution)?;
     let result = build(&base, &target, view1, view2, &opts)?;
+    let warning = added_intersections(&result.metrics).then(|| {
+        let (count, before) = (
+            result.metrics.output.self_intersecting_faces,
+            result.metrics.input.self_intersecting_faces,
+        );
+        let tried = alternatives(&opts);
+        let avoids = tried.iter().find(|(_, alt)| {
+            build(&base, &target, view1, view2, alt)
+                .is_ok_and(|r| !added_intersections(&r.metrics))
+        });
+        let head = format!(
+            "warning: {}: {count} faces intersect others ({before} in the base)",
+            args.out.display()
+        );
+        match avoids {
+            Some((flag, _)) => format!("{head}; rerun with {flag}, which adds none"),
+            None => format!(
+                "{head}; none of the options tried ({}) avoids them; choose a base closer in shape to the target",
+                tried
+                    .iter()
+                    .map(|(f, _)| f.as_str())
+                    .collect::<Vec<_>>()
+                    .join(" and ")
+            ),
+        }
+    });
 
     let json_path = args.out.with_extension("json");
     let glb_path = args.gltf.then(|| args.out.with_extension("glb"));
@@ -221,7 +254,33 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
         pngs: png_paths,
         glb: glb_path,
         metrics: result.metrics,
+        warning,
     })
+}
+
+/// Whether the output intersects itself in more faces than the base did.
+fn added_intersections(m: &Metrics) -> bool {
+    m.output.self_intersecting_faces > m.input.self_intersecting_faces
+}
+
+/// The option changes tried when the output adds self-intersections, with the flag that names
+/// each: the other mode, and in free mode a quarter of the constraint samples (a smoother map).
+fn alternatives(opts: &VdmOptions) -> Vec<(String, VdmOptions)> {
+    let with = |f: &dyn Fn(&mut VdmOptions)| {
+        let mut o = opts.clone();
+        f(&mut o);
+        o
+    };
+    match opts.mode {
+        Mode::Free => {
+            let fewer = (opts.samples / 4).max(MIN_SAMPLES);
+            vec![
+                ("--mode axis".to_string(), with(&|o| o.mode = Mode::Axis)),
+                (format!("--samples {fewer}"), with(&|o| o.samples = fewer)),
+            ]
+        }
+        Mode::Axis => vec![("--mode free".to_string(), with(&|o| o.mode = Mode::Free))],
+    }
 }
 
 /// A mesh from a file or from `builtin:NAME[?res=N]` (`default_res` without `?res=N`).
