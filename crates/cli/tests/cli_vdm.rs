@@ -64,6 +64,9 @@ fn sphube_from_builtins_writes_mesh_metrics_and_pictures() {
     assert_eq!(m["mode"], "free");
     assert!(m["iou_view1"].as_f64().unwrap() >= 0.97, "{m}");
     assert_eq!(m["folds"], false);
+    assert_eq!(m["output"]["self_intersecting_faces"], 0);
+    assert_eq!(m["output"]["manifold"], true);
+    assert_eq!(stderr(&out), "", "silence when all is well");
     let mesh = io::read(&dir.path().join("s.obj"))
         .unwrap()
         .into_mesh(Path::new("s.obj"))
@@ -88,6 +91,69 @@ fn sphube_from_builtins_writes_mesh_metrics_and_pictures() {
     let png = std::fs::read(dir.path().join("s.output-view1.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG"));
     assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 1024);
+}
+
+#[test]
+fn new_self_intersections_are_a_warning_naming_the_option_that_avoids_them() {
+    // The Stanford bunny (npm `bunny`) as the Newell teapot (npm `teapot`) in axis mode: the
+    // piecewise-linear row map makes faces cross; free mode adds none (both measured exactly).
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../vdm/tests/data");
+    let dir = tempfile::tempdir().unwrap();
+    let (bunny, teapot) = (data.join("bunny.obj"), data.join("teapot.obj"));
+    let out = ffdkit(
+        dir.path(),
+        &[
+            "--base",
+            bunny.to_str().unwrap(),
+            "--target",
+            teapot.to_str().unwrap(),
+            "--mode",
+            "axis",
+            "--out",
+            "b.ply",
+            "--no-report",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(
+        lines[0].starts_with("warning: ")
+            && lines[0].ends_with("rerun with --mode free, which adds none"),
+        "{err}"
+    );
+    let m = json(&dir.path().join("b.json"))["metrics"].clone();
+    assert_eq!(m["input"]["self_intersecting_faces"], 0);
+    let added = m["output"]["self_intersecting_faces"].as_u64().unwrap();
+    assert!(
+        added > 0 && lines[0].contains(&format!(" {added} faces")),
+        "{m}"
+    );
+    assert_eq!(
+        (
+            m["input"]["watertight"].clone(),
+            m["input"]["manifold"].clone()
+        ),
+        (true.into(), true.into())
+    );
+    // Taking the advice: no warning.
+    let again = ffdkit(
+        dir.path(),
+        &[
+            "--base",
+            bunny.to_str().unwrap(),
+            "--target",
+            teapot.to_str().unwrap(),
+            "--out",
+            "f.ply",
+            "--no-report",
+        ],
+    );
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert_eq!(stderr(&again), "");
+    let m = json(&dir.path().join("f.json"))["metrics"].clone();
+    assert_eq!(m["output"]["self_intersecting_faces"], 0);
 }
 
 #[test]

@@ -98,7 +98,9 @@ pub fn faces_intersect(mesh: &TriMesh, a: usize, b: usize) -> bool {
         }
         [(i0, _), (i1, _)] => {
             let apex_a = pa[3 - i0 - i1];
-            let j_apex = (0..3).find(|&j| !ta.contains(&tb[j])).expect("one unshared");
+            let j_apex = (0..3)
+                .find(|&j| !ta.contains(&tb[j]))
+                .expect("one unshared");
             let apex_b = pb[j_apex];
             let (e0, e1) = (pa[i0], pa[i1]);
             if orient3d(c3(e0), c3(e1), c3(apex_a), c3(apex_b)) != 0.0 {
@@ -106,8 +108,7 @@ pub fn faces_intersect(mesh: &TriMesh, a: usize, b: usize) -> bool {
             }
             // Coplanar: the apexes on the same side of the shared edge means overlap.
             let drop = dominant_axis(&pa);
-            let side =
-                |p: Vec3| orient2d(c2(e0, drop), c2(e1, drop), c2(p, drop)).signum();
+            let side = |p: Vec3| orient2d(c2(e0, drop), c2(e1, drop), c2(p, drop)).signum();
             side(apex_a) == side(apex_b)
         }
         _ => true,
@@ -187,7 +188,9 @@ fn is_degenerate(t: &[Vec3; 3]) -> bool {
 /// triangle's plane one-to-one onto a coordinate plane.
 fn dominant_axis(t: &[Vec3; 3]) -> usize {
     let n = (t[1] - t[0]).cross(&(t[2] - t[0])).abs();
-    (0..3).max_by(|&i, &j| n[i].total_cmp(&n[j])).expect("three axes")
+    (0..3)
+        .max_by(|&i, &j| n[i].total_cmp(&n[j]))
+        .expect("three axes")
 }
 
 fn c3(p: Vec3) -> Coord3D<f64> {
@@ -282,7 +285,9 @@ impl Bvh {
                 continue;
             }
             if node.leaf {
-                self.items[node.start..node.end].iter().for_each(|&i| hit(i));
+                self.items[node.start..node.end]
+                    .iter()
+                    .for_each(|&i| hit(i));
             } else {
                 stack.extend([node.start, node.end]);
             }
@@ -329,7 +334,10 @@ mod tests {
         assert!(hit.iter().any(|&t| t < nt) && hit.iter().any(|&t| t >= nt));
         for &t in &hit {
             let xs = m.corners(t).map(|p| p.x);
-            let (lo, hi) = (xs.iter().copied().fold(9.0, f64::min), xs.iter().copied().fold(-9.0, f64::max));
+            let (lo, hi) = (
+                xs.iter().copied().fold(9.0, f64::min),
+                xs.iter().copied().fold(-9.0, f64::max),
+            );
             assert!(lo <= 0.5 && hi >= 0.5, "face {t} spans x {lo}..{hi}");
         }
         // Apart, they do not meet.
@@ -337,7 +345,13 @@ mod tests {
             m.vertices
                 .iter()
                 .enumerate()
-                .map(|(i, p)| if i >= n as usize { p + Vec3::new(1.5, 0.0, 0.0) } else { *p })
+                .map(|(i, p)| {
+                    if i >= n as usize {
+                        p + Vec3::new(1.5, 0.0, 0.0)
+                    } else {
+                        *p
+                    }
+                })
                 .collect(),
             m.triangles.clone(),
         );
@@ -352,7 +366,11 @@ mod tests {
         assert!(faces_intersect(&two(t, pierce), 0, 1));
         let touch = [v(0.5, 0.5, 0.0), v(2.0, 2.0, 1.0), v(2.0, 2.0, -1.0)];
         assert!(faces_intersect(&two(t, touch), 0, 1));
-        let miss = [v(0.5 + 1e-12, 0.5, 0.0), v(2.0, 2.0, 1.0), v(2.0, 2.0, -1.0)];
+        let miss = [
+            v(0.5 + 1e-12, 0.5, 0.0),
+            v(2.0, 2.0, 1.0),
+            v(2.0, 2.0, -1.0),
+        ];
         assert!(!faces_intersect(&two(t, miss), 0, 1));
         // Coplanar: one inside the other, and disjoint.
         let inner = [v(0.1, 0.1, 0.0), v(0.3, 0.1, 0.0), v(0.1, 0.3, 0.0)];

@@ -77,7 +77,11 @@ pub fn is_manifold(mesh: &TriMesh) -> bool {
     links.values().all(|fan| {
         let next: HashMap<u32, u32> = fan.iter().copied().collect();
         let ends: std::collections::HashSet<u32> = fan.iter().map(|l| l.1).collect();
-        let starts: Vec<u32> = fan.iter().map(|l| l.0).filter(|a| !ends.contains(a)).collect();
+        let starts: Vec<u32> = fan
+            .iter()
+            .map(|l| l.0)
+            .filter(|a| !ends.contains(a))
+            .collect();
         let start = match starts[..] {
             [] => fan[0].0,
             [s] => s,
@@ -131,7 +135,13 @@ mod tests {
         assert!(is_manifold(&square) && !is_watertight(&square));
         // Two triangles touching at one vertex (a bow tie): not manifold.
         let bow = TriMesh::new(
-            vec![v(0.0, 0.0), v(1.0, 1.0), v(1.0, -1.0), v(-1.0, 1.0), v(-1.0, -1.0)],
+            vec![
+                v(0.0, 0.0),
+                v(1.0, 1.0),
+                v(1.0, -1.0),
+                v(-1.0, 1.0),
+                v(-1.0, -1.0),
+            ],
             vec![[0, 2, 1], [0, 3, 4]],
         );
         assert!(!is_manifold(&bow));
@@ -140,7 +150,13 @@ mod tests {
         assert!(!is_manifold(&flipped));
         // Three faces on one edge.
         let fin = TriMesh::new(
-            vec![v(0.0, 0.0), v(1.0, 0.0), v(0.5, 1.0), v(0.5, -1.0), Vec3::new(0.5, 0.0, 1.0)],
+            vec![
+                v(0.0, 0.0),
+                v(1.0, 0.0),
+                v(0.5, 1.0),
+                v(0.5, -1.0),
+                Vec3::new(0.5, 0.0, 1.0),
+            ],
             vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]],
         );
         assert!(!is_manifold(&fin));

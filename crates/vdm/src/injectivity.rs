@@ -39,13 +39,12 @@ pub fn jacobian_positive(s: &Surface<2>, cells: &[(usize, usize)]) -> bool {
     cells.iter().all(|&(su, sv)| {
         let (u0, u1, v0, v1) = (ku[su], ku[su + 1], kv[sv], kv[sv + 1]);
         let values = |c: usize| {
-            Matrix4::from_fn(|i, j| {
-                s.eval(u0 + t[i] * (u1 - u0), v0 + t[j] * (v1 - v0))[c]
-            })
+            Matrix4::from_fn(|i, j| s.eval(u0 + t[i] * (u1 - u0), v0 + t[j] * (v1 - v0))[c])
         };
         let (x, y) = (m * values(0) * m.transpose(), m * values(1) * m.transpose());
-        let patch: Patch =
-            std::array::from_fn(|i| std::array::from_fn(|j| Vector::<2>::new(x[(i, j)], y[(i, j)])));
+        let patch: Patch = std::array::from_fn(|i| {
+            std::array::from_fn(|j| Vector::<2>::new(x[(i, j)], y[(i, j)]))
+        });
         patch_positive(&patch, MAX_DEPTH)
     })
 }
@@ -142,7 +141,10 @@ mod tests {
             let sampled = s.min_jacobian_det(301).0;
             let proven = jacobian_positive(&s, &all_cells(&s));
             if proven {
-                assert!(sampled > 0.0, "strength {strength}: proven, but sampled {sampled}");
+                assert!(
+                    sampled > 0.0,
+                    "strength {strength}: proven, but sampled {sampled}"
+                );
                 proven_any = true;
             }
             if sampled <= 0.0 {

@@ -59,3 +59,56 @@ fn exact_iou_agrees_with_a_fine_raster_on_real_meshes() {
         );
     }
 }
+
+#[test]
+fn reported_iou_matches_an_independent_raster_and_axis_mode_stays_in_the_target_box() {
+    // Bunny shown from +z as the teapot's side from +x, axis mode: the view from V2 is kept
+    // exactly, and the reported IoU from V1 agrees with an 8192² raster of the output against the
+    // target placed in the output box.
+    use ffdkit_vdm::extrude::output_box;
+    use ffdkit_vdm::silhouette::extract;
+    use ffdkit_vdm::{Mode, VdmOptions, ViewPair, build};
+    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
+    let opts = VdmOptions {
+        mode: Mode::Axis,
+        ..VdmOptions::default()
+    };
+    let r = build(&base, &target, Vec3::z(), Vec3::x(), &opts).unwrap();
+    let m = &r.metrics;
+    assert!(m.iou_view2 > 1.0 - 1e-9, "kept view {}", m.iou_view2);
+    assert!(!m.folds && m.min_jacobian_det > 0.0);
+    let pair = ViewPair::new(Vec3::z(), Vec3::x(), false).unwrap();
+    let s1 = extract(&base, &pair.v1, opts.resolution, "base").unwrap();
+    let s2 = extract(&target, &pair.v2, opts.resolution, "target").unwrap();
+    let out = output_box(s1.bounds, s2.bounds);
+    let n2 = ffdkit_vdm::matching::Normalisation::of_box(s2.bounds.0, s2.bounds.1);
+    let proj =
+        |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
+    let placed: Vec<Vec2> = proj(&target, &pair.v2)
+        .into_iter()
+        .map(|p| out.invert(n2.apply(p)))
+        .collect();
+    let seen = proj(&r.mesh, &pair.v1);
+    // No spikes: every vertex within two raster pixels of the output box across.
+    let px = s1.bounds.1.y - s1.bounds.0.y;
+    let slack = 2.0 * px / opts.resolution as f64;
+    for q in &seen {
+        assert!(
+            q.x >= out.lo.x - slack && q.x <= out.lo.x + out.size.x + slack,
+            "vertex at {} outside [{}, {}]",
+            q.x,
+            out.lo.x,
+            out.lo.x + out.size.x
+        );
+    }
+    let (lo, hi) = ffdkit_geom::cloud::bounds_of(&[seen.clone(), placed.clone()].concat()).unwrap();
+    let framing = Framing::around(lo, hi, 8192);
+    let raster = framing
+        .rasterize(&seen, &r.mesh.triangles)
+        .iou(&framing.rasterize(&placed, &target.triangles));
+    assert!(
+        (m.iou_view1 - raster).abs() < 0.005,
+        "reported {} raster {raster}",
+        m.iou_view1
+    );
+}

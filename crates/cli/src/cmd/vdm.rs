@@ -117,7 +117,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         m.hausdorff_view1,
         m.hausdorff_view2,
         m.min_jacobian_det,
-        if m.folds { " (not shown fold-free)" } else { "" }
+        if m.folds {
+            " (not shown fold-free)"
+        } else {
+            ""
+        }
     );
     if let Some(w) = &written.warning {
         eprintln!("{w}");
