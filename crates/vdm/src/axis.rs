@@ -12,15 +12,20 @@
 //! s_a(a, b) = lo₂(b) + (a − lo₁(b)) · (hi₂(b) − lo₂(b)) / (hi₁(b) − lo₁(b))
 //! ```
 //!
-//! is increasing in `a` (no fold), linear between rows. Rows where either silhouette is not a
-//! single interval use its outer extent and are reported.
+//! is increasing in `a` (no fold), linear between rows. The rows are cut from the exact
+//! silhouettes ([`crate::exact`]), not the raster. Rows where either silhouette is not a single
+//! interval use its outer extent and are reported.
 
 use ffdkit_geom::Vec2;
 
+use crate::exact::Shapes;
 use crate::matching::Normalisation;
-use crate::silhouette::Silhouette;
 
-/// Per raster row of a silhouette: the covered interval in normalised coordinates.
+/// Slope of the axis map outside a base row's interval (normalised units): a silhouette peak up
+/// to a quarter of the width between two rows lands within a pixel of the target's row at 1024².
+pub const OUTSIDE_SLOPE: f64 = 1.0 / 256.0;
+
+/// Per row of a silhouette: the covered interval in normalised coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowTable {
     /// Normalised `b` of each non-empty row's centre, increasing.
@@ -34,30 +39,65 @@ pub struct RowTable {
 }
 
 impl RowTable {
-    /// The rows of `sil`'s raster, normalised by `norm` (its outline box).
-    pub fn of(sil: &Silhouette, norm: &Normalisation) -> Self {
-        let mask = &sil.mask;
+    /// `rows` equally spaced rows across the exact silhouette `shapes` ([`crate::exact`]),
+    /// normalised by `norm`: each row's interval runs from the leftmost to the rightmost crossing
+    /// of the polygon boundary, so it is exact at the row and linear in between (no pixel
+    /// staircase); rows that miss the polygon are left out.
+    pub fn of_shapes(shapes: &Shapes, norm: &Normalisation, rows: usize) -> Self {
+        let edges: Vec<(Vec2, Vec2)> = shapes
+            .iter()
+            .flatten()
+            .flat_map(|c| {
+                (0..c.len()).map(move |k| {
+                    let (p, q) = (c[k], c[(k + 1) % c.len()]);
+                    (Vec2::new(p[0], p[1]), Vec2::new(q[0], q[1]))
+                })
+            })
+            .map(|(p, q)| (norm.apply(p), norm.apply(q)))
+            .collect();
+        let (ylo, yhi) = edges
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+                (lo.min(e.0.y), hi.max(e.0.y))
+            });
+        let step = (yhi - ylo) / rows as f64;
+        let mut lo = vec![f64::INFINITY; rows];
+        let mut hi = vec![f64::NEG_INFINITY; rows];
+        let mut crossings = vec![0usize; rows];
+        for (p, q) in &edges {
+            let (a, b) = if p.y <= q.y { (p, q) } else { (q, p) };
+            if a.y == b.y {
+                continue;
+            }
+            // Rows whose height lies in [a.y, b.y).
+            let first = ((a.y - ylo) / step - 0.5).ceil().max(0.0) as usize;
+            for k in first..rows {
+                let y = ylo + (k as f64 + 0.5) * step;
+                if y >= b.y {
+                    break;
+                }
+                if y < a.y {
+                    continue;
+                }
+                let x = a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x);
+                lo[k] = lo[k].min(x);
+                hi[k] = hi[k].max(x);
+                crossings[k] += 1;
+            }
+        }
         let mut table = RowTable {
             b: Vec::new(),
             lo: Vec::new(),
             hi: Vec::new(),
             split_rows: Vec::new(),
         };
-        for j in 0..mask.height {
-            let row = &mask.data[j * mask.width..(j + 1) * mask.width];
-            let Some(first) = row.iter().position(|&c| c) else {
-                continue;
-            };
-            let last = row.iter().rposition(|&c| c).expect("row has a set pixel");
-            let runs = row.windows(2).filter(|w| !w[0] && w[1]).count() + usize::from(row[0]);
-            let y = j as f64 + 0.5;
-            let lo = norm.apply(sil.framing.to_plane(Vec2::new(first as f64, y)));
-            let hi = norm.apply(sil.framing.to_plane(Vec2::new(last as f64 + 1.0, y)));
-            table.b.push(lo.y);
-            table.lo.push(lo.x);
-            table.hi.push(hi.x);
-            if runs > 1 {
-                table.split_rows.push(lo.y);
+        for k in (0..rows).filter(|&k| crossings[k] >= 2 && hi[k] > lo[k]) {
+            let y = ylo + (k as f64 + 0.5) * step;
+            table.b.push(y);
+            table.lo.push(lo[k]);
+            table.hi.push(hi[k]);
+            if crossings[k] > 2 {
+                table.split_rows.push(y);
             }
         }
         table
@@ -92,33 +132,36 @@ pub struct AxisMap {
 }
 
 impl AxisMap {
-    /// The map taking `base`'s rows onto `target`'s, each normalised by its outline box, the
-    /// target denormalised into `out`.
-    pub fn new(base: &Silhouette, target: &Silhouette, out: Normalisation) -> Self {
-        let base_norm = Normalisation::of_box(base.bounds.0, base.bounds.1);
-        let target_norm = Normalisation::of_box(target.bounds.0, target.bounds.1);
+    /// The map taking the rows of the exact silhouette `base` (normalised by `base_norm`) onto
+    /// those of `target` (normalised by `target_norm`), `rows` rows each, the target denormalised
+    /// into `out`.
+    pub fn new(
+        (base, base_norm): (&Shapes, Normalisation),
+        (target, target_norm): (&Shapes, Normalisation),
+        out: Normalisation,
+        rows: usize,
+    ) -> Self {
         AxisMap {
-            base: RowTable::of(base, &base_norm),
-            target: RowTable::of(target, &target_norm),
+            base: RowTable::of_shapes(base, &base_norm, rows),
+            target: RowTable::of_shapes(target, &target_norm, rows),
             base_norm,
             out,
         }
     }
 
-    /// `(s_a(a, b), b)`: only `a` changes. A vertex outside the base row's interval (between
-    /// two rows of different width, or a pixel outside the traced silhouette) keeps its distance
-    /// to the nearer end (slope 1 in normalised units) instead of following the row map extended,
-    /// whose slope `(hi₂ − lo₂) / (hi₁ − lo₁)` is unbounded on thin rows: such vertices land as
-    /// far outside the target's row as they were outside the base's, and the map stays
-    /// increasing in `a` (injective).
+    /// `(s_a(a, b), b)`: only `a` changes. A vertex outside the base row's interval (a peak of
+    /// the silhouette between two rows, where the interpolated interval is narrower) is moved
+    /// with the small slope [`OUTSIDE_SLOPE`] from the nearer end, not along the row map
+    /// extended, whose slope `(hi₂ − lo₂) / (hi₁ − lo₁)` is unbounded on thin rows: the map stays
+    /// increasing in `a` (injective) and such vertices land next to the target's row.
     pub fn map(&self, p: Vec2) -> Vec2 {
         let q = self.base_norm.apply(p);
         let (lo1, hi1) = self.base.interval(q.y);
         let (lo2, hi2) = self.target.interval(q.y);
         let x = if q.x <= lo1 {
-            lo2 + (q.x - lo1)
+            lo2 + (q.x - lo1) * OUTSIDE_SLOPE
         } else if q.x >= hi1 {
-            hi2 + (q.x - hi1)
+            hi2 + (q.x - hi1) * OUTSIDE_SLOPE
         } else {
             lo2 + (q.x - lo1) * (hi2 - lo2) / (hi1 - lo1)
         };
@@ -168,27 +211,39 @@ impl AxisMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::exact::silhouette;
     use crate::extrude::output_box;
-    use crate::silhouette::extract;
-    use crate::view::ViewFrame;
-    use ffdkit_geom::Vec3;
     use ffdkit_geom::primitives::Primitive;
+
+    fn exact_from_z(m: &ffdkit_geom::TriMesh) -> (Shapes, Normalisation) {
+        let pts: Vec<Vec2> = m.vertices.iter().map(|p| p.xy()).collect();
+        let (lo, hi) = ffdkit_geom::cloud::bounds_of(&pts).unwrap();
+        (
+            silhouette(&pts, &m.triangles),
+            Normalisation::of_box(lo, hi),
+        )
+    }
 
     #[test]
     fn disc_rows_map_onto_square_rows() {
-        let view = ViewFrame::new(Vec3::z(), "v").unwrap();
-        let disc = extract(&Primitive::Cylinder.mesh(96).unwrap(), &view, 256, "cyl").unwrap();
-        let square = extract(&Primitive::Cube.mesh(4).unwrap(), &view, 256, "cube").unwrap();
-        let map = AxisMap::new(&disc, &square, output_box(disc.bounds, square.bounds));
-        // A point on the disc's rim at height b goes to the square's side, x = ±1.
+        let (disc, nd) = exact_from_z(&Primitive::Cylinder.mesh(96).unwrap());
+        let (square, ns) = exact_from_z(&Primitive::Cube.mesh(4).unwrap());
+        let box_of = |n: &Normalisation| (n.lo, n.lo + n.size);
+        let map = AxisMap::new(
+            (&disc, nd),
+            (&square, ns),
+            output_box(box_of(&nd), box_of(&ns)),
+            1024,
+        );
+        // A point on the disc's rim (the 96-gon) at height b goes to the square's side, x = ±1,
+        // up to the row interpolation (rows 2/1024 apart).
         for k in 1..20 {
             let y = -0.9 + 1.8 * k as f64 / 20.0;
             let x = (1.0 - y * y).sqrt() * (96.0f64.recip() * std::f64::consts::PI).cos();
-            let px = 1.0 / disc.framing.scale;
             let right = map.map(Vec2::new(x, y));
-            assert!((right.x - 1.0).abs() < 3.0 * px, "y {y}: {right:?}");
+            assert!((right.x - 1.0).abs() < 5e-3, "y {y}: {right:?}");
             assert_eq!(right.y, y, "b is untouched");
-            assert!((map.map(Vec2::new(-x, y)).x + 1.0).abs() < 3.0 * px);
+            assert!((map.map(Vec2::new(-x, y)).x + 1.0).abs() < 5e-3);
         }
         assert!(map.slopes().iter().all(|&s| s > 0.0));
         assert!(map.max_residual() < 1e-12);
@@ -198,16 +253,26 @@ mod tests {
     #[test]
     fn torus_side_view_rows_are_reported() {
         // Seen from +z the torus's middle rows cross the hole: two intervals.
-        let view = ViewFrame::new(Vec3::z(), "v").unwrap();
-        let torus = extract(&Primitive::Torus.mesh(48).unwrap(), &view, 128, "torus").unwrap();
-        let norm = Normalisation::of_box(torus.bounds.0, torus.bounds.1);
-        let t = RowTable::of(&torus, &norm);
+        let (torus, norm) = exact_from_z(&Primitive::Torus.mesh(48).unwrap());
+        let t = RowTable::of_shapes(&torus, &norm, 128);
         assert!(!t.split_rows.is_empty());
         // The hole spans |y| < 0.4 of the torus's 1.0 radius: normalised b in (0.3, 0.7).
         assert!(
-            t.split_rows.iter().all(|&b| b > 0.25 && b < 0.75),
+            t.split_rows.iter().all(|&b| b > 0.29 && b < 0.71),
             "{:?}",
             t.split_rows
         );
+        // Every row of the annulus's outer 48-gon: its half-width at height y within the
+        // polygon's, between the apothem and the radius.
+        for (k, &b) in t.b.iter().enumerate() {
+            let y = 2.0 * b - 1.0;
+            let half = 0.5 * (t.hi[k] - t.lo[k]) * 2.0;
+            let apothem = (std::f64::consts::PI / 48.0).cos();
+            assert!(half <= (1.0 - y * y).sqrt() + 1e-9, "row {y}: {half}");
+            assert!(
+                half >= (apothem * apothem - y * y).max(0.0).sqrt() - 1e-9,
+                "row {y}: {half}"
+            );
+        }
     }
 }

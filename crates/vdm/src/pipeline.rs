@@ -14,6 +14,7 @@ use serde::Serialize;
 use crate::axis::AxisMap;
 use crate::certificate::Printability;
 use crate::error::VdmError;
+use crate::exact::silhouette;
 use crate::extrude::{extrude, output_box, subdivide_long_edges};
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
 use crate::matching::{
@@ -249,7 +250,16 @@ pub fn build(
         }
         Mode::Axis => {
             let t = Instant::now();
-            let map = AxisMap::new(&s1, &s2, out_box);
+            let exact = |m: &TriMesh, v: &ViewFrame| {
+                let points: Vec<Vec2> = m.vertices.iter().map(|p| v.project(p)).collect();
+                silhouette(&points, &m.triangles)
+            };
+            let map = AxisMap::new(
+                (&exact(&base, &v1), n1),
+                (&exact(target, &v2), n2),
+                out_box,
+                opts.resolution,
+            );
             seconds.matching = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| map.map(p));
