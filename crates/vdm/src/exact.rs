@@ -40,18 +40,27 @@ pub struct ExactComparison {
     pub area_ab: f64,
 }
 
-/// The projected triangles `points[t]`, each as a counter-clockwise contour; those of zero area
-/// (edge-on) are left out, as they cover nothing.
+/// Twice the area below which a projected triangle is left out, relative to the squared extent of
+/// the points: such slivers (edge-on faces, squeezed ones) cover at most `10⁻¹⁰` of the box each,
+/// and near-collinear edges by the thousand make i_overlay's segment splitting run away.
+const SLIVER: f64 = 1e-10;
+
+/// The projected triangles `points[t]`, each as a counter-clockwise contour; slivers ([`SLIVER`],
+/// edge-on faces included) are left out, as they cover (next to) nothing.
 fn ccw_triangles(points: &[Vec2], triangles: &[[u32; 3]]) -> Vec<Vec<[f64; 2]>> {
+    let Some((lo, hi)) = ffdkit_geom::cloud::bounds_of(points) else {
+        return Vec::new();
+    };
+    let min_cross = SLIVER * (hi - lo).norm_squared();
     triangles
         .iter()
         .filter_map(|t| {
             let [a, b, c] = t.map(|i| points[i as usize]);
             let cross = (b - a).perp(&(c - a));
             let q = |p: Vec2| [p.x, p.y];
-            if cross > 0.0 {
+            if cross > min_cross {
                 Some(vec![q(a), q(b), q(c)])
-            } else if cross < 0.0 {
+            } else if cross < -min_cross {
                 Some(vec![q(a), q(c), q(b)])
             } else {
                 None
