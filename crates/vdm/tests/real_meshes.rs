@@ -1,0 +1,114 @@
+//! View-dependent models of real public meshes (`tests/data/README.md` says where each is from):
+//! the exact silhouette metric against a fine raster, and the pipeline's reported IoU against an
+//! independent exact evaluation.
+
+use std::path::Path;
+
+use ffdkit_geom::io::read_mesh;
+use ffdkit_geom::raster::Mask;
+use ffdkit_geom::{TriMesh, Vec2, Vec3};
+use ffdkit_vdm::exact::compare_exact;
+use ffdkit_vdm::silhouette::Framing;
+use ffdkit_vdm::view::ViewFrame;
+
+fn mesh(name: &str) -> TriMesh {
+    read_mesh(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn project(m: &TriMesh, d: Vec3) -> Vec<Vec2> {
+    let v = ViewFrame::new(d, "view").unwrap();
+    m.vertices.iter().map(|p| v.project(p)).collect()
+}
+
+#[test]
+fn exact_iou_agrees_with_a_fine_raster_on_real_meshes() {
+    // Two different meshes seen from different views, placed over each other by their boxes: the
+    // exact IoU and an 8192² raster IoU (a second, independent method) agree to 0.005.
+    for (a, da, b, db) in [
+        ("bunny.obj", Vec3::z(), "teapot.obj", Vec3::x()),
+        ("ant.ply", Vec3::y(), "airplane.ply", Vec3::z()),
+    ] {
+        let (ma, mb) = (mesh(a), mesh(b));
+        let (pa, mut pb) = (project(&ma, da), project(&mb, db));
+        let bounds = |p: &[Vec2]| ffdkit_geom::cloud::bounds_of(p).unwrap();
+        let ((alo, ahi), (blo, bhi)) = (bounds(&pa), bounds(&pb));
+        let s = (ahi - alo).component_div(&(bhi - blo));
+        pb.iter_mut()
+            .for_each(|q| *q = alo + (*q - blo).component_mul(&s));
+        let exact = compare_exact(&pa, &ma.triangles, &pb, &mb.triangles).unwrap();
+        let framing = Framing::around(alo, ahi, 8192);
+        let (ra, rb): (Mask, Mask) = (
+            framing.rasterize(&pa, &ma.triangles),
+            framing.rasterize(&pb, &mb.triangles),
+        );
+        let raster = ra.iou(&rb);
+        assert!(
+            (exact.iou - raster).abs() < 0.005,
+            "{a} vs {b}: exact {} raster {raster}",
+            exact.iou
+        );
+        assert!(
+            exact.iou > 0.2 && exact.iou < 0.95,
+            "{a} vs {b}: {}",
+            exact.iou
+        );
+    }
+}
+
+#[test]
+fn reported_iou_matches_an_independent_raster_and_axis_mode_stays_in_the_target_box() {
+    // Bunny shown from +z as the teapot's side from +x, axis mode: the view from V2 is kept
+    // exactly, and the reported IoU from V1 agrees with an 8192² raster of the output against the
+    // target placed in the output box.
+    use ffdkit_vdm::extrude::output_box;
+    use ffdkit_vdm::silhouette::extract;
+    use ffdkit_vdm::{Mode, VdmOptions, ViewPair, build};
+    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
+    let opts = VdmOptions {
+        mode: Mode::Axis,
+        ..VdmOptions::default()
+    };
+    let r = build(&base, &target, Vec3::z(), Vec3::x(), &opts).unwrap();
+    let m = &r.metrics;
+    assert!(m.iou_view2 > 1.0 - 1e-9, "kept view {}", m.iou_view2);
+    assert!(!m.folds && m.min_jacobian_det > 0.0);
+    let pair = ViewPair::new(Vec3::z(), Vec3::x(), false).unwrap();
+    let s1 = extract(&base, &pair.v1, opts.resolution, "base").unwrap();
+    let s2 = extract(&target, &pair.v2, opts.resolution, "target").unwrap();
+    let out = output_box(s1.bounds, s2.bounds);
+    let n2 = ffdkit_vdm::matching::Normalisation::of_box(s2.bounds.0, s2.bounds.1);
+    let proj =
+        |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
+    let placed: Vec<Vec2> = proj(&target, &pair.v2)
+        .into_iter()
+        .map(|p| out.invert(n2.apply(p)))
+        .collect();
+    let seen = proj(&r.mesh, &pair.v1);
+    // No spikes: every vertex within two raster pixels of the output box across.
+    let px = s1.bounds.1.y - s1.bounds.0.y;
+    let slack = 2.0 * px / opts.resolution as f64;
+    for q in &seen {
+        assert!(
+            q.x >= out.lo.x - slack && q.x <= out.lo.x + out.size.x + slack,
+            "vertex at {} outside [{}, {}]",
+            q.x,
+            out.lo.x,
+            out.lo.x + out.size.x
+        );
+    }
+    let (lo, hi) = ffdkit_geom::cloud::bounds_of(&[seen.clone(), placed.clone()].concat()).unwrap();
+    let framing = Framing::around(lo, hi, 8192);
+    let raster = framing
+        .rasterize(&seen, &r.mesh.triangles)
+        .iou(&framing.rasterize(&placed, &target.triangles));
+    assert!(
+        (m.iou_view1 - raster).abs() < 0.005,
+        "reported {} raster {raster}",
+        m.iou_view1
+    );
+}
