@@ -41,6 +41,8 @@ enum Command {
     Flatten(cmd::flatten::Args),
     /// Print point/vertex counts, bounds and properties of a geometry file.
     Info(cmd::info::Args),
+    /// Propose correspondence pairs along seams, or check a project's pairs files.
+    Pairs(cmd::pairs::Args),
     /// Write RUN_DIR/report.html for an assembly or vdm run (self-contained, works offline).
     Report(cmd::report::Args),
     /// Make synthetic data sets (a boat of planks for the assembly).
@@ -79,6 +81,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => cmd::fit::run(args),
         Command::Flatten(args) => cmd::flatten::run(args),
         Command::Info(args) => cmd::info::run(args),
+        Command::Pairs(args) => cmd::pairs::run(args),
         Command::Report(args) => cmd::report::run(args),
         Command::Synth(args) => cmd::synth::run(args),
         Command::Vdm(args) => cmd::vdm::run(args),

@@ -58,7 +58,7 @@ use crate::constraints::{ConstraintParams, ConstraintWeights, UniformForm};
 mod pairs;
 
 use pairs::inline_pairs;
-pub use pairs::read_pairs_csv;
+pub use pairs::{read_pairs_csv, write_pairs_csv};
 
 /// Default `a_tel` of the total-elasticity term, `total_sigmoid_a` (`a_tel ξ_th = 50` at
 /// `ξ_th = 0.005`: `ς < 10⁻⁴` below 80 % of the threshold). On the synthetic boats it is what
@@ -249,7 +249,7 @@ pub struct Correspondence {
     pub a: usize,
     /// Index of component `b`.
     pub b: usize,
-    /// `(x_a, x_b)` pairs, input units (at least one).
+    /// `(x_a, x_b)` pairs, input units (at least one; none in a [`Project::load_layout`]).
     pub pairs: Vec<(Vec3, Vec3)>,
     /// The CSV file the pairs came from, or `None` when inline.
     pub source: Option<PathBuf>,
@@ -296,7 +296,7 @@ struct RawComponent {
 struct RawCorrespondence {
     a: Spanned<String>,
     b: Spanned<String>,
-    pairs: Spanned<toml::Value>,
+    pairs: Option<Spanned<toml::Value>>,
 }
 
 /// 1-based line of byte offset `at` in `text`.
@@ -343,6 +343,25 @@ impl Project {
     /// [`RsffdError::UnknownComponent`], [`RsffdError::SelfCorrespondence`],
     /// [`RsffdError::InlinePairs`], [`RsffdError::PairsFile`].
     pub fn parse(text: &str, path: &Path) -> Result<Project, RsffdError> {
+        Self::parse_with(text, path, false)
+    }
+
+    /// Reads a project whose correspondences may lack `pairs` (or be absent): the layout that
+    /// `ffdkit pairs propose` fills in. Correspondences without pairs have empty `pairs`.
+    ///
+    /// # Errors
+    /// As [`Project::load`], except for [`RsffdError::NoCorrespondences`] and missing `pairs`.
+    pub fn load_layout(path: impl AsRef<Path>) -> Result<Project, RsffdError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| RsffdError::ProjectRead {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse_with(&text, path, true)
+    }
+
+    /// [`Project::parse`]; `layout` allows correspondences without pairs, and none at all.
+    fn parse_with(text: &str, path: &Path, layout: bool) -> Result<Project, RsffdError> {
         let file = path.to_path_buf();
         let raw: RawProject = toml::from_str(text).map_err(|e| RsffdError::ProjectSyntax {
             file: file.clone(),
@@ -454,7 +473,7 @@ impl Project {
             c.fixed = groups[c.group].fixed;
         }
 
-        if raw.correspondences.is_empty() {
+        if raw.correspondences.is_empty() && !layout {
             return Err(RsffdError::NoCorrespondences { file });
         }
         let known = || {
@@ -484,8 +503,26 @@ impl Project {
                     name: components[a].name.clone(),
                 });
             }
-            let at = line(corr.pairs.span());
-            let (pairs, source) = match corr.pairs.get_ref() {
+            let Some(given) = &corr.pairs else {
+                if layout {
+                    correspondences.push(Correspondence {
+                        a,
+                        b,
+                        pairs: Vec::new(),
+                        source: None,
+                    });
+                    continue;
+                }
+                return Err(RsffdError::InlinePairs {
+                    file,
+                    line: line(corr.a.span()),
+                    message: "correspondence has no pairs; give a CSV path or rows, or let \
+                              `ffdkit pairs propose` write them"
+                        .into(),
+                });
+            };
+            let at = line(given.span());
+            let (pairs, source) = match given.get_ref() {
                 toml::Value::String(p) => {
                     let csv = dir.join(p);
                     (read_pairs_csv(&csv)?, Some(csv))

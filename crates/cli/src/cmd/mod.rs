@@ -8,6 +8,7 @@ pub mod demo;
 pub mod fit;
 pub mod flatten;
 pub mod info;
+pub mod pairs;
 pub mod report;
 pub mod synth;
 pub mod vdm;

@@ -36,6 +36,8 @@ const SPACING_SAMPLE: usize = 2000;
 /// One cloud prepared for the checks: its kd-tree and far-distance threshold.
 pub struct CloudIndex {
     tree: KdTree<3>,
+    /// Median distance from a point to its nearest neighbour (of a sample), input units.
+    pub spacing: f64,
     /// `max(λ, FAR_SPACINGS · spacing)`, input units.
     pub threshold: f64,
 }
@@ -54,13 +56,23 @@ impl CloudIndex {
         let spacing = gaps.get(gaps.len() / 2).copied().unwrap_or(0.0);
         CloudIndex {
             tree,
+            spacing,
             threshold: lambda.max(FAR_SPACINGS * spacing),
         }
     }
 
+    /// Index of and distance to the nearest point of the cloud (`(0, ∞)` for an empty cloud).
+    pub fn nearest(&self, x: &Vec3) -> (usize, f64) {
+        self.tree
+            .knn(x, 1)
+            .first()
+            .copied()
+            .unwrap_or((0, f64::INFINITY))
+    }
+
     /// Distance from `x` to the nearest point of the cloud (∞ for an empty cloud or NaN).
     pub fn distance(&self, x: &Vec3) -> f64 {
-        self.tree.knn(x, 1).first().map_or(f64::INFINITY, |r| r.1)
+        self.nearest(x).1
     }
 }
 

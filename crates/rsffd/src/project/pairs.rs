@@ -134,3 +134,19 @@ pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
     }
     Ok(pairs)
 }
+
+/// Writes `pairs` as a pairs CSV ([`read_pairs_csv`] reads it back exactly: shortest
+/// round-trip decimals), atomically.
+///
+/// # Errors
+/// [`RsffdError::Geom`] when the file cannot be written.
+pub fn write_pairs_csv(path: &Path, pairs: &[(Vec3, Vec3)]) -> Result<(), RsffdError> {
+    ffdkit_geom::io::atomic::write_atomic(path, |w| {
+        writeln!(w, "{}", PAIRS_HEADER.join(","))?;
+        for (x, y) in pairs {
+            writeln!(w, "{},{},{},{},{},{}", x.x, x.y, x.z, y.x, y.y, y.z)?;
+        }
+        Ok(())
+    })?;
+    Ok(())
+}

@@ -1,0 +1,282 @@
+//! `ffdkit pairs propose PROJECT.toml --out NEW.toml [--spacing S] [--max-gap G]`: correspondence
+//! pairs found along the seams of adjacent components
+//! ([`ffdkit_rsffd::assembly::propose`]); `ffdkit pairs check PROJECT.toml`: the checks
+//! `assemble` runs on every pairs file, exit 1 when anything is flagged.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use ffdkit_geom::Vec3;
+use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_project};
+use ffdkit_rsffd::assembly::propose::{Seam, default_max_gap, propose_seam};
+use ffdkit_rsffd::assembly::read_clouds;
+use ffdkit_rsffd::project::{Project, write_pairs_csv};
+
+use crate::paths::{Output, check_outputs};
+
+/// Fewest points a cloud needs for its boundary to be found.
+const MIN_CLOUD_POINTS: usize = 10;
+
+/// Arguments of `ffdkit pairs`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// What to do.
+    #[command(subcommand)]
+    pub what: What,
+}
+
+/// The `pairs` subcommands.
+#[derive(clap::Subcommand, Debug)]
+pub enum What {
+    /// Propose pairs along the seams of adjacent components; write NEW.toml and its pairs/*.csv.
+    Propose(ProposeArgs),
+    /// Check every pairs file against the clouds (exit 0: nothing flagged, 1: flagged, 2: bad input).
+    Check(CheckArgs),
+}
+
+/// Arguments of `ffdkit pairs propose`.
+#[derive(clap::Args, Debug)]
+pub struct ProposeArgs {
+    /// The project: its `[[correspondence]]` entries (without `pairs`) name the adjacent
+    /// components; without any, every two components that come within the gap are adjacent.
+    pub project: PathBuf,
+    /// The new project file; its pairs go to pairs/A-B.csv beside it (never over an input).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Interval between pairs along a seam (input units; default: the seam length / 20).
+    #[arg(long)]
+    pub spacing: Option<f64>,
+    /// Largest gap between the clouds along a seam (input units; default: the larger of 5
+    /// median point spacings and a third of the narrower cloud's width).
+    #[arg(long)]
+    pub max_gap: Option<f64>,
+}
+
+/// Arguments of `ffdkit pairs check`.
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// The project whose pairs to check.
+    pub project: PathBuf,
+}
+
+/// Runs a `pairs` subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    match args.what {
+        What::Propose(a) => propose(a),
+        What::Check(a) => check(a),
+    }
+}
+
+/// `(median, max)` of the distances `‖x_a − x_b‖` of `pairs`.
+fn gaps(pairs: &[(Vec3, Vec3)]) -> (f64, f64) {
+    let mut d: Vec<f64> = pairs.iter().map(|(x, y)| (x - y).norm()).collect();
+    d.sort_by(f64::total_cmp);
+    (
+        d.get(d.len() / 2).copied().unwrap_or(0.0),
+        d.last().copied().unwrap_or(0.0),
+    )
+}
+
+/// Whether the axis-aligned boxes of `a` and `b`, grown by `g`, meet.
+fn boxes_meet(a: &[Vec3], b: &[Vec3], g: f64) -> bool {
+    let bounds = |c: &[Vec3]| {
+        c.iter().fold(
+            (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        )
+    };
+    let ((la, ha), (lb, hb)) = (bounds(a), bounds(b));
+    (0..3).all(|k| la[k] - g <= hb[k] && lb[k] - g <= ha[k])
+}
+
+fn propose(args: ProposeArgs) -> anyhow::Result<()> {
+    for (what, v) in [("--spacing", args.spacing), ("--max-gap", args.max_gap)] {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
+            bail!("{what} {v}: must be a finite length > 0");
+        }
+    }
+    let project = Project::load_layout(&args.project)?;
+    if project.components.len() < 2 {
+        bail!(
+            "{}: a single component; pairs need two adjacent components",
+            args.project.display()
+        );
+    }
+    let out_dir = match args.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let pairs_dir = out_dir.join("pairs");
+    let mut inputs: Vec<&Path> = vec![&args.project];
+    for c in &project.components {
+        inputs.push(&c.points);
+        inputs.extend(c.rest.as_deref());
+    }
+    inputs.extend(project.correspondences.iter().filter_map(|c| c.source.as_deref()));
+    check_outputs(
+        &inputs,
+        &[Output::File(&args.out, "--out"), Output::Dir(&pairs_dir, "--out")],
+    )?;
+
+    let clouds = read_clouds(&project)?;
+    for (c, (cloud, _)) in project.components.iter().zip(&clouds) {
+        if cloud.len() < MIN_CLOUD_POINTS {
+            bail!(
+                "{}: component {} has {} points, too few to find its boundary (at least {MIN_CLOUD_POINTS})",
+                c.points.display(),
+                c.name,
+                cloud.len()
+            );
+        }
+    }
+    let lambda = project.parameters.lambda;
+    let index: Vec<CloudIndex> = clouds
+        .iter()
+        .map(|(c, _)| CloudIndex::new(&c.positions, lambda))
+        .collect();
+    let listed = !project.correspondences.is_empty();
+    let candidates: Vec<(usize, usize)> = if listed {
+        project.correspondences.iter().map(|c| (c.a, c.b)).collect()
+    } else {
+        let n = project.components.len();
+        (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).collect()
+    };
+    let name = |i: usize| project.components[i].name.as_str();
+    let mut seams: Vec<(usize, usize, Seam)> = Vec::new();
+    for (a, b) in candidates {
+        let (pa, pb) = (&clouds[a].0.positions, &clouds[b].0.positions);
+        let g = args
+            .max_gap
+            .unwrap_or_else(|| default_max_gap(pa, &index[a], pb, &index[b]));
+        let seam = if boxes_meet(pa, pb, g) {
+            propose_seam(pa, pb, &index[b], g, args.spacing)
+                .with_context(|| format!("{}-{}", name(a), name(b)))?
+        } else {
+            None
+        };
+        match seam {
+            Some(s) if !s.pairs.is_empty() => seams.push((a, b, s)),
+            _ if listed => eprintln!(
+                "warning: {}-{}: the clouds never come within {g:.6} of each other; nothing \
+                 proposed (give a larger --max-gap, or pair them by hand)",
+                name(a),
+                name(b)
+            ),
+            _ => {}
+        }
+    }
+    if seams.is_empty() {
+        eprintln!(
+            "warning: {}: no two components come within the gap of each other; nothing proposed \
+             or written (give a larger --max-gap)",
+            args.project.display()
+        );
+        return Ok(());
+    }
+
+    println!("pair       seam length  spacing     pairs  rejected  median gap  max gap");
+    for (a, b, s) in &seams {
+        println!(
+            "{:<10} {:>11.4}  {:>9.4}  {:>6}  {:>8}  {:>10.5}  {:>7.5}",
+            format!("{}-{}", name(*a), name(*b)),
+            s.length,
+            s.spacing,
+            s.pairs.len(),
+            s.rejected,
+            s.median_gap,
+            s.max_gap
+        );
+    }
+    write_project(&args, &project, &out_dir, &seams)
+}
+
+/// Writes the new project (the input's TOML with its correspondences replaced, component paths
+/// rebased onto `out_dir`) and its pairs files, through the TOML serialiser.
+fn write_project(
+    args: &ProposeArgs,
+    project: &Project,
+    out_dir: &Path,
+    seams: &[(usize, usize, Seam)],
+) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(&args.project)
+        .with_context(|| format!("{}: cannot read", args.project.display()))?;
+    let mut table: toml::Table = text
+        .parse()
+        .with_context(|| format!("{}: not TOML", args.project.display()))?;
+    let absolute = |p: &Path| {
+        std::fs::canonicalize(p).with_context(|| format!("{}: cannot resolve", p.display()))
+    };
+    let same_dir = absolute(out_dir)?
+        == absolute(args.project.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")))?;
+    if !same_dir {
+        if let Some(toml::Value::Array(components)) = table.get_mut("component") {
+            for (raw, c) in components.iter_mut().zip(&project.components) {
+                let Some(raw) = raw.as_table_mut() else { continue };
+                raw.insert(
+                    "points".into(),
+                    absolute(&c.points)?.display().to_string().into(),
+                );
+                if let Some(rest) = &c.rest {
+                    raw.insert("rest".into(), absolute(rest)?.display().to_string().into());
+                }
+            }
+        }
+    }
+    let name = |i: usize| project.components[i].name.as_str();
+    let mut entries = Vec::new();
+    for (a, b, s) in seams {
+        let file = format!("pairs/{}-{}.csv", name(*a), name(*b));
+        write_pairs_csv(&out_dir.join(&file), &s.pairs)?;
+        let mut e = toml::Table::new();
+        e.insert("a".into(), name(*a).into());
+        e.insert("b".into(), name(*b).into());
+        e.insert("pairs".into(), file.into());
+        entries.push(toml::Value::Table(e));
+    }
+    table.insert("correspondence".into(), toml::Value::Array(entries));
+    let text = toml::to_string(&table)?;
+    write_atomic(&args.out, |w| w.write_all(text.as_bytes()))?;
+    let total: usize = seams.iter().map(|s| s.2.pairs.len()).sum();
+    eprintln!(
+        "ffdkit: proposed {total} pairs on {} seams; wrote {}",
+        seams.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+fn check(args: CheckArgs) -> anyhow::Result<()> {
+    let project = Project::load(&args.project)?;
+    let clouds = read_clouds(&project)?;
+    let mut flagged = 0;
+    println!("pairs file                                pairs  median gap  max gap   far  looks");
+    for ((name, check), c) in check_project(&project, &clouds)
+        .into_iter()
+        .zip(&project.correspondences)
+    {
+        let (median, max) = gaps(&c.pairs);
+        let looks = check.diagnosis.map_or("-", |d| d.message());
+        println!(
+            "{name:<40} {:>6}  {median:>10.5}  {max:>7.5}  {:>4}  {looks}",
+            check.pairs, check.far_pairs
+        );
+        if check.far_pairs > 0 || check.diagnosis.is_some() {
+            flagged += 1;
+            eprintln!(
+                "warning: {name}: {} of {} pairs far from their own clouds{}; fix the file",
+                check.far_pairs,
+                check.pairs,
+                check
+                    .diagnosis
+                    .map_or(String::new(), |d| format!(", {}", d.message()))
+            );
+        }
+    }
+    if flagged > 0 {
+        // Exit 1: the check ran and found something (2 is kept for unreadable input).
+        std::process::exit(1);
+    }
+    Ok(())
+}

@@ -1,0 +1,291 @@
+//! `ffdkit pairs propose` and `ffdkit pairs check` run as a user would: on a synthetic boat whose
+//! correspondences are all removed, proposed pairs restore it about as well as the true hole
+//! pairs; check tells good, swapped and ×1000 files apart; bad input is refused.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{ffdkit, json, s, stderr};
+use ffdkit_geom::io::{read_cloud, write_cloud};
+use ffdkit_geom::knn::KdTree3;
+use ffdkit_geom::{PointCloud, Vec3};
+use ffdkit_rsffd::project::{Project, write_pairs_csv};
+
+/// A small boat (6 planks × 3 000 points) in `dir`.
+fn small_boat(dir: &Path) {
+    let out = ffdkit(&[
+        "synth",
+        "boat",
+        "--out",
+        s(dir),
+        "--planks",
+        "6",
+        "--points-per-plank",
+        "3000",
+        "--seed",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+/// The boat's components (absolute paths) with `extra` TOML after them, as `dir/name`.
+fn bare_project(boat: &Path, dir: &Path, name: &str, extra: &str) -> PathBuf {
+    let text = std::fs::read_to_string(boat.join("project.toml")).unwrap();
+    let components = text.split("[[correspondence]]").next().unwrap();
+    let abs = format!("points = \"{}/components/", boat.display());
+    let path = dir.join(name);
+    std::fs::write(
+        &path,
+        components.replace("points = \"components/", &abs) + extra,
+    )
+    .unwrap();
+    path
+}
+
+/// Mean over the boat's TRUE pairs of the distance between their ends carried by a run: each end
+/// follows the scanned point nearest it (its offset kept) to that point's place in `run`.
+fn true_pair_distance(boat: &Path, run: Option<&Path>) -> f64 {
+    let truth = Project::load(boat.join("project.toml")).unwrap();
+    let names: Vec<&str> = truth.components.iter().map(|c| c.name.as_str()).collect();
+    let load = |dir: &Path, n: &str| {
+        read_cloud(&dir.join("components").join(format!("{n}.ply")))
+            .unwrap()
+            .positions
+    };
+    let scanned: Vec<Vec<Vec3>> = names.iter().map(|n| load(boat, n)).collect();
+    let moved: Vec<Vec<Vec3>> = match run {
+        Some(r) => names.iter().map(|n| load(r, n)).collect(),
+        None => scanned.clone(),
+    };
+    let trees: Vec<KdTree3> = scanned.iter().map(|c| KdTree3::new(c)).collect();
+    let carry = |c: usize, x: &Vec3| {
+        let (i, _) = trees[c].nearest(x);
+        moved[c][i] + (x - scanned[c][i])
+    };
+    let (mut sum, mut n) = (0.0, 0);
+    for c in &truth.correspondences {
+        for (xa, xb) in &c.pairs {
+            sum += (carry(c.a, xa) - carry(c.b, xb)).norm();
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+/// `ffdkit assemble PROJECT --out RUN --quiet --no-report`, asserting success.
+fn assemble(project: &Path, run: &Path) {
+    let out = ffdkit(&[
+        "assemble",
+        s(project),
+        "--out",
+        s(run),
+        "--quiet",
+        "--no-report",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+/// RMS of `run` to the boat's truth (`ffdkit compare`).
+fn rms_to_truth(run: &Path, boat: &Path, json_path: &Path) -> f64 {
+    let out = ffdkit(&[
+        "compare",
+        s(run),
+        s(&boat.join("truth")),
+        "--json",
+        s(json_path),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    json(json_path)["rms"].as_f64().unwrap()
+}
+
+#[test]
+fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let work = tmp.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let bare = bare_project(&boat, &work, "bare.toml", "");
+    let proposed = work.join("proposed.toml");
+    let out = ffdkit(&["pairs", "propose", s(&bare), "--out", s(&proposed)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(table.starts_with("pair "), "{table}");
+    // Every seam of the true boat is found (the true pairs name 9 adjacent pairs).
+    let project = Project::load(&proposed).unwrap();
+    let found: Vec<(usize, usize)> = project
+        .correspondences
+        .iter()
+        .map(|c| (c.a.min(c.b), c.a.max(c.b)))
+        .collect();
+    let truth = Project::load(boat.join("project.toml")).unwrap();
+    for c in &truth.correspondences {
+        assert!(
+            found.contains(&(c.a.min(c.b), c.a.max(c.b))),
+            "seam {}-{} not found: {table}",
+            c.a,
+            c.b
+        );
+    }
+    // The proposal passes its own check.
+    let out = ffdkit(&["pairs", "check", s(&proposed)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+
+    let (run_p, run_t) = (tmp.path().join("run-p"), tmp.path().join("run-t"));
+    assemble(&proposed, &run_p);
+    assemble(&boat.join("project.toml"), &run_t);
+    let before = true_pair_distance(&boat, None);
+    let after_p = true_pair_distance(&boat, Some(&run_p));
+    let after_t = true_pair_distance(&boat, Some(&run_t));
+    let cmp = tmp.path().join("cmp.json");
+    let (rms_p, rms_t) = (
+        rms_to_truth(&run_p, &boat, &cmp),
+        rms_to_truth(&run_t, &boat, &cmp),
+    );
+    eprintln!(
+        "true-pair distance {before:.5} -> proposed {after_p:.5}, true {after_t:.5}; \
+         RMS to truth proposed {rms_p:.5}, true {rms_t:.5}"
+    );
+    assert!(after_p <= 0.3 * before, "{before} -> {after_p}");
+    assert!(rms_p <= 1.2 * rms_t, "{rms_p} vs {rms_t}");
+}
+
+#[test]
+fn check_tells_good_swapped_and_thousandfold_files_apart() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let out = ffdkit(&["pairs", "check", s(&boat.join("project.toml"))]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("warning:"), "{}", stderr(&out));
+
+    let work = tmp.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let one = "[[correspondence]]\na = \"p01\"\nb = \"p03\"\npairs = \"pairs.csv\"\n";
+    let project = bare_project(&boat, &work, "one.toml", one);
+    let cloud = |n: &str| {
+        read_cloud(&boat.join(format!("components/{n}.ply")))
+            .unwrap()
+            .positions
+    };
+    let (p01, p03) = (cloud("p01"), cloud("p03"));
+    // Ends inside each plank (every 97th point), written the wrong way round.
+    let swapped: Vec<(Vec3, Vec3)> = (0..20).map(|k| (p03[97 * k], p01[97 * k])).collect();
+    write_pairs_csv(&work.join("pairs.csv"), &swapped).unwrap();
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("a and b look swapped"), "{}", stderr(&out));
+
+    let truth = Project::load(boat.join("project.toml")).unwrap();
+    let c = &truth.correspondences[1];
+    let scaled: Vec<(Vec3, Vec3)> = c.pairs.iter().map(|(x, y)| (x * 1e3, y * 1e3)).collect();
+    write_pairs_csv(&work.join("pairs.csv"), &scaled).unwrap();
+    let text = format!(
+        "[[correspondence]]\na = \"{}\"\nb = \"{}\"\npairs = \"pairs.csv\"\n",
+        truth.components[c.a].name, truth.components[c.b].name
+    );
+    let project = bare_project(&boat, &work, "one.toml", &text);
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("millimetres"), "{}", stderr(&out));
+
+    // Unreadable input: exit 2.
+    let out = ffdkit(&["pairs", "check", s(&work.join("nope.toml"))]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+}
+
+#[test]
+fn bad_input_is_refused_and_nothing_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let work = tmp.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let bare = bare_project(&boat, &work, "bare.toml", "");
+    let new = work.join("new.toml");
+    let refused = |args: &[&str], what: &str| {
+        let out = ffdkit(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(err.contains(what), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(!new.exists() && !work.join("pairs").exists(), "{args:?}");
+    };
+    refused(
+        &["pairs", "propose", s(&bare), "--out", s(&new), "--spacing", "0"],
+        "--spacing",
+    );
+    refused(
+        &["pairs", "propose", s(&bare), "--out", s(&new), "--spacing", "1e-9"],
+        "choose a larger --spacing",
+    );
+    refused(
+        &["pairs", "propose", s(&bare), "--out", s(&new), "--max-gap=-1"],
+        "--max-gap",
+    );
+    refused(
+        &["pairs", "propose", s(&bare), "--out", s(&bare)],
+        "refusing to overwrite",
+    );
+    // --out beside the boat's own project: pairs/ holds its input pairs.
+    let out = ffdkit(&[
+        "pairs",
+        "propose",
+        s(&boat.join("project.toml")),
+        "--out",
+        s(&boat.join("new.toml")),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(!boat.join("new.toml").exists());
+
+    let text = std::fs::read_to_string(&bare).unwrap();
+    let first = text.split("[[component]]").nth(1).unwrap();
+    let single = work.join("single.toml");
+    std::fs::write(&single, format!("[[component]]{first}")).unwrap();
+    refused(
+        &["pairs", "propose", s(&single), "--out", s(&new)],
+        "single component",
+    );
+
+    // A 5-point cloud has no boundary.
+    let tiny = work.join("tiny.ply");
+    let p01 = read_cloud(&boat.join("components/p01.ply")).unwrap();
+    write_cloud(
+        &tiny,
+        &PointCloud::from_positions(p01.positions[..5].to_vec()),
+    )
+    .unwrap();
+    let small = work.join("small.toml");
+    std::fs::write(
+        &small,
+        format!(
+            "{text}[[component]]\nname = \"tiny\"\npoints = \"{}\"\n",
+            tiny.display()
+        ),
+    )
+    .unwrap();
+    refused(&["pairs", "propose", s(&small), "--out", s(&new)], "too few");
+
+    // Two clouds 100 m apart: a warning, exit 0, nothing written.
+    let far = work.join("far.ply");
+    let moved: Vec<Vec3> = p01
+        .positions
+        .iter()
+        .map(|p| p + Vec3::new(0.0, 100.0, 0.0))
+        .collect();
+    write_cloud(&far, &PointCloud::from_positions(moved)).unwrap();
+    let apart = work.join("apart.toml");
+    std::fs::write(
+        &apart,
+        format!(
+            "[[component]]{first}[[component]]\nname = \"far\"\npoints = \"{}\"\n",
+            far.display()
+        ),
+    )
+    .unwrap();
+    let out = ffdkit(&["pairs", "propose", s(&apart), "--out", s(&new)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).starts_with("warning:"), "{}", stderr(&out));
+    assert!(!new.exists());
+}
