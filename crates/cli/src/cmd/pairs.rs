@@ -3,7 +3,6 @@
 //! ([`ffdkit_rsffd::assembly::propose`]); `ffdkit pairs check PROJECT.toml`: the checks
 //! `assemble` runs on every pairs file, exit 1 when anything is flagged.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -225,6 +224,9 @@ fn write_project(
         }
     }
     let name = |i: usize| project.components[i].name.as_str();
+    let pairs_dir = out_dir.join("pairs");
+    std::fs::create_dir_all(&pairs_dir)
+        .with_context(|| format!("{}: cannot create", pairs_dir.display()))?;
     let mut entries = Vec::new();
     for (a, b, s) in seams {
         let file = format!("pairs/{}-{}.csv", name(*a), name(*b));

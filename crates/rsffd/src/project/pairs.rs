@@ -9,6 +9,20 @@ use crate::RsffdError;
 /// The CSV header of a pairs file.
 const PAIRS_HEADER: [&str; 6] = ["ax", "ay", "az", "bx", "by", "bz"];
 
+/// The column (0–5, as in [`PAIRS_HEADER`]) a header field names, in any case: `ax`, `xa`,
+/// `x1`, `a_x`, `x_a` for the x of end a, and likewise.
+fn column_of(field: &str) -> Option<usize> {
+    let f = field.to_ascii_lowercase().replace('_', "");
+    let (axis, end) = match f.as_bytes() {
+        [e @ (b'a' | b'b'), x @ (b'x' | b'y' | b'z')] | [x @ (b'x' | b'y' | b'z'), e @ (b'a' | b'b')] => {
+            (*x, usize::from(*e == b'b'))
+        }
+        [x @ (b'x' | b'y' | b'z'), e @ (b'1' | b'2')] => (*x, usize::from(*e == b'2')),
+        _ => return None,
+    };
+    Some(3 * end + usize::from(axis - b'x'))
+}
+
 /// Six finite numbers as a pair of points.
 fn to_pair(v: [f64; 6]) -> (Vec3, Vec3) {
     (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
@@ -66,7 +80,8 @@ pub(super) fn inline_pairs(
         .collect()
 }
 
-/// Reads a pairs CSV: the header `ax,ay,az,bx,by,bz`, then one pair a row (blank lines skipped).
+/// Reads a pairs CSV: the header `ax,ay,az,bx,by,bz` (any case, any column order, or the aliases
+/// of [`column_of`] such as `x1,y1,z1,x2,y2,z2`), then one pair a row (blank lines skipped).
 ///
 /// # Errors
 /// [`RsffdError::PairsFile`] naming the file and line: unreadable, wrong header, wrong column
@@ -84,18 +99,28 @@ pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty());
     let expected = PAIRS_HEADER.join(",");
-    match lines.next() {
+    let roles = match lines.next() {
         Some((n, header)) => {
-            let fields: Vec<&str> = header
+            let roles: Option<Vec<usize>> = header
                 .trim_start_matches('\u{feff}')
                 .split(',')
-                .map(str::trim)
+                .map(|f| column_of(f.trim()))
                 .collect();
-            if fields != PAIRS_HEADER {
-                return Err(err(
-                    n,
-                    format!("header is \"{header}\", expected \"{expected}\""),
-                ));
+            let permutation = roles.filter(|r| {
+                let mut seen = [false; 6];
+                r.len() == 6 && r.iter().all(|&k| !std::mem::replace(&mut seen[k], true))
+            });
+            match permutation {
+                Some(r) => r,
+                None => {
+                    return Err(err(
+                        n,
+                        format!(
+                            "header is \"{header}\", expected \"{expected}\" (any case and \
+                             order; x1,y1,z1,x2,y2,z2 also accepted)"
+                        ),
+                    ));
+                }
             }
         }
         None => {
@@ -104,7 +129,7 @@ pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
                 format!("file is empty; expected the header \"{expected}\" and rows"),
             ));
         }
-    }
+    };
     let mut pairs = Vec::new();
     for (n, l) in lines {
         let fields: Vec<&str> = l.split(',').map(str::trim).collect();
@@ -115,8 +140,8 @@ pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
             ));
         }
         let mut v = [0.0; 6];
-        for (k, (o, f)) in v.iter_mut().zip(&fields).enumerate() {
-            *o = f
+        for (&k, f) in roles.iter().zip(&fields) {
+            v[k] = f
                 .parse::<f64>()
                 .ok()
                 .filter(|x| x.is_finite())
@@ -149,4 +174,44 @@ pub fn write_pairs_csv(path: &Path, pairs: &[(Vec3, Vec3)]) -> Result<(), RsffdE
         Ok(())
     })?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn headers_in_any_case_order_or_alias_read_the_same_pairs() {
+        let dir = tempfile::tempdir().unwrap();
+        let pairs = vec![
+            (Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0)),
+            (Vec3::new(-0.1, 1e-7, 2.5), Vec3::new(7.25, -8.0, 0.0)),
+        ];
+        let written = dir.path().join("w.csv");
+        write_pairs_csv(&written, &pairs).unwrap();
+        assert_eq!(read_pairs_csv(&written).unwrap(), pairs);
+        let cases = [
+            ("X1,Y1,Z1,X2,Y2,Z2", [0, 1, 2, 3, 4, 5]),
+            ("AX, Ay, az, BX, by, bZ", [0, 1, 2, 3, 4, 5]),
+            ("bx,by,bz,ax,ay,az", [3, 4, 5, 0, 1, 2]),
+            ("x_a,x_b,y_a,y_b,z_a,z_b", [0, 3, 1, 4, 2, 5]),
+        ];
+        for (k, (header, order)) in cases.iter().enumerate() {
+            let path = dir.path().join(format!("{k}.csv"));
+            let mut text = format!("{header}\n");
+            for (a, b) in &pairs {
+                let v = [a.x, a.y, a.z, b.x, b.y, b.z];
+                let row: Vec<String> = order.iter().map(|&c| v[c].to_string()).collect();
+                text.push_str(&(row.join(",") + "\n"));
+            }
+            std::fs::write(&path, text).unwrap();
+            assert_eq!(read_pairs_csv(&path).unwrap(), pairs, "{header}");
+        }
+        for bad in ["ax,ay,az,bx,by", "ax,ay,az,ax,by,bz", "ax,ay,az,bx,by,bw"] {
+            let path = dir.path().join("bad.csv");
+            std::fs::write(&path, format!("{bad}\n1,2,3,4,5,6\n")).unwrap();
+            let e = read_pairs_csv(&path).unwrap_err().to_string();
+            assert!(e.contains("expected \"ax,ay,az,bx,by,bz\""), "{bad}: {e}");
+        }
+    }
 }
