@@ -113,10 +113,18 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         inputs.push(&c.points);
         inputs.extend(c.rest.as_deref());
     }
-    inputs.extend(project.correspondences.iter().filter_map(|c| c.source.as_deref()));
+    inputs.extend(
+        project
+            .correspondences
+            .iter()
+            .filter_map(|c| c.source.as_deref()),
+    );
     check_outputs(
         &inputs,
-        &[Output::File(&args.out, "--out"), Output::Dir(&pairs_dir, "--out")],
+        &[
+            Output::File(&args.out, "--out"),
+            Output::Dir(&pairs_dir, "--out"),
+        ],
     )?;
 
     let clouds = read_clouds(&project)?;
@@ -140,7 +148,9 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         project.correspondences.iter().map(|c| (c.a, c.b)).collect()
     } else {
         let n = project.components.len();
-        (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).collect()
+        (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .collect()
     };
     let name = |i: usize| project.components[i].name.as_str();
     let mut seams: Vec<(usize, usize, Seam)> = Vec::new();
@@ -207,26 +217,31 @@ fn write_project(
     let absolute = |p: &Path| {
         std::fs::canonicalize(p).with_context(|| format!("{}: cannot resolve", p.display()))
     };
+    let pairs_dir = out_dir.join("pairs");
+    std::fs::create_dir_all(&pairs_dir)
+        .with_context(|| format!("{}: cannot create", pairs_dir.display()))?;
     let same_dir = absolute(out_dir)?
-        == absolute(args.project.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")))?;
-    if !same_dir {
-        if let Some(toml::Value::Array(components)) = table.get_mut("component") {
-            for (raw, c) in components.iter_mut().zip(&project.components) {
-                let Some(raw) = raw.as_table_mut() else { continue };
-                raw.insert(
-                    "points".into(),
-                    absolute(&c.points)?.display().to_string().into(),
-                );
-                if let Some(rest) = &c.rest {
-                    raw.insert("rest".into(), absolute(rest)?.display().to_string().into());
-                }
+        == absolute(
+            args.project
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(Path::new(".")),
+        )?;
+    if !same_dir && let Some(toml::Value::Array(components)) = table.get_mut("component") {
+        for (raw, c) in components.iter_mut().zip(&project.components) {
+            let Some(raw) = raw.as_table_mut() else {
+                continue;
+            };
+            raw.insert(
+                "points".into(),
+                absolute(&c.points)?.display().to_string().into(),
+            );
+            if let Some(rest) = &c.rest {
+                raw.insert("rest".into(), absolute(rest)?.display().to_string().into());
             }
         }
     }
     let name = |i: usize| project.components[i].name.as_str();
-    let pairs_dir = out_dir.join("pairs");
-    std::fs::create_dir_all(&pairs_dir)
-        .with_context(|| format!("{}: cannot create", pairs_dir.display()))?;
     let mut entries = Vec::new();
     for (a, b, s) in seams {
         let file = format!("pairs/{}-{}.csv", name(*a), name(*b));

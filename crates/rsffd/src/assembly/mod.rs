@@ -38,8 +38,8 @@ pub mod component;
 pub mod frame;
 pub mod overlap;
 pub mod pair_check;
-pub mod propose;
 pub mod problem;
+pub mod propose;
 pub mod report;
 pub mod solve;
 

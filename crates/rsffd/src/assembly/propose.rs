@@ -92,7 +92,9 @@ pub struct Seam {
 }
 
 /// Mean and covariance eigen-decomposition of `points` (at least one).
-fn principal(points: impl Iterator<Item = Vec3> + Clone) -> (Vec3, SymmetricEigen<f64, nalgebra::U3>) {
+fn principal(
+    points: impl Iterator<Item = Vec3> + Clone,
+) -> (Vec3, SymmetricEigen<f64, nalgebra::U3>) {
     let n = points.clone().count().max(1) as f64;
     let mean = points.clone().fold(Vec3::zeros(), |s, p| s + p) / n;
     let cov = points.fold(Matrix3::zeros(), |s, p| {
@@ -155,7 +157,9 @@ pub fn propose_seam(
     let t: Vec<f64> = band.iter().map(|(p, _)| (p - mean).dot(&axis)).collect();
     let (lo, hi) = t
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+            (l.min(x), h.max(x))
+        });
     let length = hi - lo;
     let spacing = spacing.unwrap_or(length / PAIRS_PER_SEAM);
     let count = (length / spacing).floor() + 1.0;
@@ -231,7 +235,10 @@ mod tests {
         assert_eq!(seam.pairs.len(), 21);
         for (x, y) in &seam.pairs {
             // a's edge row y = 0.3 and b's edge row y = 0.33, straight across.
-            assert!((x.y - 0.3).abs() < 1e-9 && (y.y - 0.33).abs() < 1e-9, "{x} {y}");
+            assert!(
+                (x.y - 0.3).abs() < 1e-9 && (y.y - 0.33).abs() < 1e-9,
+                "{x} {y}"
+            );
             assert!((x.x - y.x).abs() < 1e-9);
         }
         assert!((seam.median_gap - 0.03).abs() < 1e-9);

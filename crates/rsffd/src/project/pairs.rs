@@ -14,9 +14,8 @@ const PAIRS_HEADER: [&str; 6] = ["ax", "ay", "az", "bx", "by", "bz"];
 fn column_of(field: &str) -> Option<usize> {
     let f = field.to_ascii_lowercase().replace('_', "");
     let (axis, end) = match f.as_bytes() {
-        [e @ (b'a' | b'b'), x @ (b'x' | b'y' | b'z')] | [x @ (b'x' | b'y' | b'z'), e @ (b'a' | b'b')] => {
-            (*x, usize::from(*e == b'b'))
-        }
+        [e @ (b'a' | b'b'), x @ (b'x' | b'y' | b'z')]
+        | [x @ (b'x' | b'y' | b'z'), e @ (b'a' | b'b')] => (*x, usize::from(*e == b'b')),
         [x @ (b'x' | b'y' | b'z'), e @ (b'1' | b'2')] => (*x, usize::from(*e == b'2')),
         _ => return None,
     };
