@@ -39,6 +39,7 @@ pub mod frame;
 pub mod overlap;
 pub mod pair_check;
 pub mod problem;
+pub mod propose;
 pub mod report;
 pub mod solve;
 
