@@ -9,7 +9,7 @@ use common::{ffdkit, s, stderr};
 use ffdkit_geom::io;
 use ffdkit_geom::{PointCloud, Property, PropertyValues, Scalar, Vec3};
 use ffdkit_rsffd::file::RuledSurfaceFile;
-use ffdkit_rsffd::synth::{PlankDims, SampleOptions, sample_arc_plank};
+use ffdkit_synth::{PlankDims, SampleOptions, sample_arc_plank};
 
 /// A 6 m plank bent by 0.3 m and twisted by 0.2 rad (≈ 3 k points) with a colour and unit
 /// normals (the plank's face normal), positions in f64.

@@ -3,14 +3,14 @@
 //! `ffdkit-geom`. The skeleton is part of the `ffdkit fit` budget (≤ 0.5 s on one core for the
 //! whole fit). Divan reports the time per run and, from the item counter, input points/s.
 //!
-//! Lives in `ffdkit-rsffd` (not `ffdkit-geom`) to build its cloud with the synthetic plank
-//! generator. Run: `cargo bench -p ffdkit-rsffd --bench skeleton`.
+//! The cloud comes from the synthetic plank generator (`ffdkit-synth`, a dev-dependency).
+//! Run: `cargo bench -p ffdkit-geom --bench skeleton`.
 
 use divan::Bencher;
 use divan::counter::ItemsCount;
 use ffdkit_geom::Vec3;
 use ffdkit_geom::skeleton::{L1Options, l1_medial_skeleton, slice_skeleton};
-use ffdkit_rsffd::synth::{PlankDims, SampleOptions, sample_arc_plank};
+use ffdkit_synth::{PlankDims, SampleOptions, sample_arc_plank};
 
 fn main() {
     divan::main();

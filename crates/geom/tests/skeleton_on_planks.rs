@@ -1,10 +1,10 @@
 //! The two skeletons of `ffdkit-geom` on synthetic curved planks: the L1-medial skeleton and the
-//! slice skeleton agree with each other and with the ground truth (issue 3: the slice fast path
-//! is only acceptable if a test compares it with the L1 skeleton on curved planks).
+//! slice skeleton agree with each other and with the ground truth (the slice fast path is only
+//! acceptable because this test compares it with the L1 skeleton on curved planks).
 
 use ffdkit_geom::Vec3;
 use ffdkit_geom::skeleton::{L1Options, Skeleton, l1_medial_skeleton, slice_skeleton};
-use ffdkit_rsffd::synth::{
+use ffdkit_synth::{
     Bend, Faces, PlankDims, PlankShape, SampleOptions, SyntheticPlank, Twist, sample_plank,
 };
 

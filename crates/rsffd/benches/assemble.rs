@@ -24,7 +24,7 @@ use ffdkit_rsffd::assembly::problem::{AssemblyProblem, Evaluation, JacobianMode}
 use ffdkit_rsffd::assembly::{Assembly, SolveSettings, read_clouds, solve};
 use ffdkit_rsffd::lm::{LeastSquaresProblem, SparseJacobian};
 use ffdkit_rsffd::project::Project;
-use ffdkit_rsffd::synth::boat::{Boat, BoatOptions, synth_boat};
+use ffdkit_synth::boat::{Boat, BoatOptions, synth_boat};
 
 fn rms_to_truth(members: &[(String, Vec<Vec3>)], boat: &Boat) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);

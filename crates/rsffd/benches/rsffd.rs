@@ -15,7 +15,7 @@ use ffdkit_rsffd::deform::{DeformedModel, Params};
 use ffdkit_rsffd::embed::embed;
 use ffdkit_rsffd::fit::FitSettings;
 use ffdkit_rsffd::ruled::RuledSurface;
-use ffdkit_rsffd::synth::{PlankDims, SampleOptions, sample_arc_plank};
+use ffdkit_synth::{PlankDims, SampleOptions, sample_arc_plank};
 
 fn main() {
     divan::main();

@@ -246,6 +246,12 @@ pub enum RsffdError {
         /// Points in the scanned cloud.
         expected: usize,
     },
+    /// A project cannot be written as TOML (a path that is not valid UTF-8, say).
+    #[error("cannot write the project file: {message}; give UTF-8 names and paths")]
+    ProjectWrite {
+        /// What the TOML writer said.
+        message: String,
+    },
 }
 
 impl RsffdError {

@@ -312,8 +312,8 @@ fn estimate_generator(directrix: &Curve3, points: &[Vec3]) -> Result<Vec3, Rsffd
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
     use ffdkit_geom::skeleton::Skeleton;
+    use ffdkit_synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
 
     const DIMS: PlankDims = PlankDims {
         length: 12.0,

@@ -12,8 +12,6 @@
 //! - [`assembly`]: the non-rigid assembly of many timbers (Sect. 4): setup, overlap, solver,
 //!   report.
 //! - [`compare`]: point-by-point distances between same-named clouds of two directories.
-//! - [`synth`]: synthetic planks (bent, twisted, noisy, with holes) and their ground truth, for
-//!   tests and demos.
 //! - [`constraints`]: the physical constraint terms (total, uniform elasticity, bending, Eq. 14–21)
 //!   as least-squares residuals with their exact Jacobian; [`euler`]: the Euler angles of Eq. 16.
 //! - [`lm`]: Levenberg–Marquardt on the normal equations, for problems with sparse Jacobian rows.
@@ -41,7 +39,6 @@ pub mod flatten;
 pub mod lm;
 pub mod project;
 pub mod ruled;
-pub mod synth;
 pub mod twist;
 
 pub use error::RsffdError;

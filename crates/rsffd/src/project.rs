@@ -55,8 +55,10 @@ use toml::Spanned;
 use crate::RsffdError;
 use crate::constraints::{ConstraintParams, ConstraintWeights, UniformForm};
 
+mod file;
 mod pairs;
 
+pub use file::{ComponentEntry, CorrespondenceEntry, ProjectFile};
 use pairs::inline_pairs;
 pub use pairs::read_pairs_csv;
 

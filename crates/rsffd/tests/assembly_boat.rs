@@ -9,7 +9,7 @@ use ffdkit_geom::Vec3;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds};
 use ffdkit_rsffd::assembly::{Assembly, Solution, read_clouds, solve};
 use ffdkit_rsffd::project::{Overrides, Parameters, Project};
-use ffdkit_rsffd::synth::boat::{Boat, BoatOptions, synth_boat};
+use ffdkit_synth::boat::{Boat, BoatOptions, synth_boat};
 
 /// One run: its report and the RMS distance of its output to the truth.
 struct Run {

@@ -18,7 +18,7 @@ use std::path::Path;
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, Solution, read_clouds, solve};
 use ffdkit_rsffd::project::Project;
-use ffdkit_rsffd::synth::boat::{BoatOptions, synth_boat};
+use ffdkit_synth::boat::{BoatOptions, synth_boat};
 use nalgebra::{Rotation3, Unit};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

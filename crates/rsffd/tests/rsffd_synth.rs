@@ -11,7 +11,7 @@ use ffdkit_rsffd::embed::embed;
 use ffdkit_rsffd::fit::FitSettings;
 use ffdkit_rsffd::flatten::{FlattenMode, flatten};
 use ffdkit_rsffd::ruled::{RuledSurface, SkeletonMethod};
-use ffdkit_rsffd::synth::{
+use ffdkit_synth::{
     Bend, Faces, PlankDims, PlankShape, SampleOptions, SyntheticPlank, Twist, sample_plank,
 };
 

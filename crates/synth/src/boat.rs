@@ -1,5 +1,5 @@
 //! A synthetic hull of planks in the spirit of the Khufu boat [RS-FFD, Sect. 5], for the
-//! assembly's tests, benchmark and demo (issue 4, item 4).
+//! assembly's tests, benchmark and demo.
 //!
 //! **Hull.** `x` runs along the boat (`|x| ≤ L/2`), the girth `σ` across it from one sheer
 //! (`−S`) through the keel (`0`) to the other (`+S`). Each section is a circular arc of radius
@@ -52,8 +52,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::{PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
-use crate::RsffdError;
-use crate::synth::Bend;
+use crate::Bend;
+use crate::SynthError;
+use ffdkit_rsffd::project::{ComponentEntry, CorrespondenceEntry, Parameters, ProjectFile};
 
 /// Plank width `w`, input units (metres).
 pub const PLANK_WIDTH: f64 = 0.5;
@@ -222,30 +223,30 @@ fn strake_count(planks: usize) -> usize {
 }
 
 /// Checks a positive finite option.
-fn positive(name: &'static str, v: f64) -> Result<f64, RsffdError> {
+fn positive(name: &'static str, v: f64) -> Result<f64, SynthError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(RsffdError::invalid(name, v, "must be finite and > 0"))
+        Err(SynthError::invalid(name, v, "must be finite and > 0"))
     }
 }
 
 /// Generates a synthetic boat (module documentation).
 ///
 /// # Errors
-/// [`RsffdError::InvalidParameter`] for fewer than 2 planks, fewer than 100 points per plank, a
+/// [`SynthError::InvalidParameter`] for fewer than 2 planks, fewer than 100 points per plank, a
 /// non-positive length or pair spacing, a negative noise or distortion, or a boat too short for
 /// its planks (each plank must be at least 1 m long).
-pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
+pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, SynthError> {
     if opts.planks < 2 {
-        return Err(RsffdError::invalid(
+        return Err(SynthError::invalid(
             "planks",
             opts.planks as f64,
             "give at least 2 planks",
         ));
     }
     if opts.points_per_plank < 100 {
-        return Err(RsffdError::invalid(
+        return Err(SynthError::invalid(
             "points per plank",
             opts.points_per_plank as f64,
             "give at least 100 points per plank",
@@ -259,7 +260,7 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
         ("pair noise", opts.pair_noise),
     ] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(RsffdError::invalid(name, v, "must be finite and ≥ 0"));
+            return Err(SynthError::invalid(name, v, "must be finite and ≥ 0"));
         }
     }
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
@@ -287,7 +288,7 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
         cuts.push(strake_len);
         for w in cuts.windows(2) {
             if w[1] - w[0] < 1.0 {
-                return Err(RsffdError::invalid(
+                return Err(SynthError::invalid(
                     "boat length",
                     len,
                     format!("too short for {} planks; give a longer boat", opts.planks),
@@ -436,7 +437,7 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
         }
     }
     let picking = Normal::new(0.0, opts.pair_noise).map_err(|_| {
-        RsffdError::invalid("pair noise", opts.pair_noise, "must be finite and ≥ 0")
+        SynthError::invalid("pair noise", opts.pair_noise, "must be finite and ≥ 0")
     })?;
     for c in &mut correspondences {
         for (a, b) in &mut c.pairs {
@@ -453,12 +454,14 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
 
 impl Boat {
     /// Writes the boat as a ready project under `dir` (created if missing):
-    /// `project.toml` (default parameters; `p01` fixed), `components/NAME.ply` (as scanned),
+    /// `project.toml` (default parameters written in full, through
+    /// [`ProjectFile`] so that it always parses; `p01` fixed), `components/NAME.ply` (as scanned),
     /// `pairs/A-B.csv`, `truth/NAME.ply` (same point order). Every file is written atomically.
     ///
     /// # Errors
-    /// [`RsffdError::Geom`] for I/O failures, naming the file.
-    pub fn write(&self, dir: &Path) -> Result<(), RsffdError> {
+    /// [`SynthError::Geom`] for I/O failures, naming the file; [`SynthError::Project`] if the
+    /// project cannot be written as TOML.
+    pub fn write(&self, dir: &Path) -> Result<(), SynthError> {
         for sub in ["components", "pairs", "truth"] {
             let d = dir.join(sub);
             std::fs::create_dir_all(&d).map_err(|e| ffdkit_geom::GeomError::Io {
@@ -466,9 +469,7 @@ impl Boat {
                 source: e,
             })?;
         }
-        let mut toml = String::from(
-            "# Synthetic boat (ffdkit synth boat). Parameters: the defaults (Table 1).\n\n",
-        );
+        let mut components = Vec::with_capacity(self.planks.len());
         for (i, p) in self.planks.iter().enumerate() {
             write_cloud(
                 &dir.join("components").join(format!("{}.ply", p.name)),
@@ -478,12 +479,10 @@ impl Boat {
                 &dir.join("truth").join(format!("{}.ply", p.name)),
                 &PointCloud::from_positions(p.truth.clone()),
             )?;
-            toml.push_str(&format!(
-                "[[component]]\nname = \"{0}\"\npoints = \"components/{0}.ply\"\n{1}\n",
-                p.name,
-                if i == 0 { "fixed = true\n" } else { "" }
-            ));
+            let entry = ComponentEntry::new(&p.name, format!("components/{}.ply", p.name));
+            components.push(if i == 0 { entry.fixed() } else { entry });
         }
+        let mut correspondences = Vec::with_capacity(self.correspondences.len());
         for c in &self.correspondences {
             let (a, b) = (&self.planks[c.a].name, &self.planks[c.b].name);
             let file = format!("pairs/{a}-{b}.csv");
@@ -494,10 +493,21 @@ impl Boat {
                 }
                 Ok(())
             })?;
-            toml.push_str(&format!(
-                "[[correspondence]]\na = \"{a}\"\nb = \"{b}\"\npairs = \"{file}\"\n\n"
-            ));
+            correspondences.push(CorrespondenceEntry {
+                a: a.clone(),
+                b: b.clone(),
+                pairs: file.into(),
+            });
         }
+        let project = ProjectFile {
+            parameters: Parameters::default(),
+            components,
+            correspondences,
+        };
+        let toml = format!(
+            "# Synthetic boat (ffdkit synth boat). Parameters: the defaults [RS-FFD, Table 1].\n\n{}",
+            project.to_toml()?
+        );
         write_atomic(&dir.join("project.toml"), |w| w.write_all(toml.as_bytes()))?;
         Ok(())
     }

@@ -4,7 +4,7 @@
 use ffdkit_geom::Vec3;
 use ffdkit_spline::Curve3;
 
-use crate::RsffdError;
+use crate::SynthError;
 
 /// The untwisted centreline: position, unit tangent and untwisted width at arc length `x`.
 #[derive(Debug, Clone)]
@@ -33,7 +33,7 @@ impl Centreline {
     }
 
     /// A caller's open curve, at least `len` long, with initial width hint `width`.
-    pub(super) fn curve(curve: Curve3, len: f64, width: Vec3) -> Result<Centreline, RsffdError> {
+    pub(super) fn curve(curve: Curve3, len: f64, width: Vec3) -> Result<Centreline, SynthError> {
         Ok(Centreline(Line::Curve(CurveLine::new(curve, len, width)?)))
     }
 
@@ -150,7 +150,7 @@ struct CurveLine {
 }
 
 impl CurveLine {
-    fn new(curve: Curve3, len: f64, width: Vec3) -> Result<CurveLine, RsffdError> {
+    fn new(curve: Curve3, len: f64, width: Vec3) -> Result<CurveLine, SynthError> {
         let total = curve.arc_length();
         if curve.is_periodic() || total.is_nan() || total < len * (1.0 - 1e-12) {
             let why = if curve.is_periodic() {
@@ -158,7 +158,7 @@ impl CurveLine {
             } else {
                 ""
             };
-            return Err(RsffdError::invalid(
+            return Err(SynthError::invalid(
                 "plank bend curve length",
                 total,
                 format!("the centreline curve must be {why}at least as long as the plank ({len})"),
@@ -169,7 +169,7 @@ impl CurveLine {
         let (p, tangent) = point_tangent(&curve, t0);
         let across = width - width.dot(&tangent) * tangent;
         if across.norm().is_nan() || across.norm() <= 1e-9 * width.norm() {
-            return Err(RsffdError::invalid(
+            return Err(SynthError::invalid(
                 "plank bend width hint",
                 width.norm(),
                 "the width direction must be finite and not tangent to the curve at its start",

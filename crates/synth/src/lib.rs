@@ -1,6 +1,11 @@
-//! Synthetic timbers for tests and demos: planks bent along a curve, twisted, sampled on their
-//! faces with noise and missing patches, together with their ground truth; [`boat`]: a hull of
-//! such planks with correspondences, for the assembly.
+//! Synthetic timbers for ffdkit's tests, benchmarks and demos (not published): planks bent along
+//! a curve, twisted, sampled on their faces with noise and missing patches, together with their
+//! ground truth; [`boat`]: a hull of such planks with correspondences, written as an assembly
+//! project that `ffdkit_rsffd::project::Project` reads.
+//!
+//! Its own crate so that the random generators (`rand`, `rand_chacha`, `rand_distr`) are not
+//! runtime dependencies of the libraries; `ffdkit-rsffd` and `ffdkit-geom` take it as a
+//! dev-dependency only.
 //!
 //! A [`PlankShape`] (centreline + twist + frame; its documentation gives the frame
 //! convention) places *flat local coordinates* `(x along, y across, z through)` in world space.
@@ -10,7 +15,7 @@
 //! the truth, say) with [`PlankShape::place`].
 //!
 //! ```
-//! use ffdkit_rsffd::synth::{sample_plank, Bend, PlankDims, PlankShape, SampleOptions, Twist};
+//! use ffdkit_synth::{sample_plank, Bend, PlankDims, PlankShape, SampleOptions, Twist};
 //! let dims = PlankDims { length: 4.0, width: 0.3, thickness: 0.04 };
 //! let bent = PlankShape::new(dims, Bend::Arc { sagitta: 0.2 }, Twist::Linear { total: 0.1 })?;
 //! let plank = sample_plank(bent, &SampleOptions { density: 500.0, ..SampleOptions::default() })?;
@@ -18,21 +23,21 @@
 //! let flat = PlankShape::new(dims, Bend::Straight, Twist::None)?;
 //! let same_points_flat = flat.place(&plank.local);
 //! assert_eq!(same_points_flat.len(), plank.points.len());
-//! # Ok::<(), ffdkit_rsffd::RsffdError>(())
+//! # Ok::<(), ffdkit_synth::SynthError>(())
 //! ```
 
 pub mod boat;
 mod centreline;
+mod error;
 mod plank;
 
+pub use error::SynthError;
 pub use plank::{Bend, Frame, PlankDims, PlankShape, Twist};
 
 use ffdkit_geom::Vec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-
-use crate::RsffdError;
 
 /// Which faces of the plank are sampled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -147,11 +152,11 @@ pub const MAX_SAMPLES: usize = 50_000_000;
 /// place with [`PlankShape::place`].
 ///
 /// # Errors
-/// [`RsffdError::InvalidParameter`] for a density that is not positive and finite or that asks
+/// [`SynthError::InvalidParameter`] for a density that is not positive and finite or that asks
 /// for more than [`MAX_SAMPLES`] points, a negative or non-finite noise or hole radius.
-pub fn sample_plank(shape: PlankShape, opts: &SampleOptions) -> Result<SyntheticPlank, RsffdError> {
+pub fn sample_plank(shape: PlankShape, opts: &SampleOptions) -> Result<SyntheticPlank, SynthError> {
     if !(opts.density.is_finite() && opts.density > 0.0) {
-        return Err(RsffdError::invalid(
+        return Err(SynthError::invalid(
             "sampling density",
             opts.density,
             "must be a positive finite number of points per unit area",
@@ -162,7 +167,7 @@ pub fn sample_plank(shape: PlankShape, opts: &SampleOptions) -> Result<Synthetic
         ("hole radius", opts.hole_radius),
     ] {
         if !(value.is_finite() && value >= 0.0) {
-            return Err(RsffdError::invalid(name, value, "must be finite and ≥ 0"));
+            return Err(SynthError::invalid(name, value, "must be finite and ≥ 0"));
         }
     }
     let faces = faces(shape.dims(), opts.faces);
@@ -172,7 +177,7 @@ pub fn sample_plank(shape: PlankShape, opts: &SampleOptions) -> Result<Synthetic
         .collect();
     let total: f64 = counts.iter().sum();
     if total > MAX_SAMPLES as f64 {
-        return Err(RsffdError::invalid(
+        return Err(SynthError::invalid(
             "sampling density",
             opts.density,
             format!("asks for {total} points, more than {MAX_SAMPLES}: lower it"),
@@ -240,7 +245,7 @@ pub fn sample_arc_plank(
     sagitta: f64,
     twist: f64,
     opts: &SampleOptions,
-) -> Result<SyntheticPlank, RsffdError> {
+) -> Result<SyntheticPlank, SynthError> {
     let shape = PlankShape::new(dims, Bend::Arc { sagitta }, Twist::Linear { total: twist })?;
     sample_plank(shape, opts)
 }

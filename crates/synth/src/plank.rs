@@ -9,7 +9,7 @@ use ffdkit_geom::Vec3;
 use ffdkit_spline::Curve3;
 
 use super::centreline::Centreline;
-use crate::RsffdError;
+use crate::SynthError;
 
 /// Size of the unbent plank, in the cloud's units (metres for scans). All three are positive.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,11 +123,11 @@ pub struct PlankShape {
 }
 
 /// Checks that `value` is finite and positive.
-fn positive(name: &'static str, value: f64) -> Result<f64, RsffdError> {
+fn positive(name: &'static str, value: f64) -> Result<f64, SynthError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(RsffdError::invalid(
+        Err(SynthError::invalid(
             name,
             value,
             "must be a positive finite number",
@@ -139,7 +139,7 @@ impl PlankShape {
     /// A plank of size `dims`, bent by `bend` and twisted by `twist`.
     ///
     /// ```
-    /// use ffdkit_rsffd::synth::{Bend, PlankDims, PlankShape, Twist};
+    /// use ffdkit_synth::{Bend, PlankDims, PlankShape, Twist};
     /// let dims = PlankDims { length: 12.0, width: 0.5, thickness: 0.06 };
     /// let shape = PlankShape::new(dims, Bend::Arc { sagitta: 0.6 }, Twist::None).unwrap();
     /// let mid = shape.frame(6.0).origin;
@@ -147,11 +147,11 @@ impl PlankShape {
     /// ```
     ///
     /// # Errors
-    /// [`RsffdError::InvalidParameter`] for a non-positive or non-finite dimension, a sagitta
+    /// [`SynthError::InvalidParameter`] for a non-positive or non-finite dimension, a sagitta
     /// beyond a half circle (`L/π` for an arc, `L/2π` for an S-curve) or non-finite, a curve
     /// that is periodic or shorter than `L`, a width hint tangent to the curve, and a twist that
     /// is not finite on `[0, L]`.
-    pub fn new(dims: PlankDims, bend: Bend, twist: Twist) -> Result<PlankShape, RsffdError> {
+    pub fn new(dims: PlankDims, bend: Bend, twist: Twist) -> Result<PlankShape, SynthError> {
         let len = positive("plank length", dims.length)?;
         positive("plank width", dims.width)?;
         positive("plank thickness", dims.thickness)?;
@@ -166,7 +166,7 @@ impl PlankShape {
         };
         let max = len / (pieces as f64 * std::f64::consts::PI);
         if !(sagitta.is_finite() && sagitta.abs() <= max) {
-            return Err(RsffdError::invalid(
+            return Err(SynthError::invalid(
                 "plank sagitta",
                 sagitta,
                 format!("must be finite with |sagitta| ≤ {max} (a half circle per arc)"),
@@ -177,13 +177,13 @@ impl PlankShape {
     }
 
     /// `shape` if its twist is finite on `[0, L]`.
-    fn checked(shape: PlankShape) -> Result<PlankShape, RsffdError> {
+    fn checked(shape: PlankShape) -> Result<PlankShape, SynthError> {
         let len = shape.dims.length;
         for k in 0..=1000 {
             let x = len * k as f64 / 1000.0;
             let phi = shape.twist_angle(x);
             if !phi.is_finite() {
-                return Err(RsffdError::invalid(
+                return Err(SynthError::invalid(
                     "plank twist",
                     phi,
                     format!("the twist profile must be finite on [0, {len}]; it is not at {x}"),

@@ -19,7 +19,7 @@ use anyhow::{Context, bail};
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_rsffd::compare::compare_dirs;
-use ffdkit_rsffd::synth::boat::{self, BoatOptions};
+use ffdkit_synth::boat::{self, BoatOptions};
 use ffdkit_vdm::Mode;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;

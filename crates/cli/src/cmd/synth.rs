@@ -1,11 +1,11 @@
 //! `ffdkit synth boat --out DIR [--seed N] [--planks 26] [--length 42] [--points-per-plank 30000]
 //! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5] [--pair-noise 0.0005]`: a synthetic
 //! hull of planks written as a ready assembly project (issue 4, item 4;
-//! [`ffdkit_rsffd::synth::boat`]).
+//! [`ffdkit_synth::boat`]).
 
 use std::path::PathBuf;
 
-use ffdkit_rsffd::synth::boat::{BoatOptions, synth_boat};
+use ffdkit_synth::boat::{BoatOptions, synth_boat};
 
 use crate::run_folder::RunFolder;
 

@@ -272,8 +272,8 @@ fn fit_params(
 pub(crate) mod fixtures {
     use super::{MemberCloud, Piece};
     use crate::fit::FitSettings;
-    use crate::synth::{PlankDims, SampleOptions, sample_arc_plank};
     use ffdkit_geom::Vec3;
+    use ffdkit_synth::{PlankDims, SampleOptions, sample_arc_plank};
 
     /// A plank `length` m long, 0.4 m wide and 0.04 m thick, bent by `sagitta`, sampled at
     /// `density` points/m² with `seed`, shifted sideways (+y) by `dy`, as a one-member piece.
@@ -314,7 +314,7 @@ pub(crate) mod fixtures {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+    use ffdkit_synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
 
     fn plank(bend: Bend, twist: Twist) -> Vec<Vec3> {
         let dims = PlankDims {

@@ -535,7 +535,7 @@ mod tests {
     use crate::assembly::component::fixtures::side_plank;
     use crate::constraints::sigmoid;
     use crate::lm::central_difference_jacobian;
-    use crate::synth::SampleOptions;
+    use ffdkit_synth::SampleOptions;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 

@@ -383,7 +383,7 @@ mod tests {
     use super::*;
     use crate::assembly::component::MemberCloud;
     use crate::fit::FitSettings;
-    use crate::synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
+    use ffdkit_synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
 
     /// Two 4 m planks side by side (edges at y = 0.2); `b` as scanned is shifted by `shift` and
     /// bent by `sagitta` relative to its true place. Pairs: 9 points along the seam.
