@@ -81,6 +81,9 @@ fn run_with(
         Seconds::default(),
     )
     .unwrap();
+    // `report.json` reads back as the same typed record.
+    let json = serde_json::to_string(&report).unwrap();
+    assert_eq!(serde_json::from_str::<Report>(&json).unwrap(), report);
     Run { report, truth_rms }
 }
 

@@ -1,4 +1,4 @@
-//! The run report of an assembly (issue 4, item 3): `report.json`, `history.csv`,
+//! The run report of an assembly: `report.json`, `history.csv`,
 //! `params.json`.
 //!
 //! Lengths are the paper's Table 2 [RS-FFD, Sect. 5.5]: per component the directrix length
@@ -19,7 +19,7 @@ use crate::file::RuledSurfaceFile;
 use crate::project::Parameters;
 
 /// One row of the Table 2 list.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ComponentReport {
     /// Component name.
     pub name: String,
@@ -38,7 +38,7 @@ pub struct ComponentReport {
 }
 
 /// Seconds per stage.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Seconds {
     /// Reading, ruled-surface fits, embeddings.
     pub setup: f64,
@@ -48,8 +48,8 @@ pub struct Seconds {
     pub writing: f64,
 }
 
-/// `report.json`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// `report.json`: written by `ffdkit assemble` and read back (serde) by `ffdkit report`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     /// Table 2: one entry per component, in project order of the groups.
     pub components: Vec<ComponentReport>,
