@@ -328,7 +328,7 @@ pub fn write(
     write_parts(path, cloud, triangles, &Metadata::default(), encoding)
 }
 
-/// Writes `geometry` like [`write`], using its [`Metadata`] where the format has room for it
+/// Writes `geometry` like [`write()`], using its [`Metadata`] where the format has room for it
 /// (a LAS/LAZ header when writing LAS/LAZ).
 pub fn write_geometry(
     path: &Path,

@@ -2,7 +2,7 @@
 //! `laz` crate is pure Rust and adds only `byteorder` and `num-traits`, already in our tree).
 //!
 //! Reading keeps everything: every standard field of point formats 0–10 as a property of its
-//! stored type ([`fields`] names them, after laspy), every extra-bytes dimension ([`extra`]),
+//! stored type (`fields` names them, after laspy), every extra-bytes dimension (`extra`),
 //! and the whole header in [`Metadata::las`](super::Metadata::las): version, point format,
 //! scale and offset, system identifier, generating software, creation date, GPS time type, GUID,
 //! every VLR and EVLR (so the coordinate system survives). Points are decoded from the raw
@@ -47,7 +47,7 @@ const BATCH: u64 = 1 << 20;
 const BATCH_BYTES: u64 = 1 << 26;
 
 /// Reads a LAS or LAZ file: every point field and extra byte, and the header. The file's
-/// records are checked against its size first ([`guard`]), and a panic in the decoder is caught
+/// records are checked against its size first (`guard`), and a panic in the decoder is caught
 /// and returned as an error naming the file.
 pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     guard::check(path)?;
