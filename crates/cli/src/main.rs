@@ -12,12 +12,18 @@ mod signals;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Constrained free-form deformation of 3D scans and meshes: ruled-surface FFD assembly of
 /// timbers (RS-FFD) and view-dependent models.
 #[derive(Parser)]
-#[command(name = "ffdkit", version, about, long_about = None, propagate_version = true)]
+#[command(
+    name = "ffdkit",
+    version,
+    about,
+    long_about = None,
+    propagate_version = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -69,7 +75,14 @@ fn quiet_broken_pipe() {
 
 fn main() -> ExitCode {
     quiet_broken_pipe();
-    let cli = Cli::parse();
+    signals::install();
+    let cli = match with_negative_numbers(Cli::command())
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(&e),
+    };
     let result = match cli.command {
         Command::Assemble(args) => cmd::assemble::run(args),
         Command::Compare(args) => cmd::compare::run(args),
@@ -94,6 +107,45 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// `cmd` and all its subcommands accepting values such as `-1` or `-0.5` without `=` (a value
+/// out of range is then reported as such, not as an unknown option).
+fn with_negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.allow_negative_numbers(true)
+        .mut_subcommands(with_negative_numbers)
+}
+
+/// A clap error: help and version are printed as clap prints them (exit 0); a usage error is
+/// one line, `ffdkit: error: …` and a pointer to `--help`, with exit code 2.
+fn usage_error(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+            ExitCode::from(2)
+        } else {
+            ExitCode::SUCCESS
+        };
+    }
+    let text = e.render().to_string();
+    // The first paragraph (clap lists missing arguments on the lines after the first).
+    let message = text
+        .trim_start()
+        .split("\n\n")
+        .next()
+        .unwrap_or("invalid usage")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    let message = message.strip_prefix("error: ").unwrap_or(&message);
+    eprintln!("ffdkit: error: {message} (see `ffdkit --help`)");
+    ExitCode::from(2)
 }
 
 /// The error and its causes on one line: `outer: cause: root cause`, skipping causes whose text

@@ -71,6 +71,9 @@ impl RunFolder {
             .prefix(&prefix(target, "new"))
             .tempdir_in(parent)
             .with_context(|| format!("{}: cannot write here", parent.display()))?;
+        // Removed by the signal handler if the command is ended mid-way (a folder dropped
+        // without commit removes itself, and removing it again is then a no-op).
+        crate::signals::register_temp(tmp.path());
         Ok(RunFolder {
             target: target.to_path_buf(),
             tmp,
@@ -101,6 +104,7 @@ impl RunFolder {
             None
         };
         let tmp = self.tmp.keep();
+        crate::signals::unregister_temp(&tmp);
         if let Err(e) = std::fs::rename(&tmp, &target) {
             if let Some(old) = &old {
                 let _ = std::fs::rename(old, &target);

@@ -1,10 +1,15 @@
-//! Ctrl-C (SIGINT) and SIGTERM: a long command checks a flag between its stages (and the
-//! assembly's solver after every step) and stops cleanly, removing what it had half-written;
-//! an interrupted run exits with 130, the shell's code for a SIGINT.
+//! Ctrl-C (SIGINT) and SIGTERM, for every command: the handler is installed before any command
+//! runs ([`install`]). A long command that polls ([`stop_flag`], the assembly between its stages
+//! and after every solver step) stops cleanly at the next check, removing what it had
+//! half-written; any other command is ended by the handler itself, which first removes the
+//! temporary files and folders it was writing ([`register_temp`], and on Linux every open
+//! `.ffdkit-*.tmp` file of the process: the atomic writes of the file formats). An interrupted
+//! run exits with 130, the shell's code for a SIGINT.
 
-use std::sync::Arc;
-use std::sync::OnceLock;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::ops::Deref;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// The error of a command that stopped on a signal (exit code 130).
 #[derive(Debug, thiserror::Error)]
@@ -14,18 +19,101 @@ pub(crate) struct Interrupted;
 /// Exit code of an interrupted command.
 pub(crate) const EXIT_INTERRUPTED: u8 = 130;
 
-/// The process's stop flag, set by SIGINT or SIGTERM; the handler is installed on first use
-/// (one per process, shared by every command the demo runs).
-pub(crate) fn stop_flag() -> Arc<AtomicBool> {
+/// The process's stop flag, set by SIGINT or SIGTERM.
+fn flag() -> &'static Arc<AtomicBool> {
     static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
-    FLAG.get_or_init(|| {
-        let flag = Arc::new(AtomicBool::new(false));
-        let f = Arc::clone(&flag);
-        // Without a handler (a second one cannot be installed) a signal just ends the process.
-        let _ = ctrlc::set_handler(move || f.store(true, Ordering::SeqCst));
-        flag
-    })
-    .clone()
+    FLAG.get_or_init(|| Arc::new(AtomicBool::new(false)))
+}
+
+/// How many [`Stop`] guards are alive: while any is, a signal only sets the flag.
+static POLLING: AtomicUsize = AtomicUsize::new(0);
+
+/// Temporary files and folders being written, removed by the handler on a signal.
+static TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Installs the SIGINT/SIGTERM handler (once per process; a second call does nothing).
+pub(crate) fn install() {
+    static INSTALLED: OnceLock<()> = OnceLock::new();
+    INSTALLED.get_or_init(|| {
+        let f = Arc::clone(flag());
+        // Without a handler (one cannot be installed) a signal just ends the process.
+        let _ = ctrlc::set_handler(move || {
+            f.store(true, Ordering::SeqCst);
+            if POLLING.load(Ordering::SeqCst) == 0 {
+                remove_temps();
+                eprintln!("ffdkit: interrupted");
+                std::process::exit(i32::from(EXIT_INTERRUPTED));
+            }
+        });
+    });
+}
+
+/// Removes every registered temporary path and the process's open `.ffdkit-*.tmp` files.
+fn remove_temps() {
+    let temps = TEMPS.lock().map(|t| t.clone()).unwrap_or_default();
+    for path in temps {
+        let _ = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+    }
+    // The file formats' atomic writes (`write_atomic`) hold their temporary file open: find
+    // them among the process's descriptors, so that no other process's files are touched.
+    if let Ok(fds) = std::fs::read_dir("/proc/self/fd") {
+        for fd in fds.flatten() {
+            let Ok(target) = std::fs::read_link(fd.path()) else {
+                continue;
+            };
+            let ours = target
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| {
+                    n.starts_with(".ffdkit-") && n.ends_with(".tmp") && !n.contains('/')
+                });
+            if ours {
+                let _ = std::fs::remove_file(&target);
+            }
+        }
+    }
+}
+
+/// Registers `path` (a temporary file or folder) for removal on a signal.
+pub(crate) fn register_temp(path: &Path) {
+    if let Ok(mut t) = TEMPS.lock() {
+        t.push(path.to_path_buf());
+    }
+}
+
+/// Forgets `path` once it is renamed into place or removed.
+pub(crate) fn unregister_temp(path: &Path) {
+    if let Ok(mut t) = TEMPS.lock() {
+        t.retain(|p| p != path);
+    }
+}
+
+/// The stop flag of a command that polls it; while the guard lives a signal only sets the flag
+/// and the command stops at its next [`check`].
+pub(crate) struct Stop(Arc<AtomicBool>);
+
+impl Deref for Stop {
+    type Target = AtomicBool;
+    fn deref(&self) -> &AtomicBool {
+        &self.0
+    }
+}
+
+impl Drop for Stop {
+    fn drop(&mut self) {
+        POLLING.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// The process's stop flag, for a command that polls it (module documentation).
+pub(crate) fn stop_flag() -> Stop {
+    install();
+    POLLING.fetch_add(1, Ordering::SeqCst);
+    Stop(Arc::clone(flag()))
 }
 
 /// `Err(Interrupted)` once a signal has arrived.

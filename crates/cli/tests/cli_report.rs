@@ -224,6 +224,35 @@ fn vdm_report_shows_silhouettes_metrics_and_viewer() {
 }
 
 #[test]
+fn a_run_with_a_truncated_or_short_component_is_refused_naming_it() {
+    let root = tempfile::tempdir().unwrap();
+    let run = assembly_run(root.path());
+    let p02 = run.join("components/p02.ply");
+    let bytes = std::fs::read(&p02).unwrap();
+    std::fs::write(&p02, &bytes[..bytes.len() - 100]).unwrap();
+    let out = ffdkit(&[Path::new("report"), &run]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("p02.ply") && err.contains("incomplete"),
+        "{err}"
+    );
+    assert!(!run.join("report.html").exists());
+    assert!(!run.join("figures").exists());
+    // Readable, but fewer points than report.json says.
+    io::write_cloud(&p02, &plank(20, 0.3, 0.0)).unwrap();
+    let out = ffdkit(&[Path::new("report"), &run]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(
+        err.contains("p02.ply: 100 points, but report.json gives 105"),
+        "{err}"
+    );
+    assert!(!run.join("report.html").exists());
+}
+
+#[test]
 fn bad_run_directories_fail_with_one_line() {
     let root = tempfile::tempdir().unwrap();
     for dir in [root.path().to_path_buf(), root.path().join("missing")] {

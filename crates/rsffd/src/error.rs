@@ -101,6 +101,9 @@ pub enum RsffdError {
         /// The parser's message.
         message: String,
     },
+    /// A setting outside its range (see [`crate::ranges`]).
+    #[error(transparent)]
+    OutOfRange(#[from] crate::ranges::OutOfRange),
     /// A `[parameters]` value is out of range.
     #[error("{}: [parameters] {key} = {value}: expected {expected}", file.display())]
     ProjectParameter {
@@ -111,7 +114,7 @@ pub enum RsffdError {
         /// The offending value.
         value: String,
         /// The accepted range.
-        expected: &'static str,
+        expected: String,
     },
     /// The project has no `[[component]]`.
     #[error("{}: no [[component]] entries; add at least two components", file.display())]

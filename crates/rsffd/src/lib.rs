@@ -18,6 +18,7 @@
 //!   as least-squares residuals with their exact Jacobian; [`euler`]: the Euler angles of Eq. 16.
 //! - [`lm`]: Levenberg–Marquardt on the normal equations, for problems with sparse Jacobian rows.
 //! - [`project`]: the assembly project file (TOML): parameters, components, correspondences.
+//! - [`ranges`]: the accepted range of every numeric option and project key.
 //! - [`error`]: the crate's error type [`RsffdError`].
 //! - [`ruled`]: the rest ruled surface (directrix, generator, frames, rest length);
 //!   [`fit`] estimates it from a cloud; [`file`](mod@file) is its JSON form.
@@ -40,6 +41,7 @@ pub mod fit;
 pub mod flatten;
 pub mod lm;
 pub mod project;
+pub mod ranges;
 pub mod ruled;
 pub mod synth;
 pub mod twist;

@@ -54,6 +54,7 @@ use toml::Spanned;
 
 use crate::RsffdError;
 use crate::constraints::{ConstraintParams, ConstraintWeights, UniformForm};
+use crate::ranges::{self, OutOfRange};
 
 mod pairs;
 
@@ -151,53 +152,43 @@ impl Parameters {
         }
     }
 
-    /// Checks every value's range; the first offender as `(key, value, expected)`.
-    fn check(&self) -> Result<(), (&'static str, String, &'static str)> {
-        let finite_at_least = |key, v: f64, min: f64, expected| {
-            if v.is_finite() && v >= min {
-                Ok(())
-            } else {
-                Err((key, v.to_string(), expected))
-            }
-        };
-        let positive = |key, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err((key, v.to_string(), "a finite number > 0"))
-            }
-        };
-        let non_negative = |key, v| finite_at_least(key, v, 0.0, "a finite number ≥ 0");
-        if self.degree == 0 {
-            return Err(("degree", "0".into(), "an integer ≥ 1"));
-        }
+    /// Checks every value against its range in [`ranges`]; the first offender.
+    ///
+    /// # Errors
+    /// [`OutOfRange`] naming the key, the value and the range.
+    pub fn check(&self) -> Result<(), OutOfRange> {
+        ranges::DEGREE.check(self.degree)?;
+        ranges::CONTROL_POINTS.check(self.control_points)?;
         if self.control_points <= self.degree {
-            return Err((
-                "control_points",
-                self.control_points.to_string(),
-                "an integer greater than degree",
-            ));
+            return Err(OutOfRange {
+                key: "control_points",
+                value: self.control_points.to_string(),
+                expected: format!("an integer greater than degree ({})", self.degree),
+            });
         }
-        if self.discrete_points < 2 {
-            return Err((
-                "discrete_points",
-                self.discrete_points.to_string(),
-                "an integer ≥ 2",
-            ));
-        }
+        ranges::DISCRETE_POINTS.check(self.discrete_points)?;
+        ranges::MAX_ITERATIONS.check(self.max_iterations)?;
         for r in self.anisotropy {
-            positive("anisotropy", r)?;
+            ranges::ANISOTROPY.check(r)?;
         }
-        positive("lambda", self.lambda)?;
-        finite_at_least("penalty", self.penalty, 1.0, "a finite number ≥ 1")?;
-        non_negative("total_elasticity", self.total_elasticity)?;
-        non_negative("uniform_elasticity", self.uniform_elasticity)?;
-        non_negative("bending", self.bending)?;
-        positive("sigmoid_a", self.sigmoid_a)?;
-        positive("total_sigmoid_a", self.total_sigmoid_a)?;
-        non_negative("weights.total", self.weights.total)?;
-        non_negative("weights.uniform", self.weights.uniform)?;
-        non_negative("weights.bending", self.weights.bending)
+        ranges::LAMBDA.check(self.lambda)?;
+        ranges::PENALTY.check(self.penalty)?;
+        ranges::TOTAL_ELASTICITY.check(self.total_elasticity)?;
+        ranges::UNIFORM_ELASTICITY.check(self.uniform_elasticity)?;
+        ranges::BENDING.check(self.bending)?;
+        ranges::SIGMOID_A.check(self.sigmoid_a)?;
+        ranges::TOTAL_SIGMOID_A.check(self.total_sigmoid_a)?;
+        let w = self.weights;
+        for (key, v) in [
+            ("weights.total", w.total),
+            ("weights.uniform", w.uniform),
+            ("weights.bending", w.bending),
+        ] {
+            ranges::WEIGHT
+                .check(v)
+                .map_err(|e| OutOfRange { key, ..e })?;
+        }
+        Ok(())
     }
 }
 
@@ -351,11 +342,11 @@ impl Project {
         })?;
         raw.parameters
             .check()
-            .map_err(|(key, value, expected)| RsffdError::ProjectParameter {
+            .map_err(|e| RsffdError::ProjectParameter {
                 file: file.clone(),
-                key,
-                value,
-                expected,
+                key: e.key,
+                value: e.value,
+                expected: e.expected,
             })?;
         let dir = path.parent().unwrap_or(Path::new(""));
         let line = |span: std::ops::Range<usize>| line_of(text, span.start);
@@ -465,6 +456,7 @@ impl Project {
                 .join(", ")
         };
         let mut correspondences = Vec::with_capacity(raw.correspondences.len());
+        let mut total_pairs = 0;
         for corr in &raw.correspondences {
             let find = |n: &Spanned<String>| {
                 index.get(n.get_ref().as_str()).copied().ok_or_else(|| {
@@ -502,6 +494,17 @@ impl Project {
                     });
                 }
             };
+            total_pairs += pairs.len();
+            if total_pairs > ranges::MAX_PAIRS {
+                return Err(RsffdError::InlinePairs {
+                    file,
+                    line: at,
+                    message: format!(
+                        "{total_pairs} pairs so far; a project holds at most {} pairs in all",
+                        ranges::MAX_PAIRS
+                    ),
+                });
+            }
             correspondences.push(Correspondence {
                 a,
                 b,

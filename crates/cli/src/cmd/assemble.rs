@@ -42,7 +42,7 @@ pub struct Args {
     #[arg(long)]
     pub out: PathBuf,
     /// Most Levenberg–Marquardt iterations (overrides the project).
-    #[arg(long)]
+    #[arg(long, value_parser = |s: &str| ffdkit_rsffd::ranges::MAX_ITERATIONS.parse(s))]
     pub max_iterations: Option<usize>,
     /// Leave the constraint terms out (the paper's Table 2 contrast).
     #[arg(long)]

@@ -32,25 +32,36 @@ pub enum Weights {
 #[derive(clap::Args, Debug)]
 pub struct FitArgs {
     /// Directrix degree.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = |s: &str| ffdkit_rsffd::ranges::DEGREE.parse(s))]
     pub degree: usize,
     /// Directrix control points.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = |s: &str| ffdkit_rsffd::ranges::CONTROL_POINTS.parse(s))]
     pub control_points: usize,
     /// Discrete points along the directrix (lengths and constraints).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = |s: &str| ffdkit_rsffd::ranges::DISCRETE_POINTS.parse(s))]
     pub discrete_points: usize,
     /// Medial skeleton the directrix is fitted to.
     #[arg(long, value_enum, default_value_t = Skeleton::L1)]
     pub skeleton: Skeleton,
     /// Expansion rates r1,r2,r3 along the fibre, radial and tangential directions (Eq. 11).
-    #[arg(long, value_name = "R1,R2,R3", value_delimiter = ',', default_values_t = [1.0, 5.0, 10.0])]
+    #[arg(
+        long,
+        value_name = "R1,R2,R3",
+        value_delimiter = ',',
+        default_values_t = [1.0, 5.0, 10.0],
+        allow_hyphen_values = true,
+        value_parser = |s: &str| ffdkit_rsffd::ranges::ANISOTROPY.parse(s)
+    )]
     pub anisotropy: Vec<f64>,
     /// How the control points' twist angles are averaged along the directrix (Eq. 8).
     #[arg(long, value_enum, default_value_t = Weights::Normalised)]
     pub twist_weights: Weights,
     /// Damping of the generator's roll about nearly straight control polygons (0 = plain Kabsch).
-    #[arg(long, default_value_t = ffdkit_rsffd::carry::ROLL_DAMPING)]
+    #[arg(
+        long,
+        default_value_t = ffdkit_rsffd::carry::ROLL_DAMPING,
+        value_parser = |s: &str| ffdkit_rsffd::ranges::ROLL_DAMPING.parse(s)
+    )]
     pub roll_damping: f64,
 }
 

@@ -36,26 +36,26 @@ pub struct BoatArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Number of planks.
-    #[arg(long, default_value_t = 26)]
+    #[arg(long, default_value_t = 26, value_parser = |s: &str| ffdkit_rsffd::ranges::PLANKS.parse(s))]
     pub planks: usize,
     /// Boat length (m).
-    #[arg(long, default_value_t = 42.0)]
+    #[arg(long, default_value_t = 42.0, value_parser = |s: &str| ffdkit_rsffd::ranges::LENGTH.parse(s))]
     pub length: f64,
     /// Points per plank.
-    #[arg(long, default_value_t = 30_000)]
+    #[arg(long, default_value_t = 30_000, value_parser = |s: &str| ffdkit_rsffd::ranges::POINTS_PER_PLANK.parse(s))]
     pub points_per_plank: usize,
     /// Gaussian noise on every point (m).
-    #[arg(long, default_value_t = 0.002)]
+    #[arg(long, default_value_t = 0.002, value_parser = |s: &str| ffdkit_rsffd::ranges::NOISE.parse(s))]
     pub noise: f64,
     /// Scale of the distortion and displacement (0 = the truth state).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = |s: &str| ffdkit_rsffd::ranges::DISTORTION.parse(s))]
     pub distortion: f64,
     /// Hole spacing along the seams (m).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, value_parser = |s: &str| ffdkit_rsffd::ranges::PAIR_SPACING.parse(s))]
     pub pair_spacing: f64,
     /// Hand-picking error of the hole positions: each pair end gets Gaussian noise of this σ per
     /// axis (m, ≥ 0); manual picking on a scan is off by millimetres to a few centimetres.
-    #[arg(long, default_value_t = 0.0005)]
+    #[arg(long, default_value_t = 0.0005, value_parser = |s: &str| ffdkit_rsffd::ranges::NOISE.parse(s))]
     pub pair_noise: f64,
 }
 

@@ -54,6 +54,8 @@ pub fn is_assembly(dir: &Path) -> Result<bool> {
 /// One row of the component table.
 struct ComponentRow {
     name: String,
+    /// The point count `report.json` gives, if any.
+    points: Option<u64>,
     cells: Vec<String>,
     change_pct: f64,
 }
@@ -81,6 +83,7 @@ fn component_rows(report: &Value, path: &Path) -> Result<Vec<ComponentRow>> {
             let change_pct = c["length_change_pct"].as_f64().unwrap_or(f64::NAN);
             Ok(ComponentRow {
                 name,
+                points: c["points"].as_u64(),
                 cells,
                 change_pct,
             })
@@ -241,15 +244,31 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
             .collect(),
     };
 
-    // Clouds after (the run's output) and before (the project's inputs).
+    // Clouds after (the run's output): the run folder must be whole, every component readable
+    // with the count report.json gives, before anything is written.
     let mut after = Vec::new();
     for r in &rows {
         let p = dir.join("components").join(format!("{}.ply", r.name));
-        match ffdkit_geom::io::read_cloud(&p) {
-            Ok(c) => after.push((r.name.clone(), c)),
-            Err(e) => notes.push(format!("component {} not shown: {e}", r.name)),
+        let cloud = ffdkit_geom::io::read_cloud(&p).with_context(|| {
+            format!(
+                "{}: the run is incomplete (component {} unreadable); re-run the assembly",
+                dir.display(),
+                r.name
+            )
+        })?;
+        if let Some(n) = r.points
+            && cloud.len() as u64 != n
+        {
+            bail!(
+                "{}: {} points, but report.json gives {n} for component {}; the run is incomplete, re-run the assembly",
+                p.display(),
+                cloud.len(),
+                r.name
+            );
         }
+        after.push((r.name.clone(), cloud));
     }
+    // Before (the project's inputs).
     let project = match project_path(dir, &report) {
         Some(p) => match Project::load(&p) {
             Ok(project) => Some(project),

@@ -53,6 +53,7 @@ use rand_distr::{Distribution, Normal};
 
 use super::{PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
 use crate::RsffdError;
+use crate::ranges::{self, OutOfRange};
 use crate::synth::Bend;
 
 /// Plank width `w`, input units (metres).
@@ -221,46 +222,37 @@ fn strake_count(planks: usize) -> usize {
     odd.min(planks).max(1)
 }
 
-/// Checks a positive finite option.
-fn positive(name: &'static str, v: f64) -> Result<f64, RsffdError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(RsffdError::invalid(name, v, "must be finite and > 0"))
-    }
-}
-
 /// Generates a synthetic boat (module documentation).
 ///
 /// # Errors
-/// [`RsffdError::InvalidParameter`] for fewer than 2 planks, fewer than 100 points per plank, a
-/// non-positive length or pair spacing, a negative noise or distortion, or a boat too short for
-/// its planks (each plank must be at least 1 m long).
+/// [`RsffdError::OutOfRange`] for a value outside its range in [`ranges`];
+/// [`RsffdError::InvalidParameter`] for more than [`ranges::MAX_BOAT_POINTS`] points or
+/// [`ranges::MAX_PAIRS`] pairs in all, or a boat too short for its planks (each plank must be at
+/// least 1 m long).
 pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
-    if opts.planks < 2 {
-        return Err(RsffdError::invalid(
-            "planks",
-            opts.planks as f64,
-            "give at least 2 planks",
-        ));
-    }
-    if opts.points_per_plank < 100 {
+    ranges::PLANKS.check(opts.planks)?;
+    ranges::POINTS_PER_PLANK.check(opts.points_per_plank)?;
+    let len = ranges::LENGTH.check(opts.length)?;
+    let spacing = ranges::PAIR_SPACING.check(opts.pair_spacing)?;
+    ranges::NOISE.check(opts.noise)?;
+    ranges::DISTORTION.check(opts.distortion)?;
+    ranges::NOISE
+        .check(opts.pair_noise)
+        .map_err(|e| OutOfRange {
+            key: "pair_noise",
+            ..e
+        })?;
+    if opts.planks.saturating_mul(opts.points_per_plank) > ranges::MAX_BOAT_POINTS {
         return Err(RsffdError::invalid(
             "points per plank",
             opts.points_per_plank as f64,
-            "give at least 100 points per plank",
+            format!(
+                "{} planks × {} points exceed {} points in all; give fewer points or planks",
+                opts.planks,
+                opts.points_per_plank,
+                ranges::MAX_BOAT_POINTS
+            ),
         ));
-    }
-    let len = positive("boat length", opts.length)?;
-    let spacing = positive("pair spacing", opts.pair_spacing)?;
-    for (name, v) in [
-        ("noise", opts.noise),
-        ("distortion", opts.distortion),
-        ("pair noise", opts.pair_noise),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(RsffdError::invalid(name, v, "must be finite and ≥ 0"));
-        }
     }
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let n_s = strake_count(opts.planks);
@@ -411,6 +403,19 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
     // Seams between strakes s and s + 1, every `spacing` along the boat.
     let margin = 0.05;
     let steps = (strake_len / spacing).floor() as usize;
+    // Two pairs per seam hole: bound them before making any.
+    let seam_pairs = 2 * n_s.saturating_sub(1) * steps;
+    if seam_pairs > ranges::MAX_PAIRS {
+        return Err(RsffdError::invalid(
+            "pair spacing",
+            spacing,
+            format!(
+                "{seam_pairs} pairs exceed {} in all; give a pair spacing of at least {:.3} m",
+                ranges::MAX_PAIRS,
+                2.0 * n_s.saturating_sub(1) as f64 * strake_len / ranges::MAX_PAIRS as f64
+            ),
+        ));
+    }
     for s in 0..n_s.saturating_sub(1) {
         for k in 0..steps {
             let x = -strake_len / 2.0 + (k as f64 + 0.5) * spacing;

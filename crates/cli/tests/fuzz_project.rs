@@ -1,0 +1,52 @@
+//! The fuzz corpus of the assembly's text inputs: seeded mutants of the fixture project file
+//! and of a pairs CSV are each loaded without a panic or a hang, rejected in one line naming
+//! the file, in bounded memory (the geometry formats' corpus is the geometry crate's
+//! `io_fuzz.rs`; the long mode for all is `cargo run --release -p ffdkit --example fuzz`).
+
+#[path = "../../geom/tests/io_support/fuzz.rs"]
+mod fuzz;
+#[path = "common/fuzz_readers.rs"]
+mod fuzz_readers;
+
+/// Mutants per format in `cargo test`.
+const CASES: u64 = 2000;
+
+fn corpus(format: &str) {
+    let seed = fuzz_readers::seed(format).unwrap();
+    let bytes = std::fs::read(fuzz_readers::geom_dir().join(seed.file)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    fuzz_readers::prepare(dir.path());
+    let original = dir.path().join(format!("seed.{}", seed.ext()));
+    std::fs::write(&original, &bytes).unwrap();
+    let tally = fuzz::run(
+        &bytes,
+        seed.ext(),
+        0,
+        CASES,
+        dir.path(),
+        fuzz_readers::reader(seed, &original),
+    );
+    eprintln!("{format}: {CASES} mutants: {tally:?}");
+    assert_eq!(tally.total(), CASES);
+    assert!(tally.panicked.is_empty(), "{:?}", tally.panicked);
+    assert!(
+        tally.bad_messages.is_empty(),
+        "{:?}",
+        &tally.bad_messages[..]
+    );
+    assert!(tally.rejected > CASES / 4, "{tally:?}");
+    assert!(tally.same > 0, "{tally:?}");
+    if let Some(peak) = fuzz::peak_memory_kb() {
+        assert!(peak < 1 << 20, "peak resident memory {peak} kB");
+    }
+}
+
+#[test]
+fn project_file_mutants_are_loaded_or_rejected_cleanly() {
+    corpus("toml");
+}
+
+#[test]
+fn pairs_csv_mutants_are_read_or_rejected_cleanly() {
+    corpus("csv");
+}

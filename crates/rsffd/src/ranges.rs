@@ -1,0 +1,251 @@
+//! The accepted range of every numeric command-line option and project key, in one table: the
+//! command line's value parsers ([`IntRange::parse`], [`RealRange::parse`]) and the project
+//! file's [`Parameters`](crate::project::Parameters) check both read these constants, so a flag
+//! and its key can never disagree.
+//!
+//! The bounds keep memory and time bounded on a laptop-class machine: the directrix has at most
+//! [`CONTROL_POINTS`]`.max` control points, the constraints at most [`DISCRETE_POINTS`]`.max`
+//! discrete points, a synthetic boat at most [`PLANKS`]`.max` planks of at most
+//! [`POINTS_PER_PLANK`]`.max` points, and at most [`MAX_PAIRS`] pairs in all.
+
+use crate::assembly::component::MIN_COMPONENT_POINTS;
+
+/// A value outside its range: prints as `KEY = VALUE is out of range: expected EXPECTED`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key} = {value} is out of range: expected {expected}")]
+pub struct OutOfRange {
+    /// The option or key, e.g. `control_points`.
+    pub key: &'static str,
+    /// The offending value as given.
+    pub value: String,
+    /// The accepted range, e.g. `an integer in [2, 64]`.
+    pub expected: String,
+}
+
+/// A closed range `[min, max]` of whole numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IntRange {
+    /// The project key (the option is the same name with `-` for `_`).
+    pub key: &'static str,
+    /// Smallest accepted value.
+    pub min: usize,
+    /// Largest accepted value.
+    pub max: usize,
+}
+
+impl IntRange {
+    /// The range in words: `an integer in [min, max]`.
+    pub fn expected(&self) -> String {
+        format!("an integer in [{}, {}]", self.min, self.max)
+    }
+
+    /// `v` when it lies in the range.
+    ///
+    /// # Errors
+    /// [`OutOfRange`] naming the key, the value and the range.
+    pub fn check(&self, v: usize) -> Result<usize, OutOfRange> {
+        if (self.min..=self.max).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.out_of_range(v.to_string()))
+        }
+    }
+
+    /// Parses `s` (a command-line value) and checks it; any text that is not a whole number in
+    /// the range, however large, is an [`OutOfRange`].
+    ///
+    /// # Errors
+    /// [`OutOfRange`] naming the key, the text and the range.
+    pub fn parse(&self, s: &str) -> Result<usize, OutOfRange> {
+        s.trim()
+            .parse::<usize>()
+            .map_err(|_| self.out_of_range(s.to_string()))
+            .and_then(|v| self.check(v))
+    }
+
+    fn out_of_range(&self, value: String) -> OutOfRange {
+        OutOfRange {
+            key: self.key,
+            value,
+            expected: self.expected(),
+        }
+    }
+}
+
+/// A range of finite reals: above `min` (or at it, when `min_inclusive`) and at most `max`
+/// (`f64::INFINITY`: any finite value).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealRange {
+    /// The project key (the option is the same name with `-` for `_`).
+    pub key: &'static str,
+    /// Lower bound.
+    pub min: f64,
+    /// Whether `min` itself is accepted.
+    pub min_inclusive: bool,
+    /// Upper bound (inclusive).
+    pub max: f64,
+}
+
+impl RealRange {
+    /// The range in words, e.g. `a finite number > 0` or `a number in [0.01, 10000]`.
+    pub fn expected(&self) -> String {
+        let low = if self.min_inclusive { '≥' } else { '>' };
+        if self.max.is_finite() {
+            let open = if self.min_inclusive { '[' } else { '(' };
+            format!("a number in {open}{}, {}]", self.min, self.max)
+        } else {
+            format!("a finite number {low} {}", self.min)
+        }
+    }
+
+    /// `v` when it is finite and lies in the range.
+    ///
+    /// # Errors
+    /// [`OutOfRange`] naming the key, the value and the range.
+    pub fn check(&self, v: f64) -> Result<f64, OutOfRange> {
+        let above = if self.min_inclusive {
+            v >= self.min
+        } else {
+            v > self.min
+        };
+        if v.is_finite() && above && v <= self.max {
+            Ok(v)
+        } else {
+            Err(self.out_of_range(v.to_string()))
+        }
+    }
+
+    /// Parses `s` (a command-line value) and checks it.
+    ///
+    /// # Errors
+    /// [`OutOfRange`] naming the key, the text and the range.
+    pub fn parse(&self, s: &str) -> Result<f64, OutOfRange> {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .and_then(|v| self.check(v).ok())
+            .ok_or_else(|| self.out_of_range(s.to_string()))
+    }
+
+    fn out_of_range(&self, value: String) -> OutOfRange {
+        OutOfRange {
+            key: self.key,
+            value,
+            expected: self.expected(),
+        }
+    }
+}
+
+const fn int(key: &'static str, min: usize, max: usize) -> IntRange {
+    IntRange { key, min, max }
+}
+
+const fn positive(key: &'static str, max: f64) -> RealRange {
+    RealRange {
+        key,
+        min: 0.0,
+        min_inclusive: false,
+        max,
+    }
+}
+
+const fn at_least(key: &'static str, min: f64, max: f64) -> RealRange {
+    RealRange {
+        key,
+        min,
+        min_inclusive: true,
+        max,
+    }
+}
+
+/// Degree of the directrix B-spline (`control_points` must also exceed it).
+pub const DEGREE: IntRange = int("degree", 1, 9);
+/// Control points of the directrix: each is 3 unknowns per component in the assembly.
+pub const CONTROL_POINTS: IntRange = int("control_points", 2, 64);
+/// Discrete points `n_d` on the directrix (constraint residuals per component).
+pub const DISCRETE_POINTS: IntRange = int("discrete_points", 2, 100_000);
+/// Levenberg–Marquardt iterations (each may solve a dense system).
+pub const MAX_ITERATIONS: IntRange = int("max_iterations", 0, 1_000_000);
+/// Each anisotropy ratio `r1, r2, r3` [RS-FFD, Eq. 11].
+pub const ANISOTROPY: RealRange = positive("anisotropy", 1e6);
+/// `λ`, the overlap neighbourhood radius (input units).
+pub const LAMBDA: RealRange = positive("lambda", f64::INFINITY);
+/// `p`, the overlap distance penalty [RS-FFD, Eq. 12].
+pub const PENALTY: RealRange = at_least("penalty", 1.0, f64::INFINITY);
+/// `ξ_th` [RS-FFD, Eq. 19].
+pub const TOTAL_ELASTICITY: RealRange = at_least("total_elasticity", 0.0, f64::INFINITY);
+/// `ζ_th` [RS-FFD, Eq. 20].
+pub const UNIFORM_ELASTICITY: RealRange = at_least("uniform_elasticity", 0.0, f64::INFINITY);
+/// `θ_th` in radians [RS-FFD, Eq. 21].
+pub const BENDING: RealRange = at_least("bending", 0.0, f64::INFINITY);
+/// `a`, the sigmoid steepness.
+pub const SIGMOID_A: RealRange = positive("sigmoid_a", f64::INFINITY);
+/// `a_tel`, the total-elasticity term's steepness.
+pub const TOTAL_SIGMOID_A: RealRange = positive("total_sigmoid_a", f64::INFINITY);
+/// Each constraint weight `w_tel, w_uel, w_bnd` [RS-FFD, Eq. 18].
+pub const WEIGHT: RealRange = at_least("weights", 0.0, f64::INFINITY);
+/// Roll damping of the generator carry (0 = plain Kabsch).
+pub const ROLL_DAMPING: RealRange = at_least("roll_damping", 0.0, 1e6);
+
+/// Planks of a synthetic boat.
+pub const PLANKS: IntRange = int("planks", 2, 10_000);
+/// Points per synthetic plank: at least what the assembly accepts per component once the rope
+/// holes are cut out (1.5 × [`MIN_COMPONENT_POINTS`]), at most a million.
+pub const POINTS_PER_PLANK: IntRange = int(
+    "points_per_plank",
+    MIN_COMPONENT_POINTS + MIN_COMPONENT_POINTS / 2,
+    1_000_000,
+);
+/// Points of a synthetic boat in all (`planks × points_per_plank`).
+pub const MAX_BOAT_POINTS: usize = 20_000_000;
+/// Synthetic boat length (m).
+pub const LENGTH: RealRange = positive("length", 10_000.0);
+/// Hole spacing along a synthetic boat's seams (m): bounded below so the pairs stay few.
+pub const PAIR_SPACING: RealRange = at_least("pair_spacing", 0.001, 1_000.0);
+/// Gaussian noise on synthetic points, and the pair-picking noise (m).
+pub const NOISE: RealRange = at_least("noise", 0.0, 10.0);
+/// Scale of a synthetic boat's distortion.
+pub const DISTORTION: RealRange = at_least("distortion", 0.0, 100.0);
+/// Pairs of a project or synthetic boat in all (correspondence residuals).
+pub const MAX_PAIRS: usize = 1_000_000;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integers_outside_or_unparsable_name_the_range() {
+        assert_eq!(CONTROL_POINTS.parse("64"), Ok(64));
+        for bad in [
+            "65",
+            "1",
+            "9223372036854775807",
+            "1e3",
+            "-4",
+            "99999999999999999999999",
+        ] {
+            let e = CONTROL_POINTS.parse(bad).unwrap_err().to_string();
+            assert_eq!(
+                e,
+                format!("control_points = {bad} is out of range: expected an integer in [2, 64]")
+            );
+        }
+    }
+
+    #[test]
+    fn reals_reject_non_finite_and_the_open_bound() {
+        assert_eq!(ANISOTROPY.parse("5"), Ok(5.0));
+        for bad in ["0", "-1", "nan", "inf", "1e7", "x"] {
+            let e = ANISOTROPY.parse(bad).unwrap_err();
+            assert_eq!(e.expected, "a number in (0, 1000000]", "{bad}");
+        }
+        assert_eq!(PENALTY.check(1.0), Ok(1.0));
+        assert!(PENALTY.check(0.999).is_err());
+        assert_eq!(PENALTY.expected(), "a finite number ≥ 1");
+    }
+
+    #[test]
+    fn synthetic_planks_hold_what_the_assembly_accepts() {
+        assert!(POINTS_PER_PLANK.min > MIN_COMPONENT_POINTS);
+    }
+}
