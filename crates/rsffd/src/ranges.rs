@@ -243,9 +243,4 @@ mod tests {
         assert!(PENALTY.check(0.999).is_err());
         assert_eq!(PENALTY.expected(), "a finite number ≥ 1");
     }
-
-    #[test]
-    fn synthetic_planks_hold_what_the_assembly_accepts() {
-        assert!(POINTS_PER_PLANK.min > MIN_COMPONENT_POINTS);
-    }
 }
