@@ -353,7 +353,10 @@ fn a_negative_pair_noise_is_refused_and_writes_nothing() {
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(err.contains("pair noise = -0.01"), "{err}");
+    assert!(
+        err.contains("pair_noise = -0.01 is out of range: expected a number in [0, 10]"),
+        "{err}"
+    );
     assert!(!out_dir.exists(), "output directory created: {err}");
 }
 

@@ -202,8 +202,10 @@ pub const MAX_BOAT_POINTS: usize = 20_000_000;
 pub const LENGTH: RealRange = positive("length", 10_000.0);
 /// Hole spacing along a synthetic boat's seams (m): bounded below so the pairs stay few.
 pub const PAIR_SPACING: RealRange = at_least("pair_spacing", 0.001, 1_000.0);
-/// Gaussian noise on synthetic points, and the pair-picking noise (m).
+/// Gaussian noise on synthetic points (m).
 pub const NOISE: RealRange = at_least("noise", 0.0, 10.0);
+/// The pair-picking noise of a synthetic boat (m).
+pub const PAIR_NOISE: RealRange = at_least("pair_noise", 0.0, 10.0);
 /// Scale of a synthetic boat's distortion.
 pub const DISTORTION: RealRange = at_least("distortion", 0.0, 100.0);
 /// Pairs of a project or synthetic boat in all (correspondence residuals).

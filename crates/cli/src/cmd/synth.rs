@@ -55,7 +55,7 @@ pub struct BoatArgs {
     pub pair_spacing: f64,
     /// Hand-picking error of the hole positions: each pair end gets Gaussian noise of this σ per
     /// axis (m, ≥ 0); manual picking on a scan is off by millimetres to a few centimetres.
-    #[arg(long, default_value_t = 0.0005, value_parser = |s: &str| ffdkit_rsffd::ranges::NOISE.parse(s))]
+    #[arg(long, default_value_t = 0.0005, value_parser = |s: &str| ffdkit_rsffd::ranges::PAIR_NOISE.parse(s))]
     pub pair_noise: f64,
 }
 

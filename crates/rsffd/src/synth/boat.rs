@@ -53,7 +53,7 @@ use rand_distr::{Distribution, Normal};
 
 use super::{PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
 use crate::RsffdError;
-use crate::ranges::{self, OutOfRange};
+use crate::ranges;
 use crate::synth::Bend;
 
 /// Plank width `w`, input units (metres).
@@ -236,12 +236,7 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, RsffdError> {
     let spacing = ranges::PAIR_SPACING.check(opts.pair_spacing)?;
     ranges::NOISE.check(opts.noise)?;
     ranges::DISTORTION.check(opts.distortion)?;
-    ranges::NOISE
-        .check(opts.pair_noise)
-        .map_err(|e| OutOfRange {
-            key: "pair_noise",
-            ..e
-        })?;
+    ranges::PAIR_NOISE.check(opts.pair_noise)?;
     if opts.planks.saturating_mul(opts.points_per_plank) > ranges::MAX_BOAT_POINTS {
         return Err(RsffdError::invalid(
             "points per plank",
