@@ -109,6 +109,20 @@ fn numeric_options_out_of_range_are_refused_with_the_range() {
         &["points_per_plank = 100", "[150, 1000000]"],
     );
     refused(
+        &[
+            "vdm",
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "builtin:cube",
+            "--out",
+            j,
+            "--subdivide",
+            "1000000000",
+        ],
+        &["subdivide = 1000000000", "[1, 1000]"],
+    );
+    refused(
         &["assemble", "p.toml", "--out", o, "--max-iterations", "-3"],
         &["max_iterations = -3", "[0, 1000000]"],
     );

@@ -187,6 +187,10 @@ pub const WEIGHT: RealRange = at_least("weights", 0.0, f64::INFINITY);
 /// Roll damping of the generator carry (0 = plain Kabsch).
 pub const ROLL_DAMPING: RealRange = at_least("roll_damping", 0.0, 1e6);
 
+/// `vdm --subdivide N`: edges at most 1/N of the bounding-box diagonal, so about `N²` times the
+/// surface's area over its squared diagonal triangles (a few million at most).
+pub const SUBDIVIDE: IntRange = int("subdivide", 1, 1000);
+
 /// Planks of a synthetic boat.
 pub const PLANKS: IntRange = int("planks", 2, 10_000);
 /// Points per synthetic plank: at least what the assembly accepts per component once the rope

@@ -56,7 +56,7 @@ pub struct Args {
     #[arg(long, default_value = "free")]
     pub mode: Mode,
     /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = |s: &str| ffdkit_rsffd::ranges::SUBDIVIDE.parse(s))]
     pub subdivide: Option<usize>,
     /// Accept views that are not orthogonal (free mode only).
     #[arg(long)]
