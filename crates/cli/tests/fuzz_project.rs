@@ -11,6 +11,10 @@ mod fuzz_readers;
 /// Mutants per format in `cargo test`.
 const CASES: u64 = 2000;
 
+/// Mutants the long mode found at fault, by format: the project's mutant 2920 names a pairs
+/// CSV that does not exist, once rejected without naming the project file.
+const REGRESSIONS: &[(&str, u64)] = &[("toml", 2920), ("toml", 4601)];
+
 fn corpus(format: &str) {
     let seed = fuzz_readers::seed(format).unwrap();
     let bytes = std::fs::read(fuzz_readers::geom_dir().join(seed.file)).unwrap();
@@ -18,14 +22,13 @@ fn corpus(format: &str) {
     fuzz_readers::prepare(dir.path());
     let original = dir.path().join(format!("seed.{}", seed.ext()));
     std::fs::write(&original, &bytes).unwrap();
-    let tally = fuzz::run(
-        &bytes,
-        seed.ext(),
-        0,
-        CASES,
-        dir.path(),
-        fuzz_readers::reader(seed, &original),
-    );
+    let mut read = fuzz_readers::reader(seed, &original);
+    for &(_, case) in REGRESSIONS.iter().filter(|(f, _)| *f == format) {
+        let t = fuzz::run(&bytes, seed.ext(), case, 1, dir.path(), &mut read);
+        assert_eq!(t.rejected, 1, "mutant {case}: {t:?}");
+        assert!(t.bad_messages.is_empty(), "mutant {case}: {t:?}");
+    }
+    let tally = fuzz::run(&bytes, seed.ext(), 0, CASES, dir.path(), &mut read);
     eprintln!("{format}: {CASES} mutants: {tally:?}");
     assert_eq!(tally.total(), CASES);
     assert!(tally.panicked.is_empty(), "{:?}", tally.panicked);

@@ -480,6 +480,13 @@ impl Project {
             let (pairs, source) = match corr.pairs.get_ref() {
                 toml::Value::String(p) => {
                     let csv = dir.join(p);
+                    if !csv.is_file() {
+                        return Err(RsffdError::InlinePairs {
+                            file,
+                            line: at,
+                            message: format!("pairs file {} not found", csv.display()),
+                        });
+                    }
                     (read_pairs_csv(&csv)?, Some(csv))
                 }
                 toml::Value::Array(rows) => (inline_pairs(rows, &file, at)?, None),
