@@ -20,6 +20,9 @@ pub enum SynthError {
     /// The project file could not be formed (the error says why).
     #[error(transparent)]
     Project(#[from] ffdkit_rsffd::RsffdError),
+    /// An option outside its range (`ffdkit_rsffd::ranges`), with the range.
+    #[error(transparent)]
+    OutOfRange(#[from] ffdkit_rsffd::ranges::OutOfRange),
 }
 
 impl SynthError {
