@@ -80,7 +80,7 @@ pub(super) fn inline_pairs(
 }
 
 /// Reads a pairs CSV: the header `ax,ay,az,bx,by,bz` (any case, any column order, or the aliases
-/// of [`column_of`] such as `x1,y1,z1,x2,y2,z2`), then one pair a row (blank lines skipped).
+/// of `column_of` such as `x1,y1,z1,x2,y2,z2`), then one pair a row (blank lines skipped).
 ///
 /// # Errors
 /// [`RsffdError::PairsFile`] naming the file and line: unreadable, wrong header, wrong column
