@@ -580,6 +580,22 @@ impl Project {
         p.overlap &= !overrides.no_overlap;
     }
 
+    /// Every file the project reads: the project file itself, every component's cloud and
+    /// rest cloud, and every pairs file.
+    pub fn inputs(&self) -> Vec<&Path> {
+        let mut inputs = vec![self.path.as_path()];
+        for c in &self.components {
+            inputs.push(&c.points);
+            inputs.extend(c.rest.as_deref());
+        }
+        inputs.extend(
+            self.correspondences
+                .iter()
+                .filter_map(|c| c.source.as_deref()),
+        );
+        inputs
+    }
+
     /// The index of the component called `name`.
     pub fn component_index(&self, name: &str) -> Option<usize> {
         self.components.iter().position(|c| c.name == name)

@@ -157,31 +157,12 @@ fn create_dir(dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))
 }
 
-/// Every file `project` reads: the project file, every cloud and rest cloud, every pairs file.
-fn project_inputs<'a>(path: &'a Path, project: &'a Project) -> Vec<&'a Path> {
-    let mut inputs = vec![path];
-    for c in &project.components {
-        inputs.push(&c.points);
-        inputs.extend(c.rest.as_deref());
-    }
-    inputs.extend(
-        project
-            .correspondences
-            .iter()
-            .filter_map(|c| c.source.as_deref()),
-    );
-    inputs
-}
-
 /// Runs the assembly (module documentation).
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t_setup = Instant::now();
     let stop = crate::signals::stop_flag();
     let mut project = Project::load(&args.project)?;
-    check_outputs(
-        &project_inputs(&args.project, &project),
-        &[Output::Dir(&args.out, "--out")],
-    )?;
+    check_outputs(&project.inputs(), &[Output::Dir(&args.out, "--out")])?;
     let folder = RunFolder::create(&args.out, "report.json")?;
     project.override_with(&Overrides {
         max_iterations: args.max_iterations,

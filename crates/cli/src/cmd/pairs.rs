@@ -108,17 +108,7 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         _ => PathBuf::from("."),
     };
     let pairs_dir = out_dir.join("pairs");
-    let mut inputs: Vec<&Path> = vec![&args.project];
-    for c in &project.components {
-        inputs.push(&c.points);
-        inputs.extend(c.rest.as_deref());
-    }
-    inputs.extend(
-        project
-            .correspondences
-            .iter()
-            .filter_map(|c| c.source.as_deref()),
-    );
+    let inputs = project.inputs();
     check_outputs(
         &inputs,
         &[
