@@ -10,21 +10,9 @@ use common::{ffdkit, files_in, s, stderr};
 use ffdkit_geom::io::{read_cloud, write_cloud};
 use ffdkit_geom::{PointCloud, Vec3};
 
-/// A small boat (6 planks × 1 000 points) in `dir`.
+/// The 6-plank × 1 000-point boat of these tests (seed 3).
 fn small_boat(dir: &Path) {
-    let out = ffdkit(&[
-        "synth",
-        "boat",
-        "--out",
-        s(dir),
-        "--planks",
-        "6",
-        "--points-per-plank",
-        "1000",
-        "--seed",
-        "3",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    common::synth_boat(dir, 6, 1000, 3);
 }
 
 #[test]

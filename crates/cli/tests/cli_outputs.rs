@@ -8,18 +8,9 @@ use std::path::Path;
 
 use common::{ffdkit, files_in, s, stderr};
 
+/// A 3-plank × 600-point boat.
 fn small_boat(dir: &Path) {
-    let out = ffdkit(&[
-        "synth",
-        "boat",
-        "--out",
-        s(dir),
-        "--planks",
-        "3",
-        "--points-per-plank",
-        "600",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    common::synth_boat(dir, 3, 600, 0);
 }
 
 /// One refused command: exit 2, a single line containing `needle`.

@@ -12,26 +12,9 @@ use ffdkit_geom::knn::KdTree3;
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::project::{Project, write_pairs_csv};
 
-/// A boat of `planks` planks × `points` points in `dir`.
-fn boat_of(dir: &Path, planks: &str, points: &str) {
-    let out = ffdkit(&[
-        "synth",
-        "boat",
-        "--out",
-        s(dir),
-        "--planks",
-        planks,
-        "--points-per-plank",
-        points,
-        "--seed",
-        "3",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-}
-
 /// A small boat (6 planks × 3 000 points) in `dir`.
 fn small_boat(dir: &Path) {
-    boat_of(dir, "6", "3000");
+    common::synth_boat(dir, 6, 3000, 3);
 }
 
 /// The boat's components (absolute paths) with `extra` TOML after them, as `dir/name`.
@@ -117,10 +100,10 @@ struct Restored {
 }
 
 /// Synthesises a boat, proposes pairs for it without its correspondences, assembles both ways.
-fn restore(planks: &str, points: &str) -> Restored {
+fn restore(planks: usize, points: usize) -> Restored {
     let tmp = tempfile::tempdir().unwrap();
     let boat = tmp.path().join("boat");
-    boat_of(&boat, planks, points);
+    common::synth_boat(&boat, planks, points, 3);
     let work = tmp.path().join("work");
     std::fs::create_dir(&work).unwrap();
     let bare = bare_project(&boat, &work, "bare.toml", "");
@@ -176,7 +159,7 @@ fn restore(planks: &str, points: &str) -> Restored {
 #[test]
 #[ignore = "proposed pairs do not yet restore the boat as well as the true ones"]
 fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
-    let r = restore("6", "3000");
+    let r = restore(6, 3000);
     assert!(
         r.after_proposed <= 0.3 * r.before,
         "{} -> {}",
@@ -196,7 +179,7 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
 #[test]
 #[ignore = "minutes; the full-size figures"]
 fn full_size_boat() {
-    let r = restore("26", "30000");
+    let r = restore(26, 30000);
     assert!(
         r.after_proposed <= 0.3 * r.before,
         "{} -> {}",

@@ -72,3 +72,22 @@ pub fn glb_json(path: &Path) -> serde_json::Value {
     );
     serde_json::from_slice(&bytes[20..20 + json_len]).unwrap()
 }
+
+/// `ffdkit synth boat --out DIR --planks PLANKS --points-per-plank POINTS --seed SEED`, asserted
+/// to succeed.
+pub fn synth_boat(dir: &Path, planks: usize, points: usize, seed: u64) {
+    let (planks, points, seed) = (planks.to_string(), points.to_string(), seed.to_string());
+    let out = ffdkit(&[
+        "synth",
+        "boat",
+        "--out",
+        s(dir),
+        "--planks",
+        &planks,
+        "--points-per-plank",
+        &points,
+        "--seed",
+        &seed,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
