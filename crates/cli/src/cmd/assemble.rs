@@ -26,7 +26,6 @@ use ffdkit_rsffd::assembly::problem::JacobianMode;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
 use ffdkit_rsffd::assembly::solve::AssemblyStop;
 use ffdkit_rsffd::assembly::{Assembly, SolveSettings, read_clouds, solve};
-use ffdkit_rsffd::fit::FitQuality;
 use ffdkit_rsffd::project::{Overrides, Project};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -184,7 +183,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     crate::signals::check(&stop)?;
     let assembly = Assembly::setup(&project, &clouds)?;
     for piece in &assembly.pieces {
-        for w in FitQuality::of(&piece.ruled, &piece.points).warnings() {
+        for w in piece.quality.warnings() {
             eprintln!("warning: {}: {w}", piece.name);
         }
     }

@@ -27,7 +27,7 @@ use crate::RsffdError;
 use crate::constraints::TimberConstraints;
 use crate::deform::{DeformedModel, Params};
 use crate::embed::{Embedding, embed};
-use crate::fit::FitSettings;
+use crate::fit::{FitQuality, FitSettings};
 use crate::lm::{LeastSquaresProblem, LmOptions, SparseJacobian, minimize};
 use crate::ruled::RuledSurface;
 
@@ -79,6 +79,8 @@ pub struct Piece {
     /// The parameters of the constraint rest state (the surface's rest parameters unless the
     /// members have `rest` clouds).
     pub rest_params: Params,
+    /// How well [`Piece::ruled`] fits [`Piece::points`] (lengths in the piece's coordinates).
+    pub quality: FitQuality,
 }
 
 impl Piece {
@@ -165,8 +167,10 @@ impl Piece {
         };
         let constraints =
             TimberConstraints::new(&DeformedModel::new(&ruled, &rest_params)?.discrete_frames())?;
+        let quality = FitQuality::of(&ruled, &points);
         Ok(Piece {
             name: name.to_string(),
+            quality,
             members: ranges,
             fixed,
             ruled,

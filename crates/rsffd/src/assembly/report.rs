@@ -163,7 +163,7 @@ impl Report {
         let mut components = Vec::new();
         let frame = &assembly.frame;
         for (piece, p) in assembly.pieces.iter().zip(&solution.params) {
-            let mut quality = FitQuality::of(&piece.ruled, &piece.points);
+            let mut quality = piece.quality;
             quality.rms_residual = frame.length_to_input(quality.rms_residual);
             let initial = frame.length_to_input(piece.constraints.rest_length());
             let fin = frame.length_to_input(DeformedModel::new(&piece.ruled, p)?.length());
