@@ -49,6 +49,8 @@ enum Command {
     Info(cmd::info::Args),
     /// Propose correspondence pairs along seams, or check a project's pairs files.
     Pairs(cmd::pairs::Args),
+    /// Assemble over a small grid of constraint settings; the alternatives side by side in DIR/index.html.
+    Sweep(cmd::sweep::Args),
     /// Write RUN_DIR/report.html for an assembly or vdm run (self-contained, works offline).
     Report(cmd::report::Args),
     /// Make synthetic data sets (a boat of planks for the assembly).
@@ -95,6 +97,7 @@ fn main() -> ExitCode {
         Command::Flatten(args) => cmd::flatten::run(args),
         Command::Info(args) => cmd::info::run(args),
         Command::Pairs(args) => cmd::pairs::run(args),
+        Command::Sweep(args) => cmd::sweep::run(args),
         Command::Report(args) => cmd::report::run(args),
         Command::Synth(args) => cmd::synth::run(args),
         Command::Vdm(args) => cmd::vdm::run(args),

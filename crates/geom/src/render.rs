@@ -209,6 +209,9 @@ pub struct RenderOptions {
     pub colour_bar: bool,
     /// Empty border around the drawing, as a fraction of the image's smaller side.
     pub margin: f64,
+    /// A box `[lo, hi]` to fit instead of the bounds of what is drawn, so that several
+    /// pictures share one camera (e.g. alternatives of one assembly side by side).
+    pub frame: Option<[Vec3; 2]>,
 }
 
 impl Default for RenderOptions {
@@ -223,6 +226,7 @@ impl Default for RenderOptions {
             scalar_range: None,
             colour_bar: true,
             margin: 0.05,
+            frame: None,
         }
     }
 }
@@ -293,7 +297,26 @@ pub fn render(items: &[Item], view: &View, opts: &RenderOptions) -> Result<Image
         None => w,
     };
     let (r, u, d) = view.frame();
-    let fit = Fit::new(items, (r, u), plot_w as f64, h as f64, margin)?;
+    let fit = match opts.frame {
+        Some([lo, hi]) => {
+            let corner = |k: usize| {
+                Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                )
+            };
+            let corners: Vec<Vec3> = (0..8).map(corner).collect();
+            Fit::new(corners.iter(), (r, u), plot_w as f64, h as f64, margin)?
+        }
+        None => Fit::new(
+            items.iter().flat_map(|it| it.shape.positions()),
+            (r, u),
+            plot_w as f64,
+            h as f64,
+            margin,
+        )?,
+    };
     let project = |p: &Vec3| {
         let q = fit.to_pixels(Vec2::new(p.dot(&r), p.dot(&u)));
         Vec3::new(q.x, q.y, p.dot(&d))
@@ -437,10 +460,10 @@ struct Fit {
 }
 
 impl Fit {
-    /// Fits the projected bounds of all positions into `[margin, width − margin] × [margin,
+    /// Fits the projected bounds of `positions` into `[margin, width − margin] × [margin,
     /// height − margin]`.
-    fn new(
-        items: &[Item],
+    fn new<'a>(
+        positions: impl Iterator<Item = &'a Vec3>,
         (r, u): (Vec3, Vec3),
         width: f64,
         height: f64,
@@ -448,7 +471,7 @@ impl Fit {
     ) -> Result<Fit, GeomError> {
         let mut lo = Vec2::repeat(f64::INFINITY);
         let mut hi = Vec2::repeat(f64::NEG_INFINITY);
-        for p in items.iter().flat_map(|it| it.shape.positions()) {
+        for p in positions {
             let q = Vec2::new(p.dot(&r), p.dot(&u));
             lo = lo.inf(&q);
             hi = hi.sup(&q);
@@ -602,7 +625,64 @@ mod tests {
             scalar_range: None,
             colour_bar: false,
             margin,
+            frame: None,
         }
+    }
+
+    #[test]
+    fn a_frame_fixes_the_camera_whatever_is_drawn() {
+        // Front view: image x = world x, image y = world z. The frame [-1, 1]³ maps x = 0.5 to
+        // pixel column 3/4 of the width whether or not the point at x = -1 is drawn too; fitted
+        // to its own bounds, a lone point is centred instead.
+        let opts = RenderOptions {
+            splat_radius: 0.0,
+            frame: Some([Vec3::repeat(-1.0), Vec3::repeat(1.0)]),
+            ..flat(101, 0.0)
+        };
+        let one = [Vec3::new(0.5, 0.0, 0.0)];
+        let two = [Vec3::new(0.5, 0.0, 0.0), Vec3::new(-1.0, 0.0, 0.0)];
+        // The rightmost drawn column: the point at x = 0.5.
+        let column_of = |img: &Image| {
+            (0..img.width)
+                .rev()
+                .find(|&c| (0..img.height).any(|r| pixel(img, c, r) == RED))
+                .expect("the point is drawn")
+        };
+        let view = View::preset(Preset::Front);
+        let a = render(
+            &[Item {
+                shape: Shape::Points(&one),
+                paint: Paint::Solid(RED),
+            }],
+            &view,
+            &opts,
+        )
+        .unwrap();
+        let b = render(
+            &[Item {
+                shape: Shape::Points(&two),
+                paint: Paint::Solid(RED),
+            }],
+            &view,
+            &opts,
+        )
+        .unwrap();
+        assert_eq!(column_of(&a), 75);
+        assert_eq!(column_of(&a), column_of(&b));
+        let own = RenderOptions {
+            frame: None,
+            ..opts
+        };
+        let c = render(
+            &[Item {
+                shape: Shape::Points(&one),
+                paint: Paint::Solid(RED),
+            }],
+            &view,
+            &own,
+        )
+        .unwrap();
+        assert_eq!(column_of(&c), 50);
     }
 
     fn cube() -> TriMesh {

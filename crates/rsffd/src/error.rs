@@ -116,6 +116,18 @@ pub enum RsffdError {
         /// The accepted range.
         expected: String,
     },
+    /// A `[sweep]` value is out of range, repeated, or the grid too large.
+    #[error("{}: [sweep] {key} = {value}: expected {expected}", file.display())]
+    ProjectSweep {
+        /// The project file.
+        file: PathBuf,
+        /// The axis, e.g. `bending`, or `alternatives` for the grid's size.
+        key: &'static str,
+        /// The offending value.
+        value: String,
+        /// The accepted range.
+        expected: String,
+    },
     /// The project has no `[[component]]`.
     #[error("{}: no [[component]] entries; add at least two components", file.display())]
     NoComponents {

@@ -58,6 +58,7 @@ use crate::ranges::{self, OutOfRange};
 
 mod file;
 mod pairs;
+pub mod sweep;
 
 pub use file::{ComponentEntry, CorrespondenceEntry, ProjectFile};
 use pairs::inline_pairs;
@@ -261,6 +262,8 @@ pub struct Project {
     pub groups: Vec<Group>,
     /// The correspondences in file order.
     pub correspondences: Vec<Correspondence>,
+    /// The `[sweep]` table, when given (checked: [`sweep::SweepGrid::check`]).
+    pub sweep: Option<sweep::SweepGrid>,
 }
 
 #[derive(Deserialize)]
@@ -272,6 +275,7 @@ struct RawProject {
     components: Vec<RawComponent>,
     #[serde(default, rename = "correspondence")]
     correspondences: Vec<RawCorrespondence>,
+    sweep: Option<sweep::SweepGrid>,
 }
 
 #[derive(Deserialize)]
@@ -369,6 +373,14 @@ impl Project {
                 value: e.value,
                 expected: e.expected,
             })?;
+        if let Some(grid) = &raw.sweep {
+            grid.check().map_err(|e| RsffdError::ProjectSweep {
+                file: file.clone(),
+                key: e.key,
+                value: e.value,
+                expected: e.expected,
+            })?;
+        }
         let dir = path.parent().unwrap_or(Path::new(""));
         let line = |span: std::ops::Range<usize>| line_of(text, span.start);
 
@@ -565,6 +577,7 @@ impl Project {
             components,
             groups,
             correspondences,
+            sweep: raw.sweep,
         })
     }
 

@@ -166,6 +166,9 @@ pub const CONTROL_POINTS: IntRange = int("control_points", 2, 64);
 pub const DISCRETE_POINTS: IntRange = int("discrete_points", 2, 100_000);
 /// Levenberg–Marquardt iterations (each may solve a dense system).
 pub const MAX_ITERATIONS: IntRange = int("max_iterations", 0, 1_000_000);
+/// Alternatives of a sweep solved at once (`ffdkit sweep --jobs`); each holds its own solver
+/// state beside the shared clouds.
+pub const JOBS: IntRange = int("jobs", 1, 64);
 /// Each anisotropy ratio `r1, r2, r3` [RS-FFD, Eq. 11].
 pub const ANISOTROPY: RealRange = positive("anisotropy", 1e6);
 /// `λ`, the overlap neighbourhood radius (input units).

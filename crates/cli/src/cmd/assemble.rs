@@ -24,8 +24,9 @@ use ffdkit_geom::io::{coarse_f32_positions, write_cloud};
 use ffdkit_rsffd::assembly::pair_check::{FarPairReport, check_project};
 use ffdkit_rsffd::assembly::problem::JacobianMode;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
-use ffdkit_rsffd::assembly::solve::AssemblyStop;
-use ffdkit_rsffd::assembly::{Assembly, SolveSettings, read_clouds, solve};
+use ffdkit_rsffd::assembly::solve::{AssemblyStop, Solution};
+use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, SolveSettings, read_clouds, solve};
+use ffdkit_rsffd::deform::Params;
 use ffdkit_rsffd::project::{Overrides, Project};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -169,24 +170,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         no_twist: args.no_twist,
         no_overlap: args.no_overlap,
     });
-    let clouds = read_clouds(&project)?;
-    for ((cloud, rest), c) in clouds.iter().zip(&project.components) {
-        cloud.validate(&c.points.display().to_string())?;
-        if let Some(w) = coarse_f32_positions(cloud) {
-            eprintln!("warning: {}: {w}", c.points.display());
-        }
-        if let (Some(r), Some(p)) = (rest, &c.rest) {
-            r.validate(&p.display().to_string())?;
-        }
-    }
-    let far_pairs = check_pairs(&project, &clouds, args.allow_far_pairs)?;
+    let (clouds, far_pairs) = read_checked_clouds(&project, args.allow_far_pairs)?;
     crate::signals::check(&stop)?;
-    let assembly = Assembly::setup(&project, &clouds)?;
-    for piece in &assembly.pieces {
-        for w in piece.quality.warnings() {
-            eprintln!("warning: {}: {w}", piece.name);
-        }
-    }
+    let assembly = setup(&project, &clouds)?;
     crate::signals::check(&stop)?;
     let (start, flat_violations) = assembly.start(args.from_flat, &project.parameters)?;
     let setup = t_setup.elapsed().as_secs_f64();
@@ -236,9 +222,144 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let solve_secs = t_solve.elapsed().as_secs_f64();
 
+    let report = write_run(
+        folder.path(),
+        &Run {
+            project: &project,
+            clouds: &clouds,
+            assembly: &assembly,
+            solution: &solution,
+            start: &start,
+            from_flat: args.from_flat,
+            flat_violations,
+            far_pairs,
+            gltf: args.gltf,
+            setup,
+            solve: solve_secs,
+        },
+    )?;
+    let page = if args.no_report {
+        Ok(None)
+    } else {
+        crate::report::write(folder.path()).map(Some)
+    };
+    let out = folder.commit()?;
+    let worst = report
+        .components
+        .iter()
+        .map(|c| c.length_change_pct.abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "ffdkit: {} components, eps_reg {:.5} -> {:.5}, overlaps {} -> {}, {} iterations ({}), \
+         largest length change {:.3} %, {:.1} s setup + {:.1} s solve + {:.1} s writing",
+        report.components.len(),
+        report.mean_distance_initial,
+        report.mean_distance_final,
+        report.overlaps_initial,
+        report.overlaps_final,
+        report.iterations,
+        solution.stop_reason,
+        worst,
+        report.seconds.setup,
+        report.seconds.solve,
+        report.seconds.writing
+    );
+    if !report.flat_violations.is_empty() {
+        eprintln!(
+            "ffdkit: flat state outside the constraint thresholds: {}",
+            report.flat_violations.join(", ")
+        );
+    }
+    warn_if_little_moved(&report, &project);
+    match page {
+        Ok(Some(_)) => eprintln!("ffdkit: report {}", out.join("report.html").display()),
+        Ok(None) => {}
+        Err(e) => {
+            return Err(e.context(format!(
+                "the run's results are in {}, but its report could not be written \
+                 (retry with `ffdkit report {}`)",
+                out.display(),
+                out.display()
+            )));
+        }
+    }
+    if solution.stop_reason == AssemblyStop::Interrupted {
+        return Err(crate::signals::Interrupted.into());
+    }
+    Ok(())
+}
+
+/// Reads every cloud of `project` and checks it ([`PointCloud::validate`], float32 positions far
+/// from the origin warned) and the pairs against their clouds ([`check_pairs`]).
+pub(crate) fn read_checked_clouds(
+    project: &Project,
+    allow_far_pairs: bool,
+) -> anyhow::Result<(ProjectClouds, Vec<FarPairReport>)> {
+    let clouds = read_clouds(project)?;
+    for ((cloud, rest), c) in clouds.iter().zip(&project.components) {
+        cloud.validate(&c.points.display().to_string())?;
+        if let Some(w) = coarse_f32_positions(cloud) {
+            eprintln!("warning: {}: {w}", c.points.display());
+        }
+        if let (Some(r), Some(p)) = (rest, &c.rest) {
+            r.validate(&p.display().to_string())?;
+        }
+    }
+    let far_pairs = check_pairs(project, &clouds, allow_far_pairs)?;
+    Ok((clouds, far_pairs))
+}
+
+/// [`Assembly::setup`], with a `warning:` line for each piece whose cloud does not look like a
+/// timber ([`ffdkit_rsffd::fit::FitQuality`]).
+pub(crate) fn setup(project: &Project, clouds: &ProjectClouds) -> anyhow::Result<Assembly> {
+    let assembly = Assembly::setup(project, clouds)?;
+    for piece in &assembly.pieces {
+        for w in piece.quality.warnings() {
+            eprintln!("warning: {}: {w}", piece.name);
+        }
+    }
+    Ok(assembly)
+}
+
+/// One solved assembly, as [`write_run`] writes it.
+pub(crate) struct Run<'a> {
+    /// The project, with the parameters this run used.
+    pub project: &'a Project,
+    /// Its clouds, as read.
+    pub clouds: &'a ProjectClouds,
+    /// The set-up assembly.
+    pub assembly: &'a Assembly,
+    /// The solver's result.
+    pub solution: &'a Solution,
+    /// The starting parameters.
+    pub start: &'a [Params],
+    /// Whether the start was the flattened state.
+    pub from_flat: bool,
+    /// Constraint thresholds the flat start exceeds.
+    pub flat_violations: Vec<String>,
+    /// Pair ends far from their own clouds.
+    pub far_pairs: Vec<FarPairReport>,
+    /// Also write `gltf/NAME.glb`.
+    pub gltf: bool,
+    /// Seconds of setup.
+    pub setup: f64,
+    /// Seconds of solving.
+    pub solve: f64,
+}
+
+/// Writes `run` into the (temporary) run folder `dir` as the module documentation lists,
+/// except `report.html`, and returns its report.
+pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<Report> {
+    let Run {
+        project,
+        clouds,
+        assembly,
+        solution,
+        ..
+    } = *run;
     // Everything in memory first, then written.
     let t_write = Instant::now();
-    let params = piece_params(&assembly, &solution.params)?;
+    let params = piece_params(assembly, &solution.params)?;
     let deformed = assembly.deformed_members(&solution.params)?;
     let mut outputs: Vec<(String, PointCloud)> = Vec::with_capacity(deformed.len());
     for (name, positions) in deformed {
@@ -266,14 +387,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         };
         outputs.push((name, out));
     }
-    let dir = folder.path();
     create_dir(&dir.join("components"))?;
     create_dir(&dir.join("ruled"))?;
     create_dir(&dir.join("target"))?;
     for (name, cloud) in &outputs {
         write_cloud(&dir.join("components").join(format!("{name}.ply")), cloud)?;
     }
-    if args.gltf {
+    if run.gltf {
         create_dir(&dir.join("gltf"))?;
         for (name, cloud) in &outputs {
             write_glb_cloud(&dir.join("gltf").join(format!("{name}.glb")), cloud)?;
@@ -294,73 +414,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         write_history(w, &solution.history)
     })?;
     let seconds = Seconds {
-        setup,
-        solve: solve_secs,
+        setup: run.setup,
+        solve: run.solve,
         writing: t_write.elapsed().as_secs_f64(),
     };
     let mut report = Report::new(
-        &assembly,
-        &solution,
+        assembly,
+        solution,
         RunInfo {
-            project: &args.project,
+            project: &project.path,
             parameters: &project.parameters,
-            start: &start,
-            from_flat: args.from_flat,
+            start: run.start,
+            from_flat: run.from_flat,
         },
-        flat_violations,
+        run.flat_violations.clone(),
         seconds,
     )?;
-    report.far_pairs = far_pairs;
+    report.far_pairs = run.far_pairs.clone();
     write_json(&dir.join("report.json"), &report)?;
-    let page = if args.no_report {
-        Ok(None)
-    } else {
-        crate::report::write(dir).map(Some)
-    };
-    let out = folder.commit()?;
-    let worst = report
-        .components
-        .iter()
-        .map(|c| c.length_change_pct.abs())
-        .fold(0.0, f64::max);
-    eprintln!(
-        "ffdkit: {} components, eps_reg {:.5} -> {:.5}, overlaps {} -> {}, {} iterations ({}), \
-         largest length change {:.3} %, {:.1} s setup + {:.1} s solve + {:.1} s writing",
-        report.components.len(),
-        report.mean_distance_initial,
-        report.mean_distance_final,
-        report.overlaps_initial,
-        report.overlaps_final,
-        report.iterations,
-        solution.stop_reason,
-        worst,
-        seconds.setup,
-        seconds.solve,
-        seconds.writing
-    );
-    if !report.flat_violations.is_empty() {
-        eprintln!(
-            "ffdkit: flat state outside the constraint thresholds: {}",
-            report.flat_violations.join(", ")
-        );
-    }
-    warn_if_little_moved(&report, &project);
-    match page {
-        Ok(Some(_)) => eprintln!("ffdkit: report {}", out.join("report.html").display()),
-        Ok(None) => {}
-        Err(e) => {
-            return Err(e.context(format!(
-                "the run's results are in {}, but its report could not be written \
-                 (retry with `ffdkit report {}`)",
-                out.display(),
-                out.display()
-            )));
-        }
-    }
-    if solution.stop_reason == AssemblyStop::Interrupted {
-        return Err(crate::signals::Interrupted.into());
-    }
-    Ok(())
+    Ok(report)
 }
 
 /// Least relative fall of `ε_reg` a run should reach; below it [`warn_if_little_moved`] warns.

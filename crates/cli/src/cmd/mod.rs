@@ -10,5 +10,6 @@ pub mod flatten;
 pub mod info;
 pub mod pairs;
 pub mod report;
+pub mod sweep;
 pub mod synth;
 pub mod vdm;

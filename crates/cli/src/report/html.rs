@@ -8,7 +8,8 @@ use super::{FigureBody, ReportData, RunKind, Viewer, base64, fmt_num};
 /// The WebGL viewer (see the file's header for why it is not three.js).
 const VIEWER_JS: &str = include_str!("viewer.js");
 
-const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1200px;color:#222;padding:0 1em}\
+/// The pages' shared style sheet.
+pub(crate) const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1200px;color:#222;padding:0 1em}\
 h1{font-size:1.6em}h2{font-size:1.2em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}\
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}\
 th{background:#f2f2f2}td:first-child,th:first-child{text-align:left}tr.flag td{background:#fde2e2}\
@@ -159,14 +160,16 @@ pub fn page(data: &ReportData) -> String {
         }
         out.push_str("</ul>");
     }
-    // Marks how many images decoded, for the headless-browser check (scripts/browser_check.sh).
-    out.push_str(
-        "<script>window.addEventListener('load',function(){var im=document.images,ok=0;\
-         for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}\
-         document.body.dataset.images=ok+'/'+im.length;});</script></body></html>\n",
-    );
+    out.push_str(IMAGES_DECODED);
+    out.push_str("</body></html>\n");
     out
 }
+
+/// A script that marks on `<body data-images="OK/ALL">` how many of the page's images the
+/// browser decoded, for the headless-browser checks (scripts/report_browser_test.sh).
+pub(crate) const IMAGES_DECODED: &str = "<script>window.addEventListener('load',function(){\
+    var im=document.images,ok=0;for(var i=0;i<im.length;i++){if(im[i].complete&&im[i].naturalWidth>0)ok++;}\
+    document.body.dataset.images=ok+'/'+im.length;});</script>";
 
 #[cfg(test)]
 mod tests {

@@ -9,6 +9,7 @@
 
 pub mod assemble;
 pub mod html;
+pub mod sweep;
 pub mod vdm;
 
 use std::path::{Path, PathBuf};
