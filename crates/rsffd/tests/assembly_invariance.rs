@@ -16,6 +16,7 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use ffdkit_geom::{PointCloud, Vec3};
+use ffdkit_rsffd::assembly::determined::{Determinacy, UNDETERMINED_RATIO, determinacy};
 use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, Solution, read_clouds, solve};
 use ffdkit_rsffd::project::Project;
 use ffdkit_synth::boat::{BoatOptions, synth_boat};
@@ -240,4 +241,60 @@ fn a_pipe_in_three_short_pieces_restores_the_same_in_any_units_origin_and_orient
     let clouds = read_clouds(&project).unwrap();
     let fall = assert_invariant(&project, &clouds);
     assert!(fall >= 0.9, "eps_reg fell by {:.1} %", 100.0 * fall);
+}
+
+/// The undetermined directions of `project` after solving it.
+fn free_directions(project: &Project, clouds: &ProjectClouds) -> Determinacy {
+    let assembly = Assembly::setup(project, clouds).unwrap();
+    let (solution, _) = restore(project, clouds);
+    determinacy(
+        &assembly,
+        &solution.params,
+        &assembly.solve_settings(&project.parameters),
+    )
+    .unwrap()
+}
+
+#[test]
+fn what_the_pairs_leave_free_is_named_the_same_in_any_writing() {
+    // Without constraints, the last pipe piece is held by one ring of pairs at its near end
+    // only: its far control points are free; the middle piece, held at both ends, is not.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut project = pipe(tmp.path(), 1500, 0.004, 12);
+    project.parameters.constraints = false;
+    let clouds = read_clouds(&project).unwrap();
+    let free = free_directions(&project, &clouds);
+    assert!(free.skipped.is_none());
+    assert_eq!(
+        free.parameters, 32,
+        "two free pieces × 4 control points × 4"
+    );
+    assert!(!free.undetermined.is_empty(), "{free:?}");
+    let top = &free.undetermined[0];
+    assert!(top.singular_value_ratio < UNDETERMINED_RATIO);
+    assert_eq!(top.parts[0].piece, "pipe2", "{top:?}");
+    assert!(top.parts[0].share >= 0.5, "{top:?}");
+    assert!(top.description.contains("pipe2"), "{}", top.description);
+    // The constraints hold what the pairs leave free.
+    let mut held = project.clone();
+    held.parameters.constraints = true;
+    let with = free_directions(&held, &clouds);
+    assert!(
+        with.undetermined.len() < free.undetermined.len(),
+        "{} directions with constraints against {} without",
+        with.undetermined.len(),
+        free.undetermined.len()
+    );
+    // The same directions, named the same, however the project is written.
+    let names = |d: &Determinacy| -> Vec<String> {
+        d.undetermined
+            .iter()
+            .map(|x| x.description.clone())
+            .collect()
+    };
+    for (name, t) in transforms() {
+        let (p, c) = mapped(&project, &clouds, &t);
+        let other = free_directions(&p, &c);
+        assert_eq!(names(&other), names(&free), "{name}");
+    }
 }

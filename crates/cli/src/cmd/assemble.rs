@@ -271,6 +271,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     warn_if_little_moved(&report, &project);
+    warn_if_undetermined(&report);
     match page {
         Ok(Some(_)) => eprintln!("ffdkit: report {}", out.join("report.html").display()),
         Ok(None) => {}
@@ -433,6 +434,29 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<Report> {
     report.far_pairs = run.far_pairs.clone();
     write_json(&dir.join("report.json"), &report)?;
     Ok(report)
+}
+
+/// Prints a `warning:` line listing what the pairs and constraints leave free
+/// ([`ffdkit_rsffd::assembly::determined`]), at most three directions.
+fn warn_if_undetermined(report: &Report) {
+    let free = &report.determinacy.undetermined;
+    if free.is_empty() {
+        return;
+    }
+    let listed: Vec<&str> = free
+        .iter()
+        .take(3)
+        .map(|d| d.description.as_str())
+        .collect();
+    eprintln!(
+        "warning: the pairs and constraints do not determine {} direction{} of the restoration \
+         ({}{}); add correspondences on those timbers or fix them (all in report.json, \
+         determinacy)",
+        free.len(),
+        if free.len() == 1 { "" } else { "s" },
+        listed.join("; "),
+        if free.len() > 3 { "; …" } else { "" }
+    );
 }
 
 /// Least relative fall of `ε_reg` a run should reach; below it [`warn_if_little_moved`] warns.

@@ -25,8 +25,9 @@ use super::{
 use crate::plot::{LengthChange, Plot};
 
 /// Keys of `report.json` shown elsewhere than in the results table.
-const STRUCTURED: [&str; 6] = [
+const STRUCTURED: [&str; 7] = [
     "components",
+    "determinacy",
     "parameters",
     "seconds",
     "project",
@@ -192,6 +193,18 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         notes.push("the solve started from the flattened state (Exp. 2); \"before\" shows the scanned input".into());
     }
     let rows = component_rows(&report, &report_path)?;
+    if let Some(free) = report["determinacy"]["undetermined"].as_array() {
+        for d in free {
+            if let Some(text) = d["description"].as_str() {
+                notes.push(format!(
+                    "not determined by the pairs and constraints: {text} (singular value ratio {})",
+                    d["singular_value_ratio"]
+                        .as_f64()
+                        .map_or("?".into(), fmt_num)
+                ));
+            }
+        }
+    }
 
     let mut summary = Vec::new();
     if let (Some(a), Some(b)) = (

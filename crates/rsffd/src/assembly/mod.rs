@@ -35,6 +35,7 @@
 //! Eq. 18 (floor included).
 
 pub mod component;
+pub mod determined;
 pub mod frame;
 pub mod overlap;
 pub mod pair_check;

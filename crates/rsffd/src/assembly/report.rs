@@ -100,6 +100,10 @@ pub struct Report {
     pub distances_initial: Vec<f64>,
     /// Distance of every pair at the end.
     pub distances_final: Vec<f64>,
+    /// The directions the correspondences and constraints leave free at the end
+    /// ([`super::determined`]).
+    #[serde(default)]
+    pub determinacy: super::determined::Determinacy,
 }
 
 /// `‖x̂_a,k − x̂_b,k‖` of every pair of every set at `params` (one per piece, solver
@@ -209,6 +213,11 @@ impl Report {
             far_pairs: Vec::new(),
             distances_initial: pair_distances(assembly, run.start)?,
             distances_final: pair_distances(assembly, &solution.params)?,
+            determinacy: super::determined::determinacy(
+                assembly,
+                &solution.params,
+                &assembly.solve_settings(run.parameters),
+            )?,
         })
     }
 }
