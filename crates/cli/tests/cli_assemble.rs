@@ -1,5 +1,5 @@
 //! `ffdkit synth boat`, `ffdkit assemble` and `ffdkit compare` run as a user would: a small
-//! boat end to end, and every bad input of issue 4 as a one-line error with exit code 2 and
+//! boat end to end, and every bad input of a project as a one-line error with exit code 2 and
 //! nothing written into the output directory.
 
 mod common;

@@ -69,7 +69,7 @@ fn quick_demo_writes_linked_reports_meeting_the_thresholds() {
         );
     }
 
-    // VDM (issue 5): the sphube from V1 ≥ 0.97 (free mode); axis mode also keeps V2 ≥ 0.99.
+    // VDM: the sphube from V1 ≥ 0.97 (free mode); axis mode also keeps V2 ≥ 0.99.
     let sphube = &json(&dir.join("sphube/sphube.json"))["metrics"];
     assert!(num(sphube, "iou_view1") >= 0.97, "{sphube}");
     assert_eq!(sphube["folds"], false);
@@ -78,7 +78,7 @@ fn quick_demo_writes_linked_reports_meeting_the_thresholds() {
     assert!(num(axis, "iou_view1") >= 0.97, "{axis}");
     assert!(num(axis, "iou_view2") >= 0.99, "{axis}");
 
-    // Assembly Exp. 1 (issue 4): ε_reg falls by ≥ 80 %, lengths within ±0.5 %, closer to truth.
+    // Assembly Exp. 1: ε_reg falls by ≥ 80 %, lengths within ±0.5 %, closer to truth.
     let exp1 = json(&dir.join("exp1-scanned/report.json"));
     let (before, after) = (
         num(&exp1, "mean_distance_initial"),

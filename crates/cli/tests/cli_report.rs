@@ -1,5 +1,5 @@
-//! `ffdkit report RUN_DIR` on synthetic run directories laid out as `ffdkit assemble` (issue 4,
-//! item 3) and `ffdkit vdm` (issue 5, item 8) write them, and the checks
+//! `ffdkit report RUN_DIR` on synthetic run directories laid out as `ffdkit assemble` and
+//! `ffdkit vdm` write them, and the checks
 //! `scripts/browser_check.sh` runs on a headless browser's output (`#[ignore]`d here).
 
 mod common;

@@ -1,6 +1,6 @@
 //! kd-tree throughput on 1 M uniform random points in a 10 m cube: building a [`KdTree3`] and
 //! answering 1 M k = 8 nearest-neighbour queries (counted as items/s: points built, queries
-//! answered). Reference from DESIGN.md: a 1.4 M-point immutable kiddo tree builds in ~0.4 s.
+//! answered). Reference: a 1.4 M-point immutable kiddo tree built in ~0.4 s on the development machine.
 //!
 //! Run: `cargo bench -p ffdkit-geom --bench knn`.
 

@@ -1,5 +1,5 @@
-//! The rotation that carries the generator when the control points move (DESIGN.md, "rigid-motion
-//! equivariance").
+//! The rotation that carries the generator when the control points move (docs/design.md,
+//! "Rigid-motion equivariance").
 //!
 //! With rest control points `p_i` and current ones `q_i` (centroids `p̄`, `q̄`), the Kabsch
 //! rotation maximises `tr(Rᵀ H)` for the cross-covariance

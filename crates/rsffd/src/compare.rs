@@ -1,4 +1,4 @@
-//! Comparing two sets of same-named clouds point by point (`ffdkit compare`, issue 4 item 5):
+//! Comparing two sets of same-named clouds point by point (`ffdkit compare`):
 //! how a restoration is measured against a reference.
 //!
 //! For each name present in both directories, with `n` points in the same order:

@@ -25,8 +25,8 @@
 //! `L_jᵀ L_{j+1}`, it does not change when the whole timber moves rigidly, so a rigid move costs
 //! nothing (`tests/constraints.rs`). Angle differences are wrapped to `(−π, π]`.
 //!
-//! References: "[RS-FFD, Eq. N]" is seed 000, "Virtual Restoration of Ancient Wooden Ships Through
-//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (`shared/seeds/000_*.txt`).
+//! References: "[RS-FFD, Eq. N]" is "Virtual Restoration of Ancient Wooden Ships Through
+//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (docs/design.md lists both papers).
 
 use ffdkit_geom::Vec3;
 use nalgebra::{DMatrix, Matrix3};
@@ -69,7 +69,7 @@ impl Default for ConstraintWeights {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum UniformForm {
-    /// `Δζ_j = |ζ_j/ζ̃_j − 1|`, a relative change (DESIGN.md; the default, as the 5 % threshold
+    /// `Δζ_j = |ζ_j/ζ̃_j − 1|`, a relative change (docs/design.md; the default, as the 5 % threshold
     /// only makes sense relative to the segment).
     #[default]
     Relative,

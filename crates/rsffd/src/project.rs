@@ -1,4 +1,4 @@
-//! The assembly project file (TOML): parameters, components, correspondences (issue 4, item 1).
+//! The assembly project file (TOML): parameters, components, correspondences, the sweep grid.
 //!
 //! ```toml
 //! [parameters]            # every key optional; defaults = Table 1 and Sect. 5.3
@@ -42,8 +42,8 @@
 //! typed [`RsffdError`] printing as one line that names the file and line or the component.
 //! Point clouds are not read here (their paths are kept and checked to exist).
 //!
-//! References: "[RS-FFD, Eq. N]" is seed 000, "Virtual Restoration of Ancient Wooden Ships Through
-//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (`shared/seeds/000_*.txt`).
+//! References: "[RS-FFD, Eq. N]" is "Virtual Restoration of Ancient Wooden Ships Through
+//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (docs/design.md lists both papers).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -78,7 +78,7 @@ pub const DEFAULT_TOTAL_SIGMOID_A: f64 = 10_000.0;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Parameters {
-    /// Degree of the directrix B-spline (3, a clamped cubic; DESIGN.md "Spline order").
+    /// Degree of the directrix B-spline (3, a clamped cubic; docs/design.md "Spline order").
     pub degree: usize,
     /// Control points of the directrix (4).
     pub control_points: usize,

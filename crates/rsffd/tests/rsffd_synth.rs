@@ -1,4 +1,4 @@
-//! RS-FFD on synthetic planks with ground truth (issue 3, "Done when"): the fitted directrix and
+//! RS-FFD on synthetic planks with ground truth: the fitted directrix and
 //! generator against the truth over curved, twisted, noisy, holed planks of 2 k to 30 k points;
 //! flattening straight to 1e-9 and length-keeping to 1e-6; and a flattened bent plank against the
 //! same points placed on the truly straight plank.

@@ -1,7 +1,6 @@
 //! `ffdkit synth boat --out DIR [--seed N] [--planks 26] [--length 42] [--points-per-plank 30000]
 //! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5] [--pair-noise 0.0005]`: a synthetic
-//! hull of planks written as a ready assembly project (issue 4, item 4;
-//! [`ffdkit_synth::boat`]).
+//! hull of planks written as a ready assembly project ([`ffdkit_synth::boat`]).
 
 use std::path::PathBuf;
 

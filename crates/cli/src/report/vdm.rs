@@ -1,4 +1,4 @@
-//! The report of an `ffdkit vdm` result (issue 5, item 8): `NAME.json` beside the output mesh
+//! The report of an `ffdkit vdm` result: `NAME.json` beside the output mesh
 //! `NAME.obj|.ply|.stl` and the silhouette pictures `NAME*.png` (`NAME.base-view1.png`, …).
 //!
 //! `NAME.json` is `{base, target, output, images, metrics: {mode, view1, view2, …, seconds}}`

@@ -12,10 +12,11 @@
 //!    the history and the parameter files.
 //!
 //! ```text
-//! {P̃, Ã} = argmin Σ_s c_s² Σ_k ‖w_sk (x̂_a,k − x̂_b,k)‖² + ε_cons      [Eq. 22, DESIGN.md]
+//! {P̃, Ã} = argmin Σ_s c_s² Σ_k ‖w_sk (x̂_a,k − x̂_b,k)‖² + ε_cons      [RS-FFD, Eq. 22]
 //! ```
 //!
-//! Where this departs from DESIGN.md's defaults, with the evidence (in the items' docs):
+//! Where this departs from the paper's literal form (docs/design.md), with the evidence in the
+//! items' docs:
 //! - [`problem::AlignmentScale::Sum`] (`c_s = 1`) by default rather than `1/sqrt(n_p n_s)`: with
 //!   the mean form and Table 1's weights the constraints' slope at the scanned state freezes every
 //!   timber's shape.
