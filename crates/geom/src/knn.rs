@@ -116,6 +116,7 @@ impl<const K: usize> KdTree<K> {
         let tied_at_kth = found.len() > k && found[k].distance <= found[k - 1].distance;
         let mut out: Vec<(usize, f64)> = if tied_at_kth {
             let mut all = self.within_squared(&q, found[k - 1].distance);
+            sort_by_distance_then_index(&mut all);
             all.truncate(k);
             all
         } else {
@@ -133,6 +134,26 @@ impl<const K: usize> KdTree<K> {
     /// Every point at distance `≤ r` from `p` as `(index, distance)`, sorted by distance, ties by
     /// index. Empty for negative or NaN `r`, or a `p` with a NaN coordinate.
     pub fn within(&self, p: &SVector<f64, K>, r: f64) -> Vec<(usize, f64)> {
+        let mut out = self.within_unsorted(p, r);
+        sort_by_distance_then_index(&mut out);
+        out
+    }
+
+    /// The same points as [`within`](Self::within) in no particular order: for callers that
+    /// need the set only (sorting thousands of neighbours costs more than finding them).
+    ///
+    /// ```
+    /// use ffdkit_geom::{Vec2, knn::KdTree2};
+    /// let pts = [Vec2::new(0.0, 0.0), Vec2::new(0.0, 2.0), Vec2::new(1.0, 0.0)];
+    /// let mut near: Vec<usize> = KdTree2::new(&pts)
+    ///     .within_unsorted(&Vec2::zeros(), 1.0)
+    ///     .into_iter()
+    ///     .map(|(i, _)| i)
+    ///     .collect();
+    /// near.sort_unstable();
+    /// assert_eq!(near, vec![0, 2]);
+    /// ```
+    pub fn within_unsorted(&self, p: &SVector<f64, K>, r: f64) -> Vec<(usize, f64)> {
         if r.is_nan() || r < 0.0 {
             return Vec::new();
         }
@@ -146,7 +167,7 @@ impl<const K: usize> KdTree<K> {
         out
     }
 
-    /// All points with squared distance ≤ `r2`, sorted, distances squared.
+    /// All points with squared distance ≤ `r2`, unsorted, distances squared.
     fn within_squared(&self, q: &[f64; K], r2: f64) -> Vec<(usize, f64)> {
         let Some(tree) = &self.tree else {
             return Vec::new();
@@ -156,12 +177,10 @@ impl<const K: usize> KdTree<K> {
             .within::<SquaredEuclidean<f64>>(r2)
             .unsorted()
             .execute();
-        let mut out: Vec<(usize, f64)> = found
+        found
             .iter()
             .map(|r| (r.item as usize, r.distance))
-            .collect();
-        sort_by_distance_then_index(&mut out);
-        out
+            .collect()
     }
 }
 

@@ -1,27 +1,31 @@
 //! The full synthetic boat (26 planks × 30 000 points): Exp. 1 (from the scanned state) and
-//! Exp. 2 (from the flattened state), seconds per stage, iterations, final ε_reg and RMS to the
-//! truth. One command:
+//! Exp. 2 (from the flattened state). One command:
 //!
 //! ```text
 //! cargo bench -p ffdkit-rsffd --bench assemble
 //! ```
 //!
-//! Stages as in `ffdkit assemble`: setup (project file, reading the clouds, ruled-surface fits,
-//! embeddings), solve (Levenberg–Marquardt rounds with overlap detection), writing (every
-//! deformed cloud as PLY), and ms per LM iteration. Exp. 1 runs with the analytic Jacobian and
-//! again with the finite-difference one (`JacobianMode::Fd`); before them, one residual
-//! evaluation and one Jacobian of each mode are timed at the scanned state (mean of
-//! `CALLS`). A plain timed run rather than divan: one run of each experiment is the
-//! measurement, and the solver's counts are part of it.
+//! Per experiment: seconds per stage as in `ffdkit assemble` (setup: project file, reading the
+//! clouds, ruled-surface fits, embeddings; solve: Levenberg–Marquardt rounds with overlap
+//! detection; writing: every deformed cloud as PLY), iterations, rounds and ms per LM
+//! iteration; the shares of the solve measured by the solver itself
+//! ([`SolveTimings`]: overlap detection, Jacobians, residuals, the LM step); and the answer:
+//! ε_reg, the largest length change, overlaps, RMS to the truth. Before them, one residual
+//! evaluation and one Jacobian of each mode (analytic, finite differences) are timed at the
+//! scanned state (mean of `CALLS`). A plain timed run rather than divan: one run of each
+//! experiment is the measurement, and the solver's counts are part of it.
+//! `scripts/bench_assemble.sh` compares two `ffdkit` binaries on the whole process.
 
 use std::ops::ControlFlow;
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use ffdkit_geom::io::write_cloud;
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::problem::{AssemblyProblem, Evaluation, JacobianMode};
-use ffdkit_rsffd::assembly::{Assembly, SolveSettings, read_clouds, solve};
+use ffdkit_rsffd::assembly::solve::SolveTimings;
+use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve};
+use ffdkit_rsffd::deform::DeformedModel;
 use ffdkit_rsffd::lm::{LeastSquaresProblem, SparseJacobian};
 use ffdkit_rsffd::project::Project;
 use ffdkit_synth::boat::{Boat, BoatOptions, synth_boat};
@@ -41,9 +45,9 @@ fn rms_to_truth(members: &[(String, Vec<Vec3>)], boat: &Boat) -> f64 {
 /// Calls per timed evaluation in [`per_call`].
 const CALLS: u32 = 20;
 
-/// Mean ms of one residual evaluation and of one Jacobian in each mode at the scanned state
-/// (returned in the order Analytic, Fd).
-fn per_call(dir: &Path) -> [f64; 2] {
+/// Prints the mean ms of one residual evaluation and of one Jacobian in each mode at the
+/// scanned state.
+fn per_call(dir: &Path) {
     let project = Project::load(dir.join("project.toml")).expect("project");
     let clouds = read_clouds(&project).expect("clouds");
     let assembly = Assembly::setup(&project, &clouds).expect("setup");
@@ -72,11 +76,7 @@ fn per_call(dir: &Path) -> [f64; 2] {
         problem.num_residuals(),
         problem.num_params()
     );
-    let mut out = [0.0; 2];
-    for (slot, mode) in [JacobianMode::Analytic, JacobianMode::Fd]
-        .into_iter()
-        .enumerate()
-    {
+    for mode in [JacobianMode::Analytic, JacobianMode::Fd] {
         let mut p = AssemblyProblem::new(
             &assembly.pieces,
             &assembly.sets,
@@ -96,16 +96,18 @@ fn per_call(dir: &Path) -> [f64; 2] {
         }
         let ms = t.elapsed().as_secs_f64() * 1e3 / f64::from(CALLS);
         line += &format!(" | Jacobian {mode:?} {ms:.2} ms");
-        out[slot] = ms;
     }
     println!("{line}");
-    out
 }
 
-/// Runs one experiment; `jacobian_ms` is the per-call Jacobian time of `mode` ([`per_call`]),
-/// from which the Jacobian's share of the solve is estimated: one Jacobian per accepted step
-/// (a history row whose best measures changed) and one per round.
-fn experiment(dir: &Path, boat: &Boat, from_flat: bool, mode: JacobianMode, jacobian_ms: f64) {
+/// Percentage of `part` in `whole`.
+fn pct(part: Duration, whole: Duration) -> f64 {
+    100.0 * part.as_secs_f64() / whole.as_secs_f64().max(f64::MIN_POSITIVE)
+}
+
+/// Runs one experiment and prints its stages, the shares of the solve (from the solver's own
+/// [`SolveTimings`]) and its answer: ε_reg, the largest length change, overlaps, RMS to truth.
+fn experiment(dir: &Path, boat: &Boat, from_flat: bool) {
     let t = Instant::now();
     let project = Project::load(dir.join("project.toml")).expect("project");
     let clouds = read_clouds(&project).expect("clouds");
@@ -114,34 +116,17 @@ fn experiment(dir: &Path, boat: &Boat, from_flat: bool, mode: JacobianMode, jaco
         .start(from_flat, &project.parameters)
         .expect("start");
     let setup = t.elapsed().as_secs_f64();
-    let t = Instant::now();
     let solution = solve(
         &assembly.pieces,
         &assembly.sets,
-        start,
-        &SolveSettings {
-            jacobian: mode,
-            ..assembly.solve_settings(&project.parameters)
-        },
+        start.clone(),
+        &assembly.solve_settings(&project.parameters),
         |_| ControlFlow::Continue(()),
     )
     .expect("solve");
-    let solve_secs = t.elapsed().as_secs_f64();
-    let accepted = solution
-        .history
-        .windows(2)
-        .filter(|w| {
-            (w[0].mean_distance, w[0].constraint_cost) != (w[1].mean_distance, w[1].constraint_cost)
-        })
-        .count();
-    let jacobians = accepted + solution.rounds;
-    let share = jacobians as f64 * jacobian_ms / (1e3 * solve_secs);
     let t = Instant::now();
     let members = assembly.deformed_members(&solution.params).expect("deform");
-    let out = dir.join(format!(
-        "{}-{mode:?}",
-        if from_flat { "exp2" } else { "exp1" }
-    ));
+    let out = dir.join(if from_flat { "exp2" } else { "exp1" });
     std::fs::create_dir_all(&out).expect("output dir");
     for (name, points) in &members {
         write_cloud(
@@ -151,26 +136,53 @@ fn experiment(dir: &Path, boat: &Boat, from_flat: bool, mode: JacobianMode, jaco
         .expect("write");
     }
     let writing = t.elapsed().as_secs_f64();
+    let largest_length_change = assembly
+        .pieces
+        .iter()
+        .zip(&solution.params)
+        .map(|(piece, p)| {
+            let length = DeformedModel::new(&piece.ruled, p).expect("final").length();
+            100.0 * (length / piece.constraints.rest_length() - 1.0).abs()
+        })
+        .fold(0.0, f64::max);
+    let rms_start = rms_to_truth(&assembly.deformed_members(&start).expect("start"), boat);
+    let timings = &solution.timings;
+    let calls = &timings.calls;
+    let solve_secs = timings.total.as_secs_f64();
+    let name = if from_flat { "Exp. 2" } else { "Exp. 1" };
     println!(
-        "{:<6} {:<8} setup {:6.2} s  solve {:6.2} s ({:5.1} ms/iteration)  writing {:5.2} s  \
-         total {:6.2} s | {:4} iterations, ~{} Jacobians (~{:.0} % of the solve), {:2} rounds, {} | eps_reg {:.5} -> {:.5} m | overlaps \
-         {} -> {} | RMS to truth {:.4} m{}",
-        if from_flat { "Exp. 2" } else { "Exp. 1" },
-        format!("{mode:?}"),
-        setup,
-        solve_secs,
-        1e3 * solve_secs / solution.iterations.max(1) as f64,
-        writing,
+        "{name}: setup {setup:.2} s  solve {solve_secs:.2} s  writing {writing:.2} s  total \
+         {:.2} s | {} iterations, {} rounds, {:.1} ms per iteration, {}",
         setup + solve_secs + writing,
         solution.iterations,
-        jacobians,
-        100.0 * share,
         solution.rounds,
+        1e3 * solve_secs / solution.iterations.max(1) as f64,
         solution.stop_reason,
+    );
+    println!(
+        "{name}: solve shares: overlap detection {:.0} % ({} detections, {:.0} ms each), \
+         Jacobian {:.0} % ({} calls, {:.1} ms each), residuals {:.0} % ({} calls, {:.1} ms each), \
+         LM step {:.0} %",
+        pct(timings.overlap, timings.total),
+        solution.rounds + 1,
+        1e3 * timings.overlap.as_secs_f64() / (solution.rounds + 1) as f64,
+        pct(calls.jacobian, timings.total),
+        calls.jacobian_calls,
+        1e3 * calls.jacobian.as_secs_f64() / calls.jacobian_calls.max(1) as f64,
+        pct(calls.residuals, timings.total),
+        calls.residual_calls,
+        1e3 * calls.residuals.as_secs_f64() / calls.residual_calls.max(1) as f64,
+        pct(timings.step(), timings.total),
+    );
+    println!(
+        "{name}: eps_reg {:.5} -> {:.5} m | largest length change {:.3} % | overlaps {} -> {} | \
+         RMS to truth {:.4} -> {:.4} m{}",
         solution.initial.mean_distance,
         solution.last.mean_distance,
+        largest_length_change,
         solution.overlaps_initial,
         solution.overlaps_final,
+        rms_start,
         rms_to_truth(&members, boat),
         if violations.is_empty() {
             String::new()
@@ -201,8 +213,7 @@ fn main() {
         t.elapsed().as_secs_f64(),
         rms_to_truth(&scanned, &boat)
     );
-    let [analytic, fd] = per_call(dir);
-    experiment(dir, &boat, false, JacobianMode::Analytic, analytic);
-    experiment(dir, &boat, false, JacobianMode::Fd, fd);
-    experiment(dir, &boat, true, JacobianMode::Analytic, analytic);
+    per_call(dir);
+    experiment(dir, &boat, false);
+    experiment(dir, &boat, true);
 }

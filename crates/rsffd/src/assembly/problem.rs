@@ -22,6 +22,7 @@
 //! by central differences ([`JacobianMode::Fd`]), never over the whole parameter vector.
 
 use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use ffdkit_geom::Vec3;
 use rayon::prelude::*;
@@ -130,6 +131,28 @@ pub struct Evaluation {
     pub constraint_cost: f64,
 }
 
+/// Wall-clock time an [`AssemblyProblem`] spent in its residual and Jacobian evaluations.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CallTimes {
+    /// Time in [`LeastSquaresProblem::residuals`].
+    pub residuals: Duration,
+    /// Residual evaluations.
+    pub residual_calls: usize,
+    /// Time in [`LeastSquaresProblem::jacobian`].
+    pub jacobian: Duration,
+    /// Jacobian evaluations.
+    pub jacobian_calls: usize,
+}
+
+impl std::ops::AddAssign for CallTimes {
+    fn add_assign(&mut self, other: CallTimes) {
+        self.residuals += other.residuals;
+        self.residual_calls += other.residual_calls;
+        self.jacobian += other.jacobian;
+        self.jacobian_calls += other.jacobian_calls;
+    }
+}
+
 /// Deformed correspondence points of one piece (per touching set side) and its constraint
 /// residuals.
 #[derive(Debug, Clone, Default)]
@@ -175,6 +198,7 @@ pub struct AssemblyProblem<'a> {
     num_residuals: usize,
     last: Vec<PieceEval>,
     stats: &'a Mutex<Evaluation>,
+    times: CallTimes,
 }
 
 impl<'a> AssemblyProblem<'a> {
@@ -241,6 +265,7 @@ impl<'a> AssemblyProblem<'a> {
             num_residuals: rows,
             last: vec![PieceEval::default(); pieces.len()],
             stats,
+            times: CallTimes::default(),
         }
     }
 
@@ -250,6 +275,11 @@ impl<'a> AssemblyProblem<'a> {
             jacobian: mode,
             ..self
         }
+    }
+
+    /// The time spent in residual and Jacobian evaluations so far.
+    pub fn call_times(&self) -> CallTimes {
+        self.times
     }
 
     /// The full parameter vector of `params` (one block per piece).
@@ -451,6 +481,23 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
     }
 
     fn residuals(&mut self, x: &[f64], r: &mut [f64]) {
+        let start = Instant::now();
+        self.evaluate(x, r);
+        self.times.residuals += start.elapsed();
+        self.times.residual_calls += 1;
+    }
+
+    fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian) {
+        let start = Instant::now();
+        self.differentiate(x, jac);
+        self.times.jacobian += start.elapsed();
+        self.times.jacobian_calls += 1;
+    }
+}
+
+impl AssemblyProblem<'_> {
+    /// The residuals at `x` ([`LeastSquaresProblem::residuals`], module documentation).
+    fn evaluate(&mut self, x: &[f64], r: &mut [f64]) {
         let evals: Option<Vec<PieceEval>> = (0..self.pieces.len())
             .into_par_iter()
             .map(|c| self.eval_piece(c, self.block(x, c)))
@@ -491,7 +538,8 @@ impl LeastSquaresProblem for AssemblyProblem<'_> {
         self.last = evals;
     }
 
-    fn jacobian(&mut self, x: &[f64], jac: &mut SparseJacobian) {
+    /// The Jacobian at `x` ([`LeastSquaresProblem::jacobian`]), piece by piece.
+    fn differentiate(&self, x: &[f64], jac: &mut SparseJacobian) {
         let columns: Vec<Vec<Column>> = (0..self.pieces.len())
             .into_par_iter()
             .map(|c| match self.jacobian {

@@ -22,12 +22,15 @@
 
 use std::ops::ControlFlow;
 use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use ffdkit_geom::Vec3;
 
 use super::component::Piece;
 use super::overlap::{OverlapScene, detect};
-use super::problem::{AlignmentScale, AssemblyProblem, Evaluation, JacobianMode, PairSet};
+use super::problem::{
+    AlignmentScale, AssemblyProblem, CallTimes, Evaluation, JacobianMode, PairSet,
+};
 use crate::RsffdError;
 use crate::constraints::ConstraintParams;
 use crate::deform::{DeformedModel, Params};
@@ -151,6 +154,27 @@ pub struct HistoryRow {
     pub overlaps: usize,
 }
 
+/// Where the time of a [`solve`] went (wall clock).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SolveTimings {
+    /// Overlap detection, every round: deforming the thinned clouds, their kd-trees and the
+    /// per-pair tests ([`super::overlap`]).
+    pub overlap: Duration,
+    /// Residual and Jacobian evaluations, over all rounds.
+    pub calls: CallTimes,
+    /// The whole solve. What neither the overlaps nor the calls took is the Levenberg–Marquardt
+    /// step itself (normal equations, Cholesky factorisations, the damping search).
+    pub total: Duration,
+}
+
+impl SolveTimings {
+    /// The Levenberg–Marquardt step's time: the total less overlaps, residuals and Jacobians.
+    pub fn step(&self) -> Duration {
+        self.total
+            .saturating_sub(self.overlap + self.calls.residuals + self.calls.jacobian)
+    }
+}
+
 /// The outcome of [`solve`]: the best state found and how it was reached.
 #[derive(Debug, Clone)]
 pub struct Solution {
@@ -172,6 +196,8 @@ pub struct Solution {
     pub overlaps_initial: usize,
     /// Flagged pairs at the end (detected on the final state).
     pub overlaps_final: usize,
+    /// Where the time went.
+    pub timings: SolveTimings,
 }
 
 /// What the progress callback sees after each trial step.
@@ -201,8 +227,10 @@ fn flags(
     sets: &[PairSet],
     params: &[Params],
     radius: Option<f64>,
+    time: &mut Duration,
 ) -> Result<Vec<Vec<bool>>, RsffdError> {
-    match radius {
+    let start = Instant::now();
+    let flags = match radius {
         None => Ok(sets.iter().map(|s| vec![false; s.len()]).collect()),
         Some(lambda) => {
             let scene = OverlapScene::new(pieces, params)?;
@@ -213,7 +241,9 @@ fn flags(
                 lambda,
             ))
         }
-    }
+    };
+    *time += start.elapsed();
+    flags
 }
 
 fn count(flags: &[Vec<bool>]) -> usize {
@@ -245,9 +275,17 @@ pub fn solve(
             "every component is fixed; leave at least one component or group free",
         ));
     }
+    let started = Instant::now();
+    let mut timings = SolveTimings::default();
     let stats = Mutex::new(Evaluation::default());
     let mut params = start;
-    let mut current = flags(pieces, sets, &params, settings.overlap_radius)?;
+    let mut current = flags(
+        pieces,
+        sets,
+        &params,
+        settings.overlap_radius,
+        &mut timings.overlap,
+    )?;
     let mut seen: Vec<Vec<Vec<bool>>> = Vec::new();
     let overlaps_initial = count(&current);
     let mut history = Vec::new();
@@ -322,8 +360,15 @@ pub fn solve(
         };
         rounds += 1;
         iterations += report.iterations;
+        timings.calls += problem.call_times();
         params = problem.split(&report.x);
-        let next = flags(pieces, sets, &params, settings.overlap_radius)?;
+        let next = flags(
+            pieces,
+            sets,
+            &params,
+            settings.overlap_radius,
+            &mut timings.overlap,
+        )?;
         // Flags seen before (the last round's, or an earlier one's: a cycle) end the rounds.
         let repeated = next == current || seen.contains(&next);
         let settled = (best.mean_distance - round_start).abs()
@@ -375,6 +420,10 @@ pub fn solve(
         rounds,
         stop_reason,
         overlaps_initial,
+        timings: SolveTimings {
+            total: started.elapsed(),
+            ..timings
+        },
     })
 }
 
