@@ -9,8 +9,8 @@
 //! clouds, ruled-surface fits, embeddings; solve: Levenberg–Marquardt rounds with overlap
 //! detection; writing: every deformed cloud as PLY), iterations, rounds and ms per LM
 //! iteration; the shares of the solve measured by the solver itself
-//! ([`SolveTimings`]: overlap detection, Jacobians, residuals, the LM step); and the answer:
-//! ε_reg, the largest length change, overlaps, RMS to the truth. Before them, one residual
+//! (`assembly::solve::SolveTimings`: overlap detection, Jacobians, residuals, the LM step);
+//! and the answer: ε_reg, the largest length change, overlaps, RMS to the truth. Before them, one residual
 //! evaluation and one Jacobian of each mode (analytic, finite differences) are timed at the
 //! scanned state (mean of `CALLS`). A plain timed run rather than divan: one run of each
 //! experiment is the measurement, and the solver's counts are part of it.
@@ -23,7 +23,6 @@ use std::time::{Duration, Instant};
 use ffdkit_geom::io::write_cloud;
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::problem::{AssemblyProblem, Evaluation, JacobianMode};
-use ffdkit_rsffd::assembly::solve::SolveTimings;
 use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve};
 use ffdkit_rsffd::deform::DeformedModel;
 use ffdkit_rsffd::lm::{LeastSquaresProblem, SparseJacobian};
@@ -106,7 +105,7 @@ fn pct(part: Duration, whole: Duration) -> f64 {
 }
 
 /// Runs one experiment and prints its stages, the shares of the solve (from the solver's own
-/// [`SolveTimings`]) and its answer: ε_reg, the largest length change, overlaps, RMS to truth.
+/// `SolveTimings`) and its answer: ε_reg, the largest length change, overlaps, RMS to truth.
 fn experiment(dir: &Path, boat: &Boat, from_flat: bool) {
     let t = Instant::now();
     let project = Project::load(dir.join("project.toml")).expect("project");

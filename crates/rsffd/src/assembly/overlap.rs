@@ -20,7 +20,7 @@
 //! Levenberg–Marquardt rounds, never inside a Jacobian (DESIGN.md).
 
 use ffdkit_geom::alpha_shape::alpha_shape_polygons;
-use ffdkit_geom::knn::{KdTree2, KdTree3};
+use ffdkit_geom::knn::KdTree3;
 use ffdkit_geom::plane::Plane;
 use ffdkit_geom::polygon::loops_winding_number;
 use ffdkit_geom::{Vec2, Vec3};
@@ -102,42 +102,12 @@ impl OverlapScene {
             return false;
         }
         let alpha = ALPHA_SPACINGS * (area / pb.len() as f64).sqrt();
-        let pa: Vec<Vec2> = na.iter().map(|p| plane.project(p)).collect();
-        inside_alpha_shape(&pa, &pb, alpha)
+        let Ok(loops) = alpha_shape_polygons(&pb, alpha) else {
+            return false;
+        };
+        na.iter()
+            .any(|p| loops_winding_number(&plane.project(p), &loops) != 0)
     }
-}
-
-/// Whether any of `inner` lies inside the alpha shape of `outer` (radius `alpha`,
-/// [`alpha_shape_polygons`]), triangulating only the part of `outer` that can decide it.
-///
-/// A point `y` inside a kept Delaunay triangle `T` (circumradius `R ≤ α`) lies in its circumdisk,
-/// so within `R ≤ α` of a vertex (the farthest point of a triangle from its nearest vertex is
-/// at most `R` away) and the whole disk lies within `2α` of `y`. Hence: no `inner` point within
-/// `α` of `outer` means no overlap; otherwise the triangles that can hold an `inner` point are
-/// exactly the kept Delaunay triangles of the `outer` points within `2α` of some `inner` point
-/// (their circumdisks are empty of the other points too). The answer is that of the alpha
-/// shape of all of `outer`; on the synthetic boat the triangulated set is about a third of it.
-fn inside_alpha_shape(inner: &[Vec2], outer: &[Vec2], alpha: f64) -> bool {
-    // A hair wider than proved: a larger subset only adds points that cannot matter.
-    let (near, reach) = (alpha * (1.0 + 1e-9), 2.0 * alpha * (1.0 + 1e-9));
-    if !inner.iter().chain(outer).all(|p| p.iter().all(|v| v.is_finite())) {
-        return false;
-    }
-    let tree = KdTree2::new(inner);
-    let gaps: Vec<f64> = outer.iter().map(|p| tree.nearest(p).1).collect();
-    if gaps.iter().all(|&g| g > near) {
-        return false;
-    }
-    let local: Vec<Vec2> = outer
-        .iter()
-        .zip(&gaps)
-        .filter(|&(_, &g)| g <= reach)
-        .map(|(p, _)| *p)
-        .collect();
-    let Ok(loops) = alpha_shape_polygons(&local, alpha) else {
-        return false;
-    };
-    inner.iter().any(|p| loops_winding_number(p, &loops) != 0)
 }
 
 /// The overlap flag of every pair of every set at the state of `scene`; `points[s][k]` is the
@@ -166,57 +136,6 @@ mod tests {
     /// A gently bent plank (0.4 m wide, 4 m long) shifted sideways by `dy`.
     fn piece(name: &str, dy: f64, seed: u64) -> Piece {
         side_plank(name, 4.0, 0.05, 3000.0, seed, dy, false)
-    }
-
-    /// The alpha shape of all of `outer`, the test the paper describes: the oracle of
-    /// [`inside_alpha_shape`].
-    fn inside_full_alpha_shape(inner: &[Vec2], outer: &[Vec2], alpha: f64) -> bool {
-        let loops = alpha_shape_polygons(outer, alpha).unwrap();
-        inner.iter().any(|p| loops_winding_number(p, &loops) != 0)
-    }
-
-    #[test]
-    fn the_local_alpha_shape_decides_as_the_whole_one() {
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let (mut inside, mut outside, mut pruned) = (0, 0, 0);
-        for case in 0..300 {
-            // `outer`: a jittered disc of radius 0.5 cut at y = 0 (a partner's edge, ragged);
-            // `inner`: a sparser disc cut at y = gap (the other side of the seam), the gap from
-            // a 3 cm overlap to a 3 cm opening.
-            let gap = rng.random_range(-0.03..0.03);
-            let spacing = rng.random_range(0.015..0.04);
-            let disc = |rng: &mut rand_chacha::ChaCha8Rng, n: usize, keep: &dyn Fn(f64) -> bool| {
-                let mut out = Vec::new();
-                while out.len() < n {
-                    let p = Vec2::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
-                    if p.norm() <= 0.5 && keep(p.y) {
-                        out.push(p);
-                    }
-                }
-                out
-            };
-            let n = (0.4 / (spacing * spacing)) as usize;
-            let outer = disc(&mut rng, n.clamp(20, 400), &|y| y <= 0.0);
-            let inner = disc(&mut rng, (n / 2).clamp(10, 400), &|y| y >= gap);
-            let alpha = ALPHA_SPACINGS * spacing * rng.random_range(0.5..1.5);
-            let expected = inside_full_alpha_shape(&inner, &outer, alpha);
-            assert_eq!(
-                inside_alpha_shape(&inner, &outer, alpha),
-                expected,
-                "case {case}: gap {gap}, alpha {alpha}"
-            );
-            let tree = KdTree2::new(&inner);
-            pruned += usize::from(outer.iter().any(|p| tree.nearest(p).1 > 2.0 * alpha));
-            if expected {
-                inside += 1;
-            } else {
-                outside += 1;
-            }
-        }
-        // Both answers occur and the pruning is exercised.
-        assert!(inside > 30 && outside > 30, "{inside} inside, {outside} outside");
-        assert!(pruned > 100, "{pruned} cases pruned");
     }
 
     #[test]
