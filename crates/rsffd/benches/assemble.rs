@@ -10,10 +10,10 @@
 //! detection; writing: every deformed cloud as PLY), iterations, rounds and ms per LM
 //! iteration; the shares of the solve measured by the solver itself
 //! (`assembly::solve::SolveTimings`: overlap detection, Jacobians, residuals, the LM step);
-//! and the answer: ε_reg, the largest length change, overlaps, RMS to the truth. Before them, one residual
-//! evaluation and one Jacobian of each mode (analytic, finite differences) are timed at the
-//! scanned state (mean of `CALLS`). A plain timed run rather than divan: one run of each
-//! experiment is the measurement, and the solver's counts are part of it.
+//! and the answer: ε_reg, the largest length change, overlaps, RMS to the truth. Before them,
+//! one residual evaluation and one Jacobian of each mode (analytic, finite differences) are
+//! timed at the scanned state (mean of `CALLS`). A plain timed run rather than divan: one run
+//! of each experiment is the measurement, and the solver's counts are part of it.
 //! `scripts/bench_assemble.sh` compares two `ffdkit` binaries on the whole process.
 
 use std::ops::ControlFlow;
