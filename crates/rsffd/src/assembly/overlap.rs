@@ -68,7 +68,7 @@ impl OverlapScene {
     /// Points of piece `c` within `radius` of `centre`, thinned to [`NEIGHBOURHOOD_POINTS`].
     fn neighbourhood(&self, c: usize, centre: &Vec3, radius: f64) -> Vec<Vec3> {
         let mut idx: Vec<usize> = self.trees[c]
-            .within(centre, radius)
+            .within_unsorted(centre, radius)
             .into_iter()
             .map(|(i, _)| i)
             .collect();
