@@ -334,6 +334,34 @@ mod tests {
     }
 
     #[test]
+    fn keeping_the_section_keeps_the_distance_to_the_directrix() {
+        // Bend the timber (control points 1 and 2 moved 0.15 m across): with Eq. 11's default
+        // anisotropy every point's distance to the directrix grows by (1 + r2 m) or (1 + r3 m);
+        // keeping the section, every distance stays what it was (oracle: ‖x̂ − d̂(β_c)‖ against
+        // ‖(t, u)‖, the rest distance).
+        let r = ruled(TwistWeights::Normalised);
+        let (_, e) = cloud(&r, 5);
+        let mut p = r.rest_params();
+        p.control_points[1].y += 0.15;
+        p.control_points[2].y += 0.15;
+        let grown = DeformedModel::new(&r, &p).unwrap();
+        let m = grown.length() / r.length() - 1.0;
+        assert!(m > 1e-3, "{m}");
+        let kept_surface = r.clone().keeping_section();
+        let kept = DeformedModel::new(&kept_surface, &p).unwrap();
+        assert_eq!(kept.length(), grown.length());
+        assert_eq!(kept.scale(), Vec3::new(1.0 + m, 1.0, 1.0));
+        for ep in e.points().iter().filter(|ep| ep.local.x == 0.0) {
+            let rest = ep.local.yz().norm();
+            let (d, _) = kept.frame_at(ep.beta);
+            assert_relative_eq!((kept.point(ep) - d).norm(), rest, epsilon = 1e-12);
+            let (d, _) = grown.frame_at(ep.beta);
+            let far = (grown.point(ep) - d).norm();
+            assert!(far >= (1.0 + 5.0 * m) * rest - 1e-12 && far <= (1.0 + 10.0 * m) * rest + 1e-12);
+        }
+    }
+
+    #[test]
     fn bad_parameters_are_typed_errors() {
         let r = ruled(TwistWeights::Normalised);
         let mut p = r.rest_params();

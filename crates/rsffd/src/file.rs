@@ -1,7 +1,10 @@
 //! The JSON form of a ruled surface (`ffdkit fit --out RULED.json`) and of deformation targets.
 //!
-//! A target (`ffdkit deform --target TARGET.json`) has the same shape as the ruled surface with
-//! new `control_points` and `twist` (radians); a copy of the ruled surface is the identity.
+//! A target (`ffdkit deform --target TARGET.json`, [`TargetFile`]) has the same shape as the ruled
+//! surface with new `control_points` and `twist` (radians); a copy of the ruled surface is the
+//! identity. Every field of a target but one of `control_points` and `twist` may be left out: the
+//! missing ones come from the rest surface (`{"twist": [0, 0.2, 0.2, 0]}` twists a rest timber);
+//! `degree` and `knots`, when given, must be the rest surface's.
 //!
 //! ```text
 //! { "degree": 3, "knots": [0,0,0,0,1,1,1,1], "control_points": [[x,y,z], …] (n×3),
@@ -52,6 +55,35 @@ pub struct RuledSurfaceFile {
     /// The skeleton points the directrix was fitted to.
     #[serde(default)]
     pub skeleton: Vec<[f64; 3]>,
+}
+
+/// A deformation target: new `control_points` and/or `twist` for a rest surface, the rest taken
+/// from it (module documentation). Other keys of a full RULED.json copy are ignored.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TargetFile {
+    /// Must equal the rest directrix degree when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub degree: Option<usize>,
+    /// Must equal the rest directrix knots when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub knots: Option<Vec<f64>>,
+    /// New control points `q_i`, `n × 3` (the rest ones when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_points: Option<Vec<[f64; 3]>>,
+    /// Twist angle per control point, radians (zeros when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twist: Option<Vec<f64>>,
+}
+
+impl From<RuledSurfaceFile> for TargetFile {
+    fn from(f: RuledSurfaceFile) -> TargetFile {
+        TargetFile {
+            degree: Some(f.degree),
+            knots: Some(f.knots),
+            control_points: Some(f.control_points),
+            twist: Some(f.twist),
+        }
+    }
 }
 
 fn default_anisotropy() -> [f64; 3] {
@@ -150,34 +182,60 @@ impl RuledSurface {
         }
     }
 
-    /// The deformation parameters of a target file for this surface, validated by
-    /// [`Params::validate`].
+    /// The deformation parameters of a full target file for this surface (see
+    /// [`RuledSurface::params_from_target`]).
     ///
     /// # Errors
-    /// [`RsffdError::InvalidParameter`] when the target's degree or knots differ from this surface's,
-    /// and every error of [`Params::validate`].
+    /// Those of [`RuledSurface::params_from_target`].
     pub fn params_from_file(&self, target: &RuledSurfaceFile) -> Result<Params, RsffdError> {
+        self.params_from_target(&TargetFile::from(target.clone()))
+    }
+
+    /// The deformation parameters of a target for this surface, its missing fields taken from the
+    /// rest, validated by [`Params::validate`].
+    ///
+    /// # Errors
+    /// [`RsffdError::InvalidParameter`] when the target has neither `control_points` nor `twist`,
+    /// or its degree or knots differ from this surface's, and every error of [`Params::validate`]
+    /// (a count that is not this surface's number of control points, non-finite values, twists
+    /// outside `[−π, π]`).
+    pub fn params_from_target(&self, target: &TargetFile) -> Result<Params, RsffdError> {
         let c = self.directrix();
-        if target.degree != c.degree() {
+        if target.control_points.is_none() && target.twist.is_none() {
+            return Err(RsffdError::invalid(
+                "target fields",
+                0.0,
+                "a target needs \"control_points\" (n × 3) and/or \"twist\" (n radians)",
+            ));
+        }
+        if let Some(degree) = target.degree
+            && degree != c.degree()
+        {
             return Err(RsffdError::invalid(
                 "target degree",
-                target.degree as f64,
+                degree as f64,
                 format!(
-                    "the ruled surface has degree {}; start the target from a copy of RULED.json",
+                    "the ruled surface has degree {}; leave it out or start the target from a copy of RULED.json",
                     c.degree()
                 ),
             ));
         }
-        if target.knots.as_slice() != c.knots().knots() {
+        if let Some(knots) = &target.knots
+            && knots.as_slice() != c.knots().knots()
+        {
             return Err(RsffdError::invalid(
                 "target knots",
-                target.knots.len() as f64,
-                "the target's knots must equal the ruled surface's; start from a copy of RULED.json",
+                knots.len() as f64,
+                "the target's knots must equal the ruled surface's; leave them out or start from a copy of RULED.json",
             ));
         }
+        let rest = self.rest_params();
         let params = Params {
-            control_points: finite_points("control_points", &target.control_points)?,
-            twist: target.twist.clone(),
+            control_points: match &target.control_points {
+                Some(points) => finite_points("control_points", points)?,
+                None => rest.control_points,
+            },
+            twist: target.twist.clone().unwrap_or(rest.twist),
         };
         params.validate(self)?;
         Ok(params)
@@ -260,5 +318,53 @@ mod tests {
         let mut t = good;
         t.twist[0] = 0.1;
         assert!(RuledSurface::try_from(t).is_err());
+    }
+
+    #[test]
+    fn a_minimal_target_takes_the_rest_from_the_surface() {
+        let r = ruled();
+        let full = RuledSurfaceFile::from(r.clone());
+        let twist: TargetFile = serde_json::from_str(r#"{"twist": [0, 0.2, -0.1, 0]}"#).unwrap();
+        let p = r.params_from_target(&twist).unwrap();
+        assert_eq!(p.control_points, r.rest_params().control_points);
+        assert_eq!(p.twist, vec![0.0, 0.2, -0.1, 0.0]);
+        // Only control points: the same parameters as the full file with those points.
+        let text = r#"{"control_points": [[0,0,0],[1,0.5,0],[2,0.3,0.1],[3,0,0]]}"#;
+        let moved: TargetFile = serde_json::from_str(text).unwrap();
+        let mut f = full.clone();
+        f.control_points[1] = [1.0, 0.5, 0.0];
+        assert_eq!(
+            r.params_from_target(&moved).unwrap(),
+            r.params_from_file(&f).unwrap()
+        );
+        // A full copy read as a target is the identity.
+        let copy: TargetFile = serde_json::from_str(&serde_json::to_string(&full).unwrap()).unwrap();
+        assert_eq!(r.params_from_target(&copy).unwrap(), r.rest_params());
+    }
+
+    #[test]
+    fn a_minimal_target_with_wrong_counts_or_nothing_is_refused() {
+        let r = ruled();
+        let short: TargetFile = serde_json::from_str(r#"{"twist": [0, 0.2]}"#).unwrap();
+        assert_eq!(
+            r.params_from_target(&short).unwrap_err().to_string(),
+            "twist: 2 values given, the ruled surface has 4 control points"
+        );
+        let empty: TargetFile = serde_json::from_str("{}").unwrap();
+        assert!(matches!(
+            r.params_from_target(&empty),
+            Err(RsffdError::InvalidParameter {
+                name: "target fields",
+                ..
+            })
+        ));
+        let wrong: TargetFile = serde_json::from_str(r#"{"degree": 2, "twist": [0, 0, 0, 0]}"#).unwrap();
+        assert!(matches!(
+            r.params_from_target(&wrong),
+            Err(RsffdError::InvalidParameter {
+                name: "target degree",
+                ..
+            })
+        ));
     }
 }

@@ -22,7 +22,8 @@
 //!   [`fit`] estimates it from a cloud; [`file`](mod@file) is its JSON form.
 //! - [`embed`]: a cloud's foot-point parameters and local coordinates (embed once).
 //! - [`deform`]: deformation by control points, twist and anisotropy ([`twist`], [`carry`]);
-//!   [`derivative`]: its exact derivatives with respect to the parameters.
+//!   [`derivative`]: its exact derivatives with respect to the parameters; [`edit`]: parameters
+//!   edited by moves, twists and a length factor.
 //! - [`flatten`]: straightening a timber's directrix (Exp. 2).
 
 pub mod assembly;
@@ -31,6 +32,7 @@ pub mod compare;
 pub mod constraints;
 pub mod deform;
 pub mod derivative;
+pub mod edit;
 pub mod embed;
 pub mod error;
 pub mod euler;

@@ -187,6 +187,24 @@ pub const WEIGHT: RealRange = at_least("weights", 0.0, f64::INFINITY);
 /// Roll damping of the generator carry (0 = plain Kabsch).
 pub const ROLL_DAMPING: RealRange = at_least("roll_damping", 0.0, 1e6);
 
+/// `deform --move I:dx,dy,dz`: each component of a control point's displacement (input units; a
+/// kilometre in metres, a metre in micrometres).
+pub const MOVE: RealRange = at_least("move", -1e6, 1e6);
+/// `deform --twist I:radians`: a twist increment, within one half turn [RS-FFD, Eq. 8].
+pub const TWIST: RealRange = at_least("twist", -std::f64::consts::PI, std::f64::consts::PI);
+/// `deform --scale-length F`: the directrix length factor (a tenth to ten times the rest length).
+pub const SCALE_LENGTH: RealRange = at_least("scale_length", 0.1, 10.0);
+
+/// The control point indices of a directrix with `n ≥ 1` control points, `[0, n − 1]`, named
+/// `key` in errors (`move index`, `twist index`).
+pub fn control_point_index(key: &'static str, n: usize) -> IntRange {
+    IntRange {
+        key,
+        min: 0,
+        max: n.saturating_sub(1),
+    }
+}
+
 /// `vdm --subdivide N`: edges at most 1/N of the bounding-box diagonal, so about `N²` times the
 /// surface's area over its squared diagonal triangles (a few million at most).
 pub const SUBDIVIDE: IntRange = int("subdivide", 1, 1000);

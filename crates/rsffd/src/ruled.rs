@@ -219,6 +219,22 @@ impl RuledSurface {
         self
     }
 
+    /// The same surface with the across-grain anisotropy switched off, `r2 = r3 = 0`, so that a
+    /// deformation keeps the cross-section [Eq. 11]:
+    ///
+    /// ```text
+    /// x̂ = d̂(β_c) + (1 + r1 m) s l̂1 + t l̂2 + u l̂3,    m = ξ/ξ̃ − 1
+    /// ```
+    ///
+    /// The frame `L̂` is orthonormal, so every section across the fibre keeps its size and shape
+    /// (it only moves and turns with the directrix); the along-grain stretch follows the
+    /// directrix's length (points past its ends, `s ≠ 0`, scale by `1 + r1 m`).
+    pub fn keeping_section(mut self) -> RuledSurface {
+        self.options.anisotropy[1] = 0.0;
+        self.options.anisotropy[2] = 0.0;
+        self
+    }
+
     /// The rest directrix `d(β)`.
     pub fn directrix(&self) -> &Curve3 {
         &self.directrix
