@@ -1,6 +1,9 @@
-//! `ffdkit deform CLOUD --ruled RULED.json --target TARGET.json --out OUT`: deforms a timber by new
-//! control points and twist angles (RS-FFD, Sect. 3.2). With `--component NAME`, `--target` is an
-//! assembly's `params.json` and both the rest surface and the target come from NAME's entry.
+//! `ffdkit deform CLOUD --ruled RULED.json [--target TARGET.json] [--move I:DX,DY,DZ]…
+//! [--twist I:RADIANS]… [--scale-length F] [--keep-section] --out OUT`: deforms a timber by new
+//! control points and twist angles (RS-FFD, Sect. 3.2). The target may hold only
+//! `control_points` and/or `twist`; the edits apply on top of it, or of the rest surface without
+//! one ([`ffdkit_rsffd::edit`]). With `--component NAME`, `--target` is an assembly's
+//! `params.json` and both the rest surface and the target come from NAME's entry.
 
 use std::path::{Path, PathBuf};
 
@@ -9,8 +12,10 @@ use ffdkit_geom::io;
 use ffdkit_geom::{PointCloud, PropertyValues, Vec3};
 use ffdkit_rsffd::assembly::report::PieceParams;
 use ffdkit_rsffd::deform::{DeformedModel, Params};
+use ffdkit_rsffd::edit::{Edits, Move, Twist};
 use ffdkit_rsffd::embed::embed;
-use ffdkit_rsffd::file::RuledSurfaceFile;
+use ffdkit_rsffd::file::{RuledSurfaceFile, TargetFile};
+use ffdkit_rsffd::ranges;
 use ffdkit_rsffd::ruled::RuledSurface;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -24,6 +29,12 @@ const CHUNK: usize = 65_536;
 
 /// Arguments of `ffdkit deform`.
 #[derive(clap::Args, Debug)]
+#[command(group(
+    clap::ArgGroup::new("deformation")
+        .required(true)
+        .multiple(true)
+        .args(["target", "moves", "twist", "scale_length"])
+))]
 pub struct Args {
     /// The timber's point cloud (PLY, OBJ, STL, E57, LAS/LAZ).
     pub cloud: PathBuf,
@@ -34,14 +45,31 @@ pub struct Args {
         conflicts_with = "component"
     )]
     pub ruled: Option<PathBuf>,
-    /// The target: RULED.json with new `control_points` and `twist` (radians), or with
-    /// `--component` the `params.json` of an `ffdkit assemble` run.
+    /// The target: a RULED.json copy with new `control_points` and `twist` (radians) — or only
+    /// one of them, the rest from RULED.json —, or with `--component` the `params.json` of an
+    /// `ffdkit assemble` run. Without it the edits apply to the rest surface.
     #[arg(long)]
-    pub target: PathBuf,
+    pub target: Option<PathBuf>,
     /// Take the rest surface and the target of this component (or of its group) from the
     /// `params.json` given as `--target`.
-    #[arg(long)]
+    #[arg(long, requires = "target")]
     pub component: Option<String>,
+    /// Move control point I (from 0) of the target's (or rest) directrix by (DX, DY, DZ), in the
+    /// cloud's units; repeatable, repeats add up.
+    #[arg(long = "move", value_name = "I:DX,DY,DZ", value_parser = |s: &str| s.parse::<Move>())]
+    pub moves: Vec<Move>,
+    /// Add RADIANS to the twist angle of control point I (the rest's twist is 0); repeatable.
+    #[arg(long, value_name = "I:RADIANS", value_parser = |s: &str| s.parse::<Twist>())]
+    pub twist: Vec<Twist>,
+    /// Stretch the directrix by F along its length: control points scaled by F about the first
+    /// one (the start stays, the length becomes exactly F times, the bend scales with it); applied
+    /// before the moves.
+    #[arg(long, value_name = "F", value_parser = |s: &str| ranges::SCALE_LENGTH.parse(s))]
+    pub scale_length: Option<f64>,
+    /// Keep the cross-section: no across-grain scaling (r2 = r3 = 0 in Eq. 11), the along-grain
+    /// stretch still follows the directrix.
+    #[arg(long)]
+    pub keep_section: bool,
     /// The deformed cloud to write (same points, order and properties; normals rotated).
     #[arg(long)]
     pub out: PathBuf,
@@ -135,24 +163,83 @@ pub fn deform_cloud(
     Ok(out)
 }
 
-/// Deforms `args.cloud` from `args.ruled` to `args.target` and writes `args.out`.
+/// The rest surface and the base parameters the edits apply to: `--component`'s entry, or
+/// `--ruled` with `--target` (or its rest parameters without a target).
+fn surface_and_base(args: &Args) -> anyhow::Result<(RuledSurface, Params)> {
+    let (ruled, target) = match (&args.ruled, &args.component, &args.target) {
+        (_, Some(name), Some(params)) => {
+            let (ruled, target) = piece_surfaces(params, name)?;
+            (ruled, Some(TargetFile::from(target)))
+        }
+        (Some(ruled), None, target) => (
+            read_json::<RuledSurface>(ruled)?,
+            target.as_deref().map(read_json::<TargetFile>).transpose()?,
+        ),
+        _ => anyhow::bail!("give --ruled RULED.json, or --component NAME with params.json"),
+    };
+    let base = match (&target, &args.target) {
+        (Some(t), Some(path)) => ruled
+            .params_from_target(t)
+            .with_context(|| format!("{}", path.display()))?,
+        _ => ruled.rest_params(),
+    };
+    Ok((ruled, base))
+}
+
+/// What the anisotropy of Eq. 11 does to the section across the grain, as one line: the
+/// factors `1 + r2 m` (along the generator, `t`) and `1 + r3 m` (`u`) in % and the area's.
+fn section_line(model: &DeformedModel, kept: bool) -> String {
+    let k = model.scale();
+    let r = model.ruled().options().anisotropy;
+    let how = if kept {
+        "kept by --keep-section".to_string()
+    } else {
+        format!(
+            "Eq. 11 with r2 = {}, r3 = {}; --keep-section keeps it",
+            r[1], r[2]
+        )
+    };
+    format!(
+        "ffdkit: cross-section: t (along the generator) {:+.2} %, u {:+.2} %, area {:+.2} % ({how})",
+        100.0 * (k.y - 1.0),
+        100.0 * (k.z - 1.0),
+        100.0 * (k.y * k.z - 1.0),
+    )
+}
+
+/// Deforms `args.cloud` from `args.ruled` by `args.target` and the edits, and writes `args.out`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut inputs: Vec<&Path> = vec![&args.cloud, &args.target];
+    let mut inputs: Vec<&Path> = vec![&args.cloud];
+    inputs.extend(args.target.as_deref());
     inputs.extend(args.ruled.as_deref());
     refuse_input_as_output(&args.out, &inputs, "--out")?;
-    let (ruled, target): (RuledSurface, RuledSurfaceFile) = match (&args.ruled, &args.component) {
-        (Some(ruled), _) => (read_json(ruled)?, read_json(&args.target)?),
-        (None, Some(name)) => piece_surfaces(&args.target, name)?,
-        (None, None) => {
-            anyhow::bail!("give --ruled RULED.json, or --component NAME with params.json")
-        }
+    let (ruled, base) = surface_and_base(&args)?;
+    let ruled = if args.keep_section {
+        ruled.keeping_section()
+    } else {
+        ruled
     };
-    let params = ruled
-        .params_from_file(&target)
-        .with_context(|| format!("{}", args.target.display()))?;
-    let length = DeformedModel::new(&ruled, &params)
-        .with_context(|| format!("{}", args.target.display()))?
-        .length();
+    let edits = Edits {
+        scale_length: args.scale_length,
+        moves: args.moves.clone(),
+        twists: args.twist.clone(),
+    };
+    let params = edits.apply(&base)?;
+    let source = match (&args.target, edits.is_empty()) {
+        (Some(t), true) => t.display().to_string(),
+        (Some(t), false) => format!("{} with the edits", t.display()),
+        (None, _) => "the edited rest surface".to_string(),
+    };
+    let model = DeformedModel::new(&ruled, &params).context(source.clone())?;
+    let k = model.scale();
+    if k.y <= 0.0 || k.z <= 0.0 {
+        anyhow::bail!(
+            "{source}: the directrix shrinks by {:.2} %, which turns the section inside out under Eq. 11 (1 + r m = {:.3}, {:.3}); give --keep-section or a smaller change",
+            100.0 * (1.0 - model.length() / ruled.length()),
+            k.y,
+            k.z
+        );
+    }
     let cloud = io::read_cloud(&args.cloud)?;
     let out = deform_cloud(&cloud, &ruled, &params)?;
     io::write_cloud(&args.out, &out)?;
@@ -160,8 +247,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "ffdkit: deformed {} points: directrix length {:.6} -> {:.6} ({:+.4} %)",
         cloud.len(),
         ruled.length(),
-        length,
-        100.0 * (length / ruled.length() - 1.0)
+        model.length(),
+        100.0 * (model.length() / ruled.length() - 1.0)
     );
+    eprintln!("{}", section_line(&model, args.keep_section));
     Ok(())
 }
