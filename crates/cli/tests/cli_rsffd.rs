@@ -333,3 +333,296 @@ fn flatten_keeps_the_length_unless_projecting() {
     assert!(proj.status.success(), "{}", stderr(&proj));
     assert!(stderr(&proj).contains("(-"), "{}", stderr(&proj));
 }
+
+/// `ffdkit deform CLOUD --ruled RULED --out OUT` followed by `extra`, run; expects success and
+/// returns the output and what was printed.
+fn deform_with(cloud: &Path, ruled: &Path, out: &Path, extra: &[&str]) -> (PointCloud, String) {
+    let mut args = vec!["deform", s(cloud), "--ruled", s(ruled), "--out", s(out)];
+    args.extend_from_slice(extra);
+    let o = ffdkit(&args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    (io::read_cloud(out).unwrap(), stderr(&o))
+}
+
+#[test]
+fn moves_and_twists_on_the_command_line_equal_a_hand_written_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cloud_path, cloud) = plank_cloud(dir.path());
+    let ruled = fit(dir.path(), &cloud_path);
+    let out = dir.path().join("out.ply");
+    // The independent path: a full target written by hand, control points moved and twisted.
+    let mut full = read_file(&ruled);
+    full.control_points[1][0] += 0.02;
+    full.control_points[1][1] += 0.15;
+    full.control_points[1][2] -= 0.05;
+    full.control_points[2][1] += 0.15;
+    full.twist[2] = 0.2;
+    let target = dir.path().join("target.json");
+    write_file(&target, &full);
+    let by_file = deform_ok(&cloud_path, &ruled, &target, &out);
+    let edits = [
+        "--move",
+        "1:0.02,0.15,-0.05",
+        "--move",
+        "2:0,0.15,0",
+        "--twist",
+        "2:0.2",
+    ];
+    let (by_flags, printed) = deform_with(&cloud_path, &ruled, &out, &edits);
+    // The same sums of the same floats on both paths: the same points, bit for bit.
+    assert_eq!(by_flags.positions, by_file.positions);
+    assert_ne!(by_flags.positions, cloud.positions);
+    assert!(
+        printed.contains("cross-section: t (along the generator) +"),
+        "{printed}"
+    );
+    // A minimal target holding only control points, the twist given as a flag on top of it.
+    let minimal = dir.path().join("minimal.json");
+    let points = serde_json::json!({ "control_points": full.control_points });
+    std::fs::write(&minimal, points.to_string()).unwrap();
+    let (on_top, _) = deform_with(
+        &cloud_path,
+        &ruled,
+        &out,
+        &["--target", s(&minimal), "--twist", "2:0.2"],
+    );
+    assert_eq!(on_top.positions, by_file.positions);
+    // A minimal target holding only the twist.
+    let twist_only = dir.path().join("twist.json");
+    std::fs::write(&twist_only, r#"{"twist": [0, 0, 0.2, 0]}"#).unwrap();
+    let (a, _) = deform_with(&cloud_path, &ruled, &out, &["--target", s(&twist_only)]);
+    let (b, _) = deform_with(&cloud_path, &ruled, &out, &["--twist", "2:0.2"]);
+    assert_eq!(a.positions, b.positions);
+}
+
+/// The mean distance of `points` to the directrix with `control_points` on `file`'s knots, by
+/// brute force over 4000 samples of it (independent of the embedding's foot-point projection);
+/// points nearest an end sample (past the directrix) are left out.
+fn mean_distance_to_directrix(
+    points: &[Vec3],
+    file: &RuledSurfaceFile,
+    control_points: &[[f64; 3]],
+) -> f64 {
+    let knots = ffdkit_spline::KnotVector::new(file.degree, file.knots.clone()).unwrap();
+    let ctrl = control_points.iter().map(|p| Vec3::from(*p)).collect();
+    let samples = ffdkit_spline::Curve3::new(knots, ctrl)
+        .unwrap()
+        .sample(4000);
+    let (mut sum, mut n) = (0.0, 0);
+    for x in points {
+        let (k, d) = samples
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (k, (x - c).norm()))
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        if k > 0 && k + 1 < samples.len() {
+            sum += d;
+            n += 1;
+        }
+    }
+    assert!(n > points.len() / 2, "{n} of {}", points.len());
+    sum / n as f64
+}
+
+/// The `+X.XX` before `label` in `printed` (e.g. `area` in `area +42.00 %`), as a number.
+fn printed_percent(printed: &str, label: &str) -> f64 {
+    let at = printed
+        .find(label)
+        .unwrap_or_else(|| panic!("{label} in {printed}"))
+        + label.len();
+    printed[at..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn keep_section_keeps_the_across_grain_size_of_a_bent_plank() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cloud_path, cloud) = plank_cloud(dir.path());
+    let ruled = fit(dir.path(), &cloud_path);
+    let file = read_file(&ruled);
+    let out = dir.path().join("out.ply");
+    // Bend the plank further: the inner control points 0.15 m more along its existing bend
+    // (from the chord's middle towards the directrix's middle).
+    let q = &file.control_points;
+    let curve = ffdkit_spline::Curve3::new(
+        ffdkit_spline::KnotVector::new(file.degree, file.knots.clone()).unwrap(),
+        q.iter().map(|p| Vec3::from(*p)).collect(),
+    )
+    .unwrap();
+    let chord_mid = (Vec3::from(q[0]) + Vec3::from(q[3])) / 2.0;
+    let bend = (curve.eval(0.5) - chord_mid).normalize() * 0.15;
+    let by = format!("{},{},{}", bend.x, bend.y, bend.z);
+    let moved: Vec<[f64; 3]> = q
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let k = if i == 1 || i == 2 { 1.0 } else { 0.0 };
+            [p[0] + k * bend.x, p[1] + k * bend.y, p[2] + k * bend.z]
+        })
+        .collect();
+    let moves = ["--move", &format!("1:{by}"), "--move", &format!("2:{by}")];
+    let rest_size = mean_distance_to_directrix(&cloud.positions, &file, q);
+
+    let (grown, printed) = deform_with(&cloud_path, &ruled, &out, &moves);
+    let change =
+        100.0 * (mean_distance_to_directrix(&grown.positions, &file, &moved) / rest_size - 1.0);
+    let (t, u) = (
+        printed_percent(&printed, "generator) "),
+        printed_percent(&printed, "u "),
+    );
+    let length = printed_percent(&printed, "(");
+    eprintln!("length {length} %, printed t {t} % u {u} %, measured {change:.3} %");
+    // Eq. 11: t and u scale by 1 + 5m and 1 + 10m; the mean distance (mostly along t, the width)
+    // grows between the two.
+    assert!(length > 0.1, "{printed}");
+    assert!(
+        (t - 5.0 * length).abs() < 0.02 && (u - 10.0 * length).abs() < 0.02,
+        "{printed}"
+    );
+    assert!(
+        change > 0.9 * t && change < 1.1 * u,
+        "measured {change} % for {printed}"
+    );
+
+    let mut kept_args = moves.to_vec();
+    kept_args.push("--keep-section");
+    let (kept, printed) = deform_with(&cloud_path, &ruled, &out, &kept_args);
+    let kept_change =
+        100.0 * (mean_distance_to_directrix(&kept.positions, &file, &moved) / rest_size - 1.0);
+    eprintln!("kept: measured {kept_change:.4} %");
+    assert!(
+        printed.contains("area +0.00 % (kept by --keep-section)"),
+        "{printed}"
+    );
+    assert!(
+        kept_change.abs() < 0.02 * change,
+        "{kept_change} % against {change} %"
+    );
+
+    // --scale-length 1.02: the length grows by 2 % exactly; kept, the section does not.
+    let (_, printed) = deform_with(&cloud_path, &ruled, &out, &["--scale-length", "1.02"]);
+    assert!(
+        printed.contains("(+2.0000 %)") && printed.contains("area +32.00 %"),
+        "{printed}"
+    );
+    let (stretched, printed) = deform_with(
+        &cloud_path,
+        &ruled,
+        &out,
+        &["--scale-length", "1.02", "--keep-section"],
+    );
+    assert!(printed.contains("(+2.0000 %)"), "{printed}");
+    let origin = Vec3::from(q[0]);
+    let scaled: Vec<[f64; 3]> = q
+        .iter()
+        .map(|p| (origin + (Vec3::from(*p) - origin) * 1.02).into())
+        .collect();
+    let stretched_change =
+        mean_distance_to_directrix(&stretched.positions, &file, &scaled) / rest_size - 1.0;
+    assert!(stretched_change.abs() < 1e-3, "{stretched_change}");
+}
+
+#[test]
+fn bad_edits_exit_2_naming_the_problem_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cloud_path, _) = plank_cloud(dir.path());
+    let ruled = fit(dir.path(), &cloud_path);
+    let out = dir.path().join("out.ply");
+    let target = dir.path().join("target.json");
+    let base = [
+        "deform",
+        s(&cloud_path),
+        "--ruled",
+        s(&ruled),
+        "--out",
+        s(&out),
+    ];
+    let run = |extra: &[&str], needle: &str| {
+        let mut args = base.to_vec();
+        args.extend_from_slice(extra);
+        fails(&args, needle, &out);
+    };
+    run(
+        &["--move", "4:0,0,0"],
+        "move index = 4 is out of range: expected an integer in [0, 3]",
+    );
+    run(&["--twist", "9:0.1"], "twist index = 9 is out of range");
+    for bad in [
+        "1:0,0",
+        "1:0,0,0,0",
+        "x:0,0,0",
+        "1:nan,0,0",
+        "1:0,inf,0",
+        "1:2e6,0,0",
+    ] {
+        run(
+            &["--move", bad],
+            &format!("move = {bad} is out of range: expected I:DX,DY,DZ"),
+        );
+    }
+    for bad in ["1:3.5", "1:nan", "1"] {
+        run(
+            &["--twist", bad],
+            "expected I:RADIANS with I a control point index and RADIANS a number in [-3.14",
+        );
+    }
+    run(
+        &["--twist", "1:2", "--twist", "1:2"],
+        "twist[1] = 4 rad is outside [-pi, pi]",
+    );
+    for bad in ["0", "nan", "20", "-1"] {
+        run(
+            &["--scale-length", bad],
+            "is out of range: expected a number in [0.1, 10]",
+        );
+    }
+    run(&["--scale-length", "0.8"], "turns the section inside out");
+    run(&[], "the following required arguments were not provided");
+    run(
+        &["--keep-section"],
+        "the following required arguments were not provided",
+    );
+    std::fs::write(&target, r#"{"control_points": [[0,0,0],[1,0,0],[2,0,0]]}"#).unwrap();
+    run(
+        &["--target", s(&target)],
+        "target.json: control_points: 3 values given, the ruled surface has 4 control points",
+    );
+    std::fs::write(&target, r#"{"twist": [0, 0, 0, 0], "degree": 2}"#).unwrap();
+    run(&["--target", s(&target)], "target.json: target degree = 2");
+    std::fs::write(&target, "{}").unwrap();
+    run(&["--target", s(&target)], "target.json: target fields");
+    // Outputs that are inputs are refused with edits too, and the inputs stay.
+    std::fs::write(&target, r#"{"twist": [0, 0.1, 0.1, 0]}"#).unwrap();
+    let inputs = [&cloud_path, &ruled, &target].map(|p| (p, std::fs::read(p).unwrap()));
+    for out in [&cloud_path, &ruled, &target] {
+        let o = ffdkit(&[
+            "deform",
+            s(&cloud_path),
+            "--ruled",
+            s(&ruled),
+            "--target",
+            s(&target),
+            "--move",
+            "1:0,0.1,0",
+            "--out",
+            s(out),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("refusing to overwrite"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    for (path, bytes) in &inputs {
+        assert!(
+            std::fs::read(path).unwrap() == *bytes,
+            "{} changed",
+            path.display()
+        );
+    }
+}

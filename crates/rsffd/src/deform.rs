@@ -357,7 +357,9 @@ mod tests {
             assert_relative_eq!((kept.point(ep) - d).norm(), rest, epsilon = 1e-12);
             let (d, _) = grown.frame_at(ep.beta);
             let far = (grown.point(ep) - d).norm();
-            assert!(far >= (1.0 + 5.0 * m) * rest - 1e-12 && far <= (1.0 + 10.0 * m) * rest + 1e-12);
+            assert!(
+                far >= (1.0 + 5.0 * m) * rest - 1e-12 && far <= (1.0 + 10.0 * m) * rest + 1e-12
+            );
         }
     }
 

@@ -216,7 +216,9 @@ mod tests {
         for bad in ["1", "1:", "1:3.2", "1:-4", "1:nan", "a:0.1"] {
             let e = bad.parse::<Twist>().unwrap_err().to_string();
             assert!(
-                e.starts_with(&format!("twist = {bad} is out of range: expected I:RADIANS")),
+                e.starts_with(&format!(
+                    "twist = {bad} is out of range: expected I:RADIANS"
+                )),
                 "{e}"
             );
         }
@@ -289,13 +291,21 @@ mod tests {
             twists: vec!["7:0.1".parse().unwrap()],
             ..Edits::default()
         };
-        assert!(e.apply(&base).unwrap_err().to_string().contains("twist index = 7 is out of range"));
+        assert!(
+            e.apply(&base)
+                .unwrap_err()
+                .to_string()
+                .contains("twist index = 7 is out of range")
+        );
         for f in [0.0, -1.0, 11.0, f64::NAN] {
             let e = Edits {
                 scale_length: Some(f),
                 ..Edits::default()
             };
-            assert!(matches!(e.apply(&base), Err(RsffdError::OutOfRange(_))), "{f}");
+            assert!(
+                matches!(e.apply(&base), Err(RsffdError::OutOfRange(_))),
+                "{f}"
+            );
         }
     }
 }

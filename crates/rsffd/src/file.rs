@@ -338,7 +338,8 @@ mod tests {
             r.params_from_file(&f).unwrap()
         );
         // A full copy read as a target is the identity.
-        let copy: TargetFile = serde_json::from_str(&serde_json::to_string(&full).unwrap()).unwrap();
+        let copy: TargetFile =
+            serde_json::from_str(&serde_json::to_string(&full).unwrap()).unwrap();
         assert_eq!(r.params_from_target(&copy).unwrap(), r.rest_params());
     }
 
@@ -358,7 +359,8 @@ mod tests {
                 ..
             })
         ));
-        let wrong: TargetFile = serde_json::from_str(r#"{"degree": 2, "twist": [0, 0, 0, 0]}"#).unwrap();
+        let wrong: TargetFile =
+            serde_json::from_str(r#"{"degree": 2, "twist": [0, 0, 0, 0]}"#).unwrap();
         assert!(matches!(
             r.params_from_target(&wrong),
             Err(RsffdError::InvalidParameter {
