@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use ffdkit_geom::io;
+use ffdkit_geom::io::{self, Encoding, Geometry};
 use ffdkit_geom::{PointCloud, PropertyValues, Vec3};
 use ffdkit_rsffd::assembly::report::PieceParams;
 use ffdkit_rsffd::deform::{DeformedModel, Params};
@@ -19,6 +19,7 @@ use ffdkit_rsffd::ranges;
 use ffdkit_rsffd::ruled::RuledSurface;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::convert::{warn_read, write_warning_losses};
 use crate::paths::refuse_input_as_output;
 
 /// Clouds above this many points show a progress bar on stderr.
@@ -70,7 +71,8 @@ pub struct Args {
     /// stretch still follows the directrix.
     #[arg(long)]
     pub keep_section: bool,
-    /// The deformed cloud to write (same points, order and properties; normals rotated).
+    /// The deformed cloud to write (same points, order, properties, triangles and header such as
+    /// a LAS file's CRS; normals rotated; one `warning:` line lists what its format cannot keep).
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -240,12 +242,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             k.z
         );
     }
-    let cloud = io::read_cloud(&args.cloud)?;
-    let out = deform_cloud(&cloud, &ruled, &params)?;
-    io::write_cloud(&args.out, &out)?;
+    let geometry = io::read(&args.cloud)?;
+    geometry.cloud.validate(&args.cloud.display().to_string())?;
+    warn_read(&args.cloud, &geometry);
+    let n = geometry.cloud.len();
+    // The deformed cloud keeps the input's triangles and header (e.g. a LAS file's CRS).
+    let deformed = Geometry {
+        cloud: deform_cloud(&geometry.cloud, &ruled, &params)?,
+        ..geometry
+    };
+    write_warning_losses(&args.out, deformed, Encoding::Binary)?;
     eprintln!(
-        "ffdkit: deformed {} points: directrix length {:.6} -> {:.6} ({:+.4} %)",
-        cloud.len(),
+        "ffdkit: deformed {n} points: directrix length {:.6} -> {:.6} ({:+.4} %)",
         ruled.length(),
         model.length(),
         100.0 * (model.length() / ruled.length() - 1.0)

@@ -20,10 +20,8 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let format = Format::from_path(&args.file)?;
     let geometry = io::read(&args.file)?;
+    super::convert::warn_read(&args.file, &geometry);
     let cloud = &geometry.cloud;
-    if let Some(w) = io::coarse_f32_positions(cloud) {
-        eprintln!("warning: {}: {w}", args.file.display());
-    }
     let (lo, hi) = cloud
         .bounds()
         .ok_or_else(|| anyhow::anyhow!("{}: no points", args.file.display()))?;

@@ -8,7 +8,9 @@
 //! `intensityLimits`, else the range of the intensity's type; the union over the scans) go to
 //! [`Metadata::e57_intensity_limits`](super::Metadata::e57_intensity_limits); `red`, `green`,
 //! `blue` (`u8`, from colour normalised by the colour limits) are kept when every scan has
-//! them. A point whose intensity or colour is marked invalid gets 0.
+//! them; when a scan's colour limits are not `[0, 255]` (16-bit or float colour) that scaling is
+//! reported in [`Metadata::read_warnings`](super::Metadata::read_warnings). A point whose
+//! intensity or colour is marked invalid gets 0.
 //!
 //! Writing: one scan holding the cloud, positions as `f64`, `intensity` in its own type
 //! (integers with their type's range; floats with the kept limits, else the data's range, as
@@ -43,7 +45,17 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     let mut intensity = Vec::new();
     let mut rgb: [Vec<u8>; 3] = Default::default();
     let mut limits: Option<[f64; 2]> = None;
+    // The union of the colour limits that are not 8-bit's [0, 255]: colour scaled to u8.
+    let mut colour_scaled: Option<[f64; 2]> = None;
     for scan in &scans {
+        if has_color {
+            for [lo, hi] in colour_limits(scan).into_iter().flatten() {
+                if [lo, hi] != [0.0, 255.0] {
+                    colour_scaled =
+                        Some(colour_scaled.map_or([lo, hi], |[a, b]| [a.min(lo), b.max(hi)]));
+                }
+            }
+        }
         if let Some([lo, hi]) = intensity_limits(scan) {
             limits = Some(limits.map_or([lo, hi], |[a, b]| [a.min(lo), b.max(hi)]));
         }
@@ -78,16 +90,58 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     }
     let mut geometry = super::scan(path, positions, properties)?;
     geometry.metadata.e57_intensity_limits = limits.filter(|_| has_intensity);
+    if let Some([lo, hi]) = colour_scaled {
+        geometry.metadata.read_warnings.push(format!(
+            "E57 colour is stored in [{lo}, {hi}] (its colour limits), not [0, 255]: red, green, \
+             blue are scaled to 8 bits; keep the E57 file where the exact colour values matter"
+        ));
+    }
     Ok(geometry)
 }
 
 /// A scan's intensity limits: its `intensityLimits`, else the range of its intensity's type.
 fn intensity_limits(scan: &::e57::PointCloud) -> Option<[f64; 2]> {
-    let dt = &scan
-        .prototype
-        .iter()
-        .find(|r| r.name == RecordName::Intensity)?
-        .data_type;
+    let kept = scan.intensity_limits.as_ref();
+    record_limits(
+        scan,
+        RecordName::Intensity,
+        kept.and_then(|l| l.intensity_min.as_ref()),
+        kept.and_then(|l| l.intensity_max.as_ref()),
+    )
+}
+
+/// A scan's red, green and blue limits: its `colorLimits`, else the range of each channel's type.
+fn colour_limits(scan: &::e57::PointCloud) -> [Option<[f64; 2]>; 3] {
+    let kept = scan.color_limits.as_ref();
+    [
+        (
+            RecordName::ColorRed,
+            kept.and_then(|l| l.red_min.as_ref()),
+            kept.and_then(|l| l.red_max.as_ref()),
+        ),
+        (
+            RecordName::ColorGreen,
+            kept.and_then(|l| l.green_min.as_ref()),
+            kept.and_then(|l| l.green_max.as_ref()),
+        ),
+        (
+            RecordName::ColorBlue,
+            kept.and_then(|l| l.blue_min.as_ref()),
+            kept.and_then(|l| l.blue_max.as_ref()),
+        ),
+    ]
+    .map(|(name, lo, hi)| record_limits(scan, name, lo, hi))
+}
+
+/// The limits `[min, max]` of record `name` in `scan`: the stored `min`/`max` values, else the
+/// range of the record's type; `None` without the record or an unbounded float type.
+fn record_limits(
+    scan: &::e57::PointCloud,
+    name: RecordName,
+    min: Option<&RecordValue>,
+    max: Option<&RecordValue>,
+) -> Option<[f64; 2]> {
+    let dt = &scan.prototype.iter().find(|r| r.name == name)?.data_type;
     let of_type = match *dt {
         RecordDataType::Single { min, max } => (min.map(f64::from), max.map(f64::from)),
         RecordDataType::Double { min, max } => (min, max),
@@ -103,9 +157,8 @@ fn intensity_limits(scan: &::e57::PointCloud) -> Option<[f64; 2]> {
         RecordDataType::Integer { min, max } => (Some(min as f64), Some(max as f64)),
     };
     let limit = |v: Option<&RecordValue>| v.and_then(|v| v.to_f64(dt).ok());
-    let kept = scan.intensity_limits.as_ref();
-    let lo = limit(kept.and_then(|l| l.intensity_min.as_ref())).or(of_type.0)?;
-    let hi = limit(kept.and_then(|l| l.intensity_max.as_ref())).or(of_type.1)?;
+    let lo = limit(min).or(of_type.0)?;
+    let hi = limit(max).or(of_type.1)?;
     Some([lo, hi])
 }
 

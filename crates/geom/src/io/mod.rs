@@ -57,6 +57,9 @@ pub struct Metadata {
     /// The intensity limits `[min, max]` of an E57 file's scans (the union over the scans), the
     /// range its raw `intensity` values are measured in ([`e57`]).
     pub e57_intensity_limits: Option<[f64; 2]>,
+    /// What reading changed on the way in, one phrase each (for one `warning:` line naming the
+    /// file): empty when every value was kept as stored.
+    pub read_warnings: Vec<String>,
 }
 
 impl Geometry {
