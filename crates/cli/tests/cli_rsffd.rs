@@ -626,3 +626,23 @@ fn bad_edits_exit_2_naming_the_problem_and_write_nothing() {
         );
     }
 }
+
+#[test]
+fn deform_warns_once_about_what_the_output_cannot_keep() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cloud_path, cloud) = plank_cloud(dir.path());
+    let ruled = fit(dir.path(), &cloud_path);
+    let obj = dir.path().join("out.obj");
+    let (back, printed) = deform_with(&cloud_path, &ruled, &obj, &["--twist", "1:0.1"]);
+    assert_eq!(back.len(), cloud.len());
+    let warnings: Vec<&str> = printed.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert_eq!(warnings.len(), 1, "{printed}");
+    assert!(
+        warnings[0].contains("OBJ cannot store") && warnings[0].contains("'red'"),
+        "{printed}"
+    );
+    // PLY keeps everything: silence.
+    let ply = dir.path().join("out.ply");
+    let (_, printed) = deform_with(&cloud_path, &ruled, &ply, &["--twist", "1:0.1"]);
+    assert!(!printed.contains("warning:"), "{printed}");
+}
