@@ -635,7 +635,10 @@ fn deform_warns_once_about_what_the_output_cannot_keep() {
     let obj = dir.path().join("out.obj");
     let (back, printed) = deform_with(&cloud_path, &ruled, &obj, &["--twist", "1:0.1"]);
     assert_eq!(back.len(), cloud.len());
-    let warnings: Vec<&str> = printed.lines().filter(|l| l.starts_with("warning:")).collect();
+    let warnings: Vec<&str> = printed
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
     assert_eq!(warnings.len(), 1, "{printed}");
     assert!(
         warnings[0].contains("OBJ cannot store") && warnings[0].contains("'red'"),

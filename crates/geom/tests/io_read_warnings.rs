@@ -1,6 +1,7 @@
-//! Readers that rescale data say so in `Metadata::read_warnings`: E57 colour stored in 16 bits
-//! (written here by the `e57` crate's own writer) is scaled to 8 bits with a warning; 8-bit
-//! colour is read as stored, silently.
+//! Readers that rescale or skip data say so in `Metadata::read_warnings`: E57 colour stored in
+//! 16 bits (written here by the `e57` crate's own writer) is scaled to 8 bits with a warning,
+//! 8-bit colour is read as stored, silently; skipped OBJ normals, texture coordinates and vertex
+//! colours and OFF face colours are counted.
 
 mod io_support;
 
@@ -63,4 +64,46 @@ fn sixteen_bit_e57_colour_is_scaled_with_a_warning() {
     let plain = dir.path().join("colour8.e57");
     write_e57(&plain);
     assert!(io::read(&plain).unwrap().metadata.read_warnings.is_empty());
+}
+
+#[test]
+fn obj_normals_texture_and_vertex_colours_skipped_are_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("n.obj");
+    std::fs::write(
+        &path,
+        "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nvn 0 0 1\nvt 0 0\nvt 1 0\nf 1/1/1 2/2/1 3/1/1\n",
+    )
+    .unwrap();
+    let g = io::read(&path).unwrap();
+    assert_eq!(g.triangles, vec![[0, 1, 2]]);
+    assert_eq!(
+        g.metadata.read_warnings,
+        vec![
+            "OBJ 1 normals (vn), 2 texture coordinates (vt), 3 vertex colours (v x y z r g b) are \
+             not read (positions and faces only); convert the file to PLY with a tool that keeps \
+             them"
+                .to_string()
+        ]
+    );
+    // Positions and faces only (a homogeneous `w` is not a colour): silence.
+    std::fs::write(&path, "v 0 0 0\nv 1 0 0 1\nv 0 1 0\nf 1 2 3\n").unwrap();
+    assert!(io::read(&path).unwrap().metadata.read_warnings.is_empty());
+}
+
+#[test]
+fn off_face_colours_skipped_are_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("f.off");
+    std::fs::write(
+        &path,
+        "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2 255 0 0\n3 0 1 3\n",
+    )
+    .unwrap();
+    let g = io::read(&path).unwrap();
+    assert_eq!(g.triangles.len(), 2);
+    assert_eq!(g.metadata.read_warnings.len(), 1);
+    assert!(g.metadata.read_warnings[0].contains("OFF face colours (1 faces)"));
+    std::fs::write(&path, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").unwrap();
+    assert!(io::read(&path).unwrap().metadata.read_warnings.is_empty());
 }

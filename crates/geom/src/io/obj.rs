@@ -4,7 +4,9 @@
 //! them in order of first use, and reports errors without line numbers; an OBJ point cloud (only
 //! `v` lines) would come back empty. Here every vertex is kept in file order, face corners may be
 //! `v`, `v/vt`, `v//vn` or `v/vt/vn` with 1-based or negative (relative) indices, and everything
-//! else (texture coordinates, normals, groups, materials, lines) is skipped. Coordinates are read
+//! else (texture coordinates, normals, groups, materials, lines) is skipped; skipped normals,
+//! texture coordinates and vertex colours (`v x y z r g b`) are reported in
+//! [`Metadata::read_warnings`](super::Metadata::read_warnings). Coordinates are read
 //! and written as `f64` in Rust's shortest round-trip form, so a round trip is exact.
 
 use std::io::Write;
@@ -27,6 +29,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
     let mut positions: Vec<Vec3> = Vec::new();
     let mut triangles = Vec::new();
     let mut corners: Vec<u32> = Vec::new();
+    // Lines holding data that is not read: `vn`, `vt`, and `v` with colour after x, y, z.
+    let (mut normals, mut texture, mut coloured) = (0usize, 0usize, 0usize);
     for (i, line) in text.lines().enumerate() {
         let err = |message: String| GeomError::parse(path, format!("line {}: {message}", i + 1));
         let mut words = line.split_ascii_whitespace();
@@ -42,7 +46,11 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
                         .map_err(|_| err(format!("'{w}' is not a number")))?;
                 }
                 positions.push(Vec3::new(c[0], c[1], c[2]));
+                // `v x y z w` is homogeneous (w read as 1); three more numbers are a colour.
+                coloured += usize::from(words.count() >= 3);
             }
+            Some("vn") => normals += 1,
+            Some("vt") => texture += 1,
             Some("f") => {
                 corners.clear();
                 for w in words {
@@ -72,12 +80,28 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
             _ => {}
         }
     }
-    let geometry = Geometry {
+    let mut geometry = Geometry {
         cloud: PointCloud::from_positions(positions),
         triangles,
         metadata: Default::default(),
     };
     geometry.validate(&path.display().to_string())?;
+    let skipped: Vec<String> = [
+        (normals, "normals (vn)"),
+        (texture, "texture coordinates (vt)"),
+        (coloured, "vertex colours (v x y z r g b)"),
+    ]
+    .iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(n, what)| format!("{n} {what}"))
+    .collect();
+    if !skipped.is_empty() {
+        geometry.metadata.read_warnings.push(format!(
+            "OBJ {} are not read (positions and faces only); convert the file to PLY with a tool \
+             that keeps them",
+            skipped.join(", ")
+        ));
+    }
     Ok(geometry)
 }
 

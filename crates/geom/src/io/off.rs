@@ -1,6 +1,7 @@
 //! Object File Format (`.off`, Geomview): `OFF` (or `COFF` with per-vertex colour), a line of
 //! counts `vertices faces edges`, the vertices `x y z` (`COFF`: then `r g b a`), the faces
-//! `n i₁ … iₙ` (0-based; any trailing face colour skipped), polygons fanned into triangles.
+//! `n i₁ … iₙ` (0-based; any trailing face colour skipped, and reported in
+//! [`Metadata::read_warnings`](super::Metadata::read_warnings)), polygons fanned into triangles.
 //! `#` starts a comment. Written by hand: it is twenty lines of text, no crate needed.
 //!
 //! `COFF` colours read as `red`, `green`, `blue`, `alpha`: `u8` when every value is an integer
@@ -78,6 +79,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
         }
     }
     let mut triangles = Vec::new();
+    let mut face_colours = 0usize;
     for f in 0..nf {
         let what = format!("face {f}");
         let (line, count) = words
@@ -110,8 +112,12 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
             triangles.push([first, previous, next]);
             previous = next;
         }
-        // A face colour may follow on the face's line: skipped.
-        while words.next_if(|&(l, _)| l == line).is_some() {}
+        // A face colour may follow on the face's line: skipped (and counted).
+        let mut rest = false;
+        while words.next_if(|&(l, _)| l == line).is_some() {
+            rest = true;
+        }
+        face_colours += usize::from(rest);
     }
     let mut cloud = PointCloud::from_positions(positions);
     if colour {
@@ -130,12 +136,18 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
             });
         }
     }
-    let geometry = Geometry {
+    let mut geometry = Geometry {
         cloud,
         triangles,
         metadata: Default::default(),
     };
     geometry.validate(&path.display().to_string())?;
+    if face_colours > 0 {
+        geometry.metadata.read_warnings.push(format!(
+            "OFF face colours ({face_colours} faces) are not read (vertex colours only, COFF); \
+             convert the file with a tool that moves them to the vertices if they matter"
+        ));
+    }
     Ok(geometry)
 }
 
