@@ -595,6 +595,11 @@ fn bad_edits_exit_2_naming_the_problem_and_write_nothing() {
     run(&["--target", s(&target)], "target.json: target degree = 2");
     std::fs::write(&target, "{}").unwrap();
     run(&["--target", s(&target)], "target.json: target fields");
+    std::fs::write(&target, r#"{"twist": [0, 0, 0, 0], "controlpoints": []}"#).unwrap();
+    run(
+        &["--target", s(&target)],
+        "target.json: target key = \"controlpoints\" is out of range",
+    );
     // Outputs that are inputs are refused with edits too, and the inputs stay.
     std::fs::write(&target, r#"{"twist": [0, 0.1, 0.1, 0]}"#).unwrap();
     let inputs = [&cloud_path, &ruled, &target].map(|p| (p, std::fs::read(p).unwrap()));

@@ -57,8 +57,27 @@ pub struct RuledSurfaceFile {
     pub skeleton: Vec<[f64; 3]>,
 }
 
+/// The keys of a RULED.json file (`quality` is what `ffdkit fit` adds): a target may hold them,
+/// and only them.
+pub const RULED_KEYS: [&str; 13] = [
+    "degree",
+    "knots",
+    "control_points",
+    "twist",
+    "generator",
+    "discrete_points",
+    "length",
+    "anisotropy",
+    "twist_weights",
+    "roll_damping",
+    "skeleton_method",
+    "skeleton",
+    "quality",
+];
+
 /// A deformation target: new `control_points` and/or `twist` for a rest surface, the rest taken
-/// from it (module documentation). Other keys of a full RULED.json copy are ignored.
+/// from it (module documentation). The other keys of a full RULED.json copy are ignored; any key
+/// outside [`RULED_KEYS`] (a typo such as `control_point`) is refused.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct TargetFile {
     /// Must equal the rest directrix degree when given.
@@ -73,6 +92,9 @@ pub struct TargetFile {
     /// Twist angle per control point, radians (zeros when absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub twist: Option<Vec<f64>>,
+    /// Every other key, checked against [`RULED_KEYS`] and otherwise unused.
+    #[serde(flatten, skip_serializing)]
+    pub other: std::collections::BTreeMap<String, serde_json::Value>,
 }
 
 impl From<RuledSurfaceFile> for TargetFile {
@@ -82,6 +104,7 @@ impl From<RuledSurfaceFile> for TargetFile {
             knots: Some(f.knots),
             control_points: Some(f.control_points),
             twist: Some(f.twist),
+            other: Default::default(),
         }
     }
 }
@@ -195,12 +218,26 @@ impl RuledSurface {
     /// rest, validated by [`Params::validate`].
     ///
     /// # Errors
+    /// [`RsffdError::OutOfRange`] for a key that is not one of [`RULED_KEYS`];
     /// [`RsffdError::InvalidParameter`] when the target has neither `control_points` nor `twist`,
     /// or its degree or knots differ from this surface's, and every error of [`Params::validate`]
     /// (a count that is not this surface's number of control points, non-finite values, twists
     /// outside `[−π, π]`).
     pub fn params_from_target(&self, target: &TargetFile) -> Result<Params, RsffdError> {
         let c = self.directrix();
+        if let Some(key) = target
+            .other
+            .keys()
+            .find(|k| !RULED_KEYS.contains(&k.as_str()))
+        {
+            return Err(RsffdError::OutOfRange(crate::ranges::OutOfRange {
+                key: "target key",
+                value: format!("\"{key}\""),
+                expected:
+                    "\"control_points\" and/or \"twist\" (the other keys of RULED.json are ignored)"
+                        .into(),
+            }));
+        }
         if target.control_points.is_none() && target.twist.is_none() {
             return Err(RsffdError::invalid(
                 "target fields",
@@ -350,6 +387,14 @@ mod tests {
         assert_eq!(
             r.params_from_target(&short).unwrap_err().to_string(),
             "twist: 2 values given, the ruled surface has 4 control points"
+        );
+        let typo: TargetFile =
+            serde_json::from_str(r#"{"twist": [0, 0, 0, 0], "control_point": []}"#).unwrap();
+        assert!(
+            r.params_from_target(&typo)
+                .unwrap_err()
+                .to_string()
+                .contains("target key = \"control_point\" is out of range"),
         );
         let empty: TargetFile = serde_json::from_str("{}").unwrap();
         assert!(matches!(
