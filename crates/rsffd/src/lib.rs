@@ -15,7 +15,8 @@
 //!    length; [`file`](mod@file): its JSON form).
 //! 3. [`embed`]: a cloud's foot-point parameters and local coordinates, once [Eq. 7].
 //! 4. [`deform`]: deformation by control points, twist and anisotropy [Eq. 8–11] ([`twist`],
-//!    [`carry`]); [`derivative`]: its exact derivatives with respect to the parameters.
+//!    [`carry`]); [`derivative`]: its exact derivatives with respect to the parameters;
+//!    [`edit`]: parameters edited by moves, twists and a length factor.
 //! 5. [`constraints`]: the physical constraint terms (total and uniform elasticity, bending,
 //!    Eq. 14–21) as least-squares residuals with their exact Jacobian; [`euler`]: the Euler
 //!    angles of Eq. 16.
@@ -72,6 +73,7 @@ pub mod compare;
 pub mod constraints;
 pub mod deform;
 pub mod derivative;
+pub mod edit;
 pub mod embed;
 pub mod error;
 pub mod euler;
