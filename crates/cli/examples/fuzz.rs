@@ -31,7 +31,7 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let bytes = std::fs::read(fuzz_readers::geom_dir().join(seed.file)).expect("the seed file");
-    let dir = tempfile::tempdir().expect("a temporary folder");
+    let dir = fuzz::scratch_dir();
     fuzz_readers::prepare(dir.path());
     let original = dir.path().join(format!("seed.{}", seed.ext()));
     std::fs::write(&original, &bytes).expect("a writable temporary folder");

@@ -18,7 +18,7 @@ const REGRESSIONS: &[(&str, u64)] = &[("toml", 2920), ("toml", 4601)];
 fn corpus(format: &str) {
     let seed = fuzz_readers::seed(format).unwrap();
     let bytes = std::fs::read(fuzz_readers::geom_dir().join(seed.file)).unwrap();
-    let dir = tempfile::tempdir().unwrap();
+    let dir = fuzz::scratch_dir();
     fuzz_readers::prepare(dir.path());
     let original = dir.path().join(format!("seed.{}", seed.ext()));
     std::fs::write(&original, &bytes).unwrap();

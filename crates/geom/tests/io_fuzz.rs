@@ -16,7 +16,7 @@ const CASES: u64 = 1000;
 
 #[test]
 fn mutants_of_every_format_are_read_or_rejected_cleanly_in_bounded_memory() {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = fuzz::scratch_dir();
     let mut failures = Vec::new();
     for seed in GEOMETRY_SEEDS {
         let bytes = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join(seed.file)).unwrap();
