@@ -17,7 +17,8 @@ pub(crate) enum Output<'a> {
 }
 
 impl Output<'_> {
-    fn path(&self) -> &Path {
+    /// The file or folder.
+    pub(crate) fn path(&self) -> &Path {
         match self {
             Output::File(p, _) | Output::Dir(p, _) => p,
         }

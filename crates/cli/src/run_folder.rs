@@ -2,6 +2,9 @@
 //! folder and renames it into place only when everything is written, replacing an earlier run
 //! of the same name only then. A failure, a full disk or an interrupt leaves the earlier run as
 //! it was and no half-written folder behind (the temporary folder is removed when dropped).
+//! [`FileSet`] does the same for loose files written side by side (`vdm`'s model and its side
+//! files, `flatten`'s two outputs). A signal during the final renames is held until they are
+//! done, and the command then ends as interrupted with its outputs complete.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -86,8 +89,19 @@ impl RunFolder {
     }
 
     /// Flushes the written files to disk and renames the folder into place, replacing an
-    /// existing run folder of that name.
+    /// existing run folder of that name. A signal during the renames ends the command as
+    /// interrupted (`Err(Interrupted)`) once the folder is in place.
     pub(crate) fn commit(self) -> anyhow::Result<PathBuf> {
+        let held = crate::signals::stop_flag();
+        let before = crate::signals::received();
+        let target = self.place()?;
+        drop(held);
+        crate::signals::check_since(before)?;
+        Ok(target)
+    }
+
+    /// The renames of [`RunFolder::commit`].
+    fn place(self) -> anyhow::Result<PathBuf> {
         let target = self.target.clone();
         let fail = |e: std::io::Error| anyhow::anyhow!("{}: cannot write: {e}", target.display());
         sync_tree(self.tmp.path()).map_err(fail)?;
@@ -119,6 +133,140 @@ impl RunFolder {
             let _ = dir.sync_all();
         }
         Ok(target)
+    }
+}
+
+/// Files written as a set (module documentation): each is written to the path
+/// [`FileSet::path`] gives, in a hidden folder beside it, and all are renamed into place by
+/// [`FileSet::commit`]; dropped without a commit, nothing of them is left and every earlier file
+/// of those names is as it was.
+#[derive(Debug)]
+pub(crate) struct FileSet {
+    /// The files to write, each with the staging folder (an index into `stages`) it waits in.
+    files: Vec<(PathBuf, usize)>,
+    /// One staging folder per folder the files go to (a rename never crosses file systems).
+    stages: Vec<(PathBuf, tempfile::TempDir)>,
+}
+
+impl FileSet {
+    /// Starts writing `targets` (distinct files, checked by [`crate::paths::check_outputs`]):
+    /// creates their folders if needed and a staging folder in each, which proves them
+    /// writable before any work. A target that is an existing folder is refused.
+    pub(crate) fn create(targets: &[&Path]) -> anyhow::Result<FileSet> {
+        let mut set = FileSet {
+            files: Vec::new(),
+            stages: Vec::new(),
+        };
+        for &target in targets {
+            if target.is_dir() || target.file_name().is_none() {
+                bail!(
+                    "{}: is a folder; name a file to write",
+                    target.display()
+                );
+            }
+            let parent = parent_of(target);
+            let stage = match set.stages.iter().position(|(p, _)| p == parent) {
+                Some(i) => i,
+                None => {
+                    std::fs::create_dir_all(parent)
+                        .with_context(|| format!("{}: cannot create", parent.display()))?;
+                    let tmp = tempfile::Builder::new()
+                        .prefix(&prefix(target, "new"))
+                        .tempdir_in(parent)
+                        .with_context(|| format!("{}: cannot write here", parent.display()))?;
+                    crate::signals::register_temp(tmp.path());
+                    set.stages.push((parent.to_path_buf(), tmp));
+                    set.stages.len() - 1
+                }
+            };
+            set.files.push((target.to_path_buf(), stage));
+        }
+        Ok(set)
+    }
+
+    /// Where `target` (one of those given to [`FileSet::create`]) is written until the commit:
+    /// a file of the same name in its staging folder.
+    pub(crate) fn path(&self, target: &Path) -> PathBuf {
+        let (file, stage) = self
+            .files
+            .iter()
+            .find(|(f, _)| f == target)
+            .expect("a file of the set");
+        self.stages[*stage]
+            .1
+            .path()
+            .join(file.file_name().expect("files have names"))
+    }
+
+    /// Flushes every file of the set to disk and renames them into place, replacing earlier
+    /// files of those names. If a rename fails, those already made are undone (every earlier
+    /// file restored). A signal during the renames ends the command as interrupted
+    /// (`Err(Interrupted)`) once all are in place.
+    pub(crate) fn commit(self) -> anyhow::Result<()> {
+        let held = crate::signals::stop_flag();
+        let before = crate::signals::received();
+        self.place()?;
+        drop(held);
+        crate::signals::check_since(before)
+    }
+
+    /// The renames of [`FileSet::commit`]: each earlier file is first hard-linked (or copied)
+    /// into an `old` folder beside it, so that every target always holds either its earlier or
+    /// its new content, and a failure puts the earlier ones back.
+    fn place(self) -> anyhow::Result<()> {
+        for (_, stage) in &self.stages {
+            sync_tree(stage.path())
+                .with_context(|| format!("{}: cannot write", stage.path().display()))?;
+        }
+        let mut olds = Vec::with_capacity(self.stages.len());
+        for (parent, _) in &self.stages {
+            let old = tempfile::Builder::new()
+                .prefix(".ffdkit-old-")
+                .tempdir_in(parent)
+                .with_context(|| format!("{}: cannot write here", parent.display()))?;
+            olds.push(old);
+        }
+        // Each target placed, with its earlier content's copy when it had one.
+        let mut placed: Vec<(&Path, Option<PathBuf>)> = Vec::new();
+        let mut outcome = Ok(());
+        for (target, stage) in &self.files {
+            let name = target.file_name().expect("files have names");
+            let kept = olds[*stage].path().join(name);
+            let step = || -> std::io::Result<Option<PathBuf>> {
+                let earlier = if target.exists() {
+                    if std::fs::hard_link(target, &kept).is_err() {
+                        std::fs::copy(target, &kept)?;
+                    }
+                    Some(kept.clone())
+                } else {
+                    None
+                };
+                std::fs::rename(self.stages[*stage].1.path().join(name), target)?;
+                Ok(earlier)
+            };
+            match step() {
+                Ok(earlier) => placed.push((target, earlier)),
+                Err(e) => {
+                    outcome = Err(anyhow::anyhow!("{}: cannot write: {e}", target.display()));
+                    break;
+                }
+            }
+        }
+        if outcome.is_err() {
+            for (target, earlier) in placed.iter().rev() {
+                let _ = match earlier {
+                    Some(old) => std::fs::rename(old, target),
+                    None => std::fs::remove_file(target),
+                };
+            }
+        }
+        for (parent, stage) in &self.stages {
+            crate::signals::unregister_temp(stage.path());
+            if let Ok(dir) = File::open(parent) {
+                let _ = dir.sync_all();
+            }
+        }
+        outcome
     }
 }
 
@@ -178,5 +326,74 @@ mod tests {
         let empty = dir.path().join("empty");
         std::fs::create_dir(&empty).unwrap();
         RunFolder::create(&empty, "report.json").unwrap();
+    }
+
+    /// `dir`'s entries, sorted.
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn a_file_set_replaces_its_files_together_or_not_at_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("m.obj"), dir.path().join("m.json"));
+        let other = dir.path().join("sub/r.json");
+        std::fs::write(&a, b"old a").unwrap();
+        // Dropped without a commit: nothing new, the old file as it was.
+        {
+            let set = FileSet::create(&[&a, &b, &other]).unwrap();
+            std::fs::write(set.path(&a), b"new a").unwrap();
+            std::fs::write(set.path(&b), b"new b").unwrap();
+        }
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        assert_eq!(entries(dir.path()), ["m.obj", "sub"]);
+        assert!(entries(&dir.path().join("sub")).is_empty());
+        // Committed: all three in place, nothing else left.
+        let set = FileSet::create(&[&a, &b, &other]).unwrap();
+        for (p, text) in [(&a, "new a"), (&b, "new b"), (&other, "new r")] {
+            std::fs::write(set.path(p), text).unwrap();
+        }
+        set.commit().unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"new a");
+        assert_eq!(std::fs::read(&b).unwrap(), b"new b");
+        assert_eq!(std::fs::read(&other).unwrap(), b"new r");
+        assert_eq!(entries(dir.path()), ["m.json", "m.obj", "sub"]);
+        assert_eq!(entries(&dir.path().join("sub")), ["r.json"]);
+    }
+
+    #[test]
+    fn a_rename_that_fails_puts_every_earlier_file_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b, c) = (
+            dir.path().join("m.obj"),
+            dir.path().join("m.json"),
+            dir.path().join("m.png"),
+        );
+        std::fs::write(&a, b"old a").unwrap();
+        let set = FileSet::create(&[&a, &b, &c]).unwrap();
+        for p in [&a, &b, &c] {
+            std::fs::write(set.path(p), b"new").unwrap();
+        }
+        // The third target becomes a non-empty folder after the check: its rename fails
+        // after the first two are in place.
+        std::fs::create_dir(&c).unwrap();
+        std::fs::write(c.join("x"), b"x").unwrap();
+        let e = set.commit().unwrap_err();
+        assert!(e.to_string().contains("m.png: cannot write"), "{e}");
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        assert!(!b.exists());
+        assert_eq!(entries(dir.path()), ["m.obj", "m.png"]);
+    }
+
+    #[test]
+    fn a_file_set_refuses_a_folder_as_a_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = FileSet::create(&[dir.path()]).unwrap_err();
+        assert!(e.to_string().contains("is a folder"), "{e}");
     }
 }

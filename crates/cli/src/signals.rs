@@ -31,6 +31,14 @@ static POLLING: AtomicUsize = AtomicUsize::new(0);
 /// Temporary files and folders being written, removed by the handler on a signal.
 static TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
+/// How many signals have arrived.
+static RECEIVED: AtomicUsize = AtomicUsize::new(0);
+
+/// Held by the handler while it decides whether to end the process, and by [`stop_flag`] while
+/// it starts a guard: a signal either ends the process before the guard exists or only sets the
+/// flag once it does, never both at once (a rename half done by a guarded section).
+static DECIDING: Mutex<()> = Mutex::new(());
+
 /// Installs the SIGINT/SIGTERM handler (once per process; a second call does nothing).
 pub(crate) fn install() {
     static INSTALLED: OnceLock<()> = OnceLock::new();
@@ -38,6 +46,8 @@ pub(crate) fn install() {
         let f = Arc::clone(flag());
         // Without a handler (one cannot be installed) a signal just ends the process.
         let _ = ctrlc::set_handler(move || {
+            let _deciding = DECIDING.lock();
+            RECEIVED.fetch_add(1, Ordering::SeqCst);
             f.store(true, Ordering::SeqCst);
             if POLLING.load(Ordering::SeqCst) == 0 {
                 remove_temps();
@@ -112,8 +122,22 @@ impl Drop for Stop {
 /// The process's stop flag, for a command that polls it (module documentation).
 pub(crate) fn stop_flag() -> Stop {
     install();
+    let _deciding = DECIDING.lock();
     POLLING.fetch_add(1, Ordering::SeqCst);
     Stop(Arc::clone(flag()))
+}
+
+/// How many SIGINT/SIGTERM have arrived so far (to tell a signal after a point from one before).
+pub(crate) fn received() -> usize {
+    RECEIVED.load(Ordering::SeqCst)
+}
+
+/// `Err(Interrupted)` when a signal has arrived since [`received`] returned `before`.
+pub(crate) fn check_since(before: usize) -> anyhow::Result<()> {
+    if received() > before {
+        return Err(Interrupted.into());
+    }
+    Ok(())
 }
 
 /// `Err(Interrupted)` once a signal has arrived.

@@ -12,8 +12,16 @@ mod fuzz_readers;
 const CASES: u64 = 2000;
 
 /// Mutants the long mode found at fault, by format: the project's mutant 2920 names a pairs
-/// CSV that does not exist, once rejected without naming the project file.
-const REGRESSIONS: &[(&str, u64)] = &[("toml", 2920), ("toml", 4601)];
+/// CSV that does not exist, once rejected without naming the project file; 45950, 61510 and
+/// 394080 name a component file whose path holds a line break, once printed verbatim (an error
+/// on two lines).
+const REGRESSIONS: &[(&str, u64)] = &[
+    ("toml", 2920),
+    ("toml", 4601),
+    ("toml", 45950),
+    ("toml", 61510),
+    ("toml", 394080),
+];
 
 fn corpus(format: &str) {
     let seed = fuzz_readers::seed(format).unwrap();

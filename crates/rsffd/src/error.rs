@@ -146,7 +146,7 @@ pub enum RsffdError {
         name: String,
     },
     /// A component's cloud file does not exist.
-    #[error("{}:{line}: component \"{component}\": {what} file {} does not exist", file.display(), path.display())]
+    #[error("{}:{line}: component \"{component}\": {what} file {} does not exist", file.display(), escaped(path))]
     MissingFile {
         /// The project file.
         file: PathBuf,
@@ -266,6 +266,22 @@ impl RsffdError {
             remedy: remedy.into(),
         }
     }
+}
+
+/// `path` for a one-line message: control characters (a line break a project file's string
+/// may hold) written as escapes such as `\n`.
+pub(crate) fn escaped(path: &std::path::Path) -> String {
+    path.display()
+        .to_string()
+        .chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// `":N"` for a known line, empty otherwise.

@@ -523,7 +523,10 @@ impl Project {
                         return Err(RsffdError::InlinePairs {
                             file,
                             line: at,
-                            message: format!("pairs file {} not found", csv.display()),
+                            message: format!(
+                                "pairs file {} not found",
+                                crate::error::escaped(&csv)
+                            ),
                         });
                     }
                     (read_pairs_csv(&csv)?, Some(csv))

@@ -9,7 +9,9 @@
 //! `ffdkit deform CLOUD --ruled … --target …`; with `--gltf` also `DIR/gltf/NAME.glb` (each
 //! deformed cloud as binary glTF, colours kept). Last, unless `--no-report`, `DIR/report.html`
 //! ([`crate::report::write`]); a report failure is an error that leaves the run's files in place.
-//! Ctrl-C stops the solver and writes the best state so far with `"stop_reason": "interrupted"`.
+//! Ctrl-C stops the solver and writes the best state so far with `"stop_reason": "interrupted"`;
+//! during the setup or the writing it leaves no run folder (an earlier one as it was). Either
+//! way the command exits with 130.
 
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
@@ -235,6 +237,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )?;
     bar.finish_and_clear();
     let solve_secs = t_solve.elapsed().as_secs_f64();
+    // A signal from here on abandons the run folder (the solve's own stop writes the best
+    // state; one after it means the writing itself is unwanted).
+    let signals_at_solve_end = crate::signals::received();
 
     // Everything in memory first, then written.
     let t_write = Instant::now();
@@ -317,6 +322,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         crate::report::write(dir).map(Some)
     };
+    crate::signals::check_since(signals_at_solve_end)?;
     let out = folder.commit()?;
     let worst = report
         .components
@@ -357,7 +363,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             )));
         }
     }
-    if solution.stop_reason == AssemblyStop::Interrupted {
+    if solution.stop_reason == AssemblyStop::Interrupted || stop.load(Ordering::SeqCst) {
         return Err(crate::signals::Interrupted.into());
     }
     Ok(())

@@ -1,7 +1,7 @@
 //! `ffdkit flatten CLOUD --out OUT [--ruled-out RULED.json] [--projection]`: straightens a
 //! timber's directrix (RS-FFD, Exp. 2), keeping its length unless `--projection`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use ffdkit_geom::io;
 use ffdkit_rsffd::flatten::{FlattenMode, flatten};
@@ -9,6 +9,7 @@ use ffdkit_rsffd::flatten::{FlattenMode, flatten};
 use super::deform::deform_cloud;
 use super::fit::{FitArgs, fit_cloud, write_json};
 use crate::paths::{Output, check_outputs};
+use crate::run_folder::FileSet;
 
 /// Arguments of `ffdkit flatten`.
 #[derive(clap::Args, Debug)]
@@ -29,7 +30,8 @@ pub struct Args {
     pub fit: FitArgs,
 }
 
-/// Fits, flattens and writes `args.out` (and `args.ruled_out`), reporting the length change.
+/// Fits, flattens and writes `args.out` (and `args.ruled_out`) as a set ([`FileSet`]: both or
+/// neither, earlier files kept on a failure), reporting the length change.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut outputs = vec![Output::File(&args.out, "--out")];
     outputs.extend(
@@ -38,6 +40,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|p| Output::File(p, "--ruled-out")),
     );
     check_outputs(&[&args.cloud], &outputs)?;
+    let targets: Vec<&Path> = outputs.iter().map(Output::path).collect();
+    let set = FileSet::create(&targets)?;
     let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
     let mode = if args.projection {
         FlattenMode::Projection
@@ -47,9 +51,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let flat = flatten(&ruled, mode)?;
     let out = deform_cloud(&cloud, &ruled, &flat.params)?;
     if let Some(path) = &args.ruled_out {
-        write_json(path, &ruled)?;
+        write_json(&set.path(path), &ruled)?;
     }
-    io::write_cloud(&args.out, &out)?;
+    io::write_cloud(&set.path(&args.out), &out)?;
+    set.commit()?;
     eprintln!(
         "ffdkit: flattened {} points: directrix length {:.6} -> {:.6} ({:+.4} %)",
         cloud.len(),

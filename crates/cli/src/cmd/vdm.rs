@@ -5,8 +5,8 @@
 //! Writes `OUT` (OBJ, PLY or STL by extension), `OUT.json` (parameters and metrics), and PNG
 //! silhouettes `OUT.base-view1.png`, `OUT.target-view2.png`, `OUT.output-view1.png`,
 //! `OUT.output-view2.png` beside it, and with `--gltf` `OUT.glb` (the output mesh as binary
-//! glTF). Everything is computed before anything is written; on a failure the files already
-//! written by this run are removed. Last, unless `--no-report`, `OUT.report.html` for `OUT.json`
+//! glTF). Everything is computed before anything is written, and the files are written as a set
+//! ([`FileSet`]): a failure or a signal leaves no new file and every earlier one as it was. Last, unless `--no-report`, `OUT.report.html` for `OUT.json`
 //! ([`crate::report::write`]); a report failure is an error that leaves the model's files in place.
 
 use std::path::{Path, PathBuf};
@@ -23,6 +23,7 @@ use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 use serde::Serialize;
 
 use crate::paths::refuse_input_as_output;
+use crate::run_folder::FileSet;
 
 /// Arguments of `ffdkit vdm`.
 #[derive(clap::Args)]
@@ -144,8 +145,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Builds the model `args` describe and writes its files (module documentation), printing
-/// nothing; on a failure the files already written are removed.
+/// Builds the model `args` describe and writes its files as a set (module documentation),
+/// printing nothing.
 pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     let format = Format::from_path(&args.out)?;
     if !format.holds_triangles() {
@@ -224,35 +225,26 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     };
     let json = serde_json::to_string_pretty(&record)? + "\n";
 
-    let mut written: Vec<PathBuf> = Vec::new();
-    let outcome = (|| -> anyhow::Result<()> {
-        let geometry = Geometry::from_mesh(result.mesh.clone());
-        io::write(
-            &args.out,
-            &geometry.cloud,
-            &geometry.triangles,
-            Encoding::Binary,
-        )?;
-        written.push(args.out.clone());
-        write_atomic(&json_path, |w| w.write_all(json.as_bytes()))?;
-        written.push(json_path.clone());
-        for (path, png) in png_paths.iter().zip(pngs) {
-            let bytes = png.with_context(|| format!("{}: encoding PNG", path.display()))?;
-            write_atomic(path, |w| w.write_all(&bytes))?;
-            written.push(path.clone());
-        }
-        if let Some(path) = &glb_path {
-            write_glb_mesh(path, &result.mesh)?;
-            written.push(path.clone());
-        }
-        Ok(())
-    })();
-    if let Err(e) = outcome {
-        for p in &written {
-            let _ = std::fs::remove_file(p);
-        }
-        return Err(e);
+    let mut targets = vec![args.out.as_path(), json_path.as_path()];
+    targets.extend(png_paths.iter().map(PathBuf::as_path));
+    targets.extend(glb_path.as_deref());
+    let set = FileSet::create(&targets)?;
+    let geometry = Geometry::from_mesh(result.mesh.clone());
+    io::write(
+        &set.path(&args.out),
+        &geometry.cloud,
+        &geometry.triangles,
+        Encoding::Binary,
+    )?;
+    write_atomic(&set.path(&json_path), |w| w.write_all(json.as_bytes()))?;
+    for (path, png) in png_paths.iter().zip(pngs) {
+        let bytes = png.with_context(|| format!("{}: encoding PNG", path.display()))?;
+        write_atomic(&set.path(path), |w| w.write_all(&bytes))?;
     }
+    if let Some(path) = &glb_path {
+        write_glb_mesh(&set.path(path), &result.mesh)?;
+    }
+    set.commit()?;
     Ok(Written {
         json: json_path,
         pngs: png_paths,
