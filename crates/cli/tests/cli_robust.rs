@@ -349,3 +349,147 @@ fn synth_and_assemble_interrupted_leave_no_half_written_folder() {
         assert_eq!(files_in(dir.path()), vec!["boat".to_string()], "{err}");
     }
 }
+
+/// Every file under `dir` (relative name, bytes), sorted; empty when `dir` does not exist.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut all = Vec::new();
+    if !dir.is_dir() {
+        return all;
+    }
+    for name in files_in(dir) {
+        let path = dir.join(&name);
+        if path.is_dir() {
+            for (sub, bytes) in snapshot(&path) {
+                all.push((format!("{name}/{sub}"), bytes));
+            }
+        } else {
+            all.push((name, std::fs::read(&path).unwrap()));
+        }
+    }
+    all
+}
+
+/// Whether `run` is a complete assembly run folder of `planks` components: its report reads
+/// back, names them all, and every component PLY reads with `ffdkit info`.
+fn complete_run(run: &Path, planks: usize) -> bool {
+    let Ok(text) = std::fs::read_to_string(run.join("report.json")) else {
+        return false;
+    };
+    let Ok(report) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return false;
+    };
+    let components = report["components"].as_array().map_or(0, Vec::len);
+    let plys = files_in(&run.join("components"));
+    components == planks
+        && plys.len() == planks
+        && plys.iter().all(|p| {
+            ffdkit(&["info", run.join("components").join(p).to_str().unwrap()])
+                .status
+                .success()
+        })
+        && run.join("params.json").is_file()
+        && run.join("history.csv").is_file()
+        && run.join("report.html").is_file()
+}
+
+/// `assemble` of `boat` into `run`, SIGINT sent once `when` says so; its exit code, 130 also
+/// when the signal ended it by default (it came before the handler was installed: the shell's
+/// code for that is 130 too).
+fn assemble_interrupted(boat: &Path, run: &Path, when: impl Fn(&Child) -> bool) -> Option<i32> {
+    let mut child = spawn(&[
+        "assemble",
+        boat.join("project.toml").to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let t = Instant::now();
+    while !when(&child) && child.try_wait().unwrap().is_none() {
+        assert!(t.elapsed() < Duration::from_secs(120), "never ready");
+        std::thread::sleep(Duration::from_micros(500));
+    }
+    // The child may have ended already: then the signal finds no one (or a zombie).
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let out = child.wait_with_output().unwrap();
+    use std::os::unix::process::ExitStatusExt;
+    match out.status.signal() {
+        Some(2) => Some(130),
+        _ => out.status.code(),
+    }
+}
+
+#[test]
+fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent() {
+    let dir = tempfile::tempdir().unwrap();
+    let boat = dir.path().join("boat");
+    common::synth_boat(&boat, 3, 600, 0);
+    let run = dir.path().join("run");
+    let first = ffdkit(&[
+        "assemble",
+        boat.join("project.toml").to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert!(complete_run(&run, 3));
+    // Every outcome: exit 0 with a complete new run, or exit 130 with the earlier run as it
+    // was or a complete new one; never a half-written folder, never a temporary one left.
+    let check = |code: Option<i32>, earlier: &[(String, Vec<u8>)], what: &str| {
+        assert_eq!(
+            files_in(dir.path()),
+            ["boat", "run"],
+            "{what}: temporary folders left"
+        );
+        let now = snapshot(&run);
+        match code {
+            Some(0) => assert!(complete_run(&run, 3), "{what}: exit 0, incomplete run"),
+            Some(130) => assert!(
+                now == earlier || complete_run(&run, 3),
+                "{what}: exit 130 with a half-written run"
+            ),
+            other => panic!("{what}: exit {other:?}"),
+        }
+        now == earlier
+    };
+
+    // Once the writing has begun (the temporary folder holds `components/`): before, the
+    // signal was ignored and the run exited 0.
+    let mut kept = 0;
+    for trial in 0..5 {
+        let earlier = snapshot(&run);
+        let code = assemble_interrupted(&boat, &run, |_| {
+            std::fs::read_dir(dir.path()).unwrap().flatten().any(|e| {
+                e.file_name().to_string_lossy().starts_with(".run.ffdkit-new-")
+                    && e.path().join("components").is_dir()
+            })
+        });
+        assert_eq!(code, Some(130), "writing, trial {trial}");
+        kept += usize::from(check(code, &earlier, &format!("writing, trial {trial}")));
+    }
+    eprintln!("interrupted while writing: {kept} of 5 left the earlier run");
+
+    // At delays over the whole run, from start to end.
+    let t = Instant::now();
+    let again = ffdkit(&[
+        "assemble",
+        boat.join("project.toml").to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let whole = t.elapsed();
+    let mut outcomes = Vec::new();
+    for step in 0..=12 {
+        let delay = whole.mul_f64(f64::from(step) / 10.0);
+        let earlier = snapshot(&run);
+        let start = Instant::now();
+        let code = assemble_interrupted(&boat, &run, |_| start.elapsed() >= delay);
+        let kept = check(code, &earlier, &format!("after {delay:?}"));
+        outcomes.push(format!("{:?} {code:?}{}", delay, if kept { " kept" } else { "" }));
+    }
+    eprintln!("delays over a {whole:?} run: {}", outcomes.join(", "));
+}
