@@ -122,6 +122,32 @@ fn numeric_options_out_of_range_are_refused_with_the_range() {
         ],
         &["subdivide = 1000000000", "[1, 1000]"],
     );
+    // The subdivision's triangle budget, from the base's own triangles (960 on the default
+    // sphere; its longest edge needs 7 halvings to reach 1/1000 of the diagonal): refused
+    // before any work, where it used to build a 15 M-triangle mesh.
+    let model = dir.path().join("m.obj");
+    let m = model.to_str().unwrap();
+    let vdm = |extra: &[&'static str]| {
+        let mut a = vec!["vdm", "--base", "builtin:sphere", "--target", "builtin:cube", "--out", m];
+        a.extend(extra);
+        a
+    };
+    let took = refused(
+        &vdm(&["--subdivide", "1000"]),
+        &["builtin:sphere: cannot subdivide", "4^7 × 960", "at most 1000000 triangles"],
+    );
+    assert!(took < Duration::from_secs(10), "{took:?}");
+    refused(&vdm(&["--samples", "5000"]), &["samples = 5000", "[8, 2304]"]);
+    refused(
+        &vdm(&["--builtin-resolution", "5000"]),
+        &["builtin_resolution = 5000", "[3, 1024]"],
+    );
+    refused(
+        &[
+            "vdm", "--base", "builtin:sphere?res=5000", "--target", "builtin:cube", "--out", m,
+        ],
+        &["builtin:sphere?res=5000: builtin_resolution = 5000", "[3, 1024]"],
+    );
     refused(
         &["assemble", "p.toml", "--out", o, "--max-iterations", "-3"],
         &["max_iterations = -3", "[0, 1000000]"],
@@ -408,9 +434,10 @@ fn assemble_interrupted(boat: &Path, run: &Path, when: impl Fn(&Child) -> bool) 
         assert!(t.elapsed() < Duration::from_secs(120), "never ready");
         std::thread::sleep(Duration::from_micros(500));
     }
-    // The child may have ended already: then the signal finds no one (or a zombie).
+    // The child may have ended (and been reaped) already: then the signal finds no one.
     let _ = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
+        .stderr(Stdio::null())
         .status();
     let out = child.wait_with_output().unwrap();
     use std::os::unix::process::ExitStatusExt;
@@ -492,4 +519,11 @@ fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent(
         outcomes.push(format!("{:?} {code:?}{}", delay, if kept { " kept" } else { "" }));
     }
     eprintln!("delays over a {whole:?} run: {}", outcomes.join(", "));
+}
+
+#[test]
+fn vdm_sample_range_is_the_pipelines_own() {
+    use ffdkit_rsffd::ranges::SAMPLES;
+    assert_eq!(SAMPLES.min, ffdkit_vdm::pipeline::MIN_SAMPLES);
+    assert_eq!(SAMPLES.max, ffdkit_vdm::fairmap::MAX_GRID.pow(2));
 }

@@ -188,8 +188,56 @@ pub const WEIGHT: RealRange = at_least("weights", 0.0, f64::INFINITY);
 pub const ROLL_DAMPING: RealRange = at_least("roll_damping", 0.0, 1e6);
 
 /// `vdm --subdivide N`: edges at most 1/N of the bounding-box diagonal, so about `N²` times the
-/// surface's area over its squared diagonal triangles (a few million at most).
+/// surface's area over its squared diagonal triangles; the output is also held to
+/// [`MAX_SUBDIVIDED_TRIANGLES`] ([`check_subdivision`]).
 pub const SUBDIVIDE: IntRange = int("subdivide", 1, 1000);
+/// Most triangles `vdm --subdivide` may make: a sphere split to 862 208 triangles took 451 MB
+/// and a minute through the pipeline.
+pub const MAX_SUBDIVIDED_TRIANGLES: usize = 1_000_000;
+/// `vdm --samples`: constraint samples along the outlines, at least 8 (the pipeline's
+/// `MIN_SAMPLES`) and at most 48² (the fair map's capacity at its largest grid, 48 per side).
+pub const SAMPLES: IntRange = int("samples", 8, 48 * 48);
+/// `vdm --builtin-resolution` and `builtin:NAME?res=N`: a built-in shape of resolution `N` has
+/// about `N²` triangles (a million at the top).
+pub const BUILTIN_RESOLUTION: IntRange = int("builtin_resolution", 3, 1024);
+
+/// Midpoint-splitting rounds before no edge is longer than `max_len`, the longest being
+/// `longest`: each round halves it, so `⌈log₂(longest / max_len)⌉` (0 when none is longer),
+/// at most 32 (the splitter's own limit).
+pub fn subdivision_rounds(longest: f64, max_len: f64) -> u32 {
+    if !(longest > max_len && max_len > 0.0) {
+        return 0;
+    }
+    ((longest / max_len).log2().ceil()).clamp(0.0, 32.0) as u32
+}
+
+/// Checks that `vdm --subdivide n` of a mesh of `triangles` triangles, longest edge `longest`
+/// and bounding-box diagonal `diagonal`, stays within [`MAX_SUBDIVIDED_TRIANGLES`]: each
+/// round splits a triangle into at most 4, so `4^rounds × triangles` bounds the output.
+///
+/// # Errors
+/// [`OutOfRange`] naming `subdivide`, the estimate and the budget, before any work.
+pub fn check_subdivision(
+    n: usize,
+    triangles: usize,
+    longest: f64,
+    diagonal: f64,
+) -> Result<usize, OutOfRange> {
+    let rounds = subdivision_rounds(longest, diagonal / n as f64);
+    let bound = 4f64.powi(rounds as i32) * triangles as f64;
+    if bound <= MAX_SUBDIVIDED_TRIANGLES as f64 {
+        return Ok(n);
+    }
+    Err(OutOfRange {
+        key: SUBDIVIDE.key,
+        value: n.to_string(),
+        expected: format!(
+            "a value giving at most {MAX_SUBDIVIDED_TRIANGLES} triangles (here {rounds} \
+             rounds of splitting, up to 4^{rounds} × {triangles} = {bound:.0} triangles); \
+             choose a smaller --subdivide"
+        ),
+    })
+}
 
 /// Planks of a synthetic boat.
 pub const PLANKS: IntRange = int("planks", 2, 10_000);
@@ -236,6 +284,25 @@ mod tests {
                 format!("control_points = {bad} is out of range: expected an integer in [2, 64]")
             );
         }
+    }
+
+    #[test]
+    fn subdivision_rounds_halve_the_longest_edge_down_to_the_limit() {
+        assert_eq!(subdivision_rounds(1.0, 2.0), 0);
+        assert_eq!(subdivision_rounds(1.0, 1.0), 0);
+        assert_eq!(subdivision_rounds(1.0, 0.5), 1);
+        assert_eq!(subdivision_rounds(1.0, 0.3), 2);
+        assert_eq!(subdivision_rounds(1.0, 1e-30), 32);
+        // 1000 triangles, longest edge a tenth (an eighth) of the diagonal: N = 10 (8) needs
+        // no split, N = 64 three rounds (64 000 triangles at most), N = 1000 seven (16.4 M,
+        // over the budget).
+        assert_eq!(check_subdivision(10, 1000, 0.1, 1.0), Ok(10));
+        assert_eq!(check_subdivision(8, 1000, 0.125, 1.0), Ok(8));
+        assert_eq!(subdivision_rounds(0.125, 1.0 / 64.0), 3);
+        assert_eq!(check_subdivision(64, 1000, 0.125, 1.0), Ok(64));
+        let e = check_subdivision(1000, 1000, 0.1, 1.0).unwrap_err();
+        assert_eq!(e.key, "subdivide");
+        assert!(e.expected.contains("4^7 × 1000 = 16384000"), "{}", e.expected);
     }
 
     #[test]

@@ -18,6 +18,7 @@ use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_mesh;
 use ffdkit_geom::io::{self, Encoding, Format, Geometry};
 use ffdkit_geom::primitives::Primitive;
+use ffdkit_rsffd::ranges::{BUILTIN_RESOLUTION, check_subdivision};
 use ffdkit_vdm::pipeline::MIN_SAMPLES;
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 use serde::Serialize;
@@ -50,21 +51,23 @@ pub struct Args {
     /// Fair-map control grid, control points per side.
     #[arg(long, default_value_t = 16)]
     pub grid: usize,
-    /// Constraint samples along the outlines.
-    #[arg(long, default_value_t = 200)]
+    /// Constraint samples along the outlines, in [8, 2304] (and at most the grid squared).
+    #[arg(long, default_value_t = 200, value_parser = |s: &str| ffdkit_rsffd::ranges::SAMPLES.parse(s))]
     pub samples: usize,
     /// `free`: the paper's fair planar map; `axis`: vertices move only along V2, so the view
     /// from V2 stays exactly as it was.
     #[arg(long, default_value = "free")]
     pub mode: Mode,
-    /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming.
+    /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming; N in
+    /// [1, 1000], and refused when the split base could exceed 1 000 000 triangles (4^rounds ×
+    /// the base's triangles, each round halving the longest edge).
     #[arg(long, value_name = "N", value_parser = |s: &str| ffdkit_rsffd::ranges::SUBDIVIDE.parse(s))]
     pub subdivide: Option<usize>,
     /// Accept views that are not orthogonal (free mode only).
     #[arg(long)]
     pub allow_oblique: bool,
-    /// Resolution of built-in shapes without `?res=N`.
-    #[arg(long, default_value_t = Primitive::DEFAULT_RESOLUTION)]
+    /// Resolution of built-in shapes without `?res=N`, in [3, 1024] (as is N).
+    #[arg(long, default_value_t = Primitive::DEFAULT_RESOLUTION, value_parser = |s: &str| ffdkit_rsffd::ranges::BUILTIN_RESOLUTION.parse(s))]
     pub builtin_resolution: usize,
     /// Do not write `OUT.report.html`.
     #[arg(long)]
@@ -176,6 +179,16 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     opts.validate()?;
     let base = load(&args.base, args.builtin_resolution)?;
     let target = load(&args.target, args.builtin_resolution)?;
+    if let (Some(n), Some((lo, hi))) = (args.subdivide, base.bounds()) {
+        let longest = (0..base.triangles.len())
+            .flat_map(|t| {
+                let c = base.corners(t);
+                [(c[0] - c[1]).norm(), (c[1] - c[2]).norm(), (c[2] - c[0]).norm()]
+            })
+            .fold(0.0, f64::max);
+        check_subdivision(n, base.triangles.len(), longest, (hi - lo).norm())
+            .with_context(|| format!("{}: cannot subdivide", args.base))?;
+    }
     let result = build(&base, &target, view1, view2, &opts)?;
     let warning = added_intersections(&result.metrics).then(|| {
         let (count, before) = (
@@ -288,15 +301,12 @@ pub(crate) fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
     let (name, res) = match rest.split_once('?') {
         None => (rest, default_res),
         Some((name, query)) => {
-            let value = query
-                .strip_prefix("res=")
-                .and_then(|v| v.parse::<usize>().ok());
-            match value {
-                Some(r) => (name, r),
-                None => bail!(
+            let Some(value) = query.strip_prefix("res=") else {
+                bail!(
                     "{spec}: cannot read {query:?}; write builtin:{name}?res=N with N a whole number"
-                ),
-            }
+                );
+            };
+            (name, BUILTIN_RESOLUTION.parse(value).with_context(|| spec.to_string())?)
         }
     };
     Ok(name.parse::<Primitive>()?.mesh(res)?)
