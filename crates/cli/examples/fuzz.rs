@@ -1,6 +1,7 @@
 //! The fuzz corpus, long mode: `cargo run --release -p ffdkit --example fuzz -- --format F
 //! --cases N [--from K]` reads mutants K..K+N of format F's seed (`ply-ascii`, `ply-binary`,
-//! `ply-binary-be`, `obj`, `stl-ascii`, `stl-binary`, `off`, `e57`, `las`, `laz`, `toml`, `csv`)
+//! `ply-binary-be`, `obj`, `stl-ascii`, `stl-binary`, `off`, `e57`, `las`, `laz`, `toml`, `csv`,
+//! `ruled-json`, `target-json`)
 //! and prints how many were rejected, read as the seed or read differently, the panics and the
 //! peak resident memory; exit code 1 on any panic or multi-line message, 3 on a hang.
 

@@ -1,5 +1,6 @@
-//! The fuzz corpus of the assembly's text inputs: seeded mutants of the fixture project file
-//! and of a pairs CSV are each loaded without a panic or a hang, rejected in one line naming
+//! The fuzz corpus of the assembly's text inputs: seeded mutants of the fixture project file,
+//! of a pairs CSV and of a ruled surface's JSON (as `deform --ruled` and `--target` read it)
+//! are each loaded without a panic or a hang, rejected in one line naming
 //! the file, in bounded memory (the geometry formats' corpus is the geometry crate's
 //! `io_fuzz.rs`; the long mode for all is `cargo run --release -p ffdkit --example fuzz`).
 
@@ -60,4 +61,14 @@ fn project_file_mutants_are_loaded_or_rejected_cleanly() {
 #[test]
 fn pairs_csv_mutants_are_read_or_rejected_cleanly() {
     corpus("csv");
+}
+
+#[test]
+fn ruled_surface_json_mutants_are_read_or_rejected_cleanly() {
+    corpus("ruled-json");
+}
+
+#[test]
+fn target_json_mutants_are_read_or_rejected_cleanly() {
+    corpus("target-json");
 }

@@ -1,11 +1,15 @@
 //! The readers of the fuzz corpus, by `--format` name: the geometry formats through
 //! `ffdkit_geom::io::read`, the project file through `Project::load` (its mutants sit in a copy
-//! of the fixture project, so the files it names exist) and the pairs CSV through
-//! `read_pairs_csv`. Shared by `fuzz_project.rs` and the long mode (`examples/fuzz.rs`).
+//! of the fixture project, so the files it names exist), the pairs CSV through
+//! `read_pairs_csv` and a ruled surface's JSON as `ffdkit deform` reads its `--ruled` and its
+//! `--target` (against the seed's surface). Shared by `fuzz_project.rs` and the long mode (`examples/fuzz.rs`).
 
 use std::path::{Path, PathBuf};
 
+use ffdkit_rsffd::deform::DeformedModel;
+use ffdkit_rsffd::file::RuledSurfaceFile;
 use ffdkit_rsffd::project::{Project, read_pairs_csv};
+use ffdkit_rsffd::ruled::RuledSurface;
 
 use super::fuzz::{GEOMETRY_SEEDS, Outcome, PROJECT_SEEDS, Seed};
 
@@ -35,6 +39,13 @@ pub fn prepare(dir: &Path) {
     }
 }
 
+/// A JSON file read as `ffdkit deform` reads `--ruled` and `--target` (the error prefixed
+/// with the file, as the command's context does).
+fn json<T: serde::de::DeserializeOwned>(p: &Path) -> Result<T, String> {
+    let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+}
+
 /// The reader of `seed`'s format; `original` is what it makes of the seed itself.
 pub fn reader(seed: Seed, original: &Path) -> impl FnMut(&Path) -> Outcome {
     type Read = fn(&Path) -> Result<String, String>;
@@ -48,6 +59,20 @@ pub fn reader(seed: Seed, original: &Path) -> impl FnMut(&Path) -> Outcome {
             read_pairs_csv(p)
                 .map(|pairs| format!("{pairs:?}"))
                 .map_err(|e| e.to_string())
+        },
+        "ruled-json" => |p| {
+            json::<RuledSurface>(p).map(|r| format!("{r:?}"))
+        },
+        "target-json" => |p| {
+            let rest: RuledSurface = json(&geom_dir().join("tests/fixtures/fuzz/seed_ruled.json"))
+                .expect("the seed reads");
+            let target: RuledSurfaceFile = json(p)?;
+            let params = rest
+                .params_from_file(&target)
+                .map_err(|e| format!("{}: {e}", p.display()))?;
+            let model =
+                DeformedModel::new(&rest, &params).map_err(|e| format!("{}: {e}", p.display()))?;
+            Ok(format!("{:?}", model.length()))
         },
         _ => |p| {
             ffdkit_geom::io::read(p)

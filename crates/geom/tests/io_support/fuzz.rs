@@ -196,8 +196,9 @@ pub const GEOMETRY_SEEDS: &[Seed] = &[
     },
 ];
 
-/// The project file's and the pairs CSV's seeds (read by the assembly crate, relative to
-/// `crates/geom` like the others).
+/// The project file's, the pairs CSV's and the ruled-surface JSON's seeds (read by the assembly
+/// crate, relative to `crates/geom` like the others; the JSON is read both as `deform --ruled`
+/// and as `deform --target` reads it).
 pub const PROJECT_SEEDS: &[Seed] = &[
     Seed {
         format: "toml",
@@ -206,6 +207,14 @@ pub const PROJECT_SEEDS: &[Seed] = &[
     Seed {
         format: "csv",
         file: "../rsffd/tests/fixtures/project/pairs/p01-p02.csv",
+    },
+    Seed {
+        format: "ruled-json",
+        file: "tests/fixtures/fuzz/seed_ruled.json",
+    },
+    Seed {
+        format: "target-json",
+        file: "tests/fixtures/fuzz/seed_ruled.json",
     },
 ];
 
