@@ -418,31 +418,33 @@ fn complete_run(run: &Path, planks: usize) -> bool {
         && run.join("report.html").is_file()
 }
 
-/// `assemble` of `boat` into `run`, SIGINT sent once `when` says so; its exit code, 130 also
+/// `ffdkit ARGS`, `signal` (`INT`, `TERM`) sent once `when` says so; its exit code, 130 also
 /// when the signal ended it by default (it came before the handler was installed: the shell's
 /// code for that is 130 too).
-fn assemble_interrupted(boat: &Path, run: &Path, when: impl Fn(&Child) -> bool) -> Option<i32> {
-    let mut child = spawn(&[
-        "assemble",
-        boat.join("project.toml").to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-        "--quiet",
-    ]);
+fn interrupted(args: &[&str], signal: &str, when: impl Fn() -> bool) -> Option<i32> {
+    let mut child = spawn(args);
     let t = Instant::now();
-    while !when(&child) && child.try_wait().unwrap().is_none() {
+    let mut ended = false;
+    while !when() {
         assert!(t.elapsed() < Duration::from_secs(120), "never ready");
+        // Once reaped its process id is no longer ours to signal.
+        if child.try_wait().unwrap().is_some() {
+            ended = true;
+            break;
+        }
         std::thread::sleep(Duration::from_micros(500));
     }
-    // The child may have ended (and been reaped) already: then the signal finds no one.
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .stderr(Stdio::null())
-        .status();
+    if !ended {
+        let kill = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+    }
     let out = child.wait_with_output().unwrap();
     use std::os::unix::process::ExitStatusExt;
     match out.status.signal() {
-        Some(2) => Some(130),
+        Some(2 | 15) => Some(130),
         _ => out.status.code(),
     }
 }
@@ -462,6 +464,14 @@ fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent(
     ]);
     assert!(first.status.success(), "{}", stderr(&first));
     assert!(complete_run(&run, 3));
+    let project = boat.join("project.toml");
+    let assemble = [
+        "assemble",
+        project.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ];
     // Every outcome: exit 0 with a complete new run, or exit 130 with the earlier run as it
     // was or a complete new one; never a half-written folder, never a temporary one left.
     let check = |code: Option<i32>, earlier: &[(String, Vec<u8>)], what: &str| {
@@ -487,7 +497,7 @@ fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent(
     let mut kept = 0;
     for trial in 0..5 {
         let earlier = snapshot(&run);
-        let code = assemble_interrupted(&boat, &run, |_| {
+        let code = interrupted(&assemble, "INT", || {
             std::fs::read_dir(dir.path()).unwrap().flatten().any(|e| {
                 e.file_name().to_string_lossy().starts_with(".run.ffdkit-new-")
                     && e.path().join("components").is_dir()
@@ -514,7 +524,7 @@ fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent(
         let delay = whole.mul_f64(f64::from(step) / 10.0);
         let earlier = snapshot(&run);
         let start = Instant::now();
-        let code = assemble_interrupted(&boat, &run, |_| start.elapsed() >= delay);
+        let code = interrupted(&assemble, "INT", || start.elapsed() >= delay);
         let kept = check(code, &earlier, &format!("after {delay:?}"));
         outcomes.push(format!("{:?} {code:?}{}", delay, if kept { " kept" } else { "" }));
     }
@@ -526,4 +536,79 @@ fn vdm_sample_range_is_the_pipelines_own() {
     use ffdkit_rsffd::ranges::SAMPLES;
     assert_eq!(SAMPLES.min, ffdkit_vdm::pipeline::MIN_SAMPLES);
     assert_eq!(SAMPLES.max, ffdkit_vdm::fairmap::MAX_GRID.pow(2));
+}
+
+/// Whether `dir` holds a complete `vdm` model `m.obj`: the mesh reads, the JSON record reads
+/// and names the mesh and four pictures, each a PNG.
+fn complete_model(dir: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(dir.join("m.json")) else {
+        return false;
+    };
+    let Ok(record) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return false;
+    };
+    let images = record["images"].as_array().cloned().unwrap_or_default();
+    record["output"] == "m.obj"
+        && images.len() == 4
+        && images.iter().all(|i| {
+            std::fs::read(dir.join(i.as_str().unwrap_or("?")))
+                .is_ok_and(|b| b.starts_with(b"\x89PNG"))
+        })
+        && ffdkit(&["info", dir.join("m.obj").to_str().unwrap()])
+            .status
+            .success()
+}
+
+#[test]
+fn vdm_interrupted_leaves_its_earlier_model_or_a_whole_new_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out");
+    std::fs::create_dir(&dir).unwrap();
+    let model = dir.join("m.obj");
+    let vdm = |view1: &'static str| {
+        [
+            "vdm",
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "builtin:cube",
+            "--resolution",
+            "128",
+            "--view1",
+            view1,
+            "--no-report",
+            "--out",
+            model.to_str().unwrap(),
+        ]
+        .map(String::from)
+    };
+    let t = Instant::now();
+    let first = ffdkit(&vdm("+z"));
+    let whole = t.elapsed();
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert!(complete_model(&dir));
+    let mut outcomes = Vec::new();
+    for (step, signal) in (0..=12).zip(["INT", "TERM"].into_iter().cycle()) {
+        let delay = whole.mul_f64(f64::from(step) / 10.0);
+        let earlier = snapshot(&dir);
+        // A view that changes the model, so that a new one is told from the earlier one.
+        let args = vdm(if step % 2 == 0 { "-z" } else { "+z" });
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let start = Instant::now();
+        let code = interrupted(&args, signal, || start.elapsed() >= delay);
+        let what = format!("SIG{signal} after {delay:?}");
+        assert!(
+            files_in(&dir).iter().all(|f| f.starts_with("m.")),
+            "{what}: left {:?}",
+            files_in(&dir)
+        );
+        let kept = snapshot(&dir) == earlier;
+        match code {
+            Some(0) => assert!(complete_model(&dir) && !kept, "{what}: exit 0"),
+            Some(130) => assert!(kept || complete_model(&dir), "{what}: half-written"),
+            other => panic!("{what}: exit {other:?}"),
+        }
+        outcomes.push(format!("{delay:?} {code:?}{}", if kept { " kept" } else { "" }));
+    }
+    eprintln!("vdm, delays over a {whole:?} run: {}", outcomes.join(", "));
 }
