@@ -159,10 +159,7 @@ impl FileSet {
         };
         for &target in targets {
             if target.is_dir() || target.file_name().is_none() {
-                bail!(
-                    "{}: is a folder; name a file to write",
-                    target.display()
-                );
+                bail!("{}: is a folder; name a file to write", target.display());
             }
             let parent = parent_of(target);
             let stage = match set.stages.iter().position(|(p, _)| p == parent) {

@@ -107,13 +107,27 @@ fn flatten_that_cannot_write_one_output_writes_neither() {
     let out = work.join("blocker/o.ply");
     let before = snapshot(&work);
     refused(
-        &["flatten", s(&cloud), "--out", s(&out), "--ruled-out", s(&ruled)],
+        &[
+            "flatten",
+            s(&cloud),
+            "--out",
+            s(&out),
+            "--ruled-out",
+            s(&ruled),
+        ],
         "blocker: cannot create",
     );
     assert_eq!(snapshot(&work), before);
     // Both written when both can be, and nothing else left beside them.
     let out = work.join("o.ply");
-    let run = ffdkit(&["flatten", s(&cloud), "--out", s(&out), "--ruled-out", s(&ruled)]);
+    let run = ffdkit(&[
+        "flatten",
+        s(&cloud),
+        "--out",
+        s(&out),
+        "--ruled-out",
+        s(&ruled),
+    ]);
     assert!(run.status.success(), "{}", stderr(&run));
     assert_eq!(files_in(&work), ["blocker", "o.ply", "r.json"]);
     assert!(common::json(&ruled).is_object());

@@ -128,25 +128,49 @@ fn numeric_options_out_of_range_are_refused_with_the_range() {
     let model = dir.path().join("m.obj");
     let m = model.to_str().unwrap();
     let vdm = |extra: &[&'static str]| {
-        let mut a = vec!["vdm", "--base", "builtin:sphere", "--target", "builtin:cube", "--out", m];
+        let mut a = vec![
+            "vdm",
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "builtin:cube",
+            "--out",
+            m,
+        ];
         a.extend(extra);
         a
     };
     let took = refused(
         &vdm(&["--subdivide", "1000"]),
-        &["builtin:sphere: cannot subdivide", "4^7 × 960", "at most 1000000 triangles"],
+        &[
+            "builtin:sphere: cannot subdivide",
+            "4^7 × 960",
+            "at most 1000000 triangles",
+        ],
     );
     assert!(took < Duration::from_secs(10), "{took:?}");
-    refused(&vdm(&["--samples", "5000"]), &["samples = 5000", "[8, 2304]"]);
+    refused(
+        &vdm(&["--samples", "5000"]),
+        &["samples = 5000", "[8, 2304]"],
+    );
     refused(
         &vdm(&["--builtin-resolution", "5000"]),
         &["builtin_resolution = 5000", "[3, 1024]"],
     );
     refused(
         &[
-            "vdm", "--base", "builtin:sphere?res=5000", "--target", "builtin:cube", "--out", m,
+            "vdm",
+            "--base",
+            "builtin:sphere?res=5000",
+            "--target",
+            "builtin:cube",
+            "--out",
+            m,
         ],
-        &["builtin:sphere?res=5000: builtin_resolution = 5000", "[3, 1024]"],
+        &[
+            "builtin:sphere?res=5000: builtin_resolution = 5000",
+            "[3, 1024]",
+        ],
     );
     refused(
         &["assemble", "p.toml", "--out", o, "--max-iterations", "-3"],
@@ -499,7 +523,9 @@ fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent(
         let earlier = snapshot(&run);
         let code = interrupted(&assemble, "INT", || {
             std::fs::read_dir(dir.path()).unwrap().flatten().any(|e| {
-                e.file_name().to_string_lossy().starts_with(".run.ffdkit-new-")
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with(".run.ffdkit-new-")
                     && e.path().join("components").is_dir()
             })
         });
@@ -526,7 +552,11 @@ fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent(
         let start = Instant::now();
         let code = interrupted(&assemble, "INT", || start.elapsed() >= delay);
         let kept = check(code, &earlier, &format!("after {delay:?}"));
-        outcomes.push(format!("{:?} {code:?}{}", delay, if kept { " kept" } else { "" }));
+        outcomes.push(format!(
+            "{:?} {code:?}{}",
+            delay,
+            if kept { " kept" } else { "" }
+        ));
     }
     eprintln!("delays over a {whole:?} run: {}", outcomes.join(", "));
 }
@@ -608,7 +638,10 @@ fn vdm_interrupted_leaves_its_earlier_model_or_a_whole_new_one() {
             Some(130) => assert!(kept || complete_model(&dir), "{what}: half-written"),
             other => panic!("{what}: exit {other:?}"),
         }
-        outcomes.push(format!("{delay:?} {code:?}{}", if kept { " kept" } else { "" }));
+        outcomes.push(format!(
+            "{delay:?} {code:?}{}",
+            if kept { " kept" } else { "" }
+        ));
     }
     eprintln!("vdm, delays over a {whole:?} run: {}", outcomes.join(", "));
 }

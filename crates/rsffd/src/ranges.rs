@@ -302,7 +302,11 @@ mod tests {
         assert_eq!(check_subdivision(64, 1000, 0.125, 1.0), Ok(64));
         let e = check_subdivision(1000, 1000, 0.1, 1.0).unwrap_err();
         assert_eq!(e.key, "subdivide");
-        assert!(e.expected.contains("4^7 × 1000 = 16384000"), "{}", e.expected);
+        assert!(
+            e.expected.contains("4^7 × 1000 = 16384000"),
+            "{}",
+            e.expected
+        );
     }
 
     #[test]

@@ -183,7 +183,11 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
         let longest = (0..base.triangles.len())
             .flat_map(|t| {
                 let c = base.corners(t);
-                [(c[0] - c[1]).norm(), (c[1] - c[2]).norm(), (c[2] - c[0]).norm()]
+                [
+                    (c[0] - c[1]).norm(),
+                    (c[1] - c[2]).norm(),
+                    (c[2] - c[0]).norm(),
+                ]
             })
             .fold(0.0, f64::max);
         check_subdivision(n, base.triangles.len(), longest, (hi - lo).norm())
@@ -306,7 +310,12 @@ pub(crate) fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
                     "{spec}: cannot read {query:?}; write builtin:{name}?res=N with N a whole number"
                 );
             };
-            (name, BUILTIN_RESOLUTION.parse(value).with_context(|| spec.to_string())?)
+            (
+                name,
+                BUILTIN_RESOLUTION
+                    .parse(value)
+                    .with_context(|| spec.to_string())?,
+            )
         }
     };
     Ok(name.parse::<Primitive>()?.mesh(res)?)

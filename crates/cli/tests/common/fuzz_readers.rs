@@ -60,9 +60,7 @@ pub fn reader(seed: Seed, original: &Path) -> impl FnMut(&Path) -> Outcome {
                 .map(|pairs| format!("{pairs:?}"))
                 .map_err(|e| e.to_string())
         },
-        "ruled-json" => |p| {
-            json::<RuledSurface>(p).map(|r| format!("{r:?}"))
-        },
+        "ruled-json" => |p| json::<RuledSurface>(p).map(|r| format!("{r:?}")),
         "target-json" => |p| {
             let rest: RuledSurface = json(&geom_dir().join("tests/fixtures/fuzz/seed_ruled.json"))
                 .expect("the seed reads");
