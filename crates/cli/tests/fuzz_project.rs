@@ -15,13 +15,17 @@ const CASES: u64 = 2000;
 /// Mutants the long mode found at fault, by format: the project's mutant 2920 names a pairs
 /// CSV that does not exist, once rejected without naming the project file; 45950, 61510 and
 /// 394080 name a component file whose path holds a line break, once printed verbatim (an error
-/// on two lines).
+/// on two lines); the ruled surface's mutant 771535 has `discrete_points = 429496729620`, once
+/// loaded for hours (now out of range at once); the target's 17289 holds a line break in an
+/// enum value, which serde quotes verbatim.
 const REGRESSIONS: &[(&str, u64)] = &[
     ("toml", 2920),
     ("toml", 4601),
     ("toml", 45950),
     ("toml", 61510),
     ("toml", 394080),
+    ("ruled-json", 771535),
+    ("target-json", 17289),
 ];
 
 fn corpus(format: &str) {

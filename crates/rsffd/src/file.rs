@@ -81,6 +81,11 @@ impl TryFrom<RuledSurfaceFile> for RuledSurface {
     type Error = RsffdError;
 
     fn try_from(f: RuledSurfaceFile) -> Result<RuledSurface, RsffdError> {
+        // The same ranges as the fit's options and the project's keys, checked before any
+        // work (a file's `discrete_points = 429496729620` took hours to load).
+        crate::ranges::DEGREE.check(f.degree)?;
+        crate::ranges::CONTROL_POINTS.check(f.control_points.len())?;
+        crate::ranges::DISCRETE_POINTS.check(f.discrete_points)?;
         let ctrl = finite_points("control_points", &f.control_points)?;
         if f.twist.len() != ctrl.len() {
             return Err(RsffdError::ParameterCount {

@@ -39,11 +39,13 @@ pub fn prepare(dir: &Path) {
     }
 }
 
-/// A JSON file read as `ffdkit deform` reads `--ruled` and `--target` (the error prefixed
-/// with the file, as the command's context does).
+/// A JSON file read as `ffdkit deform` reads `--ruled` and `--target`: the error prefixed with
+/// the file, as the command's context does, and on one line as the command prints it (serde
+/// quotes a bad value verbatim, line breaks included).
 fn json<T: serde::de::DeserializeOwned>(p: &Path) -> Result<T, String> {
-    let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", p.display()).replace('\n', " ");
+    let text = std::fs::read_to_string(p).map_err(|e| fail(&e))?;
+    serde_json::from_str(&text).map_err(|e| fail(&e))
 }
 
 /// The reader of `seed`'s format; `original` is what it makes of the seed itself.
