@@ -168,7 +168,8 @@ fn numeric_options_out_of_range_are_refused_with_the_range() {
             m,
         ],
         &[
-            "builtin:sphere?res=5000: builtin_resolution = 5000",
+            "builtin:sphere?res=5000: cannot use res=5000",
+            "builtin_resolution = 5000",
             "[3, 1024]",
         ],
     );

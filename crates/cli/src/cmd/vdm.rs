@@ -312,9 +312,9 @@ pub(crate) fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
             };
             (
                 name,
-                BUILTIN_RESOLUTION
-                    .parse(value)
-                    .with_context(|| spec.to_string())?,
+                BUILTIN_RESOLUTION.parse(value).with_context(|| {
+                    format!("{spec}: cannot use res={value}; write builtin:{name}?res=N")
+                })?,
             )
         }
     };
