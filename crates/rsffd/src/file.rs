@@ -82,7 +82,7 @@ impl TryFrom<RuledSurfaceFile> for RuledSurface {
 
     fn try_from(f: RuledSurfaceFile) -> Result<RuledSurface, RsffdError> {
         // The same ranges as the fit's options and the project's keys, checked before any
-        // work (a file's `discrete_points = 429496729620` took hours to load).
+        // work (a file's `discrete_points = 429496729620` meant 4·10¹¹ frames to check).
         crate::ranges::DEGREE.check(f.degree)?;
         crate::ranges::CONTROL_POINTS.check(f.control_points.len())?;
         crate::ranges::DISCRETE_POINTS.check(f.discrete_points)?;
