@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{ffdkit, files_in, s, stderr};
+use common::{ffdkit, files_in, s, snapshot, stderr};
 
 /// A 3-plank × 600-point boat.
 fn small_boat(dir: &Path) {
@@ -73,22 +73,6 @@ fn synth_replaces_an_earlier_project_whole_and_refuses_other_folders() {
         "not an earlier ffdkit run",
     );
     assert_eq!(files_in(&photos), ["holiday.jpg"]);
-}
-
-/// Every file under `dir` (relative name, bytes), sorted.
-fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut all = Vec::new();
-    for name in files_in(dir) {
-        let path = dir.join(&name);
-        if path.is_dir() {
-            for (sub, bytes) in snapshot(&path) {
-                all.push((format!("{name}/{sub}"), bytes));
-            }
-        } else {
-            all.push((name, std::fs::read(&path).unwrap()));
-        }
-    }
-    all
 }
 
 #[test]

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{ffdkit, files_in, stderr};
+use common::{ffdkit, files_in, snapshot, stderr};
 
 /// Runs `args`, expects exit 2 with one stderr line holding every piece of `expect`, and
 /// returns how long the run took.
@@ -399,25 +399,6 @@ fn synth_and_assemble_interrupted_leave_no_half_written_folder() {
     if !err.contains("solving") {
         assert_eq!(files_in(dir.path()), vec!["boat".to_string()], "{err}");
     }
-}
-
-/// Every file under `dir` (relative name, bytes), sorted; empty when `dir` does not exist.
-fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut all = Vec::new();
-    if !dir.is_dir() {
-        return all;
-    }
-    for name in files_in(dir) {
-        let path = dir.join(&name);
-        if path.is_dir() {
-            for (sub, bytes) in snapshot(&path) {
-                all.push((format!("{name}/{sub}"), bytes));
-            }
-        } else {
-            all.push((name, std::fs::read(&path).unwrap()));
-        }
-    }
-    all
 }
 
 /// Whether `run` is a complete assembly run folder of `planks` components: its report reads

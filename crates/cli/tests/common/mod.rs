@@ -47,6 +47,25 @@ pub fn files_in(dir: &Path) -> Vec<String> {
     names
 }
 
+/// Every file under `dir` (relative name, bytes), sorted; empty when `dir` does not exist.
+pub fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut all = Vec::new();
+    if !dir.is_dir() {
+        return all;
+    }
+    for name in files_in(dir) {
+        let path = dir.join(&name);
+        if path.is_dir() {
+            for (sub, bytes) in snapshot(&path) {
+                all.push((format!("{name}/{sub}"), bytes));
+            }
+        } else {
+            all.push((name, std::fs::read(&path).unwrap()));
+        }
+    }
+    all
+}
+
 /// The JSON document at `path`; panics naming the file if it cannot be read.
 pub fn json(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
