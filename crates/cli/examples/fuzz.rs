@@ -1,6 +1,7 @@
 //! The fuzz corpus, long mode: `cargo run --release -p ffdkit --example fuzz -- --format F
 //! --cases N [--from K]` reads mutants K..K+N of format F's seed (`ply-ascii`, `ply-binary`,
-//! `ply-binary-be`, `obj`, `stl-ascii`, `stl-binary`, `off`, `e57`, `las`, `laz`, `toml`, `csv`)
+//! `ply-binary-be`, `obj`, `stl-ascii`, `stl-binary`, `off`, `e57`, `las`, `laz`, `toml`, `csv`,
+//! `ruled-json`, `target-json`)
 //! and prints how many were rejected, read as the seed or read differently, the panics and the
 //! peak resident memory; exit code 1 on any panic or multi-line message, 3 on a hang.
 
@@ -31,7 +32,7 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let bytes = std::fs::read(fuzz_readers::geom_dir().join(seed.file)).expect("the seed file");
-    let dir = tempfile::tempdir().expect("a temporary folder");
+    let dir = fuzz::scratch_dir();
     fuzz_readers::prepare(dir.path());
     let original = dir.path().join(format!("seed.{}", seed.ext()));
     std::fs::write(&original, &bytes).expect("a writable temporary folder");

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{ffdkit, files_in, stderr};
+use common::{ffdkit, files_in, snapshot, stderr};
 
 /// Runs `args`, expects exit 2 with one stderr line holding every piece of `expect`, and
 /// returns how long the run took.
@@ -121,6 +121,57 @@ fn numeric_options_out_of_range_are_refused_with_the_range() {
             "1000000000",
         ],
         &["subdivide = 1000000000", "[1, 1000]"],
+    );
+    // The subdivision's triangle budget, from the base's own triangles (960 on the default
+    // sphere; its longest edge needs 7 halvings to reach 1/1000 of the diagonal): refused
+    // before any work, where it used to build a 15 M-triangle mesh.
+    let model = dir.path().join("m.obj");
+    let m = model.to_str().unwrap();
+    let vdm = |extra: &[&'static str]| {
+        let mut a = vec![
+            "vdm",
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "builtin:cube",
+            "--out",
+            m,
+        ];
+        a.extend(extra);
+        a
+    };
+    let took = refused(
+        &vdm(&["--subdivide", "1000"]),
+        &[
+            "builtin:sphere: cannot subdivide",
+            "4^7 × 960",
+            "at most 1000000 triangles",
+        ],
+    );
+    assert!(took < Duration::from_secs(10), "{took:?}");
+    refused(
+        &vdm(&["--samples", "5000"]),
+        &["samples = 5000", "[8, 2304]"],
+    );
+    refused(
+        &vdm(&["--builtin-resolution", "5000"]),
+        &["builtin_resolution = 5000", "[3, 1024]"],
+    );
+    refused(
+        &[
+            "vdm",
+            "--base",
+            "builtin:sphere?res=5000",
+            "--target",
+            "builtin:cube",
+            "--out",
+            m,
+        ],
+        &[
+            "builtin:sphere?res=5000: cannot use res=5000",
+            "builtin_resolution = 5000",
+            "[3, 1024]",
+        ],
     );
     refused(
         &["assemble", "p.toml", "--out", o, "--max-iterations", "-3"],
@@ -348,4 +399,231 @@ fn synth_and_assemble_interrupted_leave_no_half_written_folder() {
     if !err.contains("solving") {
         assert_eq!(files_in(dir.path()), vec!["boat".to_string()], "{err}");
     }
+}
+
+/// Whether `run` is a complete assembly run folder of `planks` components: its report reads
+/// back, names them all, and every component PLY reads with `ffdkit info`.
+fn complete_run(run: &Path, planks: usize) -> bool {
+    let Ok(text) = std::fs::read_to_string(run.join("report.json")) else {
+        return false;
+    };
+    let Ok(report) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return false;
+    };
+    let components = report["components"].as_array().map_or(0, Vec::len);
+    let plys = files_in(&run.join("components"));
+    components == planks
+        && plys.len() == planks
+        && plys.iter().all(|p| {
+            ffdkit(&["info", run.join("components").join(p).to_str().unwrap()])
+                .status
+                .success()
+        })
+        && run.join("params.json").is_file()
+        && run.join("history.csv").is_file()
+        && run.join("report.html").is_file()
+}
+
+/// `ffdkit ARGS`, `signal` (`INT`, `TERM`) sent once `when` says so; its exit code, 130 also
+/// when the signal ended it by default (it came before the handler was installed: the shell's
+/// code for that is 130 too).
+fn interrupted(args: &[&str], signal: &str, when: impl Fn() -> bool) -> Option<i32> {
+    let mut child = spawn(args);
+    let t = Instant::now();
+    let mut ended = false;
+    while !when() {
+        assert!(t.elapsed() < Duration::from_secs(120), "never ready");
+        // Once reaped its process id is no longer ours to signal.
+        if child.try_wait().unwrap().is_some() {
+            ended = true;
+            break;
+        }
+        std::thread::sleep(Duration::from_micros(500));
+    }
+    if !ended {
+        let kill = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+    }
+    let out = child.wait_with_output().unwrap();
+    use std::os::unix::process::ExitStatusExt;
+    match out.status.signal() {
+        Some(2 | 15) => Some(130),
+        _ => out.status.code(),
+    }
+}
+
+#[test]
+fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent() {
+    let dir = tempfile::tempdir().unwrap();
+    let boat = dir.path().join("boat");
+    common::synth_boat(&boat, 3, 600, 0);
+    let run = dir.path().join("run");
+    let first = ffdkit(&[
+        "assemble",
+        boat.join("project.toml").to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert!(complete_run(&run, 3));
+    let project = boat.join("project.toml");
+    let assemble = [
+        "assemble",
+        project.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ];
+    // Every outcome: exit 0 with a complete new run, or exit 130 with the earlier run as it
+    // was or a complete new one; never a half-written folder, never a temporary one left.
+    let check = |code: Option<i32>, earlier: &[(String, Vec<u8>)], what: &str| {
+        assert_eq!(
+            files_in(dir.path()),
+            ["boat", "run"],
+            "{what}: temporary folders left"
+        );
+        let now = snapshot(&run);
+        match code {
+            Some(0) => assert!(complete_run(&run, 3), "{what}: exit 0, incomplete run"),
+            Some(130) => assert!(
+                now == earlier || complete_run(&run, 3),
+                "{what}: exit 130 with a half-written run"
+            ),
+            other => panic!("{what}: exit {other:?}"),
+        }
+        now == earlier
+    };
+
+    // Once the writing has begun (the temporary folder holds `components/`): before, the
+    // signal was ignored and the run exited 0.
+    let mut kept = 0;
+    for trial in 0..5 {
+        let earlier = snapshot(&run);
+        let code = interrupted(&assemble, "INT", || {
+            std::fs::read_dir(dir.path()).unwrap().flatten().any(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with(".run.ffdkit-new-")
+                    && e.path().join("components").is_dir()
+            })
+        });
+        assert_eq!(code, Some(130), "writing, trial {trial}");
+        kept += usize::from(check(code, &earlier, &format!("writing, trial {trial}")));
+    }
+    eprintln!("interrupted while writing: {kept} of 5 left the earlier run");
+
+    // At delays over the whole run, from start to end.
+    let t = Instant::now();
+    let again = ffdkit(&[
+        "assemble",
+        boat.join("project.toml").to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let whole = t.elapsed();
+    let mut outcomes = Vec::new();
+    for step in 0..=12 {
+        let delay = whole.mul_f64(f64::from(step) / 10.0);
+        let earlier = snapshot(&run);
+        let start = Instant::now();
+        let code = interrupted(&assemble, "INT", || start.elapsed() >= delay);
+        let kept = check(code, &earlier, &format!("after {delay:?}"));
+        outcomes.push(format!(
+            "{:?} {code:?}{}",
+            delay,
+            if kept { " kept" } else { "" }
+        ));
+    }
+    eprintln!("delays over a {whole:?} run: {}", outcomes.join(", "));
+}
+
+#[test]
+fn vdm_sample_range_is_the_pipelines_own() {
+    use ffdkit_rsffd::ranges::SAMPLES;
+    assert_eq!(SAMPLES.min, ffdkit_vdm::pipeline::MIN_SAMPLES);
+    assert_eq!(SAMPLES.max, ffdkit_vdm::fairmap::MAX_GRID.pow(2));
+}
+
+/// Whether `dir` holds a complete `vdm` model `m.obj`: the mesh reads, the JSON record reads
+/// and names the mesh and four pictures, each a PNG.
+fn complete_model(dir: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(dir.join("m.json")) else {
+        return false;
+    };
+    let Ok(record) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return false;
+    };
+    let images = record["images"].as_array().cloned().unwrap_or_default();
+    record["output"] == "m.obj"
+        && images.len() == 4
+        && images.iter().all(|i| {
+            std::fs::read(dir.join(i.as_str().unwrap_or("?")))
+                .is_ok_and(|b| b.starts_with(b"\x89PNG"))
+        })
+        && ffdkit(&["info", dir.join("m.obj").to_str().unwrap()])
+            .status
+            .success()
+}
+
+#[test]
+fn vdm_interrupted_leaves_its_earlier_model_or_a_whole_new_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out");
+    std::fs::create_dir(&dir).unwrap();
+    let model = dir.join("m.obj");
+    let vdm = |view1: &'static str| {
+        [
+            "vdm",
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "builtin:cube",
+            "--resolution",
+            "128",
+            "--view1",
+            view1,
+            "--no-report",
+            "--out",
+            model.to_str().unwrap(),
+        ]
+        .map(String::from)
+    };
+    let t = Instant::now();
+    let first = ffdkit(&vdm("+z"));
+    let whole = t.elapsed();
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert!(complete_model(&dir));
+    let mut outcomes = Vec::new();
+    for (step, signal) in (0..=12).zip(["INT", "TERM"].into_iter().cycle()) {
+        let delay = whole.mul_f64(f64::from(step) / 10.0);
+        let earlier = snapshot(&dir);
+        // A view that changes the model, so that a new one is told from the earlier one.
+        let args = vdm(if step % 2 == 0 { "-z" } else { "+z" });
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let start = Instant::now();
+        let code = interrupted(&args, signal, || start.elapsed() >= delay);
+        let what = format!("SIG{signal} after {delay:?}");
+        assert!(
+            files_in(&dir).iter().all(|f| f.starts_with("m.")),
+            "{what}: left {:?}",
+            files_in(&dir)
+        );
+        let kept = snapshot(&dir) == earlier;
+        match code {
+            Some(0) => assert!(complete_model(&dir) && !kept, "{what}: exit 0"),
+            Some(130) => assert!(kept || complete_model(&dir), "{what}: half-written"),
+            other => panic!("{what}: exit {other:?}"),
+        }
+        outcomes.push(format!(
+            "{delay:?} {code:?}{}",
+            if kept { " kept" } else { "" }
+        ));
+    }
+    eprintln!("vdm, delays over a {whole:?} run: {}", outcomes.join(", "));
 }

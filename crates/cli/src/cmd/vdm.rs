@@ -5,8 +5,8 @@
 //! Writes `OUT` (OBJ, PLY or STL by extension), `OUT.json` (parameters and metrics), and PNG
 //! silhouettes `OUT.base-view1.png`, `OUT.target-view2.png`, `OUT.output-view1.png`,
 //! `OUT.output-view2.png` beside it, and with `--gltf` `OUT.glb` (the output mesh as binary
-//! glTF). Everything is computed before anything is written; on a failure the files already
-//! written by this run are removed. Last, unless `--no-report`, `OUT.report.html` for `OUT.json`
+//! glTF). Everything is computed before anything is written, and the files are written as a set
+//! ([`FileSet`]): a failure or a signal leaves no new file and every earlier one as it was. Last, unless `--no-report`, `OUT.report.html` for `OUT.json`
 //! ([`crate::report::write`]); a report failure is an error that leaves the model's files in place.
 
 use std::path::{Path, PathBuf};
@@ -18,11 +18,13 @@ use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_mesh;
 use ffdkit_geom::io::{self, Encoding, Format, Geometry};
 use ffdkit_geom::primitives::Primitive;
+use ffdkit_rsffd::ranges::{BUILTIN_RESOLUTION, check_subdivision};
 use ffdkit_vdm::pipeline::MIN_SAMPLES;
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 use serde::Serialize;
 
 use crate::paths::refuse_input_as_output;
+use crate::run_folder::FileSet;
 
 /// Arguments of `ffdkit vdm`.
 #[derive(clap::Args)]
@@ -49,21 +51,23 @@ pub struct Args {
     /// Fair-map control grid, control points per side.
     #[arg(long, default_value_t = 16)]
     pub grid: usize,
-    /// Constraint samples along the outlines.
-    #[arg(long, default_value_t = 200)]
+    /// Constraint samples along the outlines, in [8, 2304] (and at most the grid squared).
+    #[arg(long, default_value_t = 200, value_parser = |s: &str| ffdkit_rsffd::ranges::SAMPLES.parse(s))]
     pub samples: usize,
     /// `free`: the paper's fair planar map; `axis`: vertices move only along V2, so the view
     /// from V2 stays exactly as it was.
     #[arg(long, default_value = "free")]
     pub mode: Mode,
-    /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming.
+    /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming; N in
+    /// [1, 1000], and refused when the split base could exceed 1 000 000 triangles (4^rounds ×
+    /// the base's triangles, each round halving the longest edge).
     #[arg(long, value_name = "N", value_parser = |s: &str| ffdkit_rsffd::ranges::SUBDIVIDE.parse(s))]
     pub subdivide: Option<usize>,
     /// Accept views that are not orthogonal (free mode only).
     #[arg(long)]
     pub allow_oblique: bool,
-    /// Resolution of built-in shapes without `?res=N`.
-    #[arg(long, default_value_t = Primitive::DEFAULT_RESOLUTION)]
+    /// Resolution of built-in shapes without `?res=N`, in [3, 1024] (as is N).
+    #[arg(long, default_value_t = Primitive::DEFAULT_RESOLUTION, value_parser = |s: &str| ffdkit_rsffd::ranges::BUILTIN_RESOLUTION.parse(s))]
     pub builtin_resolution: usize,
     /// Do not write `OUT.report.html`.
     #[arg(long)]
@@ -144,8 +148,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Builds the model `args` describe and writes its files (module documentation), printing
-/// nothing; on a failure the files already written are removed.
+/// Builds the model `args` describe and writes its files as a set (module documentation),
+/// printing nothing.
 pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     let format = Format::from_path(&args.out)?;
     if !format.holds_triangles() {
@@ -175,6 +179,20 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     opts.validate()?;
     let base = load(&args.base, args.builtin_resolution)?;
     let target = load(&args.target, args.builtin_resolution)?;
+    if let (Some(n), Some((lo, hi))) = (args.subdivide, base.bounds()) {
+        let longest = (0..base.triangles.len())
+            .flat_map(|t| {
+                let c = base.corners(t);
+                [
+                    (c[0] - c[1]).norm(),
+                    (c[1] - c[2]).norm(),
+                    (c[2] - c[0]).norm(),
+                ]
+            })
+            .fold(0.0, f64::max);
+        check_subdivision(n, base.triangles.len(), longest, (hi - lo).norm())
+            .with_context(|| format!("{}: cannot subdivide", args.base))?;
+    }
     let result = build(&base, &target, view1, view2, &opts)?;
     let warning = added_intersections(&result.metrics).then(|| {
         let (count, before) = (
@@ -224,35 +242,26 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     };
     let json = serde_json::to_string_pretty(&record)? + "\n";
 
-    let mut written: Vec<PathBuf> = Vec::new();
-    let outcome = (|| -> anyhow::Result<()> {
-        let geometry = Geometry::from_mesh(result.mesh.clone());
-        io::write(
-            &args.out,
-            &geometry.cloud,
-            &geometry.triangles,
-            Encoding::Binary,
-        )?;
-        written.push(args.out.clone());
-        write_atomic(&json_path, |w| w.write_all(json.as_bytes()))?;
-        written.push(json_path.clone());
-        for (path, png) in png_paths.iter().zip(pngs) {
-            let bytes = png.with_context(|| format!("{}: encoding PNG", path.display()))?;
-            write_atomic(path, |w| w.write_all(&bytes))?;
-            written.push(path.clone());
-        }
-        if let Some(path) = &glb_path {
-            write_glb_mesh(path, &result.mesh)?;
-            written.push(path.clone());
-        }
-        Ok(())
-    })();
-    if let Err(e) = outcome {
-        for p in &written {
-            let _ = std::fs::remove_file(p);
-        }
-        return Err(e);
+    let mut targets = vec![args.out.as_path(), json_path.as_path()];
+    targets.extend(png_paths.iter().map(PathBuf::as_path));
+    targets.extend(glb_path.as_deref());
+    let set = FileSet::create(&targets)?;
+    let geometry = Geometry::from_mesh(result.mesh.clone());
+    io::write(
+        &set.path(&args.out),
+        &geometry.cloud,
+        &geometry.triangles,
+        Encoding::Binary,
+    )?;
+    write_atomic(&set.path(&json_path), |w| w.write_all(json.as_bytes()))?;
+    for (path, png) in png_paths.iter().zip(pngs) {
+        let bytes = png.with_context(|| format!("{}: encoding PNG", path.display()))?;
+        write_atomic(&set.path(path), |w| w.write_all(&bytes))?;
     }
+    if let Some(path) = &glb_path {
+        write_glb_mesh(&set.path(path), &result.mesh)?;
+    }
+    set.commit()?;
     Ok(Written {
         json: json_path,
         pngs: png_paths,
@@ -296,15 +305,17 @@ pub(crate) fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
     let (name, res) = match rest.split_once('?') {
         None => (rest, default_res),
         Some((name, query)) => {
-            let value = query
-                .strip_prefix("res=")
-                .and_then(|v| v.parse::<usize>().ok());
-            match value {
-                Some(r) => (name, r),
-                None => bail!(
+            let Some(value) = query.strip_prefix("res=") else {
+                bail!(
                     "{spec}: cannot read {query:?}; write builtin:{name}?res=N with N a whole number"
-                ),
-            }
+                );
+            };
+            (
+                name,
+                BUILTIN_RESOLUTION.parse(value).with_context(|| {
+                    format!("{spec}: cannot use res={value}; write builtin:{name}?res=N")
+                })?,
+            )
         }
     };
     Ok(name.parse::<Primitive>()?.mesh(res)?)

@@ -196,8 +196,9 @@ pub const GEOMETRY_SEEDS: &[Seed] = &[
     },
 ];
 
-/// The project file's and the pairs CSV's seeds (read by the assembly crate, relative to
-/// `crates/geom` like the others).
+/// The project file's, the pairs CSV's and the ruled-surface JSON's seeds (read by the assembly
+/// crate, relative to `crates/geom` like the others; the JSON is read both as `deform --ruled`
+/// and as `deform --target` reads it).
 pub const PROJECT_SEEDS: &[Seed] = &[
     Seed {
         format: "toml",
@@ -206,6 +207,14 @@ pub const PROJECT_SEEDS: &[Seed] = &[
     Seed {
         format: "csv",
         file: "../rsffd/tests/fixtures/project/pairs/p01-p02.csv",
+    },
+    Seed {
+        format: "ruled-json",
+        file: "tests/fixtures/fuzz/seed_ruled.json",
+    },
+    Seed {
+        format: "target-json",
+        file: "tests/fixtures/fuzz/seed_ruled.json",
     },
 ];
 
@@ -303,6 +312,17 @@ pub fn run(
     done.store(true, Ordering::SeqCst);
     watchdog.join().expect("the watchdog ends");
     tally
+}
+
+/// A scratch folder for the mutants, in memory (`/dev/shm`) where there is one: on ext4 a file
+/// rewritten in place (`O_TRUNC`) is flushed to disk when closed, which held the long mode to
+/// 200 cases a second on a busy disk instead of about 25 000.
+pub fn scratch_dir() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("ffdkit-fuzz-")
+        .tempdir_in("/dev/shm")
+        .or_else(|_| tempfile::tempdir())
+        .expect("a temporary folder")
 }
 
 /// The process's peak resident memory in kB (Linux; `None` elsewhere).
