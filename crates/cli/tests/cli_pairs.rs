@@ -340,6 +340,28 @@ fn bad_input_is_refused_and_nothing_is_written() {
         "too few",
     );
 
+    // NEW.toml cannot be written (a folder is in its way): no pairs/ is left behind either.
+    let blocked = work.join("blocked.toml");
+    std::fs::create_dir_all(blocked.join("inside")).unwrap();
+    let out = ffdkit(&["pairs", "propose", s(&bare), "--out", s(&blocked)]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(!work.join("pairs").exists(), "{}", stderr(&out));
+    assert!(blocked.join("inside").is_dir());
+    // A second proposal to the same place replaces the first whole.
+    let out = ffdkit(&["pairs", "propose", s(&bare), "--out", s(&new)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    std::fs::write(
+        work.join("pairs/stale.csv"),
+        "ax,ay,az,bx,by,bz\n0,0,0,0,0,0\n",
+    )
+    .unwrap();
+    let out = ffdkit(&["pairs", "propose", s(&bare), "--out", s(&new)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!work.join("pairs/stale.csv").exists());
+    Project::load(&new).unwrap();
+    std::fs::remove_file(&new).unwrap();
+    std::fs::remove_dir_all(work.join("pairs")).unwrap();
+
     // Two clouds 100 m apart: a warning, exit 0, nothing written.
     let far = work.join("far.ply");
     let moved: Vec<Vec3> = p01

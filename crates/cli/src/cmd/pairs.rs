@@ -14,6 +14,7 @@ use ffdkit_rsffd::assembly::read_clouds;
 use ffdkit_rsffd::project::{Project, write_pairs_csv};
 
 use crate::paths::{Output, check_outputs};
+use crate::run_folder::RunFolder;
 
 /// Fewest points a cloud needs for its boundary to be found.
 const MIN_CLOUD_POINTS: usize = 10;
@@ -207,16 +208,15 @@ fn write_project(
     let absolute = |p: &Path| {
         std::fs::canonicalize(p).with_context(|| format!("{}: cannot resolve", p.display()))
     };
-    let pairs_dir = out_dir.join("pairs");
-    std::fs::create_dir_all(&pairs_dir)
-        .with_context(|| format!("{}: cannot create", pairs_dir.display()))?;
-    let same_dir = absolute(out_dir)?
-        == absolute(
-            args.project
-                .parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .unwrap_or(Path::new(".")),
-        )?;
+    // A folder not made yet is not the project's.
+    let same_dir = out_dir.exists()
+        && absolute(out_dir)?
+            == absolute(
+                args.project
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .unwrap_or(Path::new(".")),
+            )?;
     if !same_dir && let Some(toml::Value::Array(components)) = table.get_mut("component") {
         for (raw, c) in components.iter_mut().zip(&project.components) {
             let Some(raw) = raw.as_table_mut() else {
@@ -232,19 +232,31 @@ fn write_project(
         }
     }
     let name = |i: usize| project.components[i].name.as_str();
+    let file_of = |a: usize, b: usize| format!("{}-{}.csv", name(a), name(b));
     let mut entries = Vec::new();
-    for (a, b, s) in seams {
-        let file = format!("pairs/{}-{}.csv", name(*a), name(*b));
-        write_pairs_csv(&out_dir.join(&file), &s.pairs)?;
+    for (a, b, _) in seams {
         let mut e = toml::Table::new();
         e.insert("a".into(), name(*a).into());
         e.insert("b".into(), name(*b).into());
-        e.insert("pairs".into(), file.into());
+        e.insert("pairs".into(), format!("pairs/{}", file_of(*a, *b)).into());
         entries.push(toml::Value::Table(e));
     }
     table.insert("correspondence".into(), toml::Value::Array(entries));
     let text = toml::to_string(&table)?;
-    write_atomic(&args.out, |w| w.write_all(text.as_bytes()))?;
+    // pairs/ is written whole (a temporary sibling renamed into place); an existing pairs/ is
+    // replaced only when it holds the first seam's file, i.e. is an earlier proposal.
+    let pairs_dir = out_dir.join("pairs");
+    let (a0, b0, _) = &seams[0];
+    let folder = RunFolder::create(&pairs_dir, &file_of(*a0, *b0))?;
+    for (a, b, s) in seams {
+        write_pairs_csv(&folder.path().join(file_of(*a, *b)), &s.pairs)?;
+    }
+    folder.commit()?;
+    if let Err(e) = write_atomic(&args.out, |w| w.write_all(text.as_bytes())) {
+        // Nothing half-written: the pairs go with the project that names them.
+        let _ = std::fs::remove_dir_all(&pairs_dir);
+        return Err(e.into());
+    }
     let total: usize = seams.iter().map(|s| s.2.pairs.len()).sum();
     eprintln!(
         "ffdkit: proposed {total} pairs on {} seams; wrote {}",
