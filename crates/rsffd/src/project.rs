@@ -32,7 +32,17 @@
 //! a = "p01"
 //! b = "p02"
 //! pairs = "pairs/p01-p02.csv"     # header ax,ay,az,bx,by,bz; or inline [[ax, ay, az, bx, by, bz], …]
+//!
+//! [[correspondence]]              # landmarks picked in CloudCompare, matched row by row
+//! a = "p02"
+//! b = "p03"
+//! picks_a = "picks/p02.txt"       # its point-list export: x,y,z, index or index,x,y,z a row
+//! picks_b = "picks/p03.txt"
 //! ```
+//!
+//! A pairs CSV may also give point indices, header `ia,ib` (0-based, into the clouds of `a` and
+//! `b`); a CSV without a header whose rows are six numbers is read as `ax,ay,az,bx,by,bz` with a
+//! warning ([`Project::warnings`]).
 //!
 //! Groups and gauge: `fixed = true` on any member fixes its whole group (a group moves as one
 //! piece); `fixed = true` and `fixed = false` in one group is an error. Without any fixed
@@ -40,7 +50,8 @@
 //!
 //! [`Project::load`] parses and validates everything before anything runs; each problem is a
 //! typed [`RsffdError`] printing as one line that names the file and line or the component.
-//! Point clouds are not read here (their paths are kept and checked to exist).
+//! Point clouds are not read here (their paths are kept and checked to exist), except those of
+//! components that pairs name by point index, which are read to resolve the indices.
 //!
 //! References: "[RS-FFD, Eq. N]" is seed 000, "Virtual Restoration of Ancient Wooden Ships Through
 //! Non-rigid 3D Shape Assembly with Ruled-Surface FFD" (`shared/seeds/000_*.txt`).
@@ -61,7 +72,7 @@ mod pairs;
 
 pub use file::{ComponentEntry, CorrespondenceEntry, ProjectFile};
 use pairs::inline_pairs;
-pub use pairs::{read_pairs_csv, write_pairs_csv};
+pub use pairs::{PairRows, PairsCsv, Pick, read_pairs_csv, read_pick_list, write_pairs_csv};
 
 /// Default `a_tel` of the total-elasticity term, `total_sigmoid_a` (`a_tel ξ_th = 50` at
 /// `ξ_th = 0.005`: `ς < 10⁻⁴` below 80 % of the threshold). On the synthetic boats it is what
@@ -244,8 +255,11 @@ pub struct Correspondence {
     pub b: usize,
     /// `(x_a, x_b)` pairs, input units (at least one; none in a [`Project::load_layout`]).
     pub pairs: Vec<(Vec3, Vec3)>,
-    /// The CSV file the pairs came from, or `None` when inline.
+    /// The CSV file the pairs came from (the `picks_a` list for picking lists), or `None` when
+    /// inline.
     pub source: Option<PathBuf>,
+    /// The `picks_b` list, when the pairs come from two picking lists.
+    pub source_b: Option<PathBuf>,
 }
 
 /// A validated project: parameters, components with resolved groups and gauge, correspondences.
@@ -261,6 +275,9 @@ pub struct Project {
     pub groups: Vec<Group>,
     /// The correspondences in file order.
     pub correspondences: Vec<Correspondence>,
+    /// What reading the project guessed (one line each, without the `warning:` prefix); the
+    /// caller prints them.
+    pub warnings: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -290,6 +307,54 @@ struct RawCorrespondence {
     a: Spanned<String>,
     b: Spanned<String>,
     pairs: Option<Spanned<toml::Value>>,
+    picks_a: Option<Spanned<String>>,
+    picks_b: Option<Spanned<String>>,
+}
+
+/// The clouds of the components that pairs name by point index, read once each when first
+/// needed (point indices can only be resolved against the clouds).
+struct CloudCache(Vec<Option<Vec<Vec3>>>);
+
+impl CloudCache {
+    fn new(n: usize) -> CloudCache {
+        CloudCache(vec![None; n])
+    }
+
+    /// `pick` on component `i` as a point; `file` and `line` name the row for errors.
+    fn pick(
+        &mut self,
+        components: &[Component],
+        i: usize,
+        pick: Pick,
+        file: &Path,
+        line: usize,
+    ) -> Result<Vec3, RsffdError> {
+        let k = match pick {
+            Pick::Point(p) => return Ok(p),
+            Pick::Index(k) => k,
+        };
+        let c = &components[i];
+        if self.0[i].is_none() {
+            let cloud =
+                ffdkit_geom::io::read_cloud(&c.points).map_err(|e| RsffdError::ComponentSetup {
+                    component: c.name.clone(),
+                    source: Box::new(e.into()),
+                })?;
+            self.0[i] = Some(cloud.positions);
+        }
+        let points = self.0[i].as_deref().unwrap_or_default();
+        points.get(k).copied().ok_or_else(|| RsffdError::PairsFile {
+            file: file.to_path_buf(),
+            line,
+            message: format!(
+                "point index {k} is out of range: component {} ({}) has {} points, indices 0 to {}",
+                c.name,
+                c.points.display(),
+                points.len(),
+                points.len().saturating_sub(1)
+            ),
+        })
+    }
 }
 
 /// 1-based line of byte offset `at` in `text`.
@@ -478,6 +543,8 @@ impl Project {
         };
         let mut correspondences = Vec::with_capacity(raw.correspondences.len());
         let mut total_pairs = 0;
+        let mut warnings = Vec::new();
+        let mut clouds = CloudCache::new(components.len());
         for corr in &raw.correspondences {
             let find = |n: &Spanned<String>| {
                 index.get(n.get_ref().as_str()).copied().ok_or_else(|| {
@@ -497,6 +564,56 @@ impl Project {
                     name: components[a].name.clone(),
                 });
             }
+            if let (Some(picks_a), Some(picks_b)) = (&corr.picks_a, &corr.picks_b) {
+                if corr.pairs.is_some() {
+                    return Err(RsffdError::InlinePairs {
+                        file,
+                        line: line(picks_a.span()),
+                        message: "give pairs, or picks_a and picks_b, not both".into(),
+                    });
+                }
+                let (fa, fb) = (dir.join(picks_a.get_ref()), dir.join(picks_b.get_ref()));
+                let (la, lb) = (read_pick_list(&fa)?, read_pick_list(&fb)?);
+                if la.len() != lb.len() {
+                    return Err(RsffdError::InlinePairs {
+                        file,
+                        line: line(picks_b.span()),
+                        message: format!(
+                            "picks_a {} has {} points, picks_b {} has {}; the lists are matched \
+                             row by row",
+                            fa.display(),
+                            la.len(),
+                            fb.display(),
+                            lb.len()
+                        ),
+                    });
+                }
+                let mut pairs = Vec::with_capacity(la.len());
+                for ((na, pa), (nb, pb)) in la.into_iter().zip(lb) {
+                    pairs.push((
+                        clouds.pick(&components, a, pa, &fa, na)?,
+                        clouds.pick(&components, b, pb, &fb, nb)?,
+                    ));
+                }
+                total_pairs += pairs.len();
+                correspondences.push(Correspondence {
+                    a,
+                    b,
+                    pairs,
+                    source: Some(fa),
+                    source_b: Some(fb),
+                });
+                continue;
+            }
+            if let Some(one) = corr.picks_a.as_ref().or(corr.picks_b.as_ref()) {
+                return Err(RsffdError::InlinePairs {
+                    file,
+                    line: line(one.span()),
+                    message: "picks_a and picks_b go together (two picking lists matched row \
+                              by row)"
+                        .into(),
+                });
+            }
             let Some(given) = &corr.pairs else {
                 if layout {
                     correspondences.push(Correspondence {
@@ -504,6 +621,7 @@ impl Project {
                         b,
                         pairs: Vec::new(),
                         source: None,
+                        source_b: None,
                     });
                     continue;
                 }
@@ -526,7 +644,21 @@ impl Project {
                             message: format!("pairs file {} not found", csv.display()),
                         });
                     }
-                    (read_pairs_csv(&csv)?, Some(csv))
+                    let read = read_pairs_csv(&csv)?;
+                    warnings.extend(read.warning);
+                    let pairs = match read.rows {
+                        PairRows::Points(pairs) => pairs,
+                        PairRows::Indices(rows) => rows
+                            .into_iter()
+                            .map(|(n, ia, ib)| {
+                                Ok((
+                                    clouds.pick(&components, a, Pick::Index(ia), &csv, n)?,
+                                    clouds.pick(&components, b, Pick::Index(ib), &csv, n)?,
+                                ))
+                            })
+                            .collect::<Result<_, RsffdError>>()?,
+                    };
+                    (pairs, Some(csv))
                 }
                 toml::Value::Array(rows) => (inline_pairs(rows, &file, at)?, None),
                 other => {
@@ -556,6 +688,7 @@ impl Project {
                 b,
                 pairs,
                 source,
+                source_b: None,
             });
         }
 
@@ -565,6 +698,7 @@ impl Project {
             components,
             groups,
             correspondences,
+            warnings,
         })
     }
 
@@ -588,11 +722,10 @@ impl Project {
             inputs.push(&c.points);
             inputs.extend(c.rest.as_deref());
         }
-        inputs.extend(
-            self.correspondences
-                .iter()
-                .filter_map(|c| c.source.as_deref()),
-        );
+        for c in &self.correspondences {
+            inputs.extend(c.source.as_deref());
+            inputs.extend(c.source_b.as_deref());
+        }
         inputs
     }
 

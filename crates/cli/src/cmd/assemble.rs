@@ -161,6 +161,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let t_setup = Instant::now();
     let stop = crate::signals::stop_flag();
     let mut project = Project::load(&args.project)?;
+    for w in &project.warnings {
+        eprintln!("warning: {w}");
+    }
     check_outputs(&project.inputs(), &[Output::Dir(&args.out, "--out")])?;
     let folder = RunFolder::create(&args.out, "report.json")?;
     project.override_with(&Overrides {

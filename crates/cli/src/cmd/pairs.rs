@@ -98,6 +98,9 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         }
     }
     let project = Project::load_layout(&args.project)?;
+    for w in &project.warnings {
+        eprintln!("warning: {w}");
+    }
     if project.components.len() < 2 {
         bail!(
             "{}: a single component; pairs need two adjacent components",
@@ -268,6 +271,9 @@ fn write_project(
 
 fn check(args: CheckArgs) -> anyhow::Result<()> {
     let project = Project::load(&args.project)?;
+    for w in &project.warnings {
+        eprintln!("warning: {w}");
+    }
     let clouds = read_clouds(&project)?;
     let mut flagged = 0;
     println!("pairs file                                pairs  median gap  max gap   far  looks");

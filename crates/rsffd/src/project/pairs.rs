@@ -79,13 +79,55 @@ pub(super) fn inline_pairs(
         .collect()
 }
 
-/// Reads a pairs CSV: the header `ax,ay,az,bx,by,bz` (any case, any column order, or the aliases
-/// of `column_of` such as `x1,y1,z1,x2,y2,z2`), then one pair a row (blank lines skipped).
+/// The rows of a pairs file: coordinates, or point indices into the two clouds (resolved by
+/// [`Project::load`](super::Project::load), which reads the clouds for them).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PairRows {
+    /// `(x_a, x_b)` pairs, input units.
+    Points(Vec<(Vec3, Vec3)>),
+    /// `(line, i_a, i_b)`: 0-based point indices into clouds a and b, with the file's 1-based
+    /// line for errors.
+    Indices(Vec<(usize, usize, usize)>),
+}
+
+/// A pairs file as read: its rows and at most one warning (a file without a header).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairsCsv {
+    /// The pairs.
+    pub rows: PairRows,
+    /// One line (without the `warning:` prefix) when the file was read by guesswork.
+    pub warning: Option<String>,
+}
+
+/// The index column (0 for end a, 1 for b) a header field names, in any case: `ia`, `ai`,
+/// `i_a`, `index_a`, `i1`, `index1`.
+fn index_column_of(field: &str) -> Option<usize> {
+    let f = field.to_ascii_lowercase().replace('_', "");
+    match f.as_str() {
+        "ia" | "ai" | "indexa" | "i1" | "index1" => Some(0),
+        "ib" | "bi" | "indexb" | "i2" | "index2" => Some(1),
+        _ => None,
+    }
+}
+
+/// `roles` when they name each of `n` columns exactly once.
+fn permutation<const N: usize>(roles: Option<Vec<usize>>) -> Option<Vec<usize>> {
+    roles.filter(|r| {
+        let mut seen = [false; N];
+        r.len() == N && r.iter().all(|&k| !std::mem::replace(&mut seen[k], true))
+    })
+}
+
+/// Reads a pairs CSV: a header, then one pair a row (blank lines skipped). The header is
+/// `ax,ay,az,bx,by,bz` (any case, any column order, or the aliases of `column_of` such as
+/// `x1,y1,z1,x2,y2,z2`), or `ia,ib` for 0-based point indices into the two clouds (also `i1,i2`,
+/// `index_a,index_b`). A file whose first row is six numbers has no header: it is read as
+/// `ax,ay,az,bx,by,bz` with a warning.
 ///
 /// # Errors
 /// [`RsffdError::PairsFile`] naming the file and line: unreadable, wrong header, wrong column
-/// count, a field that is not a finite number, or no rows.
-pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
+/// count, a field that is not a finite number (an index: not a whole number ≥ 0), or no rows.
+pub fn read_pairs_csv(path: &Path) -> Result<PairsCsv, RsffdError> {
     let err = |line: usize, message: String| RsffdError::PairsFile {
         file: path.to_path_buf(),
         line,
@@ -95,40 +137,73 @@ pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
     let mut lines = text
         .lines()
         .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty());
+        .map(|(i, l)| (i + 1, l.trim().trim_start_matches('\u{feff}')))
+        .filter(|(_, l)| !l.is_empty())
+        .peekable();
     let expected = PAIRS_HEADER.join(",");
-    let roles = match lines.next() {
-        Some((n, header)) => {
-            let roles: Option<Vec<usize>> = header
-                .trim_start_matches('\u{feff}')
-                .split(',')
-                .map(|f| column_of(f.trim()))
-                .collect();
-            let permutation = roles.filter(|r| {
-                let mut seen = [false; 6];
-                r.len() == 6 && r.iter().all(|&k| !std::mem::replace(&mut seen[k], true))
-            });
-            match permutation {
-                Some(r) => r,
-                None => {
-                    return Err(err(
+    let Some(&(n, header)) = lines.peek() else {
+        return Err(err(
+            1,
+            format!("file is empty; expected the header \"{expected}\" and rows"),
+        ));
+    };
+    let fields: Vec<&str> = header.split(',').map(str::trim).collect();
+    let numeric = fields.iter().all(|f| f.parse::<f64>().is_ok());
+    let mut warning = None;
+    let roles = if numeric && fields.len() == 6 {
+        warning = Some(format!(
+            "{}: no header; its six columns are read as {expected} (add that header line, or \
+             ia,ib for point indices, to say so)",
+            path.display()
+        ));
+        Some([0, 1, 2, 3, 4, 5].to_vec())
+    } else {
+        lines.next();
+        permutation::<6>(fields.iter().map(|f| column_of(f)).collect())
+    };
+    if roles.is_none() {
+        let Some(roles) = permutation::<2>(fields.iter().map(|f| index_column_of(f)).collect())
+        else {
+            return Err(err(
+                n,
+                format!(
+                    "header is \"{header}\", expected \"{expected}\" (any case and order; \
+                     x1,y1,z1,x2,y2,z2 also accepted) or \"ia,ib\" for point indices"
+                ),
+            ));
+        };
+        let mut rows = Vec::new();
+        for (n, l) in lines {
+            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+            if fields.len() != 2 {
+                return Err(err(
+                    n,
+                    format!("{} columns, expected 2 (ia,ib)", fields.len()),
+                ));
+            }
+            let mut v = [0; 2];
+            for (&k, f) in roles.iter().zip(&fields) {
+                v[k] = f.parse::<usize>().map_err(|_| {
+                    err(
                         n,
                         format!(
-                            "header is \"{header}\", expected \"{expected}\" (any case and \
-                             order; x1,y1,z1,x2,y2,z2 also accepted)"
+                            "column {}: \"{f}\" is not a point index (a whole number ≥ 0)",
+                            ["ia", "ib"][k]
                         ),
-                    ));
-                }
+                    )
+                })?;
             }
+            rows.push((n, v[0], v[1]));
         }
-        None => {
-            return Err(err(
-                1,
-                format!("file is empty; expected the header \"{expected}\" and rows"),
-            ));
+        if rows.is_empty() {
+            return Err(err(1, "no pairs after the header".into()));
         }
-    };
+        return Ok(PairsCsv {
+            rows: PairRows::Indices(rows),
+            warning,
+        });
+    }
+    let roles = roles.unwrap_or_default();
     let mut pairs = Vec::new();
     for (n, l) in lines {
         let fields: Vec<&str> = l.split(',').map(str::trim).collect();
@@ -156,7 +231,140 @@ pub fn read_pairs_csv(path: &Path) -> Result<Vec<(Vec3, Vec3)>, RsffdError> {
     if pairs.is_empty() {
         return Err(err(1, "no pairs after the header".into()));
     }
-    Ok(pairs)
+    Ok(PairsCsv {
+        rows: PairRows::Points(pairs),
+        warning,
+    })
+}
+
+/// One row of a picking list: a point index into the cloud picked on, or a point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pick {
+    /// 0-based index into the component's cloud.
+    Index(usize),
+    /// A point, input units.
+    Point(Vec3),
+}
+
+/// The columns of a picking list that are read.
+enum Columns {
+    /// The index column.
+    Index(usize),
+    /// The x, y, z columns.
+    Xyz([usize; 3]),
+}
+
+/// Reads a picking list as CloudCompare's point-list picking tool exports it: one picked point a
+/// row, as `x,y,z`, `index` or `index,x,y,z` (the coordinates are used when given), fields
+/// separated by commas, semicolons or blanks, with or without a header line naming the columns
+/// in any case (`index`/`idx`/`id`, `x`, `y`, `z`). Returns `(line, pick)` in file order.
+///
+/// # Errors
+/// [`RsffdError::PairsFile`] naming the file and line: unreadable, a header without `index` or
+/// `x,y,z`, a row of another column count, a field that is not a finite number (an index: not a
+/// whole number ≥ 0), or no rows.
+pub fn read_pick_list(path: &Path) -> Result<Vec<(usize, Pick)>, RsffdError> {
+    let err = |line: usize, message: String| RsffdError::PairsFile {
+        file: path.to_path_buf(),
+        line,
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read: {e}")))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim().trim_start_matches('\u{feff}')))
+        .filter(|(_, l)| !l.is_empty())
+        .map(|(n, l)| {
+            let fields: Vec<&str> = l
+                .split([',', ';', ' ', '\t'])
+                .filter(|f| !f.is_empty())
+                .collect();
+            (n, fields)
+        })
+        .peekable();
+    const FORMS: &str = "x,y,z, index or index,x,y,z";
+    // The columns read (x, y, z when present, else the index) and the row width.
+    let (width, columns) = match lines.peek() {
+        None => return Err(err(1, format!("file is empty; expected rows of {FORMS}"))),
+        Some((n, fields)) if fields.iter().any(|f| f.parse::<f64>().is_err()) => {
+            let n = *n;
+            let names: Vec<String> = fields.iter().map(|f| f.to_ascii_lowercase()).collect();
+            let at = |keys: &[&str]| names.iter().position(|f| keys.contains(&f.as_str()));
+            let (index, x, y, z) = (
+                at(&["index", "idx", "id", "i"]),
+                at(&["x"]),
+                at(&["y"]),
+                at(&["z"]),
+            );
+            let columns = match (x, y, z, index) {
+                (Some(x), Some(y), Some(z), _) => Some(Columns::Xyz([x, y, z])),
+                (.., Some(i)) => Some(Columns::Index(i)),
+                _ => None,
+            };
+            let Some(columns) = columns else {
+                return Err(err(
+                    n,
+                    format!(
+                        "header is \"{}\", expected columns {FORMS} (any case)",
+                        fields.join(",")
+                    ),
+                ));
+            };
+            let width = names.len();
+            lines.next();
+            (width, columns)
+        }
+        Some((n, fields)) => match fields.len() {
+            1 => (1, Columns::Index(0)),
+            3 => (3, Columns::Xyz([0, 1, 2])),
+            4 => (4, Columns::Xyz([1, 2, 3])),
+            k => {
+                return Err(err(
+                    *n,
+                    format!("{k} columns, expected {FORMS} (with or without a header)"),
+                ));
+            }
+        },
+    };
+    let mut picks = Vec::new();
+    for (n, fields) in lines {
+        if fields.len() != width {
+            return Err(err(
+                n,
+                format!("{} columns, expected {width}", fields.len()),
+            ));
+        }
+        let pick = match columns {
+            Columns::Xyz(cols) => {
+                let mut v = [0.0; 3];
+                for (o, &c) in v.iter_mut().zip(&cols) {
+                    *o = fields[c]
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| {
+                            err(n, format!("\"{}\" is not a finite number", fields[c]))
+                        })?;
+                }
+                Pick::Point(Vec3::new(v[0], v[1], v[2]))
+            }
+            Columns::Index(c) => Pick::Index(fields[c].parse::<usize>().map_err(|_| {
+                err(
+                    n,
+                    format!(
+                        "index \"{}\" is not a point index (a whole number ≥ 0)",
+                        fields[c]
+                    ),
+                )
+            })?),
+        };
+        picks.push((n, pick));
+    }
+    if picks.is_empty() {
+        return Err(err(1, "no picked points".into()));
+    }
+    Ok(picks)
 }
 
 /// Writes `pairs` as a pairs CSV ([`read_pairs_csv`] reads it back exactly: shortest
@@ -188,7 +396,10 @@ mod tests {
         ];
         let written = dir.path().join("w.csv");
         write_pairs_csv(&written, &pairs).unwrap();
-        assert_eq!(read_pairs_csv(&written).unwrap(), pairs);
+        assert_eq!(
+            read_pairs_csv(&written).unwrap().rows,
+            PairRows::Points(pairs.clone())
+        );
         let cases = [
             ("X1,Y1,Z1,X2,Y2,Z2", [0, 1, 2, 3, 4, 5]),
             ("AX, Ay, az, BX, by, bZ", [0, 1, 2, 3, 4, 5]),
@@ -204,13 +415,97 @@ mod tests {
                 text.push_str(&(row.join(",") + "\n"));
             }
             std::fs::write(&path, text).unwrap();
-            assert_eq!(read_pairs_csv(&path).unwrap(), pairs, "{header}");
+            let read = read_pairs_csv(&path).unwrap();
+            assert_eq!(read.rows, PairRows::Points(pairs.clone()), "{header}");
+            assert_eq!(read.warning, None);
         }
         for bad in ["ax,ay,az,bx,by", "ax,ay,az,ax,by,bz", "ax,ay,az,bx,by,bw"] {
             let path = dir.path().join("bad.csv");
             std::fs::write(&path, format!("{bad}\n1,2,3,4,5,6\n")).unwrap();
             let e = read_pairs_csv(&path).unwrap_err().to_string();
             assert!(e.contains("expected \"ax,ay,az,bx,by,bz\""), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn index_files_headerless_files_and_their_malformed_variants() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.csv");
+        let read = |text: &str| {
+            std::fs::write(&path, text).unwrap();
+            read_pairs_csv(&path)
+        };
+        let r = read("IA,ib\n0,5\n\n12,3\n").unwrap();
+        assert_eq!(r.rows, PairRows::Indices(vec![(2, 0, 5), (4, 12, 3)]));
+        assert_eq!(r.warning, None);
+        let r = read("index_b,index_a\n7,1\n").unwrap();
+        assert_eq!(r.rows, PairRows::Indices(vec![(2, 1, 7)]));
+        // No header, six numbers: read as a,b with one warning naming the file.
+        let r = read("1,2,3,4,5,6\n7,8,9,10,11,12\n").unwrap();
+        assert_eq!(
+            r.rows,
+            PairRows::Points(vec![
+                to_pair([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
+                to_pair([7.0, 8.0, 9.0, 10.0, 11.0, 12.0])
+            ])
+        );
+        let w = r.warning.unwrap();
+        assert!(w.contains("p.csv") && w.contains("no header"), "{w}");
+        for (bad, what) in [
+            (
+                "ia,ib\n0,-1\n",
+                "p.csv:2: column ib: \"-1\" is not a point index",
+            ),
+            ("ia,ib\n0,1.5\n", "not a point index"),
+            ("ia,ib\n0,1,2\n", "3 columns, expected 2"),
+            ("ia,ib\n", "no pairs"),
+            ("ia,ia\n0,1\n", "expected"),
+            ("0,1\n", "\"ia,ib\" for point indices"),
+            ("1,2,3,4,5,6\n1,2,3\n", "p.csv:2: 3 columns"),
+            ("1,2,3,4,5,6\n1,2,3,4,5,x\n", "not a finite number"),
+        ] {
+            let e = read(bad).unwrap_err().to_string();
+            assert!(e.contains(what) && e.contains("p.csv"), "{bad:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn picking_lists_in_each_form_with_and_without_a_header() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("picks.txt");
+        let read = |text: &str| {
+            std::fs::write(&path, text).unwrap();
+            read_pick_list(&path)
+        };
+        let p = |x, y, z| Pick::Point(Vec3::new(x, y, z));
+        let points = vec![(1, p(1.0, 2.0, 3.0)), (2, p(-4.5, 0.0, 1e-3))];
+        assert_eq!(read("1,2,3\n-4.5,0,1e-3\n").unwrap(), points);
+        assert_eq!(read("1 2 3\n-4.5\t0 1e-3\n").unwrap(), points);
+        assert_eq!(read("1;2;3\n-4.5;0;1e-3\n").unwrap(), points);
+        // index,x,y,z: the coordinates are used.
+        assert_eq!(read("17,1,2,3\n4,-4.5,0,1e-3\n").unwrap(), points);
+        let shifted: Vec<_> = points.iter().map(|(n, q)| (n + 1, *q)).collect();
+        assert_eq!(
+            read("Index,X,Y,Z\n17,1,2,3\n4,-4.5,0,1e-3\n").unwrap(),
+            shifted
+        );
+        assert_eq!(read("z,x,y\n3,1,2\n1e-3,-4.5,0\n").unwrap(), shifted);
+        assert_eq!(
+            read("9\n0\n").unwrap(),
+            vec![(1, Pick::Index(9)), (2, Pick::Index(0))]
+        );
+        assert_eq!(read("INDEX\n9\n").unwrap(), vec![(2, Pick::Index(9))]);
+        for (bad, what) in [
+            ("", "empty"),
+            ("index\n", "no picked points"),
+            ("name,colour\nx,y\n", "expected columns"),
+            ("1,2\n", "2 columns"),
+            ("1,2,3\n1,2\n", "picks.txt:2: 2 columns, expected 3"),
+            ("1,2,3\n1,2,nan\n", "not a finite number"),
+            ("index\n-3\n", "not a point index"),
+        ] {
+            let e = read(bad).unwrap_err().to_string();
+            assert!(e.contains(what) && e.contains("picks.txt"), "{bad:?}: {e}");
         }
     }
 }
