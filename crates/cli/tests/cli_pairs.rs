@@ -384,3 +384,106 @@ fn bad_input_is_refused_and_nothing_is_written() {
     assert!(stderr(&out).starts_with("warning:"), "{}", stderr(&out));
     assert!(!new.exists());
 }
+
+#[test]
+fn landmarks_as_point_indices_and_picking_lists_read_as_their_points() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let work = tmp.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let truth = Project::load(boat.join("project.toml")).unwrap();
+    let c = &truth.correspondences[1];
+    let (na, nb) = (&truth.components[c.a].name, &truth.components[c.b].name);
+    let cloud = |n: &str| {
+        read_cloud(&boat.join(format!("components/{n}.ply")))
+            .unwrap()
+            .positions
+    };
+    let (ca, cb) = (cloud(na), cloud(nb));
+    let (ta, tb) = (KdTree3::new(&ca), KdTree3::new(&cb));
+    // The scanned points nearest the true pairs' ends, by index.
+    let idx: Vec<(usize, usize)> = c
+        .pairs
+        .iter()
+        .map(|(x, y)| (ta.nearest(x).0, tb.nearest(y).0))
+        .collect();
+    let expected: Vec<(Vec3, Vec3)> = idx.iter().map(|&(i, j)| (ca[i], cb[j])).collect();
+    let entry = |body: &str| format!("[[correspondence]]\na = \"{na}\"\nb = \"{nb}\"\n{body}");
+    let load = |project: &Path| Project::load(project).map(|p| p.correspondences[0].pairs.clone());
+
+    let rows: String = idx.iter().map(|(i, j)| format!("{i},{j}\n")).collect();
+    std::fs::write(work.join("idx.csv"), format!("IA,IB\n{rows}")).unwrap();
+    let project = bare_project(&boat, &work, "idx.toml", &entry("pairs = \"idx.csv\"\n"));
+    assert_eq!(load(&project).unwrap(), expected);
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).is_empty(), "{}", stderr(&out));
+
+    // An index past the cloud's end: exit 2, one line naming the file and row.
+    let n = ca.len();
+    std::fs::write(work.join("idx.csv"), format!("ia,ib\n{rows}{n},0\n")).unwrap();
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    let row = idx.len() + 2;
+    assert!(
+        err.contains(&format!("idx.csv:{row}:")) && err.contains("out of range"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+
+    // Two picking lists matched row by row: a's as index,x,y,z with a header, b's as indices.
+    let picks_a: String = idx
+        .iter()
+        .map(|&(i, _)| format!("{i},{},{},{}\n", ca[i].x, ca[i].y, ca[i].z))
+        .collect();
+    let picks_b: String = idx.iter().map(|&(_, j)| format!("{j}\n")).collect();
+    std::fs::write(work.join("a.txt"), format!("Index,X,Y,Z\n{picks_a}")).unwrap();
+    std::fs::write(work.join("b.txt"), &picks_b).unwrap();
+    let picks = entry("picks_a = \"a.txt\"\npicks_b = \"b.txt\"\n");
+    let project = bare_project(&boat, &work, "picks.toml", &picks);
+    assert_eq!(load(&project).unwrap(), expected);
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+
+    // Malformed: lists of different lengths, one list alone, both pairs and picks, bad rows.
+    let refused = |project: &Path, what: &str| {
+        let out = ffdkit(&["pairs", "check", s(project)]);
+        assert_eq!(out.status.code(), Some(2), "{what}: {}", stderr(&out));
+        assert!(stderr(&out).contains(what), "{what}: {}", stderr(&out));
+        assert_eq!(stderr(&out).lines().count(), 1, "{}", stderr(&out));
+    };
+    std::fs::write(work.join("b.txt"), format!("{picks_b}0\n")).unwrap();
+    refused(&project, "matched row by row");
+    std::fs::write(work.join("b.txt"), format!("{picks_b}x\n")).unwrap();
+    refused(&project, "b.txt");
+    let alone = bare_project(&boat, &work, "alone.toml", &entry("picks_a = \"a.txt\"\n"));
+    refused(&alone, "go together");
+    let both = entry("pairs = \"idx.csv\"\npicks_a = \"a.txt\"\npicks_b = \"b.txt\"\n");
+    refused(&bare_project(&boat, &work, "both.toml", &both), "not both");
+    std::fs::write(work.join("b.txt"), format!("{picks_b}{}\n", cb.len())).unwrap();
+    std::fs::write(
+        work.join("a.txt"),
+        format!("Index,X,Y,Z\n{picks_a}0,0,0,0\n"),
+    )
+    .unwrap();
+    refused(&project, "out of range");
+
+    // No header, six numbers a row: read as a,b with one warning.
+    let text: String = expected
+        .iter()
+        .map(|(x, y)| format!("{},{},{},{},{},{}\n", x.x, x.y, x.z, y.x, y.y, y.z))
+        .collect();
+    std::fs::write(work.join("bare.csv"), text).unwrap();
+    let project = bare_project(&boat, &work, "bare.toml", &entry("pairs = \"bare.csv\"\n"));
+    assert_eq!(load(&project).unwrap(), expected);
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("warning: ") && err.contains("no header"),
+        "{err}"
+    );
+}
