@@ -12,8 +12,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use ffdkit_geom::PointCloud;
 use ffdkit_geom::render::{Item, Paint, Preset, Shape, palette};
+use ffdkit_geom::{PointCloud, Vec3};
+use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_set};
 use ffdkit_rsffd::assembly::solve::HistoryRow;
 use ffdkit_rsffd::project::Project;
 use serde_json::Value;
@@ -180,6 +181,103 @@ fn objects<'a>(clouds: &'a [(String, PointCloud)], rows: &[ComponentRow]) -> Vec
     clouds
         .iter()
         .map(|(name, c)| (name.clone(), colour(rows, name), &c.positions[..], &[][..]))
+        .collect()
+}
+
+/// Colours of the pair layer's distance classes, from the shortest quarter (green) to the
+/// longest (red) of the longest distance in either state.
+const PAIR_CLASSES: [[u8; 3]; 4] = [[30, 150, 60], [160, 180, 30], [240, 140, 20], [210, 30, 30]];
+
+/// Colour of the pairs with an end far from its own cloud (the `pairs check` flag).
+const FAR_PAIR: [u8; 3] = [230, 0, 230];
+
+/// Every pair of `project` as a segment, as given (before) and carried to the run (after: each
+/// end follows the input point of its component nearest it, offset kept, to that point's place
+/// in `after`), with whether it has an end far from its own cloud. `None` when a cloud is
+/// missing from either state.
+type PairStates = (Vec<(Vec3, Vec3)>, Vec<(Vec3, Vec3)>, Vec<bool>);
+
+fn pair_states(
+    project: &Project,
+    before: &[(String, PointCloud)],
+    after: &[(String, PointCloud)],
+) -> Option<PairStates> {
+    fn find<'c>(clouds: &'c [(String, PointCloud)], name: &str) -> Option<&'c Vec<Vec3>> {
+        clouds
+            .iter()
+            .find(|(n, c)| n == name && !c.positions.is_empty())
+            .map(|(_, c)| &c.positions)
+    }
+    let mut index = Vec::new();
+    for c in &project.components {
+        let (b, a) = (find(before, &c.name)?, find(after, &c.name)?);
+        if a.len() != b.len() {
+            return None;
+        }
+        index.push((CloudIndex::new(b, project.parameters.lambda), a));
+    }
+    let carry = |c: usize, x: &Vec3| {
+        let (i, _) = index[c].0.nearest(x);
+        let scanned = find(before, &project.components[c].name).map_or(*x, |b| b[i]);
+        index[c].1[i] + (x - scanned)
+    };
+    let (mut given, mut carried, mut far) = (Vec::new(), Vec::new(), Vec::new());
+    for c in &project.correspondences {
+        let check = check_set(&c.pairs, &index[c.a].0, &index[c.b].0);
+        let mut flags = vec![false; c.pairs.len()];
+        for f in &check.far {
+            flags[f.row] = true;
+        }
+        for (x, y) in &c.pairs {
+            given.push((*x, *y));
+            carried.push((carry(c.a, x), carry(c.b, y)));
+        }
+        far.extend(flags);
+    }
+    Some((given, carried, far))
+}
+
+/// The pair layer of one state: one object of segments (two vertices each) per distance class
+/// up to `longest`, and one of the far pairs; empty classes left out.
+fn pair_layer(
+    segments: &[(Vec3, Vec3)],
+    far: &[bool],
+    longest: f64,
+) -> Vec<(String, [u8; 3], Vec<Vec3>)> {
+    let n = PAIR_CLASSES.len();
+    let mut classes: Vec<Vec<Vec3>> = vec![Vec::new(); n + 1];
+    for ((x, y), far) in segments.iter().zip(far) {
+        let k = if *far {
+            n
+        } else {
+            (((x - y).norm() / longest.max(f64::MIN_POSITIVE) * n as f64) as usize).min(n - 1)
+        };
+        classes[k].extend([*x, *y]);
+    }
+    classes
+        .into_iter()
+        .enumerate()
+        .filter(|(_, v)| !v.is_empty())
+        .map(|(k, v)| {
+            let count = v.len() / 2;
+            if k == n {
+                (
+                    format!("pairs far from their clouds ({count})"),
+                    FAR_PAIR,
+                    v,
+                )
+            } else {
+                let (lo, hi) = (
+                    longest * k as f64 / n as f64,
+                    longest * (k + 1) as f64 / n as f64,
+                );
+                (
+                    format!("pairs {}–{} ({count})", fmt_num(lo), fmt_num(hi)),
+                    PAIR_CLASSES[k],
+                    v,
+                )
+            }
+        })
         .collect()
 }
 
@@ -400,12 +498,50 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         },
     )?);
 
+    // The pair layers go to viewer() as states of their own (so that they share the scene's
+    // centre but are never thinned with the clouds), then join the before and after states.
+    let layers = project
+        .as_ref()
+        .and_then(|p| pair_states(p, &before, &after))
+        .map(|(given, carried, far)| {
+            let longest = given
+                .iter()
+                .chain(&carried)
+                .zip(far.iter().chain(&far))
+                .filter(|(_, f)| !**f)
+                .map(|((x, y), _)| (x - y).norm())
+                .fold(0.0, f64::max);
+            [
+                pair_layer(&given, &far, longest),
+                pair_layer(&carried, &far, longest),
+            ]
+        });
     let mut states = Vec::new();
     if !before.is_empty() {
         states.push(("before".to_string(), objects(&before, &rows)));
     }
     if !after.is_empty() {
         states.push(("after".to_string(), objects(&after, &rows)));
+    }
+    let clouds = states.len();
+    if let Some(layers) = &layers {
+        for layer in layers {
+            let objects = layer
+                .iter()
+                .map(|(name, colour, v)| (name.clone(), *colour, &v[..], &[][..]))
+                .collect();
+            states.push(("pairs".to_string(), objects));
+        }
+    }
+    let mut viewer = (!states.is_empty()).then(|| viewer(states));
+    if let Some(v) = &mut viewer
+        && clouds == 2
+        && v.states.len() == 4
+    {
+        let layers = v.states.split_off(clouds);
+        for (state, layer) in v.states.iter_mut().zip(layers) {
+            state.objects.extend(layer.objects);
+        }
     }
 
     Ok(ReportData {
@@ -421,7 +557,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         figures,
         table: Some(table),
         timings: timings_of(report.get("seconds")),
-        viewer: (!states.is_empty()).then(|| viewer(states)),
+        viewer,
         notes,
     })
 }
@@ -466,5 +602,27 @@ mod tests {
             .to_string();
         assert!(e.contains("history.csv:3:"), "{e}");
         assert!(history("").is_err());
+    }
+
+    #[test]
+    fn pair_layer_classes_pairs_by_distance_and_sets_the_far_ones_apart() {
+        let seg = |d: f64| (Vec3::zeros(), Vec3::new(d, 0.0, 0.0));
+        let segments = [seg(0.1), seg(0.3), seg(0.35), seg(1.0), seg(5.0)];
+        let far = [false, false, false, false, true];
+        let layer = pair_layer(&segments, &far, 1.0);
+        let summary: Vec<(&str, [u8; 3], usize)> = layer
+            .iter()
+            .map(|(n, c, v)| (n.as_str(), *c, v.len()))
+            .collect();
+        assert_eq!(
+            summary,
+            [
+                ("pairs 0–0.2500 (1)", PAIR_CLASSES[0], 2),
+                ("pairs 0.2500–0.5000 (2)", PAIR_CLASSES[1], 4),
+                ("pairs 0.7500–1.000 (1)", PAIR_CLASSES[3], 2),
+                ("pairs far from their clouds (1)", FAR_PAIR, 2),
+            ]
+        );
+        assert_eq!(layer[1].2[3], Vec3::new(0.35, 0.0, 0.0));
     }
 }

@@ -6,8 +6,10 @@
 // Data: <script type="application/json" id="ffdkit-viewer-data"> holds
 // {states: [{name, objects: [{name, colour: [r, g, b], positions: base64 f32 LE xyz,
 //  triangles: base64 u32 LE (empty for points)}]}]}, positions centred on the scene's box.
-// After every draw the canvas's dataset gets `drawn` (vertices drawn) and `rect` (x,y,w,h in
-// page pixels); failures go to console.error and the page, so the headless browser check
+// Objects whose name starts with "pairs" are line segments (positions two by two: the pair
+// layer, one object per distance class) and are listed in the legend with their colour.
+// After every draw the canvas's dataset gets `drawn` (vertices drawn), `pairs` (pair segments
+// drawn) and `rect` (x,y,w,h in page pixels); failures go to console.error and the page, so the headless browser check
 // (scripts/browser_check.sh) sees them.
 (function () {
   "use strict";
@@ -103,9 +105,11 @@
     let radius = 0;
     for (let i = 0; i < pos.length; i += 3)
       radius = Math.max(radius, Math.hypot(pos[i], pos[i + 1], pos[i + 2]));
+    const lines = object.name.startsWith("pairs");
     return {
+      name: object.name, lines: lines, rgb: object.colour,
       positions: buffer(p), normals: buffer(n), count: p.length / 3,
-      mode: tri.length > 0 ? gl.TRIANGLES : gl.POINTS, lit: tri.length > 0 ? 1 : 0,
+      mode: tri.length > 0 ? gl.TRIANGLES : lines ? gl.LINES : gl.POINTS, lit: tri.length > 0 ? 1 : 0,
       colour: object.colour.map((c) => c / 255), radius: radius,
     };
   }
@@ -148,8 +152,9 @@
       gl.uniformMatrix4fv(loc.projection, false, ortho(half * Math.max(aspect, 1), half / Math.min(aspect, 1), 2 * radius));
       gl.uniformMatrix4fv(loc.view, false, multiply(rotationX(camera.pitch), rotationZ(camera.yaw)));
       gl.uniform1f(loc.pointSize, 2.0);
-      let drawn = 0;
+      let drawn = 0, pairs = 0;
       for (const o of states[camera.state].objects) {
+        if (o.lines) pairs += o.count / 2;
         gl.bindBuffer(gl.ARRAY_BUFFER, o.positions);
         gl.enableVertexAttribArray(loc.position);
         gl.vertexAttribPointer(loc.position, 3, gl.FLOAT, false, 0, 0);
@@ -162,12 +167,30 @@
         drawn += o.count;
       }
       canvas.dataset.drawn = String(drawn);
+      canvas.dataset.pairs = String(pairs);
+      if (legend) {
+        legend.textContent = "";
+        states[camera.state].objects.filter((o) => o.lines).forEach((o) => {
+          const item = document.createElement("span");
+          const swatch = document.createElement("span");
+          swatch.style.cssText = "display:inline-block;width:1.6em;height:.35em;vertical-align:middle;margin:0 .4em 0 1em;background:rgb(" + o.rgb.join(",") + ")";
+          item.appendChild(swatch);
+          item.appendChild(document.createTextNode(o.name));
+          legend.appendChild(item);
+        });
+      }
       const r = canvas.getBoundingClientRect();
       canvas.dataset.rect = [r.left + window.scrollX, r.top + window.scrollY, r.width, r.height].map(Math.round).join(",");
       if (status) status.textContent = states[camera.state].name + ": " + drawn + " vertices · drag to orbit, wheel to zoom, double-click to reset";
     }
 
     const buttons = document.getElementById("ffdkit-viewer-states");
+    // The pair layer's legend (distance classes of the state shown), after the state buttons.
+    const legend = states.some((s) => s.objects.some((o) => o.lines)) ? document.createElement("div") : null;
+    if (legend) {
+      legend.id = "ffdkit-viewer-legend";
+      buttons.insertAdjacentElement("afterend", legend);
+    }
     states.forEach((s, i) => {
       const b = document.createElement("button");
       b.textContent = s.name;
