@@ -154,8 +154,11 @@ fn restore(planks: usize, points: usize) -> Restored {
 
 /// The acceptance test of proposed pairs. NOT MET yet, so ignored: on this boat the proposed
 /// pairs take the mean true-pair distance 0.0462 -> 0.0303 (34 %, not 70 %) and the RMS to the
-/// truth to 0.166 (the true pairs: 0.0028 and 0.021; as scanned: 0.044). Run it with
-/// `-- --ignored` when changing the proposal.
+/// truth to 0.166 (the true pairs: 0.0028 and 0.021; as scanned: 0.044), re-measured on this
+/// branch. Carried to the truth state, a proposed pair's ends lie 0.02–0.03 apart on the long
+/// seams (edge samples short of the edge, and the slide along the seam) and 0.08–0.14 on butt
+/// joints (README, "Pairs without hand-writing"). Run it with `-- --ignored` when changing the
+/// proposal.
 #[test]
 #[ignore = "proposed pairs do not yet restore the boat as well as the true ones"]
 fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
