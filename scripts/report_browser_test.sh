@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The HTML pages in a real headless browser: builds a view-dependent model, a small assembly and a
-# sweep with the release binary, writes their reports, and checks each (browser_check.sh, cli_sweep).
+# sweep with the release binary, writes their pages, and checks each: browser_check.sh for the
+# reports, the assembly report's pair layer (the correspondences drawn as segments), and the
+# sweep's index page (cli_sweep's browser test).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -16,7 +18,11 @@ bash scripts/browser_check.sh "$d/sphube.report.html"
 "$ffdkit" synth boat --out "$d/boat" --planks 6 --points-per-plank 2000 >/dev/null
 "$ffdkit" assemble "$d/boat/project.toml" --out "$d/run" --quiet >/dev/null
 "$ffdkit" report "$d/run"
-bash scripts/browser_check.sh "$d/run/report.html"
+bash scripts/browser_check.sh "$d/run/report.html" "$d/check"
+# The pair layer: present (its legend) and non-empty (pair segments drawn in the state shown).
+grep -q 'id="ffdkit-viewer-legend"' "$d/check/dom.html" || { echo "report_browser_test: no pair legend" >&2; exit 1; }
+grep -Eq 'data-pairs="[1-9][0-9]*"' "$d/check/dom.html" || { echo "report_browser_test: no pair segments drawn" >&2; exit 1; }
+echo "report_browser_test: pair layer drawn ($(grep -Eo 'data-pairs="[0-9]+"' "$d/check/dom.html"))"
 
 # The sweep's index page: every alternative present, every thumbnail decoded.
 "$ffdkit" sweep "$d/boat/project.toml" --out "$d/sweep" --no-reports --twist on,off \
