@@ -32,6 +32,7 @@ pub mod matching;
 pub mod metrics;
 pub mod pipeline;
 pub mod silhouette;
+pub mod untangle;
 pub mod view;
 
 pub use error::VdmError;
