@@ -22,6 +22,7 @@
 //! ```
 
 pub mod axis;
+pub mod cdt_map;
 pub mod certificate;
 pub mod error;
 pub mod exact;
