@@ -35,6 +35,8 @@ const MAX_TRIANGLE_AREA: f64 = 1.0 / (48.0 * 48.0);
 const MIN_ANGLE_DEG: f64 = 25.0;
 /// Steiner points the refinement may add at most.
 const MAX_STEINER: usize = 40_000;
+/// Spacing of the boundary sample behind [`CdtMap::boundary_distance`] (normalised units).
+const BOUNDARY_SPACING: f64 = 1.0 / 512.0;
 /// Nearest triangle centroids examined for a point outside the domain.
 const NEAREST_CANDIDATES: usize = 12;
 
@@ -50,12 +52,15 @@ pub struct CdtMap {
     /// Spade face index → triangle index (`u32::MAX` for faces outside the domain).
     face_to_triangle: Vec<u32>,
     centroids: KdTree2,
+    /// The domain's boundary sampled every [`BOUNDARY_SPACING`].
+    outline: KdTree2,
     /// `min_t det J_t` of the image triangles against the domain triangles.
     pub min_det: f64,
     /// `ε` steps of the untangling (0 when the Tutte embedding was already fold-free).
     pub untangle_steps: usize,
-    /// Boundary vertices (domain polygon after simplification and insertion of C2's pre-images).
-    pub boundary_vertices: usize,
+    /// Boundary vertices and their images `(P1, P2)` (the domain polygon after simplification
+    /// and insertion of C2's vertices' pre-images).
+    pub boundary: Vec<(Vec2, Vec2)>,
     /// What was done about components and holes, as `warning:` lines.
     pub warnings: Vec<String>,
 }
@@ -274,7 +279,14 @@ impl CdtMap {
                 .map(|t| t.iter().map(|&i| domain[i as usize]).sum::<Vec2>() / 3.0)
                 .collect::<Vec<_>>(),
         );
+        let mut outline = Vec::new();
+        for k in 0..boundary.len() {
+            let (a, b) = (boundary[k].0, boundary[(k + 1) % boundary.len()].0);
+            let n = ((b - a).norm() / BOUNDARY_SPACING).ceil().max(1.0) as usize;
+            outline.extend((0..n).map(|j| a + (b - a) * (j as f64 / n as f64)));
+        }
         Some(CdtMap {
+            outline: KdTree2::new(&outline),
             cdt,
             domain,
             image,
@@ -283,7 +295,7 @@ impl CdtMap {
             centroids,
             min_det,
             untangle_steps,
-            boundary_vertices: boundary.len(),
+            boundary,
             warnings,
         })
     }
@@ -292,6 +304,11 @@ impl CdtMap {
     /// injective on the domain (a proof, not a sample).
     pub fn fold_free(&self) -> bool {
         self.min_det > 0.0
+    }
+
+    /// Distance from `p` to the domain's boundary, within [`BOUNDARY_SPACING`].
+    pub fn boundary_distance(&self, p: Vec2) -> f64 {
+        self.outline.nearest(&p).1
     }
 
     /// Triangles of the domain's triangulation.

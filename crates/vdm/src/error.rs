@@ -28,7 +28,7 @@ pub enum VdmError {
     /// The two views are not orthogonal (and oblique views were not allowed).
     #[error(
         "views are not orthogonal: V1·V2 = {dot:.6} ({angle_deg:.3}° apart); \
-         choose orthogonal views or allow oblique views (--allow-oblique, free mode only)"
+         choose orthogonal views or allow oblique views (--allow-oblique)"
     )]
     NotOrthogonal {
         /// Cosine of the angle between the unit views.
@@ -41,14 +41,6 @@ pub enum VdmError {
         "views are parallel (V1·V2 = {dot:.6}); choose two different, ideally orthogonal, views"
     )]
     ParallelViews {
-        /// Cosine of the angle between the unit views.
-        dot: f64,
-    },
-    /// Axis-restricted mode needs exactly orthogonal views.
-    #[error(
-        "axis mode needs orthogonal views, but V1·V2 = {dot:.6}; use free mode for oblique views"
-    )]
-    AxisNeedsOrthogonal {
         /// Cosine of the angle between the unit views.
         dot: f64,
     },
@@ -106,6 +98,27 @@ pub enum VdmError {
     Subdivide {
         /// The value given.
         value: usize,
+    },
+    /// Triangle budget outside the supported range.
+    #[error(
+        "max-triangles {value} is outside [{min}, {max}]; choose a budget in that range (default 500000)"
+    )]
+    MaxTriangles {
+        /// The budget given.
+        value: usize,
+        /// Smallest allowed.
+        min: usize,
+        /// Largest allowed.
+        max: usize,
+    },
+    /// The base's silhouette outline could not be triangulated for the map.
+    #[error(
+        "{what}: the silhouette outline from V1 could not be triangulated (it crosses itself after \
+         simplification); use --map bspline or a higher --resolution"
+    )]
+    MapDomain {
+        /// Which mesh.
+        what: String,
     },
     /// A silhouette with no area (empty, flat or edge-on mesh).
     #[error(

@@ -2,12 +2,11 @@
 //! [VDM 2007, Sect. 4.4], the output box that undoes the normalisation towards the target's
 //! aspect ratio, and long-edge subdivision.
 
-use std::collections::HashMap;
-
 use ffdkit_geom::{TriMesh, Vec2};
 use rayon::prelude::*;
 
 use crate::matching::Normalisation;
+use crate::refine::split_edges;
 use crate::view::ViewFrame;
 
 /// Applies `T(u, v, w) = (map(u, v), w)` in `view`'s frame (`u, v` image-plane coordinates, `w`
@@ -36,59 +35,12 @@ pub fn output_box(base: (Vec2, Vec2), target: (Vec2, Vec2)) -> Normalisation {
 }
 
 /// Splits edges longer than `max_len` at their midpoints, repeatedly, until none is (at most 32
-/// rounds). A triangle with 1, 2 or 3 split edges becomes 2, 3 or 4 triangles of the same
-/// orientation; both triangles of an edge split it at the same new vertex, so a watertight mesh
-/// stays watertight.
+/// rounds; [`crate::refine::split_edges`]).
 pub fn subdivide_long_edges(mesh: &TriMesh, max_len: f64) -> TriMesh {
-    let mut out = mesh.clone();
-    for _ in 0..32 {
-        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut vertices = out.vertices.clone();
-        let mut split = |a: u32, b: u32, vertices: &mut Vec<_>| -> Option<u32> {
-            let (pa, pb) = (out.vertices[a as usize], out.vertices[b as usize]);
-            if (pa - pb).norm() <= max_len {
-                return None;
-            }
-            let key = (a.min(b), a.max(b));
-            Some(*mid.entry(key).or_insert_with(|| {
-                vertices.push(0.5 * (pa + pb));
-                (vertices.len() - 1) as u32
-            }))
-        };
-        let mut triangles = Vec::with_capacity(out.triangles.len());
-        for &t in &out.triangles {
-            let m: Vec<Option<u32>> = (0..3)
-                .map(|k| split(t[k], t[(k + 1) % 3], &mut vertices))
-                .collect();
-            let n = m.iter().flatten().count();
-            // Rotate so the pattern starts at edge 0: one split → on edge 0; two → edges 0, 1.
-            let r = (0..3)
-                .find(|&r| match n {
-                    1 => m[r].is_some(),
-                    2 => m[r].is_some() && m[(r + 1) % 3].is_some(),
-                    _ => true,
-                })
-                .expect("some rotation matches");
-            let [a, b, c] = [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
-            let [m0, m1, m2] = [m[r], m[(r + 1) % 3], m[(r + 2) % 3]];
-            match (m0, m1, m2) {
-                (None, None, None) => triangles.push(t),
-                (Some(m0), None, None) => triangles.extend([[a, m0, c], [m0, b, c]]),
-                (Some(m0), Some(m1), None) => {
-                    triangles.extend([[m0, b, m1], [a, m0, m1], [a, m1, c]])
-                }
-                (Some(m0), Some(m1), Some(m2)) => {
-                    triangles.extend([[a, m0, m2], [m0, b, m1], [m2, m1, c], [m0, m1, m2]])
-                }
-                _ => unreachable!("rotation puts the split edges first"),
-            }
-        }
-        if triangles.len() == out.triangles.len() {
-            break;
-        }
-        out = TriMesh::new(vertices, triangles);
-    }
-    out
+    split_edges(mesh, usize::MAX, |a, b| {
+        let l = (a - b).norm();
+        (l > max_len).then_some(l)
+    })
 }
 
 #[cfg(test)]

@@ -32,6 +32,7 @@ pub mod injectivity;
 pub mod matching;
 pub mod metrics;
 pub mod pipeline;
+pub mod refine;
 pub mod silhouette;
 pub mod untangle;
 pub mod view;

@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::certificate::Printability;
 use crate::exact::compare_exact;
-use crate::pipeline::Mode;
+use crate::pipeline::{MapKind, Mode};
 use crate::silhouette::Framing;
 
 /// Two silhouettes compared exactly ([`crate::exact`]), and rasterised on one common grid for
@@ -87,6 +87,8 @@ pub struct Seconds {
 pub struct Metrics {
     /// Free (paper) or axis-restricted mode.
     pub mode: Mode,
+    /// The planar map of free mode.
+    pub map: MapKind,
     /// Unit view V1.
     pub view1: [f64; 3],
     /// Unit view V2.

@@ -12,17 +12,19 @@ use ffdkit_spline::SolvePath;
 use serde::Serialize;
 
 use crate::axis::AxisMap;
+use crate::cdt_map::CdtMap;
 use crate::certificate::Printability;
 use crate::error::VdmError;
 use crate::exact::silhouette;
 use crate::extrude::{extrude, output_box, subdivide_long_edges};
+use crate::refine::split_edges;
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
 use crate::matching::{
     ArcPolyline, MatchOptions, Normalisation, Pair, constraint_pairs, match_curves,
 };
 use crate::metrics::{Metrics, Seconds, compare};
 use crate::silhouette::{MAX_RESOLUTION, MIN_RESOLUTION, Silhouette, extract, fit_outline};
-use crate::view::{ViewFrame, ViewPair};
+use crate::view::{Shear, ViewFrame, ViewPair};
 
 /// How vertices may move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -55,6 +57,41 @@ impl FromStr for Mode {
     }
 }
 
+/// Which planar map free mode uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MapKind {
+    /// A triangulation of the base's silhouette region whose boundary lands on the target's
+    /// outline, untangled to be fold-free ([`crate::cdt_map`]).
+    Cdt,
+    /// The paper's fair B-spline map interpolating sampled constraint pairs [VDM 2007, Eq. 4–5].
+    Bspline,
+}
+
+impl fmt::Display for MapKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            MapKind::Cdt => "cdt",
+            MapKind::Bspline => "bspline",
+        })
+    }
+}
+
+impl FromStr for MapKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "cdt" => Ok(MapKind::Cdt),
+            "bspline" => Ok(MapKind::Bspline),
+            _ => Err(format!("unknown map {s:?}; use cdt or bspline")),
+        }
+    }
+}
+
+/// Accepted range of [`VdmOptions::max_triangles`].
+pub const MAX_TRIANGLES_RANGE: (usize, usize) = (1_000, 20_000_000);
+
 /// Smallest number of constraint samples.
 pub const MIN_SAMPLES: usize = 8;
 
@@ -69,9 +106,13 @@ pub struct VdmOptions {
     pub samples: usize,
     /// Free or axis-restricted.
     pub mode: Mode,
+    /// The planar map of free mode (default [`MapKind::Cdt`]).
+    pub map: MapKind,
+    /// Triangle budget of the map-driven refinement (default 500 000; [`MAX_TRIANGLES_RANGE`]).
+    pub max_triangles: usize,
     /// Split edges longer than `1/N` of the base's bounding-box diagonal first.
     pub subdivide: Option<usize>,
-    /// Accept views that are not orthogonal (free mode only).
+    /// Accept views that are not orthogonal (sheared to orthogonal ones and back).
     pub allow_oblique: bool,
     /// Thin-plate weights `(ν1, ν2, ν3)` (default `(1, 2, 1)`).
     pub nu: [f64; 3],
@@ -88,6 +129,8 @@ impl Default for VdmOptions {
             grid: 16,
             samples: 200,
             mode: Mode::Free,
+            map: MapKind::Cdt,
+            max_triangles: 500_000,
             subdivide: None,
             allow_oblique: false,
             nu: [1.0, 2.0, 1.0],
@@ -130,6 +173,14 @@ impl VdmOptions {
                 suggested_grid,
             });
         }
+        let (lo, hi) = MAX_TRIANGLES_RANGE;
+        if !(lo..=hi).contains(&self.max_triangles) {
+            return Err(VdmError::MaxTriangles {
+                value: self.max_triangles,
+                min: lo,
+                max: hi,
+            });
+        }
         if self.subdivide == Some(0) {
             return Err(VdmError::Subdivide { value: 0 });
         }
@@ -157,15 +208,20 @@ pub struct VdmResult {
     pub mesh: TriMesh,
     /// Its measurements.
     pub metrics: Metrics,
-    /// Constraint pairs `(P1_k, P2_k)` in normalised coordinates (free mode; empty in axis mode).
+    /// Constraint pairs `(P1_k, P2_k)` in normalised coordinates (free mode: the fair map's
+    /// samples, or the triangulated map's boundary vertices; empty in axis mode).
     pub constraints: Vec<Pair>,
+    /// What was done about parts and holes the map could not carry, as `warning:` lines.
+    pub warnings: Vec<String>,
     /// The four silhouettes.
     pub images: SilhouetteImages,
 }
 
 /// Builds the view-dependent model of `base` seen from `view1` looking like `target` seen from
-/// `view2` (while `base` still looks like itself from `view2`): silhouettes, matching and fair map
-/// (free mode) or row map (axis mode), extruded FFD, metrics.
+/// `view2` (while `base` still looks like itself from `view2`): silhouettes, then the planar map —
+/// the triangulated fold-free map or the fair B-spline map (free mode), or the row map (axis mode)
+/// — extruded along V1, with map-driven refinement of the mesh (triangulated map), and metrics.
+/// Oblique views are first sheared to orthogonal ones ([`Shear`]) and the result sheared back.
 pub fn build(
     base: &TriMesh,
     target: &TriMesh,
@@ -179,33 +235,96 @@ pub fn build(
     base.validate("base mesh")?;
     target.validate("target mesh")?;
     let pair = ViewPair::new(view1, view2, opts.allow_oblique)?;
-    if opts.mode == Mode::Axis && !pair.is_orthogonal() {
-        return Err(VdmError::AxisNeedsOrthogonal { dot: pair.dot });
-    }
-    let (v1, v2) = (pair.v1, pair.v2);
+    let shear = Shear::between(&pair);
+    // Work on orthogonal views: V1 and V2's component orthogonal to V1.
+    let work = ViewPair::new(view1, shear.orthogonal_view2(), false)?;
+    let (v1, v2) = (work.v1, work.v2);
+    let (base, target_w) = (shear.apply(base), shear.apply(target));
+    let mut warnings = Vec::new();
 
     let t = Instant::now();
     let base = match opts.subdivide {
         Some(n) => {
             let (lo, hi) = base.bounds().expect("validated mesh has vertices");
-            subdivide_long_edges(base, (hi - lo).norm() / n as f64)
+            subdivide_long_edges(&base, (hi - lo).norm() / n as f64)
         }
-        None => base.clone(),
+        None => base,
     };
     seconds.subdivide = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
     let s1 = extract(&base, &v1, opts.resolution, "base mesh")?;
-    let s2 = extract(target, &v2, opts.resolution, "target mesh")?;
+    let s2 = extract(&target_w, &v2, opts.resolution, "target mesh")?;
     let (n1, n2) = (
         Normalisation::of_box(s1.bounds.0, s1.bounds.1),
         Normalisation::of_box(s2.bounds.0, s2.bounds.1),
     );
     let out_box = output_box(s1.bounds, s2.bounds);
     seconds.silhouettes = t.elapsed().as_secs_f64();
+    let exact = |m: &TriMesh, v: &ViewFrame| {
+        let points: Vec<Vec2> = m.vertices.iter().map(|p| v.project(p)).collect();
+        silhouette(&points, &m.triangles)
+    };
 
-    let (mesh, planar) = match opts.mode {
-        Mode::Free => {
+    let (mesh, base, planar) = match (opts.mode, opts.map) {
+        (Mode::Free, MapKind::Cdt) => {
+            let t = Instant::now();
+            // Pixel-scale tolerance in normalised units.
+            let tol = 0.5 / opts.resolution as f64;
+            let cm = CdtMap::new(
+                &exact(&base, &v1),
+                &n1,
+                &exact(&target_w, &v2),
+                &n2,
+                OUTLINE_TOLERANCE,
+                &opts.matching,
+            )
+            .ok_or_else(|| VdmError::MapDomain {
+                what: "base mesh".to_string(),
+            })?;
+            warnings.extend(cm.warnings.iter().cloned());
+            seconds.fair_map = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let norm = |p: &Vec3| n1.apply(v1.project(p));
+            // Split the edges near the silhouette whose image bends by more than the tolerance,
+            // most bent first: only those can shape the outline from V1.
+            let budget = opts.max_triangles.max(base.triangles.len());
+            let base = split_edges(&base, budget, |a, b| {
+                let (pa, pb) = (norm(a), norm(b));
+                let near = cm.boundary_distance(pa).min(cm.boundary_distance(pb));
+                if near > (pa - pb).norm() + 4.0 * tol {
+                    return None;
+                }
+                let mid = cm.map(norm(&(0.5 * (a + b))));
+                let dev = (mid - 0.5 * (cm.map(pa) + cm.map(pb))).norm();
+                (dev > tol).then_some(dev)
+            });
+            seconds.subdivide += t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let mesh = extrude(&base, &v1, |p| out_box.invert(cm.map(n1.apply(p))));
+            seconds.deform = t.elapsed().as_secs_f64();
+            let residual = cm
+                .boundary
+                .iter()
+                .map(|(p, q)| (cm.map(*p) - q).norm())
+                .fold(0.0, f64::max);
+            let planar = Planar {
+                constraints: cm.boundary.clone(),
+                residual,
+                folds: !cm.fold_free(),
+                min_det: cm.min_det,
+                min_det_domain: cm.min_det,
+                solver: format!(
+                    "cdt: {} triangles, {} untangling steps",
+                    cm.triangle_count(),
+                    cm.untangle_steps
+                ),
+                capacity: cm.boundary.len(),
+                split_rows: Vec::new(),
+            };
+            (mesh, base, planar)
+        }
+        (Mode::Free, MapKind::Bspline) => {
             let t = Instant::now();
             let c1 = dense_outline(&s1, &n1, opts.outline_ctrl)?;
             let c2 = dense_outline(&s2, &n2, opts.outline_ctrl)?;
@@ -246,17 +365,13 @@ pub fn build(
                 capacity,
                 split_rows: Vec::new(),
             };
-            (mesh, planar)
+            (mesh, base, planar)
         }
-        Mode::Axis => {
+        (Mode::Axis, _) => {
             let t = Instant::now();
-            let exact = |m: &TriMesh, v: &ViewFrame| {
-                let points: Vec<Vec2> = m.vertices.iter().map(|p| v.project(p)).collect();
-                silhouette(&points, &m.triangles)
-            };
             let map = AxisMap::new(
                 (&exact(&base, &v1), n1),
-                (&exact(target, &v2), n2),
+                (&exact(&target_w, &v2), n2),
                 out_box,
                 opts.resolution,
             );
@@ -275,8 +390,18 @@ pub fn build(
                 capacity: 0,
                 split_rows: map.split_rows(),
             };
-            (mesh, planar)
+            (mesh, base, planar)
         }
+    };
+    // Back from the orthogonal work views to the given ones.
+    let (mesh, base) = (shear.invert(&mesh), shear.invert(&base));
+    let (v1, v2) = (pair.v1, pair.v2);
+    // The target's normalisation from the given V2 (the shear scales its image horizontally).
+    let n2 = if pair.is_orthogonal() {
+        n2
+    } else {
+        let s = extract(target, &v2, opts.resolution, "target mesh")?;
+        Normalisation::of_box(s.bounds.0, s.bounds.1)
     };
 
     let t = Instant::now();
@@ -309,6 +434,7 @@ pub fn build(
     let input = Printability::of(&base);
     let metrics = Metrics {
         mode: opts.mode,
+        map: opts.map,
         view1: v1.toward.into(),
         view2: v2.toward.into(),
         resolution: opts.resolution,
@@ -341,6 +467,7 @@ pub fn build(
         mesh,
         metrics,
         constraints: planar.constraints,
+        warnings,
         images: SilhouetteImages {
             base_view1: s1.mask,
             target_view2: s2.mask,
@@ -364,6 +491,11 @@ struct Planar {
     capacity: usize,
     split_rows: Vec<f64>,
 }
+
+/// Simplification tolerance of the outlines for the triangulated map (normalised units): drops
+/// (nearly) collinear vertices only, so that every mesh vertex seen from V1 lies in the map's
+/// domain — outside it the nearest triangle's affine map extrapolates, which need not be injective.
+const OUTLINE_TOLERANCE: f64 = 1e-7;
 
 /// Pixels per side of the interior sample for the fold-over check.
 const FOLD_CHECK_PIXELS: usize = 192;

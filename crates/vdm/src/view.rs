@@ -7,7 +7,7 @@
 
 use std::fmt;
 
-use ffdkit_geom::{Vec2, Vec3};
+use ffdkit_geom::{TriMesh, Vec2, Vec3};
 
 use crate::error::VdmError;
 
@@ -173,6 +173,65 @@ impl ViewPair {
     /// Whether the views are orthogonal within [`ORTHOGONAL_TOLERANCE`].
     pub fn is_orthogonal(&self) -> bool {
         self.dot.abs() <= ORTHOGONAL_TOLERANCE
+    }
+}
+
+/// The shear `H = I − cot θ · V1 rᵀ` that maps two oblique views to orthogonal ones, `θ` the angle
+/// between the unit views and `r` the unit component of V2 orthogonal to V1
+/// (`V2 = cos θ V1 + sin θ r`). `H` moves points only along V1, so the view from V1 is unchanged,
+/// and `H V2 = sin θ r`: lines along V2 become lines along `r`, so the silhouette from V2 becomes
+/// the silhouette from `r` (stretched horizontally by `1 / sin θ`). A model built for the
+/// orthogonal views `(V1, r)` from `H M` is mapped back by `H⁻¹ = I + cot θ · V1 rᵀ`. Identity for
+/// orthogonal views.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shear {
+    v1: Vec3,
+    r: Vec3,
+    /// `−cot θ` (0 for orthogonal views).
+    c: f64,
+}
+
+impl Shear {
+    /// The shear of the pair's views.
+    pub fn between(pair: &ViewPair) -> Self {
+        let (v1, v2) = (pair.v1.toward, pair.v2.toward);
+        let perp = v2 - pair.dot * v1;
+        let sin = perp.norm();
+        let c = if pair.is_orthogonal() {
+            0.0
+        } else {
+            -pair.dot / sin
+        };
+        Shear {
+            v1,
+            r: perp / sin,
+            c,
+        }
+    }
+
+    /// `r`, the orthogonal stand-in for V2.
+    pub fn orthogonal_view2(&self) -> Vec3 {
+        self.r
+    }
+
+    /// `H p` for every vertex of `m`.
+    pub fn apply(&self, m: &TriMesh) -> TriMesh {
+        self.moved(m, self.c)
+    }
+
+    /// `H⁻¹ p` for every vertex of `m`.
+    pub fn invert(&self, m: &TriMesh) -> TriMesh {
+        self.moved(m, -self.c)
+    }
+
+    fn moved(&self, m: &TriMesh, c: f64) -> TriMesh {
+        // (H p)·r = p·r as r ⊥ V1, so the inverse just flips the sign of c.
+        let vertices = m
+            .vertices
+            .iter()
+            .map(|p| p + c * p.dot(&self.r) * self.v1)
+            .collect();
+        TriMesh::new(vertices, m.triangles.clone())
     }
 }
 

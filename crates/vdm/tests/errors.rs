@@ -25,13 +25,13 @@ fn bad_inputs_are_typed_errors() {
     );
     let e = run(&sphere, &cube, z, Vec3::new(1.0, 0.0, 0.3), d());
     assert!(matches!(e, VdmError::NotOrthogonal { .. }), "{e}");
-    let oblique = VdmOptions {
-        allow_oblique: true,
-        mode: Mode::Axis,
-        ..d()
-    };
-    let e = run(&sphere, &cube, z, Vec3::new(1.0, 0.0, 0.3), oblique);
-    assert!(matches!(e, VdmError::AxisNeedsOrthogonal { .. }), "{e}");
+    for max_triangles in [999, 20_000_001] {
+        let e = run(&sphere, &cube, z, x, VdmOptions { max_triangles, ..d() });
+        assert!(
+            matches!(e, VdmError::MaxTriangles { value, .. } if value == max_triangles),
+            "{e}"
+        );
+    }
     for resolution in [63, 16385] {
         let e = run(&sphere, &cube, z, x, VdmOptions { resolution, ..d() });
         assert!(

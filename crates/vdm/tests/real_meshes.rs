@@ -112,3 +112,74 @@ fn reported_iou_matches_an_independent_raster_and_axis_mode_stays_in_the_target_
         m.iou_view1
     );
 }
+
+/// The output seen from V1 against the target seen from V2 placed in the output box, compared
+/// exactly, independently of the pipeline's own measurement.
+fn exact_iou_from_view1(
+    r: &ffdkit_vdm::VdmResult,
+    base: &TriMesh,
+    target: &TriMesh,
+    d1: Vec3,
+    d2: Vec3,
+    resolution: usize,
+) -> f64 {
+    use ffdkit_vdm::ViewPair;
+    use ffdkit_vdm::extrude::output_box;
+    use ffdkit_vdm::matching::Normalisation;
+    use ffdkit_vdm::silhouette::extract;
+    let pair = ViewPair::new(d1, d2, true).unwrap();
+    let s1 = extract(base, &pair.v1, resolution, "base").unwrap();
+    let s2 = extract(target, &pair.v2, resolution, "target").unwrap();
+    let out = output_box(s1.bounds, s2.bounds);
+    let n2 = Normalisation::of_box(s2.bounds.0, s2.bounds.1);
+    let proj =
+        |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
+    let placed: Vec<Vec2> = proj(target, &pair.v2)
+        .into_iter()
+        .map(|p| out.invert(n2.apply(p)))
+        .collect();
+    compare_exact(
+        &proj(&r.mesh, &pair.v1),
+        &r.mesh.triangles,
+        &placed,
+        &target.triangles,
+    )
+    .unwrap()
+    .iou
+}
+
+#[test]
+fn triangulated_map_carries_real_silhouettes_without_folds() {
+    use ffdkit_vdm::{VdmOptions, build};
+    for (a, da, b, db) in [
+        ("bunny.obj", Vec3::z(), "teapot.obj", Vec3::x()),
+        ("teapot.obj", Vec3::z(), "bunny.obj", Vec3::z()),
+        ("ant.ply", Vec3::y(), "airplane.ply", Vec3::z()),
+    ] {
+        let (base, target) = (mesh(a), mesh(b));
+        let opts = VdmOptions::default();
+        let r = build(&base, &target, da, db, &opts).unwrap();
+        let m = &r.metrics;
+        let independent = exact_iou_from_view1(&r, &base, &target, da, db, opts.resolution);
+        eprintln!(
+            "{a} → {b}: IoU V1 {:.4} (independent {independent:.4}), V2 {:.4}, folds {}, min det {:.3e}, \
+             self-int {} → {}, {} tris, {:.2} s, {}",
+            m.iou_view1,
+            m.iou_view2,
+            m.folds,
+            m.min_jacobian_det,
+            m.input.self_intersecting_faces,
+            m.output.self_intersecting_faces,
+            m.triangles,
+            m.seconds.total,
+            m.solver
+        );
+        assert!((m.iou_view1 - independent).abs() < 0.01);
+        assert!(!m.folds && m.min_jacobian_det > 0.0, "{a} → {b}");
+        assert!(m.iou_view1 >= 0.99, "{a} → {b}: {}", m.iou_view1);
+        assert!(
+            m.output.self_intersecting_faces <= m.input.self_intersecting_faces,
+            "{a} → {b}"
+        );
+    }
+}

@@ -287,6 +287,8 @@ fn build_model(dir: &Path, run: &VdmRun) -> anyhow::Result<()> {
         grid: 16,
         samples: 200,
         mode: run.mode,
+        map: ffdkit_vdm::pipeline::MapKind::Cdt,
+        max_triangles: 500_000,
         subdivide: None,
         allow_oblique: false,
         builtin_resolution: Primitive::DEFAULT_RESOLUTION,

@@ -18,7 +18,7 @@ use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_mesh;
 use ffdkit_geom::io::{self, Encoding, Format, Geometry};
 use ffdkit_geom::primitives::Primitive;
-use ffdkit_vdm::pipeline::MIN_SAMPLES;
+use ffdkit_vdm::pipeline::{MIN_SAMPLES, MapKind};
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 use serde::Serialize;
 
@@ -56,10 +56,17 @@ pub struct Args {
     /// from V2 stays exactly as it was.
     #[arg(long, default_value = "free")]
     pub mode: Mode,
+    /// Free mode's planar map: `cdt`, a triangulation of the base's silhouette carried onto the
+    /// target's outline and untangled to be fold-free; `bspline`, the paper's fair B-spline map.
+    #[arg(long, default_value = "cdt")]
+    pub map: MapKind,
+    /// Triangle budget of the refinement that lets the mesh follow the map (cdt map).
+    #[arg(long, default_value_t = 500_000)]
+    pub max_triangles: usize,
     /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming.
     #[arg(long, value_name = "N", value_parser = |s: &str| ffdkit_rsffd::ranges::SUBDIVIDE.parse(s))]
     pub subdivide: Option<usize>,
-    /// Accept views that are not orthogonal (free mode only).
+    /// Accept views that are not orthogonal (sheared to orthogonal ones and back).
     #[arg(long)]
     pub allow_oblique: bool,
     /// Resolution of built-in shapes without `?res=N`.
@@ -168,6 +175,8 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
         grid: args.grid,
         samples: args.samples,
         mode: args.mode,
+        map: args.map,
+        max_triangles: args.max_triangles,
         subdivide: args.subdivide,
         allow_oblique: args.allow_oblique,
         ..VdmOptions::default()
@@ -176,6 +185,9 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     let base = load(&args.base, args.builtin_resolution)?;
     let target = load(&args.target, args.builtin_resolution)?;
     let result = build(&base, &target, view1, view2, &opts)?;
+    for w in &result.warnings {
+        eprintln!("{w}");
+    }
     let warning = added_intersections(&result.metrics).then(|| {
         let (count, before) = (
             result.metrics.output.self_intersecting_faces,
