@@ -19,8 +19,8 @@ use ffdkit_geom::Vec2;
 use ffdkit_geom::knn::KdTree2;
 use ffdkit_geom::polygon::signed_area;
 use spade::{
-    AngleLimit, ConstrainedDelaunayTriangulation, Point2,
-    PositionInTriangulation, RefinementParameters, Triangulation,
+    AngleLimit, ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation,
+    RefinementParameters, Triangulation,
 };
 
 use crate::exact::Shapes;
@@ -121,7 +121,11 @@ fn simplify_closed(p: &[Vec2], tol: f64) -> Vec<Vec2> {
             stack.push((k, j));
         }
     }
-    p.iter().zip(&keep).filter(|(_, k)| **k).map(|(q, _)| *q).collect()
+    p.iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(q, _)| *q)
+        .collect()
 }
 
 /// Arc fractions of the vertices of the closed polyline `c` (`c[0]` at 0).

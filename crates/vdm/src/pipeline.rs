@@ -17,12 +17,12 @@ use crate::certificate::Printability;
 use crate::error::VdmError;
 use crate::exact::silhouette;
 use crate::extrude::{extrude, output_box, subdivide_long_edges};
-use crate::refine::split_edges;
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
 use crate::matching::{
     ArcPolyline, MatchOptions, Normalisation, Pair, constraint_pairs, match_curves,
 };
 use crate::metrics::{Metrics, Seconds, compare};
+use crate::refine::split_edges;
 use crate::silhouette::{MAX_RESOLUTION, MIN_RESOLUTION, Silhouette, extract, fit_outline};
 use crate::view::{Shear, ViewFrame, ViewPair};
 
@@ -90,7 +90,7 @@ impl FromStr for MapKind {
 }
 
 /// Accepted range of [`VdmOptions::max_triangles`].
-pub const MAX_TRIANGLES_RANGE: (usize, usize) = (1_000, 20_000_000);
+pub const MAX_TRIANGLES_RANGE: (usize, usize) = (0, 20_000_000);
 
 /// Smallest number of constraint samples.
 pub const MIN_SAMPLES: usize = 8;
@@ -108,7 +108,8 @@ pub struct VdmOptions {
     pub mode: Mode,
     /// The planar map of free mode (default [`MapKind::Cdt`]).
     pub map: MapKind,
-    /// Triangle budget of the map-driven refinement (default 500 000; [`MAX_TRIANGLES_RANGE`]).
+    /// Triangle budget of the map-driven refinement ([`MAX_TRIANGLES_RANGE`]; default 0: no
+    /// refinement, as on the bunny it adds self-intersections near the outline, see the README).
     pub max_triangles: usize,
     /// Split edges longer than `1/N` of the base's bounding-box diagonal first.
     pub subdivide: Option<usize>,
@@ -130,7 +131,7 @@ impl Default for VdmOptions {
             samples: 200,
             mode: Mode::Free,
             map: MapKind::Cdt,
-            max_triangles: 500_000,
+            max_triangles: 0,
             subdivide: None,
             allow_oblique: false,
             nu: [1.0, 2.0, 1.0],
@@ -259,7 +260,16 @@ pub fn build(
         Normalisation::of_box(s1.bounds.0, s1.bounds.1),
         Normalisation::of_box(s2.bounds.0, s2.bounds.1),
     );
-    let out_box = output_box(s1.bounds, s2.bounds);
+    // The target as seen from the given V2 (the shear stretches its image horizontally): its
+    // aspect ratio sets the output box, its box the normalisation of the metrics.
+    let s2_given = if pair.is_orthogonal() {
+        None
+    } else {
+        Some(extract(target, &pair.v2, opts.resolution, "target mesh")?)
+    };
+    let given = s2_given.as_ref().unwrap_or(&s2);
+    let out_box = output_box(s1.bounds, given.bounds);
+    let n2_given = Normalisation::of_box(given.bounds.0, given.bounds.1);
     seconds.silhouettes = t.elapsed().as_secs_f64();
     let exact = |m: &TriMesh, v: &ViewFrame| {
         let points: Vec<Vec2> = m.vertices.iter().map(|p| v.project(p)).collect();
@@ -396,13 +406,7 @@ pub fn build(
     // Back from the orthogonal work views to the given ones.
     let (mesh, base) = (shear.invert(&mesh), shear.invert(&base));
     let (v1, v2) = (pair.v1, pair.v2);
-    // The target's normalisation from the given V2 (the shear scales its image horizontally).
-    let n2 = if pair.is_orthogonal() {
-        n2
-    } else {
-        let s = extract(target, &v2, opts.resolution, "target mesh")?;
-        Normalisation::of_box(s.bounds.0, s.bounds.1)
-    };
+    let n2 = n2_given;
 
     let t = Instant::now();
     let project =
@@ -470,7 +474,7 @@ pub fn build(
         warnings,
         images: SilhouetteImages {
             base_view1: s1.mask,
-            target_view2: s2.mask,
+            target_view2: s2_given.unwrap_or(s2).mask,
             output_view1: cmp1.a,
             output_view2: cmp2.a,
         },

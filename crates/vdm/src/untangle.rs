@@ -478,7 +478,11 @@ mod tests {
             let fd = (problem.eval(&xp, eps, &mut scratch).0
                 - problem.eval(&xm, eps, &mut scratch).0)
                 / (2.0 * h);
-            assert!((fd - g[k]).abs() < 1e-5 * (1.0 + fd.abs()), "{k}: {fd} vs {}", g[k]);
+            assert!(
+                (fd - g[k]).abs() < 1e-5 * (1.0 + fd.abs()),
+                "{k}: {fd} vs {}",
+                g[k]
+            );
         }
     }
 }

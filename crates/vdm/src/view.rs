@@ -304,3 +304,40 @@ mod tests {
         ));
     }
 }
+#[cfg(test)]
+mod shear_tests {
+    use super::*;
+
+    #[test]
+    fn shear_makes_views_orthogonal_and_keeps_v1() {
+        for d2 in [
+            Vec3::new(1.0, 0.0, 0.577),
+            Vec3::new(0.5, 0.0, 0.866),
+            Vec3::new(0.3, -0.8, -0.5),
+        ] {
+            let pair = ViewPair::new(Vec3::z(), d2, true).unwrap();
+            let h = Shear::between(&pair);
+            let r = h.orthogonal_view2();
+            assert!(r.dot(&Vec3::z()).abs() < 1e-12 && (r.norm() - 1.0).abs() < 1e-12);
+            let m = TriMesh::new(
+                vec![Vec3::zeros(), pair.v2.toward, Vec3::new(0.3, 0.2, 0.1)],
+                vec![[0, 1, 2]],
+            );
+            let s = h.apply(&m);
+            // H V2 ∥ r, points move along V1 only, and H⁻¹ undoes H.
+            assert!(
+                s.vertices[1].cross(&r).norm() < 1e-12,
+                "{:?}",
+                s.vertices[1]
+            );
+            for (a, b) in m.vertices.iter().zip(&s.vertices) {
+                assert!((a - b).cross(&Vec3::z()).norm() < 1e-12);
+            }
+            let back = h.invert(&s);
+            for (a, b) in m.vertices.iter().zip(&back.vertices) {
+                assert!((a - b).norm() < 1e-12);
+            }
+            ViewPair::new(Vec3::z(), r, false).unwrap();
+        }
+    }
+}

@@ -25,8 +25,17 @@ fn bad_inputs_are_typed_errors() {
     );
     let e = run(&sphere, &cube, z, Vec3::new(1.0, 0.0, 0.3), d());
     assert!(matches!(e, VdmError::NotOrthogonal { .. }), "{e}");
-    for max_triangles in [999, 20_000_001] {
-        let e = run(&sphere, &cube, z, x, VdmOptions { max_triangles, ..d() });
+    for max_triangles in [20_000_001, usize::MAX] {
+        let e = run(
+            &sphere,
+            &cube,
+            z,
+            x,
+            VdmOptions {
+                max_triangles,
+                ..d()
+            },
+        );
         assert!(
             matches!(e, VdmError::MaxTriangles { value, .. } if value == max_triangles),
             "{e}"

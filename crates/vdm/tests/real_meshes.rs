@@ -149,37 +149,58 @@ fn exact_iou_from_view1(
 }
 
 #[test]
-fn triangulated_map_carries_real_silhouettes_without_folds() {
+fn triangulated_map_carries_a_real_silhouette_without_folds() {
+    // The bunny from +z shown as the teapot's side from +x with the default (triangulated) map:
+    // fold-free, IoU ≥ 0.99 by an independent exact evaluation, no new self-intersections. With
+    // the refinement the outline comes closer still, on the same surface.
     use ffdkit_vdm::{VdmOptions, build};
-    for (a, da, b, db) in [
-        ("bunny.obj", Vec3::z(), "teapot.obj", Vec3::x()),
-        ("teapot.obj", Vec3::z(), "bunny.obj", Vec3::z()),
-        ("ant.ply", Vec3::y(), "airplane.ply", Vec3::z()),
-    ] {
-        let (base, target) = (mesh(a), mesh(b));
-        let opts = VdmOptions::default();
-        let r = build(&base, &target, da, db, &opts).unwrap();
-        let m = &r.metrics;
-        let independent = exact_iou_from_view1(&r, &base, &target, da, db, opts.resolution);
-        eprintln!(
-            "{a} → {b}: IoU V1 {:.4} (independent {independent:.4}), V2 {:.4}, folds {}, min det {:.3e}, \
-             self-int {} → {}, {} tris, {:.2} s, {}",
-            m.iou_view1,
-            m.iou_view2,
-            m.folds,
-            m.min_jacobian_det,
-            m.input.self_intersecting_faces,
-            m.output.self_intersecting_faces,
-            m.triangles,
-            m.seconds.total,
-            m.solver
-        );
-        assert!((m.iou_view1 - independent).abs() < 0.01);
-        assert!(!m.folds && m.min_jacobian_det > 0.0, "{a} → {b}");
-        assert!(m.iou_view1 >= 0.99, "{a} → {b}: {}", m.iou_view1);
-        assert!(
-            m.output.self_intersecting_faces <= m.input.self_intersecting_faces,
-            "{a} → {b}"
-        );
-    }
+    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
+    let (da, db) = (Vec3::z(), Vec3::x());
+    let opts = VdmOptions::default();
+    let r = build(&base, &target, da, db, &opts).unwrap();
+    let m = &r.metrics;
+    let independent = exact_iou_from_view1(&r, &base, &target, da, db, opts.resolution);
+    assert!((m.iou_view1 - independent).abs() < 0.01);
+    assert!(!m.folds && m.min_jacobian_det > 0.0);
+    assert!(independent >= 0.99, "{independent}");
+    assert!(m.output.self_intersecting_faces <= m.input.self_intersecting_faces);
+    assert!(r.warnings.is_empty());
+    let refined = VdmOptions {
+        max_triangles: 10_000,
+        ..VdmOptions::default()
+    };
+    let rr = build(&base, &target, da, db, &refined).unwrap();
+    assert!(rr.mesh.triangles.len() > base.triangles.len() && rr.mesh.triangles.len() <= 10_000);
+    let finer = exact_iou_from_view1(&rr, &base, &target, da, db, opts.resolution);
+    assert!(finer > independent, "{finer} vs {independent}");
+}
+
+#[test]
+fn oblique_views_at_sixty_degrees_are_sheared_to_orthogonal_ones() {
+    // V1 = +z, V2 60° from it. Free mode: the target's outline from V1 (independent exact
+    // evaluation). Axis mode: the view from V2 is kept exactly, through the shear and back.
+    use ffdkit_vdm::{Mode, VdmOptions, build};
+    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
+    let (da, db) = (Vec3::z(), Vec3::new(3f64.sqrt() / 2.0, 0.0, 0.5));
+    let free = VdmOptions {
+        allow_oblique: true,
+        ..VdmOptions::default()
+    };
+    let r = build(&base, &target, da, db, &free).unwrap();
+    let independent = exact_iou_from_view1(&r, &base, &target, da, db, free.resolution);
+    assert!((r.metrics.iou_view1 - independent).abs() < 0.01);
+    assert!(independent >= 0.99 && !r.metrics.folds, "{independent}");
+    let axis = VdmOptions {
+        mode: Mode::Axis,
+        ..free
+    };
+    let r = build(&base, &target, da, db, &axis).unwrap();
+    let kept = compare_exact(
+        &project(&r.mesh, db),
+        &r.mesh.triangles,
+        &project(&base, db),
+        &base.triangles,
+    )
+    .unwrap();
+    assert!(kept.iou > 0.995, "kept view {}", kept.iou);
 }

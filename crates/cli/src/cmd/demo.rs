@@ -288,7 +288,7 @@ fn build_model(dir: &Path, run: &VdmRun) -> anyhow::Result<()> {
         samples: 200,
         mode: run.mode,
         map: ffdkit_vdm::pipeline::MapKind::Cdt,
-        max_triangles: 500_000,
+        max_triangles: 0,
         subdivide: None,
         allow_oblique: false,
         builtin_resolution: Primitive::DEFAULT_RESOLUTION,

@@ -60,8 +60,8 @@ pub struct Args {
     /// target's outline and untangled to be fold-free; `bspline`, the paper's fair B-spline map.
     #[arg(long, default_value = "cdt")]
     pub map: MapKind,
-    /// Triangle budget of the refinement that lets the mesh follow the map (cdt map).
-    #[arg(long, default_value_t = 500_000)]
+    /// Triangle budget of the refinement that lets the mesh follow the map (cdt map; 0: none).
+    #[arg(long, default_value_t = 0)]
     pub max_triangles: usize,
     /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming.
     #[arg(long, value_name = "N", value_parser = |s: &str| ffdkit_rsffd::ranges::SUBDIVIDE.parse(s))]
