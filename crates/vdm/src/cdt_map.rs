@@ -361,12 +361,28 @@ impl CdtMap {
             .expect("the domain has triangles")
     }
 
-    /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates.
+    /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates. Outside the
+    /// domain: the image of the nearest point `q` of the nearest triangle, plus `p − q` (bounded,
+    /// unlike the affine extrapolation, for parts of the base the map does not cover).
     pub fn map(&self, p: Vec2) -> Vec2 {
         let t = self.locate(p);
         let l = self.barycentric(t, p);
         let [a, b, c] = self.triangles[t].map(|i| self.image[i as usize]);
-        l[0] * a + l[1] * b + l[2] * c
+        if l.iter().all(|&x| x >= 0.0) {
+            return l[0] * a + l[1] * b + l[2] * c;
+        }
+        let [pa, pb, pc] = self.triangles[t].map(|i| self.domain[i as usize]);
+        let nearest = |u: Vec2, v: Vec2| {
+            let e = v - u;
+            let s = ((p - u).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
+            u + s * e
+        };
+        let q = [nearest(pa, pb), nearest(pb, pc), nearest(pc, pa)]
+            .into_iter()
+            .min_by(|x, y| (p - x).norm().total_cmp(&(p - y).norm()))
+            .expect("three edges");
+        let l = self.barycentric(t, q);
+        l[0] * a + l[1] * b + l[2] * c + (p - q)
     }
 }
 

@@ -293,6 +293,13 @@ pub fn build(
                 what: "base mesh".to_string(),
             })?;
             warnings.extend(cm.warnings.iter().cloned());
+            if !cm.fold_free() {
+                warnings.push(format!(
+                    "warning: the untangling left folded map triangles (min det {:.3e}); the \
+                     output may fold over near the outline: try --map bspline or --mode axis",
+                    cm.min_det
+                ));
+            }
             seconds.fair_map = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let norm = |p: &Vec3| n1.apply(v1.project(p));

@@ -85,7 +85,7 @@ pub fn tutte(points: &mut [Vec2], triangles: &[[u32; 3]], fixed: &[bool]) {
             out[k] = nbrs[i].len() as f64 * x[k] - s;
         }
     };
-    for c in 0..2 {
+    for c in [0, 1] {
         let b: Vec<f64> = free
             .iter()
             .map(|&i| {

@@ -2,7 +2,7 @@
 
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_geom::{GeomError, TriMesh, Vec3};
-use ffdkit_vdm::{Mode, VdmError, VdmOptions, build};
+use ffdkit_vdm::{VdmError, VdmOptions, build};
 
 fn run(base: &TriMesh, target: &TriMesh, v1: Vec3, v2: Vec3, opts: VdmOptions) -> VdmError {
     build(base, target, v1, v2, &opts).unwrap_err()
