@@ -3,13 +3,19 @@
 
 use ffdkit_geom::Vec3;
 use ffdkit_geom::primitives::Primitive;
+use ffdkit_vdm::pipeline::MapKind;
 use ffdkit_vdm::{Mode, VdmOptions, build};
 
 fn sphube(mode: Mode) -> ffdkit_vdm::VdmResult {
+    sphube_with(mode, MapKind::Bspline)
+}
+
+fn sphube_with(mode: Mode, map: MapKind) -> ffdkit_vdm::VdmResult {
     let sphere = Primitive::Sphere.mesh(64).unwrap();
     let cube = Primitive::Cube.mesh(8).unwrap();
     let opts = VdmOptions {
         mode,
+        map,
         ..VdmOptions::default()
     };
     build(&sphere, &cube, Vec3::z(), Vec3::x(), &opts).unwrap()
@@ -36,6 +42,24 @@ fn free_mode_sphube_looks_like_a_cube_from_v1() {
     assert!(m.samples_used >= 8 && m.samples_used <= 200);
     assert!(m.output.watertight && m.output.manifold);
     assert_eq!(m.output.self_intersecting_faces, 0);
+}
+
+#[test]
+fn triangulated_map_sphube_shows_the_square_exactly() {
+    // The default map: the disc's boundary lands on the square, corners included.
+    let r = sphube_with(Mode::Free, MapKind::Cdt);
+    let m = &r.metrics;
+    assert!(m.iou_view1 >= 0.99, "IoU from V1 {}", m.iou_view1);
+    assert!(!m.folds && m.min_jacobian_det > 0.0);
+    assert!(m.solver.starts_with("cdt"), "{}", m.solver);
+    assert!(
+        m.max_constraint_residual < 1e-9,
+        "{}",
+        m.max_constraint_residual
+    );
+    assert!(m.output.watertight && m.output.manifold);
+    assert_eq!(m.output.self_intersecting_faces, 0);
+    assert!(r.warnings.is_empty());
 }
 
 #[test]
