@@ -247,10 +247,7 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         (vec!["--view1", "0,0,0"], "cannot be normalised"),
         (vec!["--view2", "+w"], "cannot read view"),
         (vec!["--view2", "1,0,0.2"], "--allow-oblique"),
-        (
-            vec!["--view2", "1,0,0.2", "--allow-oblique", "--mode", "axis"],
-            "axis mode needs orthogonal views",
-        ),
+        (vec!["--max-triangles", "20000001"], "max-triangles"),
         (vec!["--view2", "-z"], "parallel"),
         (vec!["--resolution", "32"], "outside [64, 16384]"),
         (vec!["--resolution", "20000"], "outside [64, 16384]"),
