@@ -215,6 +215,9 @@ pub const SUBDIVIDE: IntRange = int("subdivide", 1, 1000);
 /// Most triangles `vdm --subdivide` may make: a sphere split to 862 208 triangles took 451 MB
 /// and a minute through the pipeline.
 pub const MAX_SUBDIVIDED_TRIANGLES: usize = 1_000_000;
+/// `vdm --max-triangles`: the refinement's triangle budget (0: no refinement), at most
+/// [`MAX_SUBDIVIDED_TRIANGLES`] for the same reason.
+pub const MAX_TRIANGLES: IntRange = int("max_triangles", 0, MAX_SUBDIVIDED_TRIANGLES);
 /// `vdm --samples`: constraint samples along the outlines, at least 8 (the pipeline's
 /// `MIN_SAMPLES`) and at most 48² (the fair map's capacity at its largest grid, 48 per side).
 pub const SAMPLES: IntRange = int("samples", 8, 48 * 48);

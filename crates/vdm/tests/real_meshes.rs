@@ -112,3 +112,95 @@ fn reported_iou_matches_an_independent_raster_and_axis_mode_stays_in_the_target_
         m.iou_view1
     );
 }
+
+/// The output seen from V1 against the target seen from V2 placed in the output box, compared
+/// exactly, independently of the pipeline's own measurement.
+fn exact_iou_from_view1(
+    r: &ffdkit_vdm::VdmResult,
+    base: &TriMesh,
+    target: &TriMesh,
+    d1: Vec3,
+    d2: Vec3,
+    resolution: usize,
+) -> f64 {
+    use ffdkit_vdm::ViewPair;
+    use ffdkit_vdm::extrude::output_box;
+    use ffdkit_vdm::matching::Normalisation;
+    use ffdkit_vdm::silhouette::extract;
+    let pair = ViewPair::new(d1, d2, true).unwrap();
+    let s1 = extract(base, &pair.v1, resolution, "base").unwrap();
+    let s2 = extract(target, &pair.v2, resolution, "target").unwrap();
+    let out = output_box(s1.bounds, s2.bounds);
+    let n2 = Normalisation::of_box(s2.bounds.0, s2.bounds.1);
+    let proj =
+        |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
+    let placed: Vec<Vec2> = proj(target, &pair.v2)
+        .into_iter()
+        .map(|p| out.invert(n2.apply(p)))
+        .collect();
+    compare_exact(
+        &proj(&r.mesh, &pair.v1),
+        &r.mesh.triangles,
+        &placed,
+        &target.triangles,
+    )
+    .unwrap()
+    .iou
+}
+
+#[test]
+fn triangulated_map_carries_a_real_silhouette_without_folds() {
+    // The bunny from +z shown as the teapot's side from +x with the default (triangulated) map:
+    // fold-free, IoU ≥ 0.99 by an independent exact evaluation, no new self-intersections. With
+    // the refinement the outline comes closer still, on the same surface.
+    use ffdkit_vdm::{VdmOptions, build};
+    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
+    let (da, db) = (Vec3::z(), Vec3::x());
+    let opts = VdmOptions::default();
+    let r = build(&base, &target, da, db, &opts).unwrap();
+    let m = &r.metrics;
+    let independent = exact_iou_from_view1(&r, &base, &target, da, db, opts.resolution);
+    assert!((m.iou_view1 - independent).abs() < 0.01);
+    assert!(!m.folds && m.min_jacobian_det > 0.0);
+    assert!(independent >= 0.99, "{independent}");
+    assert!(m.output.self_intersecting_faces <= m.input.self_intersecting_faces);
+    assert!(r.warnings.is_empty());
+    let refined = VdmOptions {
+        max_triangles: 10_000,
+        ..VdmOptions::default()
+    };
+    let rr = build(&base, &target, da, db, &refined).unwrap();
+    assert!(rr.mesh.triangles.len() > base.triangles.len() && rr.mesh.triangles.len() <= 10_000);
+    let finer = exact_iou_from_view1(&rr, &base, &target, da, db, opts.resolution);
+    assert!(finer > independent, "{finer} vs {independent}");
+}
+
+#[test]
+fn oblique_views_at_sixty_degrees_are_sheared_to_orthogonal_ones() {
+    // V1 = +z, V2 60° from it. Free mode: the target's outline from V1 (independent exact
+    // evaluation). Axis mode: the view from V2 is kept exactly, through the shear and back.
+    use ffdkit_vdm::{Mode, VdmOptions, build};
+    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
+    let (da, db) = (Vec3::z(), Vec3::new(3f64.sqrt() / 2.0, 0.0, 0.5));
+    let free = VdmOptions {
+        allow_oblique: true,
+        ..VdmOptions::default()
+    };
+    let r = build(&base, &target, da, db, &free).unwrap();
+    let independent = exact_iou_from_view1(&r, &base, &target, da, db, free.resolution);
+    assert!((r.metrics.iou_view1 - independent).abs() < 0.01);
+    assert!(independent >= 0.99 && !r.metrics.folds, "{independent}");
+    let axis = VdmOptions {
+        mode: Mode::Axis,
+        ..free
+    };
+    let r = build(&base, &target, da, db, &axis).unwrap();
+    let kept = compare_exact(
+        &project(&r.mesh, db),
+        &r.mesh.triangles,
+        &project(&base, db),
+        &base.triangles,
+    )
+    .unwrap();
+    assert!(kept.iou > 0.995, "kept view {}", kept.iou);
+}
