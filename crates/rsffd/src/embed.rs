@@ -120,17 +120,35 @@ impl Embedding {
 /// assert!((e.local - Vec3::new(0.0, 0.2, -0.1)).norm() < 1e-12); // l1 = x, l2 = y, l3 = z
 /// ```
 pub fn embed_point(ruled: &RuledSurface, x: &Vec3) -> EmbeddedPoint {
+    embed_at(ruled, x, ruled.directrix().project(x).t)
+}
+
+/// `x` embedded at the foot-point parameter `beta` [Eq. 7].
+fn embed_at(ruled: &RuledSurface, x: &Vec3, beta: f64) -> EmbeddedPoint {
     let curve = ruled.directrix();
-    let mut e = EmbeddedPoint::on_directrix(curve, curve.project(x).t);
+    let mut e = EmbeddedPoint::on_directrix(curve, beta);
     let (d, d1) = e.directrix(curve.control_points(), curve.degree() + 1);
     e.local = frame_from(&d1, &ruled.generator()) * (x - d);
     e
 }
 
-/// Embeds every point of `points` (finite coordinates) in `ruled`, in parallel.
+/// Embeds every point of `points` (finite coordinates) in `ruled`, in parallel; the same result
+/// as [`embed_point`] per point. A directrix that advances along its chord (any timber's) is
+/// tabulated once and each foot point is certified from the table
+/// ([`ffdkit_spline::ProjectionTable`]), the exact search running only where the certificate
+/// fails (points near a centre of curvature, far away); other directrices use the exact search.
 pub fn embed(ruled: &RuledSurface, points: &[Vec3]) -> Embedding {
+    let curve = ruled.directrix();
+    let table = curve.projection_table();
+    let beta = |x: &Vec3| match &table {
+        Some(table) => table.project(x).t,
+        None => curve.project(x).t,
+    };
     Embedding {
-        points: points.par_iter().map(|x| embed_point(ruled, x)).collect(),
+        points: points
+            .par_iter()
+            .map(|x| embed_at(ruled, x, beta(x)))
+            .collect(),
     }
 }
 
@@ -174,6 +192,29 @@ mod tests {
             if e.beta > 1e-9 && e.beta < 1.0 - 1e-9 {
                 assert!(e.local.x.abs() < 1e-9, "s = {}", e.local.x);
             }
+        }
+    }
+
+    #[test]
+    fn the_tabulated_embedding_equals_the_exact_one_point_by_point() {
+        let r = ruled();
+        assert!(r.directrix().projection_table().is_some());
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        // Around the timber, beyond its ends, and far off (where the exact search takes over).
+        let pts: Vec<Vec3> = (0..3000)
+            .map(|k| {
+                let spread = if k % 10 == 0 { 30.0 } else { 1.0 };
+                Vec3::new(
+                    rng.random_range(-1.0..7.0),
+                    rng.random_range(-0.5..0.9) * spread,
+                    rng.random_range(-0.4..0.4) * spread,
+                )
+            })
+            .collect();
+        for (x, e) in pts.iter().zip(embed(&r, &pts).points()) {
+            let exact = embed_point(&r, x);
+            assert!((e.beta - exact.beta).abs() <= 1e-9, "{x:?}");
+            assert!((e.local - exact.local).norm() <= 1e-9 * (1.0 + x.norm()), "{x:?}");
         }
     }
 }

@@ -21,6 +21,7 @@ pub mod fair;
 pub mod fit;
 pub mod knots;
 pub mod project;
+pub mod project_table;
 mod quadrature;
 pub mod reparam;
 pub mod surface;
@@ -32,6 +33,7 @@ pub use fair::{FairSolution, Fairing, SolvePath};
 pub use fit::{chord_length_params, closed_chord_length_params, fit_curve, fit_periodic};
 pub use knots::{KnotVector, MAX_DEGREE, MAX_ORDER};
 pub use project::Projection;
+pub use project_table::ProjectionTable;
 pub use reparam::{FitOptions, FitResult, fit_reparametrised};
 pub use surface::{Surface, SurfacePartials};
 

@@ -72,7 +72,7 @@ impl<const D: usize> Curve<D> {
                 } else {
                     ti
                 };
-                let t = self.refine(p, lo, hi, ti);
+                let t = self.refine(p, lo, hi, ti).0;
                 let point = self.eval(t);
                 let distance = (point - p).norm();
                 if distance < best.distance {
@@ -86,14 +86,22 @@ impl<const D: usize> Curve<D> {
         best
     }
 
-    /// Safeguarded Newton for `g(t) = 0` on `[lo, hi]` starting at `t`.
-    fn refine(&self, p: &Vector<D>, mut lo: f64, mut hi: f64, mut t: f64) -> f64 {
+    /// Safeguarded Newton for `g(t) = 0` on `[lo, hi]` starting at `t`: the last iterate, and
+    /// whether it converged (`g = 0` or a step below the tolerance) within
+    /// [`NEWTON_MAX_ITERATIONS`].
+    pub(crate) fn refine(
+        &self,
+        p: &Vector<D>,
+        mut lo: f64,
+        mut hi: f64,
+        mut t: f64,
+    ) -> (f64, bool) {
         for _ in 0..NEWTON_MAX_ITERATIONS {
             let [c, d1, d2] = self.derivs(t);
             let r = c - p;
             let g = d1.dot(&r);
             if g == 0.0 {
-                break;
+                return (t, true);
             }
             if g > 0.0 {
                 hi = t;
@@ -110,10 +118,10 @@ impl<const D: usize> Curve<D> {
             let done = (next - t).abs() <= PARAM_EPSILON * (1.0 + t.abs());
             t = next;
             if done {
-                break;
+                return (t, true);
             }
         }
-        t
+        (t, false)
     }
 }
 
