@@ -133,6 +133,15 @@ impl<const K: usize> KdTree<K> {
     /// Every point at distance `≤ r` from `p` as `(index, distance)`, sorted by distance, ties by
     /// index. Empty for negative or NaN `r`, or a `p` with a NaN coordinate.
     pub fn within(&self, p: &SVector<f64, K>, r: f64) -> Vec<(usize, f64)> {
+        let mut out = self.within_unsorted(p, r);
+        sort_by_distance_then_index(&mut out);
+        out
+    }
+
+    /// Every point at distance `≤ r` from `p` as `(index, distance)`, in no particular order
+    /// (but the same for the same tree and query): [`within`](Self::within) without its sort,
+    /// for sums over large neighbourhoods.
+    pub fn within_unsorted(&self, p: &SVector<f64, K>, r: f64) -> Vec<(usize, f64)> {
         if r.is_nan() || r < 0.0 {
             return Vec::new();
         }
@@ -140,7 +149,7 @@ impl<const K: usize> KdTree<K> {
         // then keep exactly the reported distances ≤ r, so the contract holds for what the
         // caller sees.
         let r2 = r * r * (1.0 + 8.0 * f64::EPSILON);
-        let mut out = self.within_squared(&(*p).into(), r2);
+        let mut out = self.within_squared_unsorted(&(*p).into(), r2);
         out.iter_mut().for_each(|(_, d)| *d = d.sqrt());
         out.retain(|&(_, d)| d <= r);
         out
@@ -148,20 +157,23 @@ impl<const K: usize> KdTree<K> {
 
     /// All points with squared distance ≤ `r2`, sorted, distances squared.
     fn within_squared(&self, q: &[f64; K], r2: f64) -> Vec<(usize, f64)> {
+        let mut out = self.within_squared_unsorted(q, r2);
+        sort_by_distance_then_index(&mut out);
+        out
+    }
+
+    /// All points with squared distance ≤ `r2` in kiddo's order, distances squared.
+    fn within_squared_unsorted(&self, q: &[f64; K], r2: f64) -> Vec<(usize, f64)> {
         let Some(tree) = &self.tree else {
             return Vec::new();
         };
-        let found = tree
-            .query(q)
+        tree.query(q)
             .within::<SquaredEuclidean<f64>>(r2)
             .unsorted()
-            .execute();
-        let mut out: Vec<(usize, f64)> = found
+            .execute()
             .iter()
             .map(|r| (r.item as usize, r.distance))
-            .collect();
-        sort_by_distance_then_index(&mut out);
-        out
+            .collect()
     }
 }
 

@@ -6,6 +6,7 @@ use std::collections::VecDeque;
 use nalgebra::{Matrix3, SymmetricEigen};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use super::{Skeleton, chord_tangent, dominant_axis, finish_branch};
 use crate::knn::KdTree3;
@@ -21,6 +22,11 @@ pub struct L1Options {
     /// At most this many input points `Q` enter the L1-medians: larger clouds are sub-sampled at
     /// random first (default 4 000, at least `sample_count`).
     pub max_input_points: usize,
+    /// At most this many input points (a seeded random subset containing `Q`) enter the
+    /// re-centring (step 5) and the extension of the ends (default 50 000, at least
+    /// `max_input_points`): a cross-section mean over tens of thousands of points is as good as
+    /// over millions, and costs a fraction.
+    pub max_recentre_points: usize,
     /// Initial neighbourhood radius `h₀`; `None` (default) for the paper's
     /// `h₀ = 2 d_bb / ∛|Q|`, `d_bb` the diagonal of the bounding box of the (sub-sampled) input.
     pub initial_radius: Option<f64>,
@@ -51,6 +57,7 @@ impl Default for L1Options {
         L1Options {
             sample_count: 200,
             max_input_points: 4000,
+            max_recentre_points: 50_000,
             initial_radius: None,
             radius_growth: 0.5,
             repulsion: 0.35,
@@ -84,6 +91,15 @@ impl L1Options {
                 format!(
                     "{} is below sample_count {}",
                     self.max_input_points, self.sample_count
+                ),
+            );
+        }
+        if self.max_recentre_points < self.max_input_points {
+            return bad(
+                "max_recentre_points",
+                format!(
+                    "{} is below max_input_points {}",
+                    self.max_recentre_points, self.max_input_points
                 ),
             );
         }
@@ -234,10 +250,10 @@ impl Samples {
 ///    samples within `h/2` of a branch sample are absorbed.
 /// 4. While free samples remain: `h ← h + Δh`, back to 2 (at most [`L1Options::max_rounds`]).
 /// 5. Re-centre, two passes (if [`L1Options::recentre`]; beyond the paper): each branch point
-///    `x_k` with
-///    branch tangent `t_k` (the chord over `±h/2` along the branch) moves to the centroid of the
-///    input points (all of them, not the sub-sample) within `h`, weighted by their distance
-///    along the branch only:
+///    `x_k` with branch tangent `t_k` (the chord over `±h/2` along the branch) moves to the
+///    centroid of the input points within `h` (all of them up to
+///    [`L1Options::max_recentre_points`], else a seeded random subset of that many containing
+///    `Q`), weighted by their distance along the branch only:
 ///    ```text
 ///    x_k ← Σ_j w_j q_j / Σ_j w_j,   w_j = θ((q_j − x_k)·t_k)
 ///    ```
@@ -245,8 +261,10 @@ impl Samples {
 ///    with `h` a few cross-section radii its minimum is shallow across the branch and the
 ///    samples settle up to ~15 % of the radius off-centre; this cross-section mean is exact for
 ///    symmetric sections and stays within a few per cent.
-/// 6. Orient and extend the ends to the extremes of the whole cloud (see the [module](super)
-///    docs).
+/// 6. Orient and extend the ends to the extremes of the cloud re-centring saw (see the
+///    [module](super) docs).
+///
+/// Steps 2 and 5 run in parallel (rayon) over the samples and the branch points.
 ///
 /// The repulsion acts along each sample's principal direction only (`(e·r) e` for the
 /// repulsion vector `r` of the formula above; beyond the paper): the full vector lets samples
@@ -266,12 +284,23 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
 
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let m = points.len().min(opts.max_input_points);
+    let big = points.len() > opts.max_recentre_points;
+    // A partial Fisher–Yates shuffle: `order[..m]` is Q, `order[..max_recentre_points]` the
+    // re-centring subset (only drawn for clouds above that size).
+    let drawn = if big { opts.max_recentre_points } else { m };
     let mut order: Vec<usize> = (0..points.len()).collect();
-    for k in 0..m {
+    for k in 0..drawn {
         let j = rng.random_range(k..points.len());
         order.swap(k, j);
     }
     let q: Vec<Vec3> = order[..m].iter().map(|&i| points[i]).collect();
+    let subset: Vec<Vec3> = if big {
+        order[..drawn].iter().map(|&i| points[i]).collect()
+    } else {
+        Vec::new()
+    };
+    drop(order);
+    let around: &[Vec3] = if big { &subset } else { points };
     let q_tree = KdTree3::new(&q);
     let mut x: Vec<Vec3> = q[..opts.sample_count.min(m)].to_vec();
     let mut state = vec![State::Free; x.len()];
@@ -321,12 +350,12 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     if opts.recentre {
         // Twice: the first pass's tangents come from the off-centre samples, the second's from
         // re-centred points.
-        let tree = KdTree3::new(points);
+        let tree = KdTree3::new(around);
         for _ in 0..2 {
-            pts = recentre(&pts, points, &tree, h);
+            pts = recentre(&pts, around, &tree, h);
         }
     }
-    Ok(finish_branch(pts, points, &pca, h))
+    Ok(finish_branch(pts, around, &pca, h))
 }
 
 /// Step 2: fixed-point iterations of the free samples at radius `h`.
@@ -340,14 +369,14 @@ fn contract(
 ) {
     for _ in 0..opts.max_iterations {
         let samples = Samples::new(x, state);
-        let mut max_move = 0.0_f64;
-        let next: Vec<Vec3> = (0..x.len())
+        let moved: Vec<(Vec3, f64)> = (0..x.len())
+            .into_par_iter()
             .map(|i| {
                 if state[i] != State::Free {
-                    return x[i];
+                    return (x[i], 0.0);
                 }
                 let (mut num, mut den) = (Vec3::zeros(), 0.0);
-                for (j, d) in q_tree.within(&x[i], h) {
+                for (j, d) in q_tree.within_unsorted(&x[i], h) {
                     if d > COINCIDENT * h {
                         let a = theta(d, h) / d;
                         num += q[j] * a;
@@ -355,16 +384,16 @@ fn contract(
                     }
                 }
                 if den == 0.0 {
-                    return x[i];
+                    return (x[i], 0.0);
                 }
                 let local = samples.local(x, i, h);
                 let rep = local.dir * local.dir.dot(&local.repulsion);
                 let new = num / den + opts.repulsion * local.sigma * rep;
-                max_move = max_move.max((new - x[i]).norm());
-                new
+                (new, (new - x[i]).norm())
             })
             .collect();
-        *x = next;
+        let max_move = moved.iter().map(|m| m.1).fold(0.0_f64, f64::max);
+        *x = moved.into_iter().map(|m| m.0).collect();
         if max_move <= opts.tolerance * h {
             break;
         }
@@ -451,10 +480,11 @@ fn absorb(branch: &VecDeque<usize>, x: &[Vec3], state: &mut [State], h: f64) {
 /// `θ` of their offset along the branch tangent.
 fn recentre(branch: &[Vec3], q: &[Vec3], q_tree: &KdTree3, h: f64) -> Vec<Vec3> {
     (0..branch.len())
+        .into_par_iter()
         .map(|k| {
             let t = chord_tangent(branch, k, 0.5 * h);
             let (mut num, mut den) = (Vec3::zeros(), 0.0);
-            for (j, _) in q_tree.within(&branch[k], h) {
+            for (j, _) in q_tree.within_unsorted(&branch[k], h) {
                 let w = theta((q[j] - branch[k]).dot(&t), h);
                 num += q[j] * w;
                 den += w;

@@ -18,6 +18,8 @@ mod slices;
 pub use l1::{L1Options, l1_medial_skeleton};
 pub use slices::slice_skeleton;
 
+use rayon::prelude::*;
+
 use crate::knn::KdTree3;
 use crate::pca::Pca;
 use crate::{GeomError, Vec3};
@@ -127,7 +129,7 @@ fn finish_branch(mut branch: Vec<Vec3>, cloud: &[Vec3], pca: &Pca, lookback: f64
         chord_tangent(&branch, last, lookback),
     ];
     let ends = [0, last];
-    let nearest: Vec<usize> = cloud.iter().map(|q| tree.nearest(q).0).collect();
+    let nearest: Vec<usize> = cloud.par_iter().map(|q| tree.nearest(q).0).collect();
     let mut new_ends = [None, None];
     for slot in 0..2 {
         let (e, d) = (branch[ends[slot]], dirs[slot]);
