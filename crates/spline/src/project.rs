@@ -89,40 +89,45 @@ impl<const D: usize> Curve<D> {
     /// Safeguarded Newton for `g(t) = 0` on `[lo, hi]` starting at `t`: the last iterate, and
     /// whether it converged (`g = 0` or a step below the tolerance) within
     /// [`NEWTON_MAX_ITERATIONS`].
-    pub(crate) fn refine(
-        &self,
-        p: &Vector<D>,
-        mut lo: f64,
-        mut hi: f64,
-        mut t: f64,
-    ) -> (f64, bool) {
-        for _ in 0..NEWTON_MAX_ITERATIONS {
-            let [c, d1, d2] = self.derivs(t);
-            let r = c - p;
-            let g = d1.dot(&r);
-            if g == 0.0 {
-                return (t, true);
-            }
-            if g > 0.0 {
-                hi = t;
-            } else {
-                lo = t;
-            }
-            let h = d2.dot(&r) + d1.norm_squared();
-            let newton = t - g / h;
-            let next = if h > 0.0 && newton > lo && newton < hi {
-                newton
-            } else {
-                0.5 * (lo + hi)
-            };
-            let done = (next - t).abs() <= PARAM_EPSILON * (1.0 + t.abs());
-            t = next;
-            if done {
-                return (t, true);
-            }
-        }
-        (t, false)
+    fn refine(&self, p: &Vector<D>, lo: f64, hi: f64, t: f64) -> (f64, bool) {
+        refine_by(|t| self.derivs(t), p, lo, hi, t)
     }
+}
+
+/// [`Curve::refine`] with the curve given by `derivs(t) = [C(t), C'(t), C''(t)]`.
+pub(crate) fn refine_by<const D: usize>(
+    derivs: impl Fn(f64) -> [Vector<D>; 3],
+    p: &Vector<D>,
+    mut lo: f64,
+    mut hi: f64,
+    mut t: f64,
+) -> (f64, bool) {
+    for _ in 0..NEWTON_MAX_ITERATIONS {
+        let [c, d1, d2] = derivs(t);
+        let r = c - p;
+        let g = d1.dot(&r);
+        if g == 0.0 {
+            return (t, true);
+        }
+        if g > 0.0 {
+            hi = t;
+        } else {
+            lo = t;
+        }
+        let h = d2.dot(&r) + d1.norm_squared();
+        let newton = t - g / h;
+        let next = if h > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        let done = (next - t).abs() <= PARAM_EPSILON * (1.0 + t.abs());
+        t = next;
+        if done {
+            return (t, true);
+        }
+    }
+    (t, false)
 }
 
 #[cfg(test)]

@@ -23,7 +23,8 @@
 
 use crate::Vector;
 use crate::curve::Curve;
-use crate::project::Projection;
+use crate::knots::MAX_ORDER;
+use crate::project::{Projection, refine_by};
 
 /// Table cells per knot span (at least [`MIN_CELLS`] in all).
 pub const CELLS_PER_SPAN: usize = 64;
@@ -41,6 +42,11 @@ pub struct ProjectionTable<const D: usize> {
     /// Parameters `t_i` (uniform) and chord coordinates `u_i = u(t_i)` (strictly increasing).
     t: Vec<f64>,
     u: Vec<f64>,
+    /// Span start parameters and each span's power-basis coefficients `C^{(k)}(τ_s) / k!`: the
+    /// Newton iterations evaluate `C, C', C''` by Horner's rule (a fraction of the cost of the
+    /// B-spline recursion; equal up to rounding).
+    starts: Vec<f64>,
+    power: Vec<[Vector<D>; MAX_ORDER]>,
     /// Per cell `[t_i, t_{i+1}]`: `(c, V, A₂)`, bounds of `u'` from below (positive) and of
     /// `‖C'‖`, `‖C''‖` from above.
     cells: Vec<[f64; 3]>,
@@ -128,12 +134,27 @@ impl<const D: usize> Curve<D> {
             .collect();
         let u: Vec<f64> = at.iter().map(|s| s[0]).collect();
         let increasing = u.windows(2).all(|w| w[1] > w[0]) && cells.iter().all(|c| c[0] > 0.0);
+        let starts = breaks[..breaks.len() - 1].to_vec();
+        let power = starts
+            .iter()
+            .map(|&ts| {
+                let mut c = [Vector::<D>::zeros(); MAX_ORDER];
+                let mut factorial = 1.0;
+                for (k, ck) in c.iter_mut().enumerate().take(p + 1) {
+                    factorial *= k.max(1) as f64;
+                    *ck = self.derivative(ts, k) / factorial;
+                }
+                c
+            })
+            .collect();
         increasing.then(|| ProjectionTable {
             curve: self.clone(),
             origin,
             axis,
             t,
             u,
+            starts,
+            power,
             cells,
         })
     }
@@ -166,12 +187,12 @@ impl<const D: usize> ProjectionTable<D> {
         } else if t0 == b && self.slope(p, b) <= 0.0 {
             b
         } else {
-            match self.curve.refine(p, a, b, t0) {
+            match refine_by(|t| self.derivs(t), p, a, b, t0) {
                 (t, true) => t,
                 (_, false) => return None,
             }
         };
-        let [foot, d1, _] = self.curve.derivs(t);
+        let [foot, d1, _] = self.derivs(t);
         let r = foot - p;
         let g = d1.dot(&r);
         // A domain end counts only where f increases into the domain.
@@ -215,8 +236,22 @@ impl<const D: usize> ProjectionTable<D> {
 
     /// `f'(t) = C'(t)·(C(t) − p)`.
     fn slope(&self, p: &Vector<D>, t: f64) -> f64 {
-        let [c, d1, _] = self.curve.derivs(t);
+        let [c, d1, _] = self.derivs(t);
         d1.dot(&(c - p))
+    }
+
+    /// `[C(t), C'(t), C''(t)]` from the power basis of `t`'s span (`t` in the domain).
+    fn derivs(&self, t: f64) -> [Vector<D>; 3] {
+        let k = self.starts.partition_point(|&s| s <= t).max(1) - 1;
+        let (c, s) = (&self.power[k], t - self.starts[k]);
+        let p = self.curve.degree();
+        let (mut v, mut d1, mut d2) = (c[p], Vector::<D>::zeros(), Vector::<D>::zeros());
+        for j in (0..p).rev() {
+            d2 = d2 * s + d1 * 2.0;
+            d1 = d1 * s + v;
+            v = v * s + c[j];
+        }
+        [v, d1, d2]
     }
 }
 
