@@ -1,7 +1,10 @@
 //! Skeletons of a 30 k-point curved plank (12 m × 0.5 m × 0.06 m, arc of sagitta 0.6 m, twisted
 //! by 0.3 rad, outer face, 2 mm noise): the L1-medial skeleton and the slice skeleton of
 //! `ffdkit-geom`. The skeleton is part of the `ffdkit fit` budget (≤ 0.5 s on one core for the
-//! whole fit). Divan reports the time per run and, from the item counter, input points/s.
+//! whole fit). `l1_medial_1_4m`: the same plank with 1.4 M points, on every core (the L1
+//! skeleton's re-centring subset keeps it near the 30 k figure; `ffdkit fit` of 1.4 M points
+//! ≤ 1.5 s whole process). Divan reports the time per run and, from the item counter, input
+//! points/s.
 //!
 //! The cloud comes from the synthetic plank generator (`ffdkit-synth`, a dev-dependency).
 //! Run: `cargo bench -p ffdkit-geom --bench skeleton`.
@@ -18,13 +21,18 @@ fn main() {
 
 /// 30 000 points: 2 500 points/m² on the 6 m² outer face.
 fn plank() -> Vec<Vec3> {
+    plank_with(2500.0)
+}
+
+/// The plank with `density` points/m² on its 6 m² outer face.
+fn plank_with(density: f64) -> Vec<Vec3> {
     let dims = PlankDims {
         length: 12.0,
         width: 0.5,
         thickness: 0.06,
     };
     let opts = SampleOptions {
-        density: 2500.0,
+        density,
         noise: 0.002,
         seed: 1,
         ..Default::default()
@@ -46,4 +54,12 @@ fn slices_60(bencher: Bencher) {
     bencher
         .counter(ItemsCount::new(points.len()))
         .bench(|| slice_skeleton(divan::black_box(&points), 60).unwrap());
+}
+
+#[divan::bench(sample_count = 5)]
+fn l1_medial_1_4m(bencher: Bencher) {
+    let points = plank_with(1_400_000.0 / 6.0);
+    bencher
+        .counter(ItemsCount::new(points.len()))
+        .bench(|| l1_medial_skeleton(divan::black_box(&points), &L1Options::default()).unwrap());
 }

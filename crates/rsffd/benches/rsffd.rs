@@ -5,6 +5,11 @@
 //! - `deform_1m`: [`DeformedModel::deform`] of 1 M embedded points with bent, stretched and
 //!   twisted parameters, on one core; divan prints the throughput (items/s = points/s).
 //!   Target ≥ 10 M points/s.
+//! - `fit_1_4m`: the fit of the same plank with 1.4 M points, on every core. Target ≤ 1.5 s for
+//!   `ffdkit fit` of 1.4 M points, whole process.
+//! - `embed_1m` / `embed_exact_1m`: [`embed`] of 1 M points on one core, tabulated and certified
+//!   (the default) against the exact search per point ([`embed_point`]): the ratio is the
+//!   embedding's speed-up in `ffdkit deform`.
 //! - `build_model`: [`DeformedModel::new`] alone (what each finite-difference column of the
 //!   assembly pays before evaluating its few hundred correspondence points).
 
@@ -12,7 +17,7 @@ use divan::Bencher;
 use divan::counter::ItemsCount;
 use ffdkit_geom::Vec3;
 use ffdkit_rsffd::deform::{DeformedModel, Params};
-use ffdkit_rsffd::embed::embed;
+use ffdkit_rsffd::embed::{embed, embed_point};
 use ffdkit_rsffd::fit::FitSettings;
 use ffdkit_rsffd::ruled::RuledSurface;
 use ffdkit_synth::{PlankDims, SampleOptions, sample_arc_plank};
@@ -86,6 +91,35 @@ fn deform_1m(bencher: Bencher) {
             let model = DeformedModel::new(&ruled, &params).expect("valid params");
             model.deform(divan::black_box(&embedding))
         })
+    });
+}
+
+#[divan::bench(sample_count = 5)]
+fn fit_1_4m(bencher: Bencher) {
+    let points = plank(1_400_000.0 / 6.0);
+    bencher.counter(ItemsCount::new(points.len())).bench(|| {
+        RuledSurface::fit(divan::black_box(&points), &FitSettings::default()).expect("fit")
+    });
+}
+
+#[divan::bench(sample_count = 5)]
+fn embed_1m(bencher: Bencher) {
+    let points = plank(1_000_000.0 / 6.0);
+    let ruled = RuledSurface::fit(&points, &FitSettings::default()).expect("fit");
+    bencher
+        .counter(ItemsCount::new(points.len()))
+        .bench(|| one_core(|| embed(&ruled, divan::black_box(&points))));
+}
+
+#[divan::bench(sample_count = 3)]
+fn embed_exact_1m(bencher: Bencher) {
+    let points = plank(1_000_000.0 / 6.0);
+    let ruled = RuledSurface::fit(&points, &FitSettings::default()).expect("fit");
+    bencher.counter(ItemsCount::new(points.len())).bench(|| {
+        divan::black_box(&points)
+            .iter()
+            .map(|x| embed_point(&ruled, x))
+            .collect::<Vec<_>>()
     });
 }
 

@@ -90,17 +90,19 @@ impl<const D: usize> Curve<D> {
     /// whether it converged (`g = 0` or a step below the tolerance) within
     /// [`NEWTON_MAX_ITERATIONS`].
     fn refine(&self, p: &Vector<D>, lo: f64, hi: f64, t: f64) -> (f64, bool) {
-        refine_by(|t| self.derivs(t), p, lo, hi, t)
+        refine_by(|t| self.derivs(t), p, lo, hi, t, PARAM_EPSILON)
     }
 }
 
-/// [`Curve::refine`] with the curve given by `derivs(t) = [C(t), C'(t), C''(t)]`.
+/// [`Curve::refine`] with the curve given by `derivs(t) = [C(t), C'(t), C''(t)]`, stopping
+/// after a Newton step below `tol · (1 + |t|)` (a bisection step: below `PARAM_EPSILON`).
 pub(crate) fn refine_by<const D: usize>(
     derivs: impl Fn(f64) -> [Vector<D>; 3],
     p: &Vector<D>,
     mut lo: f64,
     mut hi: f64,
     mut t: f64,
+    tol: f64,
 ) -> (f64, bool) {
     for _ in 0..NEWTON_MAX_ITERATIONS {
         let [c, d1, d2] = derivs(t);
@@ -116,12 +118,10 @@ pub(crate) fn refine_by<const D: usize>(
         }
         let h = d2.dot(&r) + d1.norm_squared();
         let newton = t - g / h;
-        let next = if h > 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        let done = (next - t).abs() <= PARAM_EPSILON * (1.0 + t.abs());
+        let is_newton = h > 0.0 && newton > lo && newton < hi;
+        let next = if is_newton { newton } else { 0.5 * (lo + hi) };
+        let limit = if is_newton { tol } else { PARAM_EPSILON };
+        let done = (next - t).abs() <= limit * (1.0 + t.abs());
         t = next;
         if done {
             return (t, true);

@@ -32,6 +32,11 @@ pub const CELLS_PER_SPAN: usize = 64;
 /// Fewest table cells.
 pub const MIN_CELLS: usize = 256;
 
+/// Newton stops after a parameter step below this (relative to `1 + |t|`): convergence is
+/// quadratic from the table's start, so the next step would be of order its square, below
+/// rounding (the exact search confirms each step to `PARAM_EPSILON`, one iteration more).
+const NEWTON_STEP: f64 = 1e-8;
+
 /// A curve tabulated by its chord coordinate for fast certified projection (module docs).
 #[derive(Debug, Clone)]
 pub struct ProjectionTable<const D: usize> {
@@ -187,7 +192,7 @@ impl<const D: usize> ProjectionTable<D> {
         } else if t0 == b && self.slope(p, b) <= 0.0 {
             b
         } else {
-            match refine_by(|t| self.derivs(t), p, a, b, t0) {
+            match refine_by(|t| self.derivs(t), p, a, b, t0, NEWTON_STEP) {
                 (t, true) => t,
                 (_, false) => return None,
             }
