@@ -7,7 +7,7 @@
 # The plank (12 m x 0.5 m x 0.06 m, bent to an arc of sagitta 0.6 m, both faces, seeded) is
 # made by a one-line awk generator and converted to binary PLY by the new binary; the deform
 # target moves two control points and twists. Needs awk and jq. Figures are wall and user
-# seconds from /usr/bin/time (or bash's time), each the best of 3 runs.
+# seconds from /usr/bin/time (or bash's time), each the best of RUNS (default 3) runs.
 set -euo pipefail
 
 if [[ $# -lt 1 || ! -x $1 ]]; then
@@ -16,6 +16,7 @@ if [[ $# -lt 1 || ! -x $1 ]]; then
 fi
 base=$(realpath "$1")
 n=${2:-1400000}
+runs=${RUNS:-3}
 root=$(cd "$(dirname "$0")/.." && pwd)
 (cd "$root" && cargo build --release -q -p ffdkit)
 new=$root/target/release/ffdkit
@@ -31,7 +32,7 @@ jq '.control_points |= [.[0], (.[1] | .[2] += 0.2), (.[2] | .[1] += 0.05), .[3]]
 # best wall and user seconds of 3 runs of "$@"
 best() {
   local w u bw=1e9 bu=1e9
-  for _ in 1 2 3; do
+  for ((k = 0; k < runs; k++)); do
     read -r w u < <({ /usr/bin/time -f "%e %U" "$@" >/dev/null 2>/dev/null; } 2>&1 | tail -1)
     bw=$(awk -v a="$bw" -v b="$w" 'BEGIN{print (b<a)?b:a}')
     bu=$(awk -v a="$bu" -v b="$u" 'BEGIN{print (b<a)?b:a}')

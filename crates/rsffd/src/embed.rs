@@ -214,7 +214,10 @@ mod tests {
         for (x, e) in pts.iter().zip(embed(&r, &pts).points()) {
             let exact = embed_point(&r, x);
             assert!((e.beta - exact.beta).abs() <= 1e-9, "{x:?}");
-            assert!((e.local - exact.local).norm() <= 1e-9 * (1.0 + x.norm()), "{x:?}");
+            assert!(
+                (e.local - exact.local).norm() <= 1e-9 * (1.0 + x.norm()),
+                "{x:?}"
+            );
         }
     }
 }

@@ -99,7 +99,7 @@ impl<const D: usize> Curve<D> {
             .any(|&k| knots.iter().filter(|&&x| x == k).count() >= p);
         let origin = self.eval(a);
         let chord = self.eval(b) - origin;
-        if kinked || !(chord.norm() > 0.0) {
+        if kinked || chord.norm() == 0.0 || !chord.norm().is_finite() {
             return None;
         }
         let axis = chord.normalize();
@@ -207,15 +207,19 @@ impl<const D: usize> ProjectionTable<D> {
         let d = r.norm();
         // Window W: whole cells covering u ∈ [u(P) − d, u(P) + d] (with a rounding margin).
         let margin = 1e-9 * (self.u[self.u.len() - 1] + d);
-        let lo = self.u.partition_point(|&u| u <= ux - d - margin).saturating_sub(1);
+        let lo = self
+            .u
+            .partition_point(|&u| u <= ux - d - margin)
+            .saturating_sub(1);
         let hi = self
             .u
             .partition_point(|&u| u < ux + d + margin)
             .min(self.u.len() - 1);
-        let [c, v, a2] = self.cells[lo..hi.max(lo + 1)].iter().fold(
-            [f64::INFINITY, 0.0, 0.0],
-            |[c, v, a2], cell| [c.min(cell[0]), v.max(cell[1]), a2.max(cell[2])],
-        );
+        let [c, v, a2] = self.cells[lo..hi.max(lo + 1)]
+            .iter()
+            .fold([f64::INFINITY, 0.0, 0.0], |[c, v, a2], cell| {
+                [c.min(cell[0]), v.max(cell[1]), a2.max(cell[2])]
+            });
         let reach = d + v * (self.t[hi] - self.t[lo]);
         let convex = c * c > a2 * reach * (1.0 + 1e-9);
         convex.then_some(Projection {
@@ -377,7 +381,10 @@ mod tests {
     fn curves_that_double_back_or_close_are_not_tabulated() {
         let u = [[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]];
         let c = Curve2::clamped(3, u.iter().map(|p| Vector::<2>::from(*p)).collect()).unwrap();
-        assert!(c.projection_table().is_none(), "a U turns back along its chord");
+        assert!(
+            c.projection_table().is_none(),
+            "a U turns back along its chord"
+        );
         let line = Curve2::clamped(1, vec![Vector::<2>::zeros(), Vector::<2>::new(1.0, 0.0)]);
         assert!(line.unwrap().projection_table().is_none(), "degree 1");
         let ring: Vec<Vector<2>> = (0..8)
@@ -386,6 +393,11 @@ mod tests {
                 Vector::<2>::new(a.cos(), a.sin())
             })
             .collect();
-        assert!(Curve2::periodic(3, ring).unwrap().projection_table().is_none());
+        assert!(
+            Curve2::periodic(3, ring)
+                .unwrap()
+                .projection_table()
+                .is_none()
+        );
     }
 }
