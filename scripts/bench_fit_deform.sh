@@ -7,7 +7,8 @@
 # The plank (12 m x 0.5 m x 0.06 m, bent to an arc of sagitta 0.6 m, both faces, seeded) is
 # made by a one-line awk generator and converted to binary PLY by the new binary; the deform
 # target moves two control points and twists. Needs awk and jq. Figures are wall and user
-# seconds from /usr/bin/time (or bash's time), each the best of RUNS (default 3) runs.
+# seconds from /usr/bin/time, each the best of RUNS (default 3) runs; STEPS (default
+# "fit deform") picks the commands (the baseline fit takes ~40 s or more).
 set -euo pipefail
 
 if [[ $# -lt 1 || ! -x $1 ]]; then
@@ -17,6 +18,7 @@ fi
 base=$(realpath "$1")
 n=${2:-1400000}
 runs=${RUNS:-3}
+steps=${STEPS:-fit deform}
 root=$(cd "$(dirname "$0")/.." && pwd)
 (cd "$root" && cargo build --release -q -p ffdkit)
 new=$root/target/release/ffdkit
@@ -29,11 +31,12 @@ awk -v n="$n" 'BEGIN{srand(1); L=12; s=0.6; R=(L*L/4+s*s)/(2*s); printf "ply\nfo
 jq '.control_points |= [.[0], (.[1] | .[2] += 0.2), (.[2] | .[1] += 0.05), .[3]] | .twist = [0, 0.05, -0.05, 0.1]' \
   "$work/ruled.json" >"$work/target.json"
 
-# best wall and user seconds of 3 runs of "$@"
+# best wall and user seconds of $runs runs of "$@"
 best() {
   local w u bw=1e9 bu=1e9
   for ((k = 0; k < runs; k++)); do
-    read -r w u < <({ /usr/bin/time -f "%e %U" "$@" >/dev/null 2>/dev/null; } 2>&1 | tail -1)
+    /usr/bin/time -f "%e %U" -o "$work/time" "$@" >/dev/null 2>&1
+    read -r w u <"$work/time"
     bw=$(awk -v a="$bw" -v b="$w" 'BEGIN{print (b<a)?b:a}')
     bu=$(awk -v a="$bu" -v b="$u" 'BEGIN{print (b<a)?b:a}')
   done
@@ -42,7 +45,7 @@ best() {
 
 echo "points: $n ($(nproc) cores, load $(cut -d' ' -f1 /proc/loadavg))"
 printf '%-8s %22s %22s %10s\n' step "baseline wall/user s" "new wall/user s" "ratio wall"
-for step in fit deform; do
+for step in $steps; do
   if [[ $step == fit ]]; then
     args=(fit "$work/plank.ply" --out "$work/out.json")
   else
