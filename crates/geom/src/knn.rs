@@ -139,8 +139,9 @@ impl<const K: usize> KdTree<K> {
         out
     }
 
-    /// The same points as [`within`](Self::within) in no particular order: for callers that
-    /// need the set only (sorting thousands of neighbours costs more than finding them).
+    /// The same points as [`within`](Self::within) in no particular order (but the same for the
+    /// same tree and query): for callers that need the set or sums over it (sorting thousands of
+    /// neighbours costs more than finding them).
     ///
     /// ```
     /// use ffdkit_geom::{Vec2, knn::KdTree2};
@@ -161,7 +162,7 @@ impl<const K: usize> KdTree<K> {
         // then keep exactly the reported distances ≤ r, so the contract holds for what the
         // caller sees.
         let r2 = r * r * (1.0 + 8.0 * f64::EPSILON);
-        let mut out = self.within_squared(&(*p).into(), r2);
+        let mut out = self.within_squared_unsorted(&(*p).into(), r2);
         out.iter_mut().for_each(|(_, d)| *d = d.sqrt());
         out.retain(|&(_, d)| d <= r);
         out
@@ -169,15 +170,20 @@ impl<const K: usize> KdTree<K> {
 
     /// All points with squared distance ≤ `r2`, unsorted, distances squared.
     fn within_squared(&self, q: &[f64; K], r2: f64) -> Vec<(usize, f64)> {
+        let mut out = self.within_squared_unsorted(q, r2);
+        sort_by_distance_then_index(&mut out);
+        out
+    }
+
+    /// All points with squared distance ≤ `r2` in kiddo's order, distances squared.
+    fn within_squared_unsorted(&self, q: &[f64; K], r2: f64) -> Vec<(usize, f64)> {
         let Some(tree) = &self.tree else {
             return Vec::new();
         };
-        let found = tree
-            .query(q)
+        tree.query(q)
             .within::<SquaredEuclidean<f64>>(r2)
             .unsorted()
-            .execute();
-        found
+            .execute()
             .iter()
             .map(|r| (r.item as usize, r.distance))
             .collect()
