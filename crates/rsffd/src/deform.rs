@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! d̂(β)  = Σ_i N_i(β) q_i                                   deformed directrix
-//! v̂     = R v,  R = carry_rotation(p, q)                   generator carried rigidly (DESIGN.md)
+//! v̂     = R v,  R = carry_rotation(p, q)                   generator carried rigidly (docs/design.md)
 //! l̂1    = d̂'/‖d̂'‖,  g = GS(v̂, l̂1),  L = (l̂1, g, l̂1 × g)   [Eq. 5–6]
 //! α(β)  = inverse-distance average of α_i, distances ‖d̂(β) − q_i‖    [Eq. 8]
 //! L̂(β)  = L twisted by α(β) right-handed about l̂1          [Eq. 9–10]

@@ -6,7 +6,7 @@
 //!    end points fixed at the skeleton's extremes along the skeleton's principal axis, then
 //!    foot-point re-parametrisation until the fit stops improving.
 //! 3. **Generator** [Eq. 5]: the width direction, taken from the cross-sections rather than the
-//!    global PCA (whose second axis is the bend for a strongly bent plank, DESIGN.md). The cloud is
+//!    global PCA (whose second axis is the bend for a strongly bent plank; docs/design.md). The cloud is
 //!    cut into `GENERATOR_STATIONS` slabs by foot-point parameter; in each, the offsets
 //!    `r = x − d(β)` (perpendicular to the tangent) are centred and the dominant axis `w_k` of
 //!    their covariance is the in-surface direction across the tangent. The `w_k` are sign-aligned

@@ -23,14 +23,15 @@
 //! relative reduction, xtol on `Δ` relative to `‖D x‖`, gtol on the gradient cosine). Everything
 //! is computed from `‖r‖` without overflow, so a start whose `F` overflows is solved too.
 //!
-//! No crate fits 400+ parameters with sparse rows (DESIGN.md), hence this one; JᵀJ is dense
+//! No crate fits 400+ parameters with sparse rows (the `levenberg-marquardt` crate is a dense
+//! MINPACK port), hence this one; JᵀJ is dense
 //! `n × n`, fine up to a few thousand parameters. Parameters held fixed are left out of the
 //! problem with [`ParamSubset`]. [`mgh`] holds MINPACK's test problems, on which the solver
 //! reaches the published minima in fewer evaluations than MINPACK (the `mgh` example).
 //!
 //! References: [Moré et al. 1981] Moré, Garbow & Hillstrom, "Testing unconstrained optimization
 //! software", ACM TOMS 7(1); [Moré 1978] "The Levenberg–Marquardt algorithm: implementation and
-//! theory", LNM 630; [RS-FFD] seed 000 (`shared/seeds/000_*.txt`).
+//! theory", LNM 630; [RS-FFD] the assembly paper (docs/design.md).
 
 mod jacobian;
 pub mod mgh;

@@ -310,7 +310,7 @@ impl CdtMap {
         self.min_det > 0.0
     }
 
-    /// Distance from `p` to the domain's boundary, within [`BOUNDARY_SPACING`].
+    /// Distance from `p` to the domain's boundary, within `BOUNDARY_SPACING`.
     pub fn boundary_distance(&self, p: Vec2) -> f64 {
         self.outline.nearest(&p).1
     }

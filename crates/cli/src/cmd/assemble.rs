@@ -1,6 +1,6 @@
 //! `ffdkit assemble PROJECT.toml --out DIR [--max-iterations N] [--no-constraints] [--no-twist]
 //! [--no-overlap] [--from-flat] [--no-report] [--gltf]`: non-rigid assembly of many timbers
-//! (RS-FFD, Sect. 4; issue 4).
+//! [RS-FFD, Sect. 4].
 //!
 //! Writes, only after the project, every cloud and the setup have been validated:
 //! `DIR/components/NAME.ply` (each component deformed, same points, order and properties,

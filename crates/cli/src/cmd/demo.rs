@@ -1,4 +1,4 @@
-//! `ffdkit demo [--out DIR] [--quick]`: the README's first command (issue 6, item 4).
+//! `ffdkit demo [--out DIR] [--quick]`: the README's first command.
 //!
 //! Runs the toolkit end to end on built-in and synthetic data, each run in its own directory of
 //! `DIR` with its `report.html`:
@@ -120,7 +120,7 @@ struct Plan {
 impl Plan {
     fn new(quick: bool) -> Plan {
         if quick {
-            // Issue 4's small test case: 6 planks × 2 k points on a 14 m hull.
+            // The small test case: 6 planks × 2 k points on a 14 m hull.
             Plan {
                 boat: BoatOptions {
                     planks: 6,

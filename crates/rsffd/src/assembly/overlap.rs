@@ -17,7 +17,7 @@
 //! bounding box / |N_b|)`, so the boundary follows the partner's edge within a few point
 //! spacings. Neighbourhoods with fewer than 3 points on either side, or a degenerate plane, are
 //! not overlaps. The flags are piecewise constant in the parameters: they are recomputed between
-//! Levenberg–Marquardt rounds, never inside a Jacobian (DESIGN.md).
+//! Levenberg–Marquardt rounds, never inside a Jacobian (docs/design.md, "Overlap").
 
 use ffdkit_geom::alpha_shape::alpha_shape_polygons;
 use ffdkit_geom::knn::KdTree3;

@@ -5,7 +5,7 @@
 //! piece order. Fixed pieces and, with `twist = false`, the twist angles are held out of the
 //! solver with [`crate::lm::ParamSubset`].
 //!
-//! Residuals, in this order (DESIGN.md, "Alignment term", "Constraints"):
+//! Residuals, in this order ([RS-FFD, Eq. 12–13, 22]; docs/design.md, "Alignment", "Constraints"):
 //!
 //! ```text
 //! alignment, per correspondence set s (n_p sets) and pair k (n_s pairs), 3 rows:
@@ -68,7 +68,7 @@ pub enum AlignmentScale {
     #[default]
     Sum,
     /// `r = w (x̂_a − x̂_b) / sqrt(n_p n_s)`: the cost is the mean over sets of the mean squared
-    /// distance, DESIGN.md's literal form.
+    /// distance, a literal reading of [RS-FFD, Eq. 13].
     Mean,
 }
 
