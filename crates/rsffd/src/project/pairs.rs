@@ -172,69 +172,75 @@ pub fn read_pairs_csv(path: &Path) -> Result<PairsCsv, RsffdError> {
                 ),
             ));
         };
-        let mut rows = Vec::new();
-        for (n, l) in lines {
-            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-            if fields.len() != 2 {
-                return Err(err(
-                    n,
-                    format!("{} columns, expected 2 (ia,ib)", fields.len()),
-                ));
-            }
-            let mut v = [0; 2];
-            for (&k, f) in roles.iter().zip(&fields) {
-                v[k] = f.parse::<usize>().map_err(|_| {
-                    err(
-                        n,
-                        format!(
-                            "column {}: \"{f}\" is not a point index (a whole number ≥ 0)",
-                            ["ia", "ib"][k]
-                        ),
-                    )
-                })?;
-            }
-            rows.push((n, v[0], v[1]));
-        }
-        if rows.is_empty() {
-            return Err(err(1, "no pairs after the header".into()));
-        }
+        let rows = parse_rows(
+            lines,
+            &roles,
+            &["ia", "ib"],
+            "a point index (a whole number ≥ 0)",
+            |f| f.parse::<usize>().ok(),
+            &err,
+        )?
+        .into_iter()
+        .map(|(n, [ia, ib])| (n, ia, ib))
+        .collect();
         return Ok(PairsCsv {
             rows: PairRows::Indices(rows),
             warning,
         });
     }
     let roles = roles.unwrap_or_default();
-    let mut pairs = Vec::new();
-    for (n, l) in lines {
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-        if fields.len() != 6 {
-            return Err(err(
-                n,
-                format!("{} columns, expected 6 ({expected})", fields.len()),
-            ));
-        }
-        let mut v = [0.0; 6];
-        for (&k, f) in roles.iter().zip(&fields) {
-            v[k] = f
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    err(
-                        n,
-                        format!("column {}: \"{f}\" is not a finite number", PAIRS_HEADER[k]),
-                    )
-                })?;
-        }
-        pairs.push(to_pair(v));
-    }
-    if pairs.is_empty() {
-        return Err(err(1, "no pairs after the header".into()));
-    }
+    let pairs = parse_rows(
+        lines,
+        &roles,
+        &PAIRS_HEADER,
+        "a finite number",
+        |f| f.parse::<f64>().ok().filter(|x| x.is_finite()),
+        &err,
+    )?
+    .into_iter()
+    .map(|(_, v)| to_pair(v))
+    .collect();
     Ok(PairsCsv {
         rows: PairRows::Points(pairs),
         warning,
     })
+}
+
+/// The data rows of a pairs CSV as `(line, values)`: each row has `N` comma-separated fields, file
+/// column `c` holding value `roles[c]` (named `names[roles[c]]` in errors), each accepted by
+/// `parse` (a field it refuses is "not WHAT"); at least one row.
+fn parse_rows<'a, T: Copy + Default, const N: usize>(
+    lines: impl Iterator<Item = (usize, &'a str)>,
+    roles: &[usize],
+    names: &[&str; N],
+    what: &str,
+    parse: impl Fn(&str) -> Option<T>,
+    err: &impl Fn(usize, String) -> RsffdError,
+) -> Result<Vec<(usize, [T; N])>, RsffdError> {
+    let mut rows = Vec::new();
+    for (n, l) in lines {
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        if fields.len() != N {
+            return Err(err(
+                n,
+                format!(
+                    "{} columns, expected {N} ({})",
+                    fields.len(),
+                    names.join(",")
+                ),
+            ));
+        }
+        let mut v = [T::default(); N];
+        for (&k, f) in roles.iter().zip(&fields) {
+            v[k] = parse(f)
+                .ok_or_else(|| err(n, format!("column {}: \"{f}\" is not {what}", names[k])))?;
+        }
+        rows.push((n, v));
+    }
+    if rows.is_empty() {
+        return Err(err(1, "no pairs after the header".into()));
+    }
+    Ok(rows)
 }
 
 /// One row of a picking list: a point index into the cloud picked on, or a point.
