@@ -544,10 +544,22 @@ fn assemble_interrupted_while_writing_exits_130_with_its_folder_whole_or_absent(
 }
 
 #[test]
-fn vdm_sample_range_is_the_pipelines_own() {
+fn vdm_option_ranges_are_the_pipelines_own() {
     use ffdkit_rsffd::ranges::SAMPLES;
     assert_eq!(SAMPLES.min, ffdkit_vdm::pipeline::MIN_SAMPLES);
     assert_eq!(SAMPLES.max, ffdkit_vdm::fairmap::MAX_GRID.pow(2));
+    use ffdkit_rsffd::ranges::{GRID, RESOLUTION};
+    assert_eq!(
+        (RESOLUTION.min, RESOLUTION.max),
+        (
+            ffdkit_vdm::silhouette::MIN_RESOLUTION,
+            ffdkit_vdm::silhouette::MAX_RESOLUTION
+        )
+    );
+    assert_eq!(
+        (GRID.min, GRID.max),
+        (ffdkit_vdm::fairmap::MIN_GRID, ffdkit_vdm::fairmap::MAX_GRID)
+    );
 }
 
 /// Whether `dir` holds a complete `vdm` model `m.obj`: the mesh reads, the JSON record reads

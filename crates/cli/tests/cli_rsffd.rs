@@ -654,3 +654,38 @@ fn deform_warns_once_about_what_the_output_cannot_keep() {
     let (_, printed) = deform_with(&cloud_path, &ruled, &ply, &["--twist", "1:0.1"]);
     assert!(!printed.contains("warning:"), "{printed}");
 }
+
+#[test]
+fn fit_names_what_its_reader_left_out() {
+    // An OBJ with vertex normals: the OBJ reader keeps positions only, and `fit` says so once,
+    // naming the file; the same cloud as PLY fits in silence.
+    let dir = tempfile::tempdir().unwrap();
+    let (ply, cloud) = plank_cloud(dir.path());
+    let mut text = String::new();
+    for p in &cloud.positions {
+        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    text += "vn 0 0 1\n";
+    let obj = dir.path().join("plank.obj");
+    std::fs::write(&obj, text).unwrap();
+    let run = |cloud: &Path| {
+        let out = ffdkit(&[
+            "fit",
+            s(cloud),
+            "--out",
+            s(&dir.path().join("r.json")),
+            "--skeleton",
+            "slices",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stderr(&out)
+    };
+    let printed = run(&obj);
+    let warnings: Vec<&str> = printed
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{printed}");
+    assert!(warnings[0].contains("plank.obj"), "{printed}");
+    assert!(!run(&ply).contains("warning:"));
+}

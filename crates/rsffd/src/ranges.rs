@@ -221,6 +221,18 @@ pub const MAX_TRIANGLES: IntRange = int("max_triangles", 0, MAX_SUBDIVIDED_TRIAN
 /// `vdm --samples`: constraint samples along the outlines, at least 8 (the pipeline's
 /// `MIN_SAMPLES`) and at most 48² (the fair map's capacity at its largest grid, 48 per side).
 pub const SAMPLES: IntRange = int("samples", 8, 48 * 48);
+/// `vdm --resolution`: the silhouette raster's pixels per side (the silhouette module's
+/// `MIN_RESOLUTION`..`MAX_RESOLUTION`; a 16384² raster is 256 M pixels).
+pub const RESOLUTION: IntRange = int("resolution", 64, 16384);
+/// `vdm --grid`: the fair map's control points per side (the fair map's `MIN_GRID`..`MAX_GRID`;
+/// its KKT system grows as the grid's fourth power).
+pub const GRID: IntRange = int("grid", 4, 48);
+/// `pairs propose --spacing`: the interval between pairs along a seam, any positive length
+/// (a seam asking for more than 100 000 pairs is refused by the proposal itself).
+pub const SPACING: RealRange = positive("spacing", f64::INFINITY);
+/// `pairs propose --max-gap`: the largest gap between two clouds along a seam, any positive
+/// length.
+pub const MAX_GAP: RealRange = positive("max_gap", f64::INFINITY);
 /// `vdm --builtin-resolution` and `builtin:NAME?res=N`: a built-in shape of resolution `N` has
 /// about `N²` triangles (a million at the top).
 pub const BUILTIN_RESOLUTION: IntRange = int("builtin_resolution", 3, 1024);

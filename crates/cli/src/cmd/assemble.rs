@@ -27,7 +27,7 @@ use ffdkit_rsffd::assembly::pair_check::{FarPairReport, check_project};
 use ffdkit_rsffd::assembly::problem::JacobianMode;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
 use ffdkit_rsffd::assembly::solve::{AssemblyStop, Solution};
-use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, SolveSettings, read_clouds, solve};
+use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, SolveSettings, read_clouds_noting, solve};
 use ffdkit_rsffd::deform::Params;
 use ffdkit_rsffd::project::{Overrides, Project};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -305,7 +305,10 @@ pub(crate) fn read_checked_clouds(
     project: &Project,
     allow_far_pairs: bool,
 ) -> anyhow::Result<(ProjectClouds, Vec<FarPairReport>)> {
-    let clouds = read_clouds(project)?;
+    let (clouds, notes) = read_clouds_noting(project)?;
+    for n in &notes {
+        eprintln!("warning: {n}");
+    }
     for ((cloud, rest), c) in clouds.iter().zip(&project.components) {
         cloud.validate(&c.points.display().to_string())?;
         if let Some(w) = coarse_f32_positions(cloud) {

@@ -113,10 +113,10 @@ pub fn fit_cloud(
     fit: &FitArgs,
 ) -> anyhow::Result<(ffdkit_geom::PointCloud, RuledSurface)> {
     let settings = fit.settings()?;
-    let cloud = io::read_cloud(path)?;
-    if let Some(w) = io::coarse_f32_positions(&cloud) {
-        eprintln!("warning: {}: {w}", path.display());
-    }
+    let geometry = io::read(path)?;
+    geometry.cloud.validate(&path.display().to_string())?;
+    super::convert::warn_read(path, &geometry);
+    let cloud = geometry.cloud;
     let ruled = RuledSurface::fit(&cloud.positions, &settings)
         .with_context(|| format!("{}", path.display()))?;
     Ok((cloud, ruled))

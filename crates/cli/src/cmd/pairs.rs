@@ -45,12 +45,13 @@ pub struct ProposeArgs {
     /// The new project file; its pairs go to pairs/A-B.csv beside it (never over an input).
     #[arg(long)]
     pub out: PathBuf,
-    /// Interval between pairs along a seam (input units; default: the seam length / 20).
-    #[arg(long)]
+    /// Interval between pairs along a seam (input units, > 0; default: the seam length / 20;
+    /// a seam asking for more than 100 000 pairs is refused).
+    #[arg(long, value_parser = |s: &str| ffdkit_rsffd::ranges::SPACING.parse(s))]
     pub spacing: Option<f64>,
     /// Largest gap between the clouds along a seam (input units; default: the larger of 5
-    /// median point spacings and a third of the narrower cloud's width).
-    #[arg(long)]
+    /// median point spacings and a third of the narrower cloud's width; > 0).
+    #[arg(long, value_parser = |s: &str| ffdkit_rsffd::ranges::MAX_GAP.parse(s))]
     pub max_gap: Option<f64>,
 }
 
@@ -92,11 +93,6 @@ fn boxes_meet(a: &[Vec3], b: &[Vec3], g: f64) -> bool {
 }
 
 fn propose(args: ProposeArgs) -> anyhow::Result<()> {
-    for (what, v) in [("--spacing", args.spacing), ("--max-gap", args.max_gap)] {
-        if let Some(v) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
-            bail!("{what} {v}: must be a finite length > 0");
-        }
-    }
     let project = Project::load_layout(&args.project)?;
     for w in &project.warnings {
         eprintln!("warning: {w}");

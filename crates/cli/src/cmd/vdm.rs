@@ -46,10 +46,10 @@ pub struct Args {
     #[arg(long)]
     pub out: PathBuf,
     /// Silhouette raster resolution, pixels per side, in [64, 16384].
-    #[arg(long, default_value_t = 1024)]
+    #[arg(long, default_value_t = 1024, value_parser = |s: &str| ffdkit_rsffd::ranges::RESOLUTION.parse(s))]
     pub resolution: usize,
-    /// Fair-map control grid, control points per side.
-    #[arg(long, default_value_t = 16)]
+    /// Fair-map control grid (`--map bspline`), control points per side, in [4, 48].
+    #[arg(long, default_value_t = 16, value_parser = |s: &str| ffdkit_rsffd::ranges::GRID.parse(s))]
     pub grid: usize,
     /// Constraint samples along the outlines, in [8, 2304] (and at most the grid squared).
     #[arg(long, default_value_t = 200, value_parser = |s: &str| ffdkit_rsffd::ranges::SAMPLES.parse(s))]

@@ -88,25 +88,44 @@ pub type ProjectClouds = Vec<(PointCloud, Option<PointCloud>)>;
 /// Reads every component's cloud (and rest cloud) of `project`.
 ///
 /// # Errors
+/// As [`read_clouds_noting`].
+pub fn read_clouds(project: &Project) -> Result<ProjectClouds, RsffdError> {
+    read_clouds_noting(project).map(|(clouds, _)| clouds)
+}
+
+/// [`read_clouds`], with what the readers changed or left out of each file
+/// ([`ffdkit_geom::io::Metadata::read_warnings`]) as `file: what` lines, for the caller to
+/// print.
+///
+/// # Errors
 /// [`RsffdError::ComponentSetup`] naming the component, wrapping the reader's
 /// [`RsffdError::Geom`] error (which names the file).
-pub fn read_clouds(project: &Project) -> Result<ProjectClouds, RsffdError> {
-    project
-        .components
-        .iter()
-        .map(|c| {
-            let wrap = |e: ffdkit_geom::GeomError| RsffdError::ComponentSetup {
-                component: c.name.clone(),
-                source: Box::new(e.into()),
-            };
-            let cloud = ffdkit_geom::io::read_cloud(&c.points).map_err(wrap)?;
-            let rest = match &c.rest {
-                Some(p) => Some(ffdkit_geom::io::read_cloud(p).map_err(wrap)?),
-                None => None,
-            };
-            Ok((cloud, rest))
-        })
-        .collect()
+pub fn read_clouds_noting(project: &Project) -> Result<(ProjectClouds, Vec<String>), RsffdError> {
+    let mut notes = Vec::new();
+    let mut clouds = Vec::with_capacity(project.components.len());
+    for c in &project.components {
+        let wrap = |e: ffdkit_geom::GeomError| RsffdError::ComponentSetup {
+            component: c.name.clone(),
+            source: Box::new(e.into()),
+        };
+        let mut read = |path: &std::path::Path| -> Result<PointCloud, RsffdError> {
+            let g = ffdkit_geom::io::read(path).map_err(wrap)?;
+            g.cloud
+                .validate(&path.display().to_string())
+                .map_err(wrap)?;
+            notes.extend(
+                g.metadata
+                    .read_warnings
+                    .iter()
+                    .map(|w| format!("{}: {w}", path.display())),
+            );
+            Ok(g.cloud)
+        };
+        let cloud = read(&c.points)?;
+        let rest = c.rest.as_deref().map(&mut read).transpose()?;
+        clouds.push((cloud, rest));
+    }
+    Ok((clouds, notes))
 }
 
 /// The ruled-surface fit settings of a project's parameters (degree, control points, discrete
