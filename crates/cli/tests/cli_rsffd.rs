@@ -689,3 +689,35 @@ fn fit_names_what_its_reader_left_out() {
     assert!(warnings[0].contains("plank.obj"), "{printed}");
     assert!(!run(&ply).contains("warning:"));
 }
+
+#[test]
+fn flatten_warns_once_about_what_the_output_cannot_keep() {
+    let dir = tempfile::tempdir().unwrap();
+    let (cloud_path, cloud) = plank_cloud(dir.path());
+    let flat = |out: &Path| {
+        let o = ffdkit(&[
+            "flatten",
+            s(&cloud_path),
+            "--out",
+            s(out),
+            "--skeleton",
+            "slices",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let obj = dir.path().join("flat.obj");
+    let printed = flat(&obj);
+    let warnings: Vec<&str> = printed
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{printed}");
+    assert!(warnings[0].contains("'red'"), "{printed}");
+    assert_eq!(io::read_cloud(&obj).unwrap().len(), cloud.len());
+    // PLY keeps every property: silence, and the colours come back as given.
+    let ply = dir.path().join("flat.ply");
+    assert!(!flat(&ply).contains("warning:"));
+    let back = io::read_cloud(&ply).unwrap();
+    assert_eq!(back.property("red"), cloud.property("red"));
+}

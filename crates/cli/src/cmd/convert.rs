@@ -28,6 +28,15 @@ pub(crate) fn warn_read(path: &Path, geometry: &Geometry) {
     }
 }
 
+/// Reads `path`, validates its points (at least one, all finite) and prints what its reader
+/// changed ([`warn_read`]).
+pub(crate) fn read_checked(path: &Path) -> anyhow::Result<Geometry> {
+    let geometry = io::read(path)?;
+    geometry.cloud.validate(&path.display().to_string())?;
+    warn_read(path, &geometry);
+    Ok(geometry)
+}
+
 /// Writes `geometry` to `path` in the format its extension names, after one `warning:` line
 /// listing whatever that format cannot keep (properties; triangles, dropped when it stores
 /// points only). Returns what was written.

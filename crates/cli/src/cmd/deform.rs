@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use ffdkit_geom::io::{self, Encoding, Geometry};
+use ffdkit_geom::io::{Encoding, Geometry};
 use ffdkit_geom::{PointCloud, PropertyValues, Vec3};
 use ffdkit_rsffd::assembly::report::PieceParams;
 use ffdkit_rsffd::deform::{DeformedModel, Params};
@@ -19,7 +19,7 @@ use ffdkit_rsffd::ranges;
 use ffdkit_rsffd::ruled::RuledSurface;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::convert::{warn_read, write_warning_losses};
+use super::convert::{read_checked, write_warning_losses};
 use crate::paths::refuse_input_as_output;
 
 /// Clouds above this many points show a progress bar on stderr.
@@ -242,9 +242,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             k.z
         );
     }
-    let geometry = io::read(&args.cloud)?;
-    geometry.cloud.validate(&args.cloud.display().to_string())?;
-    warn_read(&args.cloud, &geometry);
+    let geometry = read_checked(&args.cloud)?;
     let n = geometry.cloud.len();
     // The deformed cloud keeps the input's triangles and header (e.g. a LAS file's CRS).
     let deformed = Geometry {

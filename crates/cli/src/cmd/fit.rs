@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use ffdkit_geom::io::{self, atomic::write_atomic};
+use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_rsffd::fit::{FitQuality, FitSettings};
 use ffdkit_rsffd::ruled::{RuledOptions, RuledSurface, SkeletonMethod};
 use ffdkit_rsffd::twist::TwistWeights;
@@ -107,19 +107,17 @@ pub struct Args {
     pub fit: FitArgs,
 }
 
-/// Reads `path` and fits its ruled surface.
+/// Reads `path` (with its triangles and header, for writing it back) and fits its ruled
+/// surface.
 pub fn fit_cloud(
     path: &Path,
     fit: &FitArgs,
-) -> anyhow::Result<(ffdkit_geom::PointCloud, RuledSurface)> {
+) -> anyhow::Result<(ffdkit_geom::io::Geometry, RuledSurface)> {
     let settings = fit.settings()?;
-    let geometry = io::read(path)?;
-    geometry.cloud.validate(&path.display().to_string())?;
-    super::convert::warn_read(path, &geometry);
-    let cloud = geometry.cloud;
-    let ruled = RuledSurface::fit(&cloud.positions, &settings)
+    let geometry = super::convert::read_checked(path)?;
+    let ruled = RuledSurface::fit(&geometry.cloud.positions, &settings)
         .with_context(|| format!("{}", path.display()))?;
-    Ok((cloud, ruled))
+    Ok((geometry, ruled))
 }
 
 /// Writes `json` to `path` atomically.
@@ -134,8 +132,8 @@ pub fn write_json(path: &Path, json: &impl serde::Serialize) -> anyhow::Result<(
 /// line per problem the quality shows.
 pub fn run(args: Args) -> anyhow::Result<()> {
     refuse_input_as_output(&args.out, &[&args.cloud], "--out")?;
-    let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
-    let quality = FitQuality::of(&ruled, &cloud.positions);
+    let (geometry, ruled) = fit_cloud(&args.cloud, &args.fit)?;
+    let quality = FitQuality::of(&ruled, &geometry.cloud.positions);
     let mut json = serde_json::to_value(&ruled)?;
     if let serde_json::Value::Object(map) = &mut json {
         map.insert("quality".into(), serde_json::to_value(quality)?);
@@ -147,7 +145,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     eprintln!(
         "ffdkit: fitted {} points: directrix length {:.6}, {} control points, {} skeleton points; \
          coverage {:.3}, RMS residual {:.3e}, elongation {:.1}, {} branch(es), outside {:.2}",
-        cloud.len(),
+        geometry.cloud.len(),
         ruled.length(),
         ruled.directrix().control_points().len(),
         ruled.skeleton().len(),

@@ -3,9 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use ffdkit_geom::io;
+use ffdkit_geom::io::{Encoding, Geometry};
 use ffdkit_rsffd::flatten::{FlattenMode, flatten};
 
+use super::convert::write_warning_losses;
 use super::deform::deform_cloud;
 use super::fit::{FitArgs, fit_cloud, write_json};
 use crate::paths::{Output, check_outputs};
@@ -42,22 +43,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     check_outputs(&[&args.cloud], &outputs)?;
     let targets: Vec<&Path> = outputs.iter().map(Output::path).collect();
     let set = FileSet::create(&targets)?;
-    let (cloud, ruled) = fit_cloud(&args.cloud, &args.fit)?;
+    let (geometry, ruled) = fit_cloud(&args.cloud, &args.fit)?;
+    let n = geometry.cloud.len();
     let mode = if args.projection {
         FlattenMode::Projection
     } else {
         FlattenMode::KeepLength
     };
     let flat = flatten(&ruled, mode)?;
-    let out = deform_cloud(&cloud, &ruled, &flat.params)?;
+    // The flattened cloud keeps the input's triangles and header (e.g. a LAS file's CRS).
+    let out = Geometry {
+        cloud: deform_cloud(&geometry.cloud, &ruled, &flat.params)?,
+        ..geometry
+    };
     if let Some(path) = &args.ruled_out {
         write_json(&set.path(path), &ruled)?;
     }
-    io::write_cloud(&set.path(&args.out), &out)?;
+    write_warning_losses(&set.path(&args.out), out, Encoding::Binary)?;
     set.commit()?;
     eprintln!(
         "ffdkit: flattened {} points: directrix length {:.6} -> {:.6} ({:+.4} %)",
-        cloud.len(),
+        n,
         flat.length_before,
         flat.length_after,
         100.0 * flat.length_change()
