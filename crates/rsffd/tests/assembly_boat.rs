@@ -18,10 +18,14 @@ struct Run {
 }
 
 fn boat(dir: &Path, planks: usize, points_per_plank: usize) -> Boat {
+    seeded_boat(dir, planks, points_per_plank, 1)
+}
+
+fn seeded_boat(dir: &Path, planks: usize, points_per_plank: usize, seed: u64) -> Boat {
     let boat = synth_boat(&BoatOptions {
         planks,
         points_per_plank,
-        seed: 1,
+        seed,
         ..BoatOptions::default()
     })
     .unwrap();
@@ -258,4 +262,40 @@ fn without_constraints_hand_picked_pairs_stretch_timbers_beyond_the_band() {
             "seed {seed}: unconstrained length change only {f} %"
         );
     }
+}
+
+#[test]
+fn pieces_that_interpenetrate_at_the_start_are_resolved_and_the_penalty_is_exercised() {
+    // Eight planks as scanned: neighbours cross each other along their seams at the start
+    // (39 pairs flagged). The assembly resolves most of them. The penalty of Eq. 12 (p = 5)
+    // weighs the flagged pairs, so the solution differs from p = 1 (flags detected, not
+    // weighed); on this boat both end with few flags (measured: 8 with p = 5, 4 with p = 1), so
+    // it is closing the gaps, not the penalty, that resolves them here.
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = seeded_boat(tmp.path(), 8, 3000, 0);
+    let penalised = run(tmp.path(), &boat, Overrides::default(), false);
+    let plain = run_with(tmp.path(), &boat, Overrides::default(), false, |p| {
+        p.penalty = 1.0
+    });
+    for (name, r) in [("p = 5", &penalised.report), ("p = 1", &plain.report)] {
+        assert!(
+            r.overlaps_initial >= 20,
+            "{name}: {} flagged at the start",
+            r.overlaps_initial
+        );
+        assert!(
+            3 * r.overlaps_final <= r.overlaps_initial,
+            "{name}: {} -> {}",
+            r.overlaps_initial,
+            r.overlaps_final
+        );
+    }
+    let (a, b) = (
+        penalised.report.mean_distance_final,
+        plain.report.mean_distance_final,
+    );
+    assert!(
+        (a - b).abs() > 1e-6 * a,
+        "the penalty changed nothing: eps_reg {a} and {b}"
+    );
 }
