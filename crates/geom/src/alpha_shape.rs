@@ -1,6 +1,6 @@
 //! Boundary loops of the alpha shape (concave hull) of a 2D point set.
 //!
-//! Following the overlap test of [RS-FFD, Sect. 4.1.1] (seed 000), the shape is the union
+//! Following the overlap test of [RS-FFD, Sect. 4.1.1], the shape is the union
 //! of the Delaunay triangles [Edelsbrunner et al. 1983] whose circumradius is at most `α`:
 //!
 //! ```text

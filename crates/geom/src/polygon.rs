@@ -4,7 +4,7 @@
 //! `b_{m-1} → b_0` (the first vertex is not repeated). It may be non-convex and may cross
 //! itself; the winding number then counts how often the boundary turns around a point, as in
 //! the overlap test of [RS-FFD, Sect. 4.1.1, Fig. 8]
-//! (seed 000, "Virtual Restoration of Ancient Wooden Ships Through Non-rigid 3D Shape Assembly
+//! ("Virtual Restoration of Ancient Wooden Ships Through Non-rigid 3D Shape Assembly
 //! with Ruled-Surface FFD").
 
 use crate::Vec2;

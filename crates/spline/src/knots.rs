@@ -1,7 +1,7 @@
 //! Knot vectors and B-spline basis functions (Cox–de Boor recursion).
 //!
 //! Degree and order: this crate speaks of the *degree* `p` of a spline. [RS-FFD, Eq. 3]
-//! (seed 000) indexes the basis by its *order* `ρ = p + 1`: their `b_{i,ρ}` is our basis function
+//! indexes the basis by its *order* `ρ = p + 1`: their `b_{i,ρ}` is our basis function
 //! `i` of degree `p = ρ − 1`, and their `b_{i,1}` (the indicator of a knot span) is our degree-0
 //! start of the recursion
 //!

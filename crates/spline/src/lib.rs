@@ -10,9 +10,9 @@
 //! - [`Surface`]: tensor-product surfaces, partial derivatives, Jacobian determinant.
 //! - [`Fairing`]: exact thin-plate energy and constrained fair surfaces (KKT with fallback).
 //!
-//! References: "[RS-FFD, Eq. N]" is seed 000 ("Virtual Restoration of Ancient Wooden Ships Through
-//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD"), "[VDM 2007, Eq. N]" is seed 001
-//! ("Generation of view dependent models using free form deformation").
+//! References: "[RS-FFD, Eq. N]" is "Virtual Restoration of Ancient Wooden Ships Through
+//! Non-rigid 3D Shape Assembly with Ruled-Surface FFD", "[VDM 2007, Eq. N]" is
+//! "Generation of view dependent models using free form deformation" (docs/design.md).
 
 pub mod arc_length;
 pub mod curve;

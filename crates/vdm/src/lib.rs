@@ -1,7 +1,7 @@
 //! View-dependent models [VDM 2007]: a mesh that shows one silhouette from one view and another
 //! from an orthogonal view.
 //!
-//! The pipeline (seed 001, "Generation of view dependent models using free form deformation",
+//! The pipeline ([VDM 2007]: "Generation of view dependent models using free form deformation",
 //! Sect. 4): [`silhouette`] extraction of the base mesh from V1 and the target from V2,
 //! [`matching`] of the two outlines and sampling of constraint pairs, a [`fairmap`] — a planar
 //! thin-plate-fair B-spline map interpolating the pairs — [`extrude`]d along V1 into a 3D FFD of
@@ -12,7 +12,7 @@
 //! sheared to orthogonal ones ([`view::Shear`]). [`metrics`] measures the result;
 //! [`pipeline::build`] runs it all.
 //!
-//! "[VDM 2007, Eq. N]" refers to seed 001.
+//! "[VDM 2007, Eq. N]" refers to that paper (The Visual Computer, 2007; docs/design.md).
 //!
 //! ```
 //! use ffdkit_geom::{Vec3, primitives::Primitive};
