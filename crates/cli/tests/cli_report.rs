@@ -12,6 +12,7 @@ use ffdkit_geom::image::Image;
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_geom::raster::Mask;
 use ffdkit_geom::{PointCloud, Vec3, io};
+use ffdkit_rsffd::project::Parameters;
 
 /// A bent plank-like cloud of `n × 5` points along x, offset by `dy`.
 fn plank(n: usize, dy: f64, bend: f64) -> PointCloud {
@@ -54,17 +55,27 @@ fn assembly_run(root: &Path) -> PathBuf {
         )
         .unwrap();
     }
+    let quality = |rms: f64, coverage: f64| {
+        serde_json::json!({"coverage": coverage, "rms_residual": rms, "elongation": 20.0,
+            "branches": 1, "outside": 0.01})
+    };
+    let mut parameters = serde_json::to_value(Parameters::default()).unwrap();
+    parameters["penalty"] = serde_json::json!(5.0);
     let report = serde_json::json!({
         "project": "../project/project.toml",
         "components": [
-            {"name": "p01", "points": 105, "initial_length": 2.0, "final_length": 2.004, "length_change_pct": 0.2},
-            {"name": "p02", "points": 105, "initial_length": 2.0, "final_length": 2.016, "length_change_pct": 0.8},
+            {"name": "p01", "piece": "p01", "points": 105, "fixed": true, "initial_length": 2.0,
+             "final_length": 2.004, "length_change_pct": 0.2, "quality": quality(0.002, 0.99)},
+            {"name": "p02", "piece": "p02", "points": 105, "fixed": false, "initial_length": 2.0,
+             "final_length": 2.016, "length_change_pct": 0.8, "quality": quality(0.004, 0.97)},
         ],
         "mean_distance_initial": 0.15, "mean_distance_final": 0.01,
+        "constraint_cost_initial": 0.0, "constraint_cost_final": 0.016,
         "overlaps_initial": 12, "overlaps_final": 3,
-        "iterations": 3, "converged": true, "stop_reason": "small step",
-        "seconds": {"setup": 0.5, "solve": 2.25, "write": 0.1},
-        "parameters": {"penalty": 5.0, "total_elasticity": 0.005, "weights": {"total": 1.0}},
+        "iterations": 3, "rounds": 2, "converged": true, "stop_reason": "converged",
+        "convergence_test": "ftol", "rounds_end": "flags_repeated",
+        "seconds": {"setup": 0.5, "solve": 2.25, "writing": 0.1},
+        "parameters": parameters,
         "distances_final": [0.01, 0.012],
     });
     std::fs::write(
@@ -168,7 +179,41 @@ fn assembly_report_shows_table_plots_renders_and_viewer() {
         html.contains("<tr class=\"flag\"><td>p02</td>"),
         "p02 not flagged"
     );
-    assert!(html.contains("ε_reg reduction</td><td>93.33 %"));
+    // Results: labelled rows with units and what is good, grouped, in this order.
+    let groups = ["fit", "lengths", "overlaps", "convergence", "timing"].map(|g| {
+        html.find(&format!("<h3>{g}</h3>"))
+            .unwrap_or_else(|| panic!("no group {g}"))
+    });
+    assert!(groups.is_sorted(), "{groups:?}");
+    for row in [
+        "<td>ε_reg (mean pair distance), scanned → restored (lower is better)</td>\
+         <td>0.1500 → 0.01000 input units (−93 %)</td>",
+        "<td>ε_cons (constraint cost), start → end (0: every constraint met)</td><td>0 → 0.01600</td>",
+        "<td>ruled-surface fit, largest RMS residual of a piece (lower is better)</td>\
+         <td>0.004000 input units (p02)</td>",
+        "<td>directrix coverage, lowest of a piece (1: reaches both ends)</td><td>0.9700 (p02)</td>",
+        "<td>largest length change (inside the band is good)</td>\
+         <td>0.80 % (p02; band ±0.50 %)</td>",
+        "<td>components outside the band (0 is good)</td><td>1 of 2 (p02)</td>",
+        "<td>overlapping pairs, start → end (fewer is better)</td><td>12 → 3</td>",
+        "<td>pair ends far from their own cloud (0 is good)</td><td>0</td>",
+        "<td>stop</td><td>converged (ftol; overlap flags repeated)</td>",
+        "<td>trial steps / overlap rounds</td><td>3 / 2</td>",
+        "<td>wall clock</td><td>2.850 s (setup 0.5000 s, solve 2.250 s, writing 0.1000 s)</td>",
+    ] {
+        assert!(html.contains(row), "missing row {row}");
+    }
+    // No raw keys or long arrays among the results.
+    let results =
+        &html[html.find("<h2>Results</h2>").unwrap()..html.find("<h2>Components").unwrap()];
+    for raw in [
+        "mean_distance_initial",
+        "overlaps_final",
+        "distances_final",
+        "0.012",
+    ] {
+        assert!(!results.contains(raw), "raw {raw} in the results");
+    }
     assert!(html.contains("<td>weights.total</td><td>1.000</td>"));
     assert!(html.contains("<td>solve</td><td>2.250 s</td>"));
     // Plots inline: convergence, histogram (initial distances from the project's pairs), bars.
@@ -221,6 +266,39 @@ fn vdm_report_shows_silhouettes_metrics_and_viewer() {
     assert_eq!(pngs.len(), 7);
     assert!(pngs.iter().all(|p| non_uniform(p)));
     assert!(html.contains("\"name\":\"base\"") && html.contains("\"name\":\"output\""));
+}
+
+#[test]
+fn an_older_report_reads_and_a_foreign_one_is_refused_in_one_line() {
+    let root = tempfile::tempdir().unwrap();
+    let run = assembly_run(root.path());
+    let path = run.join("report.json");
+    let mut report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    // An older run: no convergence test, rounds end, far pairs or distances.
+    for key in ["convergence_test", "rounds_end", "distances_final"] {
+        report.as_object_mut().unwrap().remove(key);
+    }
+    report["stop_reason"] = serde_json::json!("max_iterations");
+    report["converged"] = serde_json::json!(false);
+    std::fs::write(&path, report.to_string()).unwrap();
+    let html = run_report(&run);
+    assert!(html.contains("<td>stop</td><td>not converged: iteration limit reached</td>"));
+    assert!(html.contains("no distance histogram"));
+    // A field of the wrong type: refused naming the file and the field, nothing written.
+    std::fs::remove_file(run.join("report.html")).unwrap();
+    std::fs::remove_dir_all(run.join("figures")).unwrap();
+    report["overlaps_final"] = serde_json::json!("three");
+    std::fs::write(&path, report.to_string()).unwrap();
+    let out = ffdkit(&[Path::new("report"), &run]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("report.json: not an assembly report") && err.contains("invalid type"),
+        "{err}"
+    );
+    assert!(!run.join("report.html").exists() && !run.join("figures").exists());
 }
 
 #[test]

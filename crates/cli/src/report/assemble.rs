@@ -1,13 +1,11 @@
 //! The report of an `ffdkit assemble` run directory.
 //!
-//! Reads (issue 4, item 3): `report.json` (`components` with `name`, `points`, `initial_length`,
-//! `final_length`, `length_change_pct`; `mean_distance_initial/final`, `overlaps_initial/final`,
-//! `iterations`, `converged`, `stop_reason`, `seconds`, `parameters`), `history.csv`
-//! (`iteration,mean_distance,constraint_cost,overlaps`) and `components/NAME.ply`. Optional keys
-//! of `report.json` widen the report: `project` (the project file, absolute or relative to the
-//! run directory: its component clouds are the "before" state, its pairs the initial distances),
-//! `distances_initial` and `distances_final` (one distance per correspondence pair, input units:
-//! the Fig. 15 histogram).
+//! Reads `report.json` as the typed [`Report`] `ffdkit assemble` writes (a file that does not
+//! parse is refused naming it), `history.csv` (`iteration,mean_distance,constraint_cost,overlaps`)
+//! and `components/NAME.ply`. The report's `project` (absolute or relative to the run directory)
+//! gives the "before" state (its component clouds) and the pairs; `distances_initial` and
+//! `distances_final` the Fig. 15 histogram. The results are labelled rows grouped as fit,
+//! lengths, overlaps, convergence and timing, each saying its unit and what is good.
 
 use std::path::{Path, PathBuf};
 
@@ -15,29 +13,16 @@ use anyhow::{Context, Result, bail};
 use ffdkit_geom::render::{Item, Paint, Preset, Shape, palette};
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_set};
+use ffdkit_rsffd::assembly::report::{ComponentReport, Report};
 use ffdkit_rsffd::assembly::solve::HistoryRow;
 use ffdkit_rsffd::project::Project;
 use serde_json::Value;
 
 use super::{
-    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_json, fmt_num,
-    read_json, render_png, timings_of, viewer,
+    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num, read_json,
+    render_png, results, viewer,
 };
 use crate::plot::{LengthChange, Plot};
-
-/// Keys of `report.json` shown elsewhere than in the results table.
-const STRUCTURED: [&str; 7] = [
-    "components",
-    "determinacy",
-    "parameters",
-    "seconds",
-    "project",
-    "distances_initial",
-    "distances_final",
-];
-
-/// The paper's ξ_th in percent, used when `parameters.total_elasticity` is absent.
-const DEFAULT_THRESHOLD_PCT: f64 = 0.5;
 
 /// Whether `dir` holds an assembly run (`report.json` with a `components` list).
 ///
@@ -53,44 +38,29 @@ pub fn is_assembly(dir: &Path) -> Result<bool> {
         .is_some_and(Value::is_array))
 }
 
-/// One row of the component table.
-struct ComponentRow {
-    name: String,
-    /// The point count `report.json` gives, if any.
-    points: Option<u64>,
-    cells: Vec<String>,
-    change_pct: f64,
+/// Reads `report.json` as the typed [`Report`].
+///
+/// # Errors
+/// When the file cannot be read, or does not parse as a report (one line naming the file).
+pub fn read_report(path: &Path) -> Result<Report> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: not an assembly report of this ffdkit ({e}); re-run `ffdkit assemble`",
+            path.display()
+        )
+    })
 }
 
-fn component_rows(report: &Value, path: &Path) -> Result<Vec<ComponentRow>> {
-    let list = report["components"]
-        .as_array()
-        .expect("checked by is_assembly");
-    list.iter()
-        .enumerate()
-        .map(|(i, c)| {
-            let name = c["name"]
-                .as_str()
-                .with_context(|| format!("{}: components[{i}] has no name", path.display()))?
-                .to_string();
-            let cells = [
-                "points",
-                "initial_length",
-                "final_length",
-                "length_change_pct",
-            ]
-            .iter()
-            .map(|k| c.get(*k).map(fmt_json).unwrap_or_else(|| "–".into()))
-            .collect();
-            let change_pct = c["length_change_pct"].as_f64().unwrap_or(f64::NAN);
-            Ok(ComponentRow {
-                name,
-                points: c["points"].as_u64(),
-                cells,
-                change_pct,
-            })
-        })
-        .collect()
+/// The cells of a component's table row after its name.
+fn cells(c: &ComponentReport) -> Vec<String> {
+    vec![
+        c.points.to_string(),
+        fmt_num(c.initial_length),
+        fmt_num(c.final_length),
+        fmt_num(c.length_change_pct),
+    ]
 }
 
 /// Parses `history.csv` (columns found by header name).
@@ -145,29 +115,23 @@ pub fn read_history(path: &Path) -> Result<Vec<HistoryRow>> {
         .collect()
 }
 
-/// A list of numbers under `key`, if present.
-fn numbers(report: &Value, key: &str) -> Option<Vec<f64>> {
-    report
-        .get(key)?
-        .as_array()?
-        .iter()
-        .map(Value::as_f64)
-        .collect()
-}
-
-/// The project file named by `report.json`, resolved against the run directory.
-fn project_path(dir: &Path, report: &Value) -> Option<PathBuf> {
-    let p = PathBuf::from(report.get("project")?.as_str()?);
+/// The project file `report.project` names, resolved against the run directory; `None` when
+/// it names none.
+fn project_path(dir: &Path, report: &Report) -> Option<PathBuf> {
+    if report.project.is_empty() {
+        return None;
+    }
+    let p = PathBuf::from(&report.project);
     Some(if p.is_absolute() { p } else { dir.join(p) })
 }
 
 /// The palette colour of component `name` (its index in the table).
-fn colour(rows: &[ComponentRow], name: &str) -> [u8; 3] {
+fn colour(rows: &[ComponentReport], name: &str) -> [u8; 3] {
     palette(rows.iter().position(|r| r.name == name).unwrap_or(0))
 }
 
 /// Render items: every cloud as points in its component's colour.
-fn items<'a>(clouds: &'a [(String, PointCloud)], rows: &[ComponentRow]) -> Vec<Item<'a>> {
+fn items<'a>(clouds: &'a [(String, PointCloud)], rows: &[ComponentReport]) -> Vec<Item<'a>> {
     clouds
         .iter()
         .map(|(name, c)| Item {
@@ -178,7 +142,10 @@ fn items<'a>(clouds: &'a [(String, PointCloud)], rows: &[ComponentRow]) -> Vec<I
 }
 
 /// Viewer objects: every cloud as points in its component's colour.
-fn objects<'a>(clouds: &'a [(String, PointCloud)], rows: &[ComponentRow]) -> Vec<SceneObject<'a>> {
+fn objects<'a>(
+    clouds: &'a [(String, PointCloud)],
+    rows: &[ComponentReport],
+) -> Vec<SceneObject<'a>> {
     clouds
         .iter()
         .map(|(name, c)| (name.clone(), colour(rows, name), &c.positions[..], &[][..]))
@@ -285,50 +252,29 @@ fn pair_layer(
 /// Reads the assembly run in `dir`.
 pub fn collect(dir: &Path) -> Result<ReportData> {
     let report_path = dir.join("report.json");
-    let report = read_json(&report_path)?;
+    let report = read_report(&report_path)?;
     let mut notes = Vec::new();
-    if report["from_flat"].as_bool() == Some(true) {
+    if report.from_flat {
         notes.push("the solve started from the flattened state (Exp. 2); \"before\" shows the scanned input".into());
     }
-    let rows = component_rows(&report, &report_path)?;
-    if let Some(free) = report["determinacy"]["undetermined"].as_array() {
-        for d in free {
-            if let Some(text) = d["description"].as_str() {
-                notes.push(format!(
-                    "not determined by the pairs and constraints: {text} (singular value ratio {})",
-                    d["singular_value_ratio"]
-                        .as_f64()
-                        .map_or("?".into(), fmt_num)
-                ));
-            }
-        }
-    }
-
-    let mut summary = Vec::new();
-    if let (Some(a), Some(b)) = (
-        report["mean_distance_initial"].as_f64(),
-        report["mean_distance_final"].as_f64(),
-    ) && a > 0.0
-    {
-        summary.push((
-            "ε_reg reduction".into(),
-            format!("{} %", fmt_num(100.0 * (1.0 - b / a))),
+    let rows = &report.components;
+    for d in &report.determinacy.undetermined {
+        notes.push(format!(
+            "not determined by the pairs and constraints: {} (singular value ratio {})",
+            d.description,
+            fmt_num(d.singular_value_ratio)
         ));
     }
-    if let Value::Object(map) = &report {
-        for (k, v) in map
-            .iter()
-            .filter(|(k, _)| !STRUCTURED.contains(&k.as_str()))
-        {
-            flatten_json(k, v, &mut summary);
-        }
-    }
+
+    let summary = results::sections(&report);
     let mut parameters = Vec::new();
-    flatten_json("", &report["parameters"], &mut parameters);
+    flatten_json(
+        "",
+        &serde_json::to_value(&report.parameters)?,
+        &mut parameters,
+    );
     parameters.retain(|(k, _)| !k.is_empty());
-    let threshold_pct = report["parameters"]["total_elasticity"]
-        .as_f64()
-        .map_or(DEFAULT_THRESHOLD_PCT, |x| 100.0 * x);
+    let threshold_pct = results::band_pct(&report);
 
     let table = Table {
         caption: format!("Components (length change band ±{threshold_pct:.2} %)"),
@@ -343,22 +289,18 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         .to_vec(),
         flagged: rows
             .iter()
-            .map(|r| r.change_pct.abs() > threshold_pct)
+            .map(|r| r.length_change_pct.abs() > threshold_pct)
             .collect(),
         rows: rows
             .iter()
-            .map(|r| {
-                std::iter::once(r.name.clone())
-                    .chain(r.cells.clone())
-                    .collect()
-            })
+            .map(|r| std::iter::once(r.name.clone()).chain(cells(r)).collect())
             .collect(),
     };
 
     // Clouds after (the run's output): the run folder must be whole, every component readable
     // with the count report.json gives, before anything is written.
     let mut after = Vec::new();
-    for r in &rows {
+    for r in rows {
         let p = dir.join("components").join(format!("{}.ply", r.name));
         let cloud = ffdkit_geom::io::read_cloud(&p).with_context(|| {
             format!(
@@ -367,13 +309,12 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
                 r.name
             )
         })?;
-        if let Some(n) = r.points
-            && cloud.len() as u64 != n
-        {
+        if cloud.len() != r.points {
             bail!(
-                "{}: {} points, but report.json gives {n} for component {}; the run is incomplete, re-run the assembly",
+                "{}: {} points, but report.json gives {} for component {}; the run is incomplete, re-run the assembly",
                 p.display(),
                 cloud.len(),
+                r.points,
                 r.name
             );
         }
@@ -415,7 +356,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
             figures.push(Figure {
                 name: format!("{label}-{preset}"),
                 caption: format!("{label}, {preset} view (one colour per component)"),
-                body: FigureBody::Png(render_png(&items(clouds, &rows), preset)?),
+                body: FigureBody::Png(render_png(&items(clouds, rows), preset)?),
             });
         }
     }
@@ -472,7 +413,8 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         )?),
         Err(e) => notes.push(format!("no convergence plot: {e:#}")),
     }
-    let initial = numbers(&report, "distances_initial").or_else(|| {
+    let listed = |d: &Vec<f64>| (!d.is_empty()).then(|| d.clone());
+    let initial = listed(&report.distances_initial).or_else(|| {
         let p = project.as_ref()?;
         Some(
             p.correspondences
@@ -481,7 +423,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
                 .collect(),
         )
     });
-    match (initial, numbers(&report, "distances_final")) {
+    match (initial, listed(&report.distances_final)) {
         (Some(before), Some(after)) => figures.push(Figure::plot(
             "distances",
             "correspondence distances before and after (cf. Fig. 15)",
@@ -499,7 +441,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         .iter()
         .map(|r| LengthChange {
             name: r.name.clone(),
-            change_pct: r.change_pct,
+            change_pct: r.length_change_pct,
         })
         .collect();
     figures.push(Figure::plot(
@@ -531,10 +473,10 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         });
     let mut states = Vec::new();
     if !before.is_empty() {
-        states.push(("before".to_string(), objects(&before, &rows)));
+        states.push(("before".to_string(), objects(&before, rows)));
     }
     if !after.is_empty() {
-        states.push(("after".to_string(), objects(&after, &rows)));
+        states.push(("after".to_string(), objects(&after, rows)));
     }
     let clouds = states.len();
     if let Some(layers) = &layers {
@@ -569,7 +511,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
         parameters,
         figures,
         table: Some(table),
-        timings: timings_of(report.get("seconds")),
+        timings: results::timings(&report.seconds),
         viewer,
         notes,
     })

@@ -86,7 +86,12 @@ pub fn page(data: &ReportData) -> String {
     );
     if !data.summary.is_empty() {
         out.push_str("<h2>Results</h2>");
-        pairs(&mut out, &data.summary);
+        for section in &data.summary {
+            if !section.title.is_empty() {
+                let _ = write!(out, "<h3>{}</h3>", escape(&section.title));
+            }
+            pairs(&mut out, &section.rows);
+        }
     }
     if let Some(t) = &data.table {
         let _ = write!(out, "<h2>{}</h2><table><tr>", escape(&t.caption));
@@ -174,7 +179,7 @@ pub(crate) const IMAGES_DECODED: &str = "<script>window.addEventListener('load',
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::{Figure, Table, ViewerObject, ViewerState};
+    use crate::report::{Figure, Section, Table, ViewerObject, ViewerState};
     use std::path::PathBuf;
 
     #[test]
@@ -183,7 +188,10 @@ mod tests {
             title: "run <1> & \"two\"".into(),
             kind: RunKind::Vdm,
             run_dir: PathBuf::from("/tmp/x"),
-            summary: vec![("iou".into(), "0.99".into())],
+            summary: vec![Section {
+                title: "fit <".into(),
+                rows: vec![("iou".into(), "0.99".into())],
+            }],
             parameters: vec![("grid".into(), "16".into())],
             figures: vec![
                 Figure {
@@ -226,6 +234,7 @@ mod tests {
         assert!(html.contains("<svg id=\"s\"></svg>"));
         assert!(html.contains("<tr class=\"flag\"><td>p&lt;/td&gt;</td></tr>"));
         assert!(html.contains("1.500 s"));
+        assert!(html.contains("<h3>fit &lt;</h3><table><tr><td>iou</td><td>0.99</td></tr>"));
         // 1.0, 2.0, 3.0 as f32 little-endian, base64.
         assert!(html.contains("\"positions\":\"AACAPwAAAEAAAEBA\""));
         assert_eq!(

@@ -9,6 +9,7 @@
 
 pub mod assemble;
 pub mod html;
+pub mod results;
 pub mod sweep;
 pub mod vdm;
 
@@ -40,8 +41,8 @@ pub struct ReportData {
     pub kind: RunKind,
     /// The run directory, as given.
     pub run_dir: PathBuf,
-    /// Headline results (`name`, formatted value).
-    pub summary: Vec<(String, String)>,
+    /// Headline results, in titled groups.
+    pub summary: Vec<Section>,
     /// Parameters in force (`name`, formatted value).
     pub parameters: Vec<(String, String)>,
     /// Pictures and plots.
@@ -54,6 +55,15 @@ pub struct ReportData {
     pub viewer: Option<Viewer>,
     /// Things the report could not show, and why.
     pub notes: Vec<String>,
+}
+
+/// A titled group of result rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Section {
+    /// Group title ("fit", "lengths", …); empty for an untitled group.
+    pub title: String,
+    /// `(label, formatted value)` rows; the label says what is measured and what is good.
+    pub rows: Vec<(String, String)>,
 }
 
 /// One picture or plot.

@@ -17,8 +17,8 @@ use serde_json::Value;
 use crate::cmd::vdm::load;
 
 use super::{
-    Figure, FigureBody, ReportData, RunKind, flatten_json, png_bytes, read_json, render_png,
-    timings_of, viewer,
+    Figure, FigureBody, ReportData, RunKind, Section, flatten_json, png_bytes, read_json,
+    render_png, timings_of, viewer,
 };
 
 /// Mesh extensions a vdm result may have.
@@ -242,7 +242,10 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
         title: format!("ffdkit view-dependent model: {stem}"),
         kind: RunKind::Vdm,
         run_dir: dir.to_path_buf(),
-        summary,
+        summary: vec![Section {
+            title: String::new(),
+            rows: summary,
+        }],
         parameters,
         figures,
         table: None,

@@ -52,6 +52,10 @@ pub struct Seconds {
 }
 
 /// `report.json`: written by `ffdkit assemble` and read back (serde) by `ffdkit report`.
+///
+/// Fields a run may lack (older runs, or nothing to record) read as empty: no convergence
+/// test, the scanned start, no flat violations, no project file named, no far pairs, no
+/// distances, no determinacy analysis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     /// Table 2: one entry per component, in project order of the groups.
@@ -80,25 +84,33 @@ pub struct Report {
     pub stop_reason: String,
     /// When converged, the last round's convergence test (`ftol`, `xtol`, `gtol`,
     /// `zero_residual`).
+    #[serde(default)]
     pub convergence_test: Option<String>,
     /// When converged, why the overlap rounds ended (`flags_repeated`, `settled`).
+    #[serde(default)]
     pub rounds_end: Option<String>,
     /// Whether the run started from the flattened state (Exp. 2).
+    #[serde(default)]
     pub from_flat: bool,
     /// With `from_flat`: the pieces whose flat state exceeds a constraint threshold.
+    #[serde(default)]
     pub flat_violations: Vec<String>,
     /// Seconds per stage.
     pub seconds: Seconds,
     /// The parameters in force.
     pub parameters: Parameters,
     /// The project file (absolute when it could be resolved).
+    #[serde(default)]
     pub project: String,
     /// Pair ends farther from their own cloud than the check allows
     /// ([`super::pair_check`]); empty when every pair sits on its clouds.
+    #[serde(default)]
     pub far_pairs: Vec<super::pair_check::FarPairReport>,
     /// Distance of every correspondence pair at the start, in set order (Fig. 15 histogram).
+    #[serde(default)]
     pub distances_initial: Vec<f64>,
     /// Distance of every pair at the end.
+    #[serde(default)]
     pub distances_final: Vec<f64>,
     /// The directions the correspondences and constraints leave free at the end
     /// ([`super::determined`]).

@@ -1,0 +1,221 @@
+//! The results of an assembly report as people read them: labelled rows grouped as fit,
+//! lengths, overlaps, convergence and timing, each with its unit and what is good (the band,
+//! the threshold, before → after), read from the typed [`Report`]. Long arrays (the pair
+//! distances) are plotted, not listed.
+//!
+//! `ε_reg` is the mean pair distance without the penalty [RS-FFD, Eq. 13], `ε_cons` the
+//! constraint cost [RS-FFD, Eq. 18], the overlap flags those of the penalty [RS-FFD, Eq. 12],
+//! the length change that of Table 2 against `ξ_th` [RS-FFD, Eq. 19].
+
+use ffdkit_rsffd::assembly::report::{ComponentReport, Report, Seconds};
+
+use super::{Section, fmt_num};
+
+/// The unit of lengths and distances: the input's, which a project does not name.
+const UNIT: &str = "input units";
+
+/// The length-change band `±ξ_th`, in percent.
+pub fn band_pct(report: &Report) -> f64 {
+    100.0 * report.parameters.total_elasticity
+}
+
+/// `100 (after / before − 1)` as `−92 %` (whole percent from 10 %, else one decimal); `None`
+/// when `before` is zero.
+fn relative(before: f64, after: f64) -> Option<String> {
+    if before == 0.0 || !before.is_finite() || !after.is_finite() {
+        return None;
+    }
+    let r = 100.0 * (after / before - 1.0);
+    let sign = if r < 0.0 { "−" } else { "+" };
+    Some(if r.abs() >= 10.0 {
+        format!("{sign}{:.0} %", r.abs())
+    } else {
+        format!("{sign}{:.1} %", r.abs())
+    })
+}
+
+/// `a → b UNIT (±r %)`.
+fn change(before: f64, after: f64) -> String {
+    let base = format!("{} → {} {UNIT}", fmt_num(before), fmt_num(after));
+    match relative(before, after) {
+        Some(r) => format!("{base} ({r})"),
+        None => base,
+    }
+}
+
+/// How the run stopped, in words: `converged (ftol; overlap flags repeated)`.
+fn stop(report: &Report) -> String {
+    let test = report.convergence_test.as_deref().map(|t| match t {
+        "zero_residual" => "zero residual".to_string(),
+        t => t.to_string(),
+    });
+    let rounds = report.rounds_end.as_deref().map(|r| match r {
+        "flags_repeated" => "overlap flags repeated".to_string(),
+        "settled" => "ε_reg settled over a round".to_string(),
+        r => r.replace('_', " "),
+    });
+    let why: Vec<String> = test.into_iter().chain(rounds).collect();
+    let reason = match report.stop_reason.as_str() {
+        "max_iterations" => "iteration limit reached".to_string(),
+        "max_rounds" => "overlap round limit reached".to_string(),
+        other => other.replace('_', " "),
+    };
+    let head = if report.converged || reason == "converged" {
+        reason
+    } else {
+        format!("not converged: {reason}")
+    };
+    if why.is_empty() {
+        head
+    } else {
+        format!("{head} ({})", why.join("; "))
+    }
+}
+
+/// `(value, name)` of the component whose `value` is worst, the largest `badness(value)`.
+fn worst(
+    report: &Report,
+    value: impl Fn(&ComponentReport) -> f64,
+    badness: impl Fn(f64) -> f64,
+) -> Option<(f64, &str)> {
+    report
+        .components
+        .iter()
+        .map(|c| (value(c), c.name.as_str()))
+        .max_by(|a, b| badness(a.0).total_cmp(&badness(b.0)))
+}
+
+/// The results table: fit, lengths, overlaps, convergence, timing.
+pub fn sections(report: &Report) -> Vec<Section> {
+    let row = |label: &str, value: String| (label.to_string(), value);
+    let c = &report.components;
+
+    let mut fit = vec![
+        row(
+            "ε_reg (mean pair distance), scanned → restored (lower is better)",
+            change(report.mean_distance_initial, report.mean_distance_final),
+        ),
+        row(
+            "ε_cons (constraint cost), start → end (0: every constraint met)",
+            format!(
+                "{} → {}",
+                fmt_num(report.constraint_cost_initial),
+                fmt_num(report.constraint_cost_final)
+            ),
+        ),
+    ];
+    if let Some((rms, name)) = worst(report, |x| x.quality.rms_residual, |v| v) {
+        fit.push(row(
+            "ruled-surface fit, largest RMS residual of a piece (lower is better)",
+            format!("{} {UNIT} ({name})", fmt_num(rms)),
+        ));
+    }
+    if let Some((cov, name)) = worst(report, |x| x.quality.coverage, |v| -v) {
+        fit.push(row(
+            "directrix coverage, lowest of a piece (1: reaches both ends)",
+            format!("{} ({name})", fmt_num(cov)),
+        ));
+    }
+
+    let band = band_pct(report);
+    let mut lengths = Vec::new();
+    if let Some((pct, name)) = worst(report, |x| x.length_change_pct, f64::abs) {
+        lengths.push(row(
+            "largest length change (inside the band is good)",
+            format!("{pct:.2} % ({name}; band ±{band:.2} %)"),
+        ));
+    }
+    let outside: Vec<&str> = c
+        .iter()
+        .filter(|x| x.length_change_pct.abs() > band)
+        .map(|x| x.name.as_str())
+        .collect();
+    lengths.push(row(
+        "components outside the band (0 is good)",
+        if outside.is_empty() {
+            format!("0 of {}", c.len())
+        } else {
+            format!("{} of {} ({})", outside.len(), c.len(), outside.join(", "))
+        },
+    ));
+
+    let overlaps = vec![
+        row(
+            "overlapping pairs, start → end (fewer is better)",
+            format!("{} → {}", report.overlaps_initial, report.overlaps_final),
+        ),
+        row(
+            "pair ends far from their own cloud (0 is good)",
+            report.far_pairs.len().to_string(),
+        ),
+    ];
+
+    let mut convergence = vec![
+        row("stop", stop(report)),
+        row(
+            "trial steps / overlap rounds",
+            format!("{} / {}", report.iterations, report.rounds),
+        ),
+    ];
+    if report.from_flat {
+        convergence.push(row(
+            "start",
+            if report.flat_violations.is_empty() {
+                "flattened state (Exp. 2)".to_string()
+            } else {
+                format!(
+                    "flattened state (Exp. 2); over a threshold when flat: {}",
+                    report.flat_violations.join(", ")
+                )
+            },
+        ));
+    }
+
+    let s = &report.seconds;
+    let timing = vec![row(
+        "wall clock",
+        format!(
+            "{} s (setup {} s, solve {} s, writing {} s)",
+            fmt_num(s.setup + s.solve + s.writing),
+            fmt_num(s.setup),
+            fmt_num(s.solve),
+            fmt_num(s.writing)
+        ),
+    )];
+
+    [
+        ("fit", fit),
+        ("lengths", lengths),
+        ("overlaps", overlaps),
+        ("convergence", convergence),
+        ("timing", timing),
+    ]
+    .into_iter()
+    .map(|(title, rows)| Section {
+        title: title.to_string(),
+        rows,
+    })
+    .collect()
+}
+
+/// Seconds per stage, for the timings table.
+pub fn timings(s: &Seconds) -> Vec<(String, f64)> {
+    vec![
+        ("setup".into(), s.setup),
+        ("solve".into(), s.solve),
+        ("writing".into(), s.writing),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_changes_read_as_signed_percentages() {
+        assert_eq!(relative(0.0444, 0.00354).as_deref(), Some("−92 %"));
+        assert_eq!(relative(2.0, 2.01).as_deref(), Some("+0.5 %"));
+        assert_eq!(relative(0.0, 1.0), None);
+        assert_eq!(change(0.15, 0.01), "0.1500 → 0.01000 input units (−93 %)");
+    }
+}
