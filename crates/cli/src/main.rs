@@ -4,6 +4,7 @@
 //! typed; here they become one line on stderr and exit code 2 (bad input or a failed run).
 
 mod cmd;
+mod input;
 mod paths;
 mod plot;
 mod report;

@@ -383,3 +383,78 @@ fn a_report_failure_is_one_line_exit_2_and_keeps_the_model() {
         assert!(dir.path().join(kept).is_file(), "{kept} removed: {err}");
     }
 }
+
+/// Vertices of the viewer state `name` in a report page.
+fn viewer_vertices(page: &str, name: &str) -> usize {
+    use base64::Engine;
+    let tag = "id=\"ffdkit-viewer-data\">";
+    let rest = &page[page.find(tag).expect("no viewer data") + tag.len()..];
+    let data: serde_json::Value =
+        serde_json::from_str(&rest[..rest.find("</script>").unwrap()].replace("<\\/", "</"))
+            .unwrap();
+    let state = data["states"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == name)
+        .unwrap_or_else(|| panic!("no state {name}"));
+    state["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| {
+            let bytes = base64::engine::general_purpose::STANDARD
+                .decode(o["positions"].as_str().unwrap())
+                .unwrap();
+            bytes.len() / 12
+        })
+        .sum()
+}
+
+#[test]
+fn the_report_rebuilds_the_base_that_ran() {
+    use ffdkit_geom::primitives::Primitive;
+    let dir = tempfile::tempdir().unwrap();
+    let out = ffdkit(
+        dir.path(),
+        &[
+            "--base",
+            "builtin:sphere",
+            "--target",
+            "builtin:cube",
+            "--builtin-resolution",
+            "24",
+            "--resolution",
+            "256",
+            "--out",
+            "b.obj",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let record = json(&dir.path().join("b.json"));
+    assert_eq!(
+        record["inputs"]["base"],
+        serde_json::json!({"kind": "builtin", "shape": "sphere", "resolution": 24})
+    );
+    assert_eq!(
+        record["inputs"]["view1"],
+        serde_json::json!([0.0, 0.0, 1.0])
+    );
+    assert_eq!(record["inputs"]["mode"], "free");
+    let ran = Primitive::Sphere.mesh(24).unwrap().vertices.len();
+    let default = Primitive::Sphere
+        .mesh(Primitive::DEFAULT_RESOLUTION)
+        .unwrap()
+        .vertices
+        .len();
+    assert_ne!(ran, default, "the test must tell the resolutions apart");
+    let page = std::fs::read_to_string(dir.path().join("b.report.html")).unwrap();
+    assert_eq!(viewer_vertices(&page, "base"), ran);
+    assert!(page.contains("built-in sphere at resolution 24"));
+    // `ffdkit report` on the record rebuilds the same base.
+    std::fs::remove_file(dir.path().join("b.report.html")).unwrap();
+    let again = common::ffdkit_in(dir.path(), &["report", "b.json"]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let page = std::fs::read_to_string(dir.path().join("b.report.html")).unwrap();
+    assert_eq!(viewer_vertices(&page, "base"), ran);
+}

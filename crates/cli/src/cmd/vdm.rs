@@ -12,18 +12,19 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use ffdkit_geom::TriMesh;
 use ffdkit_geom::image::Image;
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_mesh;
 use ffdkit_geom::io::{self, Encoding, Format, Geometry};
 use ffdkit_geom::primitives::Primitive;
-use ffdkit_rsffd::ranges::{BUILTIN_RESOLUTION, MAX_TRIANGLES, check_subdivision};
+use ffdkit_rsffd::ranges::{MAX_TRIANGLES, check_subdivision};
 use ffdkit_vdm::pipeline::{MIN_SAMPLES, MapKind};
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 use serde::Serialize;
 
+use crate::input::MeshSource;
 use crate::paths::refuse_input_as_output;
+use crate::report::vdm::RecordedInputs;
 use crate::run_folder::FileSet;
 
 /// Arguments of `ffdkit vdm`.
@@ -85,11 +86,13 @@ pub struct Args {
     pub gltf: bool,
 }
 
-/// What `OUT.json` holds.
+/// What `OUT.json` holds: the inputs as given and resolved, the files written beside it and the
+/// metrics.
 #[derive(Serialize)]
 struct RunRecord<'a> {
     base: &'a str,
     target: &'a str,
+    inputs: &'a RecordedInputs,
     output: String,
     images: [String; 4],
     metrics: &'a Metrics,
@@ -167,10 +170,11 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
             format.name()
         );
     }
-    let inputs: Vec<&Path> = [&args.base, &args.target]
+    let base_source = MeshSource::parse(&args.base, args.builtin_resolution)?;
+    let target_source = MeshSource::parse(&args.target, args.builtin_resolution)?;
+    let inputs: Vec<&Path> = [&base_source, &target_source]
         .into_iter()
-        .filter(|input| !input.starts_with("builtin:"))
-        .map(Path::new)
+        .filter_map(MeshSource::path)
         .collect();
     refuse_input_as_output(&args.out, &inputs, "--out")?;
     let view1 = parse_view(&args.view1, "view1")?;
@@ -187,8 +191,18 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
         ..VdmOptions::default()
     };
     opts.validate()?;
-    let base = load(&args.base, args.builtin_resolution)?;
-    let target = load(&args.target, args.builtin_resolution)?;
+    let base = base_source.load()?;
+    let target = target_source.load()?;
+    let recorded = RecordedInputs {
+        base: base_source,
+        target: target_source,
+        view1: view1.into(),
+        view2: view2.into(),
+        mode: args.mode.to_string(),
+        map: args.map.to_string(),
+        subdivide: args.subdivide,
+        allow_oblique: args.allow_oblique,
+    };
     if let (Some(n), Some((lo, hi))) = (args.subdivide, base.bounds()) {
         let longest = (0..base.triangles.len())
             .flat_map(|t| {
@@ -249,6 +263,7 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     let record = RunRecord {
         base: &args.base,
         target: &args.target,
+        inputs: &recorded,
         output: file_name(&args.out),
         images: png_paths.clone().map(|p| file_name(&p)),
         metrics: &result.metrics,
@@ -307,31 +322,6 @@ fn alternatives(opts: &VdmOptions) -> Vec<(String, VdmOptions)> {
         }
         Mode::Axis => vec![("--mode free".to_string(), with(&|o| o.mode = Mode::Free))],
     }
-}
-
-/// A mesh from a file or from `builtin:NAME[?res=N]` (`default_res` without `?res=N`).
-pub(crate) fn load(spec: &str, default_res: usize) -> anyhow::Result<TriMesh> {
-    let Some(rest) = spec.strip_prefix("builtin:") else {
-        let path = Path::new(spec);
-        return Ok(io::read(path)?.into_mesh(path)?);
-    };
-    let (name, res) = match rest.split_once('?') {
-        None => (rest, default_res),
-        Some((name, query)) => {
-            let Some(value) = query.strip_prefix("res=") else {
-                bail!(
-                    "{spec}: cannot read {query:?}; write builtin:{name}?res=N with N a whole number"
-                );
-            };
-            (
-                name,
-                BUILTIN_RESOLUTION.parse(value).with_context(|| {
-                    format!("{spec}: cannot use res={value}; write builtin:{name}?res=N")
-                })?,
-            )
-        }
-    };
-    Ok(name.parse::<Primitive>()?.mesh(res)?)
 }
 
 /// The last component of `p`, for the JSON record.

@@ -1,10 +1,12 @@
 //! The report of an `ffdkit vdm` result: `NAME.json` beside the output mesh
 //! `NAME.obj|.ply|.stl` and the silhouette pictures `NAME*.png` (`NAME.base-view1.png`, …).
 //!
-//! `NAME.json` is `{base, target, output, images, metrics: {mode, view1, view2, …, seconds}}`
-//! as `ffdkit vdm` writes it; a bare metrics object is read too. `view1`, `view2` (unit vectors)
-//! give renders along both views, and `base` (a mesh path, as given or relative to the
-//! directory, or `builtin:NAME[?res=N]`) the viewer's "base" state.
+//! `NAME.json` is `{base, target, inputs, output, images, metrics: {mode, view1, view2, …,
+//! seconds}}` as `ffdkit vdm` writes it; a bare metrics object is read too. `inputs`
+//! ([`RecordedInputs`]) holds every input resolved, so the viewer's "base" state is the very
+//! mesh that was deformed; records without it fall back to `base` (a mesh path, as given or
+//! relative to the directory, or `builtin:NAME[?res=N]` at the default resolution). `view1`,
+//! `view2` (unit vectors) give renders along both views.
 
 use std::path::{Path, PathBuf};
 
@@ -14,7 +16,9 @@ use ffdkit_geom::render::{self, Item, Paint, Preset, RenderOptions, Shape, View,
 use ffdkit_geom::{TriMesh, Vec3};
 use serde_json::Value;
 
-use crate::cmd::vdm::load;
+use serde::{Deserialize, Serialize};
+
+use crate::input::MeshSource;
 
 use super::{
     Figure, FigureBody, ReportData, RunKind, Section, flatten_json, png_bytes, read_json,
@@ -77,6 +81,55 @@ pub fn find_result(dir: &Path) -> Result<Option<String>> {
     }
 }
 
+/// The inputs of a vdm run as resolved, in `NAME.json` under `inputs`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordedInputs {
+    /// The mesh deformed (M1).
+    pub base: MeshSource,
+    /// The mesh whose silhouette the output takes on (M2).
+    pub target: MeshSource,
+    /// V1, unit vector.
+    pub view1: [f64; 3],
+    /// V2, unit vector.
+    pub view2: [f64; 3],
+    /// `free` or `axis`.
+    pub mode: String,
+    /// Free mode's planar map (`cdt`, `bspline`).
+    pub map: String,
+    /// `--subdivide N`, if given.
+    pub subdivide: Option<usize>,
+    /// Whether oblique views were accepted.
+    pub allow_oblique: bool,
+}
+
+/// How a source reads in the report: the file, or the shape and its resolution.
+fn describe(source: &MeshSource) -> String {
+    match source {
+        MeshSource::File { path } => path.display().to_string(),
+        MeshSource::Builtin { shape, resolution } => {
+            format!("built-in {shape} at resolution {resolution}")
+        }
+    }
+}
+
+/// The record's `inputs`, if it has them.
+///
+/// # Errors
+/// When `inputs` is there but does not parse (naming the file).
+fn recorded_inputs(path: &Path, record: &Value) -> Result<Option<RecordedInputs>> {
+    record
+        .get("inputs")
+        .map(|v| {
+            serde_json::from_value(v.clone()).map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: `inputs` is not a vdm run's inputs ({e}); re-run `ffdkit vdm`",
+                    path.display()
+                )
+            })
+        })
+        .transpose()
+}
+
 /// A unit vector under `key` (`[x, y, z]`).
 fn vector(metrics: &Value, key: &str) -> Option<Vec3> {
     let v: Vec<f64> = metrics
@@ -88,12 +141,20 @@ fn vector(metrics: &Value, key: &str) -> Option<Vec3> {
     (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
 }
 
-/// The base mesh named by `record.base`: a built-in made as `ffdkit vdm` makes it (at the
-/// default resolution without `?res=N`), or a mesh file as given or relative to `dir`.
-fn base_mesh(dir: &Path, record: &Value) -> Option<Result<TriMesh>> {
+/// The base mesh: the recorded source when the record has `inputs`, else the one named by
+/// `record.base`, a built-in at the default resolution without `?res=N`, or a mesh file as
+/// given or relative to `dir`.
+fn base_mesh(
+    dir: &Path,
+    record: &Value,
+    inputs: Option<&RecordedInputs>,
+) -> Option<Result<TriMesh>> {
+    if let Some(inputs) = inputs {
+        return Some(inputs.base.load());
+    }
     let name = record.get("base")?.as_str()?;
     if name.starts_with("builtin:") {
-        return Some(load(name, Primitive::DEFAULT_RESOLUTION));
+        return Some(MeshSource::parse(name, Primitive::DEFAULT_RESOLUTION).and_then(|s| s.load()));
     }
     let given = PathBuf::from(name);
     let path = if given.is_file() {
@@ -106,7 +167,9 @@ fn base_mesh(dir: &Path, record: &Value) -> Option<Result<TriMesh>> {
 
 /// Reads the vdm result `dir/STEM.json`.
 pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
-    let record = read_json(&dir.join(format!("{stem}.json")))?;
+    let record_path = dir.join(format!("{stem}.json"));
+    let record = read_json(&record_path)?;
+    let inputs = recorded_inputs(&record_path, &record)?;
     let metrics = record
         .get("metrics")
         .filter(|m| m.is_object())
@@ -119,10 +182,19 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
     if let Value::Object(map) = &record {
         for (k, v) in map
             .iter()
-            .filter(|(k, _)| !matches!(k.as_str(), "metrics" | "images"))
+            .filter(|(k, _)| !matches!(k.as_str(), "metrics" | "images" | "inputs"))
         {
             flatten_json(k, v, &mut parameters);
         }
+    }
+    if let Some(i) = &inputs {
+        let view = |v: &[f64; 3]| format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2]);
+        parameters.extend([
+            ("base (M1), as read".to_string(), describe(&i.base)),
+            ("target (M2), as read".to_string(), describe(&i.target)),
+            ("V1 (shows the target)".to_string(), view(&i.view1)),
+            ("V2 (keeps the base)".to_string(), view(&i.view2)),
+        ]);
     }
     if let Value::Object(map) = metrics {
         for (k, v) in map.iter().filter(|(k, _)| k.as_str() != "seconds") {
@@ -208,7 +280,7 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
         }
     }
 
-    let base = match base_mesh(dir, &record) {
+    let base = match base_mesh(dir, &record, inputs.as_ref()) {
         Some(Ok(m)) => Some(m),
         Some(Err(e)) => {
             notes.push(format!("base mesh not shown: {e:#}"));
