@@ -193,7 +193,7 @@ fn assembly_report_shows_table_plots_renders_and_viewer() {
          <td>0.004000 input units (p02)</td>",
         "<td>directrix coverage, lowest of a piece (1: reaches both ends)</td><td>0.9700 (p02)</td>",
         "<td>largest length change (inside the band is good)</td>\
-         <td>0.80 % (p02; band ±0.50 %)</td>",
+         <td>+0.80 % (p02; band ±0.50 %)</td>",
         "<td>components outside the band (0 is good)</td><td>1 of 2 (p02)</td>",
         "<td>overlapping pairs, start → end (fewer is better)</td><td>12 → 3</td>",
         "<td>pair ends far from their own cloud (0 is good)</td><td>0</td>",

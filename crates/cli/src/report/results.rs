@@ -26,12 +26,13 @@ fn relative(before: f64, after: f64) -> Option<String> {
         return None;
     }
     let r = 100.0 * (after / before - 1.0);
+    Some(signed_pct(r, if r.abs() >= 10.0 { 0 } else { 1 }))
+}
+
+/// `r` percent with its sign (`−`, U+2212, or `+`) and `decimals` decimals: `−0.19 %`.
+fn signed_pct(r: f64, decimals: usize) -> String {
     let sign = if r < 0.0 { "−" } else { "+" };
-    Some(if r.abs() >= 10.0 {
-        format!("{sign}{:.0} %", r.abs())
-    } else {
-        format!("{sign}{:.1} %", r.abs())
-    })
+    format!("{sign}{:.decimals$} %", r.abs())
 }
 
 /// `a → b UNIT (±r %)`.
@@ -122,7 +123,7 @@ pub fn sections(report: &Report) -> Vec<Section> {
     if let Some((pct, name)) = worst(report, |x| x.length_change_pct, f64::abs) {
         lengths.push(row(
             "largest length change (inside the band is good)",
-            format!("{pct:.2} % ({name}; band ±{band:.2} %)"),
+            format!("{} ({name}; band ±{band:.2} %)", signed_pct(pct, 2)),
         ));
     }
     let outside: Vec<&str> = c
@@ -216,6 +217,7 @@ mod tests {
         assert_eq!(relative(0.0444, 0.00354).as_deref(), Some("−92 %"));
         assert_eq!(relative(2.0, 2.01).as_deref(), Some("+0.5 %"));
         assert_eq!(relative(0.0, 1.0), None);
+        assert_eq!(signed_pct(-0.194, 2), "−0.19 %");
         assert_eq!(change(0.15, 0.01), "0.1500 → 0.01000 input units (−93 %)");
     }
 }
