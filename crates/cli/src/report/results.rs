@@ -212,6 +212,66 @@ pub fn timings(s: &Seconds) -> Vec<(String, f64)> {
 mod tests {
     use super::*;
 
+    /// A report of two components stopped by `stop`, from its JSON as `ffdkit assemble` writes it.
+    fn report(stop: serde_json::Value) -> Report {
+        let parameters =
+            serde_json::to_value(ffdkit_rsffd::project::Parameters::default()).unwrap();
+        let component = |name: &str, pct: f64, rms: f64| {
+            serde_json::json!({"name": name, "piece": name, "points": 10, "fixed": false,
+                "initial_length": 1.0, "final_length": 1.0 + pct / 100.0, "length_change_pct": pct,
+                "quality": {"coverage": 1.0 - rms, "rms_residual": rms, "elongation": 9.0,
+                    "branches": 1, "outside": 0.0}})
+        };
+        let mut v = serde_json::json!({
+            "components": [component("a", -0.7, 0.01), component("b", 0.3, 0.02)],
+            "mean_distance_initial": 1.0, "mean_distance_final": 0.5,
+            "constraint_cost_initial": 0.0, "constraint_cost_final": 0.0,
+            "overlaps_initial": 0, "overlaps_final": 0, "iterations": 4, "rounds": 1,
+            "seconds": {"setup": 1.0, "solve": 2.0, "writing": 0.5}, "parameters": parameters,
+        });
+        v.as_object_mut()
+            .unwrap()
+            .extend(stop.as_object().unwrap().clone());
+        serde_json::from_value(v).unwrap()
+    }
+
+    #[test]
+    fn the_stop_reads_in_words() {
+        let converged = report(
+            serde_json::json!({"converged": true, "stop_reason": "converged",
+            "convergence_test": "zero_residual", "rounds_end": "settled"}),
+        );
+        assert_eq!(
+            stop(&converged),
+            "converged (zero residual; ε_reg settled over a round)"
+        );
+        let stalled = report(serde_json::json!({"converged": false, "stop_reason": "stalled"}));
+        assert_eq!(stop(&stalled), "not converged: stalled");
+        let rounds = report(serde_json::json!({"converged": false, "stop_reason": "max_rounds"}));
+        assert_eq!(stop(&rounds), "not converged: overlap round limit reached");
+    }
+
+    #[test]
+    fn the_worst_component_is_named_with_its_value() {
+        let r = report(serde_json::json!({"converged": true, "stop_reason": "converged"}));
+        let rows: Vec<(String, String)> = sections(&r).into_iter().flat_map(|s| s.rows).collect();
+        let value = |label: &str| {
+            rows.iter()
+                .find(|(l, _)| l.starts_with(label))
+                .map(|(_, v)| v.as_str())
+                .unwrap_or_else(|| panic!("no row {label}"))
+        };
+        assert_eq!(value("largest length change"), "−0.70 % (a; band ±0.50 %)");
+        assert_eq!(value("components outside"), "1 of 2 (a)");
+        assert_eq!(value("ruled-surface fit"), "0.02000 input units (b)");
+        assert_eq!(value("directrix coverage"), "0.9800 (b)");
+        assert_eq!(value("ε_reg"), "1.000 → 0.5000 input units (−50 %)");
+        assert_eq!(
+            value("wall clock"),
+            "3.500 s (setup 1.000 s, solve 2.000 s, writing 0.5000 s)"
+        );
+    }
+
     #[test]
     fn relative_changes_read_as_signed_percentages() {
         assert_eq!(relative(0.0444, 0.00354).as_deref(), Some("−92 %"));
