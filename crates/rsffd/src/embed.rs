@@ -12,7 +12,7 @@
 //! Deformation never re-projects.
 
 use ffdkit_geom::Vec3;
-use ffdkit_spline::Curve3;
+use ffdkit_spline::{Curve3, ProjectionTable};
 use nalgebra::Matrix3;
 use rayon::prelude::*;
 
@@ -50,17 +50,14 @@ impl EmbeddedPoint {
 
     /// The directrix point `d(β)` itself (`(s, t, u) = 0`) with the basis of `curve` at `β`.
     pub(crate) fn on_directrix(curve: &Curve3, beta: f64) -> EmbeddedPoint {
-        let (first, ders) = curve.knots().basis_derivs(beta, 1);
-        let mut e = EmbeddedPoint {
+        let (first, [n, dn]) = curve.knots().ders_at::<2>(beta);
+        EmbeddedPoint {
             beta,
             local: Vec3::zeros(),
             first,
-            basis: [0.0; ORDER],
-            dbasis: [0.0; ORDER],
-        };
-        e.basis[..ders[0].len()].copy_from_slice(&ders[0]);
-        e.dbasis[..ders[1].len()].copy_from_slice(&ders[1]);
-        e
+            basis: std::array::from_fn(|k| n[k]),
+            dbasis: std::array::from_fn(|k| dn[k]),
+        }
     }
 
     /// `(N_i(β_c), N_i'(β_c))` of control point `i` (zero outside the point's `p + 1` non-zero
@@ -112,7 +109,7 @@ impl Embedding {
 /// use ffdkit_geom::Vec3;
 /// use ffdkit_rsffd::embed::embed_point;
 /// use ffdkit_rsffd::ruled::{RuledOptions, RuledSurface};
-/// use ffdkit_spline::Curve3;
+/// use ffdkit_spline::{Curve3, ProjectionTable};
 /// let line = Curve3::clamped(3, (0..4).map(|i| Vec3::new(i as f64, 0.0, 0.0)).collect()).unwrap();
 /// let ruled = RuledSurface::new(line, Vec3::y(), 100, RuledOptions::default()).unwrap();
 /// let e = embed_point(&ruled, &Vec3::new(1.5, 0.2, -0.1));
@@ -138,17 +135,38 @@ fn embed_at(ruled: &RuledSurface, x: &Vec3, beta: f64) -> EmbeddedPoint {
 /// ([`ffdkit_spline::ProjectionTable`]), the exact search running only where the certificate
 /// fails (points near a centre of curvature, far away); other directrices use the exact search.
 pub fn embed(ruled: &RuledSurface, points: &[Vec3]) -> Embedding {
-    let curve = ruled.directrix();
-    let table = curve.projection_table();
-    let beta = |x: &Vec3| match &table {
-        Some(table) => table.project(x).t,
-        None => curve.project(x).t,
-    };
+    let embedder = Embedder::new(ruled);
     Embedding {
-        points: points
-            .par_iter()
-            .map(|x| embed_at(ruled, x, beta(x)))
-            .collect(),
+        points: points.par_iter().map(|x| embedder.embed(x)).collect(),
+    }
+}
+
+/// A rest ruled surface ready to embed points one at a time, for callers that stream a cloud
+/// (deform it in place) instead of keeping an [`Embedding`]: the directrix's
+/// [`ffdkit_spline::ProjectionTable`] is built once, as [`embed`] does.
+#[derive(Debug, Clone)]
+pub struct Embedder<'a> {
+    ruled: &'a RuledSurface,
+    table: Option<ProjectionTable<3>>,
+}
+
+impl<'a> Embedder<'a> {
+    /// The embedder of `ruled` (tabulates its directrix when it advances along its chord).
+    pub fn new(ruled: &'a RuledSurface) -> Embedder<'a> {
+        Embedder {
+            ruled,
+            table: ruled.directrix().projection_table(),
+        }
+    }
+
+    /// One (finite) point embedded [Eq. 7]; the same as [`embed`] and [`embed_point`] give.
+    #[inline]
+    pub fn embed(&self, x: &Vec3) -> EmbeddedPoint {
+        let beta = match &self.table {
+            Some(table) => table.project(x).t,
+            None => self.ruled.directrix().project(x).t,
+        };
+        embed_at(self.ruled, x, beta)
     }
 }
 

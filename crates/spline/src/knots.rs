@@ -317,10 +317,9 @@ impl KnotVector {
     /// Basis functions and their derivatives up to order `n` at `t` (clamped into the domain):
     /// `(first, ders)` with `ders[k][j] = dᵏ/dtᵏ N_{first+j,p}(t)`, shape `(n + 1) × (p + 1)`;
     /// rows `k > p` are zero.
+    /// Allocates; hot paths use [`KnotVector::ders_at`].
     pub fn basis_derivs(&self, t: f64, n: usize) -> (usize, Vec<Vec<f64>>) {
-        let (t, span) = self.locate(t);
-        let mut ders = [[0.0; MAX_ORDER]; MAX_ORDER];
-        self.ders_into(span, t, &mut ders);
+        let (first, ders) = self.ders_at::<MAX_ORDER>(t);
         let rows = (0..=n)
             .map(|k| {
                 if k <= self.degree {
@@ -330,7 +329,26 @@ impl KnotVector {
                 }
             })
             .collect();
-        (span - self.degree, rows)
+        (first, rows)
+    }
+
+    /// Basis functions and their derivatives up to order `R − 1` at `t` (clamped into the
+    /// domain), without allocating: `(first, ders)` with `ders[k][j] = dᵏ/dtᵏ N_{first+j,p}(t)`
+    /// for `j = 0 … p` (entries `j > p` and rows `k > p` are zero). `R = 2` gives the values and
+    /// first derivatives, the cost of one recursion (NURBS Book A2.3).
+    ///
+    /// ```
+    /// let k = ffdkit_spline::KnotVector::clamped(3, 6).unwrap();
+    /// let (first, [n, d]) = k.ders_at::<2>(0.3);
+    /// let (first2, rows) = k.basis_derivs(0.3, 1);
+    /// assert_eq!(first, first2);
+    /// assert_eq!((&n[..4], &d[..4]), (&rows[0][..], &rows[1][..]));
+    /// ```
+    pub fn ders_at<const R: usize>(&self, t: f64) -> (usize, [[f64; MAX_ORDER]; R]) {
+        let (t, span) = self.locate(t);
+        let mut ders = [[0.0; MAX_ORDER]; R];
+        self.ders_into(span, t, &mut ders);
+        (span - self.degree, ders)
     }
 
     /// Greville abscissae `ξ_i = (τ_{i+1} + … + τ_{i+p}) / p`, one per basis function.

@@ -8,16 +8,17 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use ffdkit_geom::io::{self, Encoding, Geometry};
+use ffdkit_geom::io::{self, Encoding};
 use ffdkit_geom::{PointCloud, PropertyValues, Vec3};
 use ffdkit_rsffd::assembly::report::PieceParams;
 use ffdkit_rsffd::deform::{DeformedModel, Params};
 use ffdkit_rsffd::edit::{Edits, Move, Twist};
-use ffdkit_rsffd::embed::embed;
+use ffdkit_rsffd::embed::Embedder;
 use ffdkit_rsffd::file::{RuledSurfaceFile, TargetFile};
 use ffdkit_rsffd::ranges;
 use ffdkit_rsffd::ruled::RuledSurface;
 use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
 
 use super::convert::{warn_read, write_warning_losses};
 use crate::paths::refuse_input_as_output;
@@ -25,7 +26,7 @@ use crate::paths::refuse_input_as_output;
 /// Clouds above this many points show a progress bar on stderr.
 pub const PROGRESS_THRESHOLD: usize = 100_000;
 
-/// Points embedded and deformed per step (bounds the memory of the embedding).
+/// Points embedded and deformed per progress-bar step.
 const CHUNK: usize = 65_536;
 
 /// Arguments of `ffdkit deform`.
@@ -114,21 +115,40 @@ fn set_float_property(cloud: &mut PointCloud, name: &str, values: impl Iterator<
     }
 }
 
-/// `cloud` deformed by `params` on `ruled`: positions moved, `nx, ny, nz` (float) normals carried
-/// with the local frame, every other property unchanged. A progress bar on stderr for clouds over
-/// [`PROGRESS_THRESHOLD`] points.
+/// `cloud` deformed by `params` on `ruled` (a copy; see [`deform_cloud_in_place`]).
 pub fn deform_cloud(
     cloud: &PointCloud,
     ruled: &RuledSurface,
     params: &Params,
 ) -> anyhow::Result<PointCloud> {
+    let mut out = cloud.clone();
+    deform_cloud_in_place(&mut out, ruled, params)?;
+    Ok(out)
+}
+
+/// Deforms `cloud` by `params` on `ruled`, in place: positions moved, `nx, ny, nz` (float)
+/// normals carried with the local frame, every other property unchanged. Each point is embedded
+/// and deformed in one pass (no embedding is kept), in parallel. A progress bar on stderr for
+/// clouds over [`PROGRESS_THRESHOLD`] points.
+pub fn deform_cloud_in_place(
+    cloud: &mut PointCloud,
+    ruled: &RuledSurface,
+    params: &Params,
+) -> anyhow::Result<()> {
     let model = DeformedModel::new(ruled, params)?;
-    let normals = match (
+    let embedder = Embedder::new(ruled);
+    let mut normals: Option<Vec<Vec3>> = match (
         float_property(cloud, "nx"),
         float_property(cloud, "ny"),
         float_property(cloud, "nz"),
     ) {
-        (Some(x), Some(y), Some(z)) => Some((x, y, z)),
+        (Some(x), Some(y), Some(z)) => Some(
+            x.iter()
+                .zip(&y)
+                .zip(&z)
+                .map(|((x, y), z)| Vec3::new(*x, *y, *z))
+                .collect(),
+        ),
         _ => None,
     };
     let bar = if cloud.len() > PROGRESS_THRESHOLD {
@@ -142,27 +162,32 @@ pub fn deform_cloud(
     } else {
         ProgressBar::hidden()
     };
-    let mut out = cloud.clone();
-    let mut rotated = Vec::with_capacity(if normals.is_some() { cloud.len() } else { 0 });
-    for (k, chunk) in cloud.positions.chunks(CHUNK).enumerate() {
-        let embedding = embed(ruled, chunk);
-        let start = k * CHUNK;
-        out.positions[start..start + chunk.len()].copy_from_slice(&model.deform(&embedding));
-        if let Some((x, y, z)) = &normals {
-            rotated.extend(embedding.points().iter().enumerate().map(|(i, e)| {
-                let j = start + i;
-                model.rotate_normal(e, &Vec3::new(x[j], y[j], z[j]))
-            }));
+    for (k, chunk) in cloud.positions.chunks_mut(CHUNK).enumerate() {
+        match &mut normals {
+            Some(normals) => {
+                let (start, len) = (k * CHUNK, chunk.len());
+                chunk
+                    .par_iter_mut()
+                    .zip(&mut normals[start..start + len])
+                    .for_each(|(x, n)| {
+                        let e = embedder.embed(x);
+                        *x = model.point(&e);
+                        *n = model.rotate_normal(&e, n);
+                    });
+            }
+            None => chunk
+                .par_iter_mut()
+                .for_each(|x| *x = model.point(&embedder.embed(x))),
         }
         bar.inc(chunk.len() as u64);
     }
     bar.finish_and_clear();
-    if normals.is_some() {
+    if let Some(normals) = normals {
         for (axis, name) in ["nx", "ny", "nz"].iter().enumerate() {
-            set_float_property(&mut out, name, rotated.iter().map(|n| n[axis]));
+            set_float_property(cloud, name, normals.iter().map(|n| n[axis]));
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The rest surface and the base parameters the edits apply to: `--component`'s entry, or
@@ -246,11 +271,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     geometry.cloud.validate(&args.cloud.display().to_string())?;
     warn_read(&args.cloud, &geometry);
     let n = geometry.cloud.len();
-    // The deformed cloud keeps the input's triangles and header (e.g. a LAS file's CRS).
-    let deformed = Geometry {
-        cloud: deform_cloud(&geometry.cloud, &ruled, &params)?,
-        ..geometry
-    };
+    // Deformed in place: the output keeps the input's triangles and header (e.g. a LAS file's CRS).
+    let mut deformed = geometry;
+    deform_cloud_in_place(&mut deformed.cloud, &ruled, &params)?;
     write_warning_losses(&args.out, deformed, Encoding::Binary)?;
     eprintln!(
         "ffdkit: deformed {n} points: directrix length {:.6} -> {:.6} ({:+.4} %)",
