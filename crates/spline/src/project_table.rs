@@ -32,6 +32,9 @@ pub const CELLS_PER_SPAN: usize = 64;
 /// Fewest table cells.
 pub const MIN_CELLS: usize = 256;
 
+/// Longest walk from the interpolated guess of a table index before a binary search takes over.
+const WALK: usize = 8;
+
 /// Newton stops after a parameter step below this (relative to `1 + |t|`): convergence is
 /// quadratic from the table's start, so the next step would be of order its square, below
 /// rounding (the exact search confirms each step to `PARAM_EPSILON`, one iteration more).
@@ -208,12 +211,10 @@ impl<const D: usize> ProjectionTable<D> {
         // Window W: whole cells covering u ∈ [u(P) − d, u(P) + d] (with a rounding margin).
         let margin = 1e-9 * (self.u[self.u.len() - 1] + d);
         let lo = self
-            .u
-            .partition_point(|&u| u <= ux - d - margin)
+            .partition_u(ux - d - margin, true)
             .saturating_sub(1);
         let hi = self
-            .u
-            .partition_point(|&u| u < ux + d + margin)
+            .partition_u(ux + d + margin, false)
             .min(self.u.len() - 1);
         let [c, v, a2] = self.cells[lo..hi.max(lo + 1)]
             .iter()
@@ -238,9 +239,34 @@ impl<const D: usize> ProjectionTable<D> {
         if u >= self.u[n] {
             return self.t[n];
         }
-        let k = self.u.partition_point(|&x| x <= u) - 1;
+        let k = self.partition_u(u, true) - 1;
         let s = (u - self.u[k]) / (self.u[k + 1] - self.u[k]);
         self.t[k] + s * (self.t[k + 1] - self.t[k])
+    }
+
+    /// The number of table entries `u_i < v` (`u_i ≤ v` when `inclusive`), i.e.
+    /// `self.u.partition_point(..)`. The chord coordinate grows almost uniformly with the table's
+    /// uniform `t`, so the index is guessed by linear interpolation between the table's ends and
+    /// corrected by a short walk (a step or two, against eight or more dependent loads of a
+    /// binary search); a walk longer than [`WALK`] steps falls back to the binary search.
+    #[inline]
+    fn partition_u(&self, v: f64, inclusive: bool) -> usize {
+        let u = &self.u;
+        let n = u.len();
+        let below = |x: f64| if inclusive { x <= v } else { x < v };
+        let (u0, u1) = (u[0], u[n - 1]);
+        // `as` maps a NaN guess to 0 and saturates; the walk and the fallback are exact anyway.
+        let mut i = (((v - u0) / (u1 - u0) * (n - 1) as f64).ceil().max(0.0) as usize).min(n);
+        for _ in 0..WALK {
+            if i > 0 && !below(u[i - 1]) {
+                i -= 1;
+            } else if i < n && below(u[i]) {
+                i += 1;
+            } else {
+                return i;
+            }
+        }
+        u.partition_point(|&x| below(x))
     }
 
     /// `f'(t) = C'(t)·(C(t) − p)`.
