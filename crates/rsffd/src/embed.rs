@@ -50,7 +50,7 @@ impl EmbeddedPoint {
 
     /// The directrix point `d(β)` itself (`(s, t, u) = 0`) with the basis of `curve` at `β`.
     pub(crate) fn on_directrix(curve: &Curve3, beta: f64) -> EmbeddedPoint {
-        let (first, [n, dn]) = curve.knots().ders_at::<2>(beta);
+        let (first, n, dn) = curve.knots().basis_and_derivative(beta);
         EmbeddedPoint {
             beta,
             local: Vec3::zeros(),

@@ -317,9 +317,12 @@ impl KnotVector {
     /// Basis functions and their derivatives up to order `n` at `t` (clamped into the domain):
     /// `(first, ders)` with `ders[k][j] = dᵏ/dtᵏ N_{first+j,p}(t)`, shape `(n + 1) × (p + 1)`;
     /// rows `k > p` are zero.
-    /// Allocates; hot paths use [`KnotVector::ders_at`].
+    /// Allocates; hot paths use [`KnotVector::basis_and_derivative`].
     pub fn basis_derivs(&self, t: f64, n: usize) -> (usize, Vec<Vec<f64>>) {
-        let (first, ders) = self.ders_at::<MAX_ORDER>(t);
+        let (t, span) = self.locate(t);
+        let mut ders = [[0.0; MAX_ORDER]; MAX_ORDER];
+        self.ders_into(span, t, &mut ders);
+        let first = span - self.degree;
         let rows = (0..=n)
             .map(|k| {
                 if k <= self.degree {
@@ -332,23 +335,54 @@ impl KnotVector {
         (first, rows)
     }
 
-    /// Basis functions and their derivatives up to order `R − 1` at `t` (clamped into the
-    /// domain), without allocating: `(first, ders)` with `ders[k][j] = dᵏ/dtᵏ N_{first+j,p}(t)`
-    /// for `j = 0 … p` (entries `j > p` and rows `k > p` are zero). `R = 2` gives the values and
-    /// first derivatives, the cost of one recursion (NURBS Book A2.3).
+    /// The non-zero basis functions and their first derivatives at `t` (clamped into the
+    /// domain), without allocating: `(first, n, dn)` with `n[j] = N_{first+j,p}(t)` and
+    /// `dn[j] = N'_{first+j,p}(t)`, `j = 0 … p` (entries `j > p` are zero). One pass of the
+    /// triangular scheme (NURBS Book A2.2): its last step divides each degree-`p − 1` value by
+    /// `τ_{i+p} − τ_i`, and those quotients give the derivative
+    ///
+    /// ```text
+    /// N'_{i,p} = p N_{i,p−1} / (τ_{i+p} − τ_i) − p N_{i+1,p−1} / (τ_{i+p+1} − τ_{i+1})
+    /// ```
     ///
     /// ```
     /// let k = ffdkit_spline::KnotVector::clamped(3, 6).unwrap();
-    /// let (first, [n, d]) = k.ders_at::<2>(0.3);
+    /// let (first, n, dn) = k.basis_and_derivative(0.3);
     /// let (first2, rows) = k.basis_derivs(0.3, 1);
     /// assert_eq!(first, first2);
-    /// assert_eq!((&n[..4], &d[..4]), (&rows[0][..], &rows[1][..]));
+    /// for j in 0..4 {
+    ///     assert!((n[j] - rows[0][j]).abs() < 1e-14 && (dn[j] - rows[1][j]).abs() < 1e-12);
+    /// }
     /// ```
-    pub fn ders_at<const R: usize>(&self, t: f64) -> (usize, [[f64; MAX_ORDER]; R]) {
+    pub fn basis_and_derivative(&self, t: f64) -> (usize, [f64; MAX_ORDER], [f64; MAX_ORDER]) {
         let (t, span) = self.locate(t);
-        let mut ders = [[0.0; MAX_ORDER]; R];
-        self.ders_into(span, t, &mut ders);
-        (span - self.degree, ders)
+        let p = self.degree;
+        let k = &self.knots;
+        let mut n = [0.0; MAX_ORDER];
+        let mut dn = [0.0; MAX_ORDER];
+        let mut left = [0.0; MAX_ORDER];
+        let mut right = [0.0; MAX_ORDER];
+        n[0] = 1.0;
+        for j in 1..=p {
+            left[j] = t - k[span + 1 - j];
+            right[j] = k[span + j] - t;
+            let mut saved = 0.0;
+            let mut previous = 0.0;
+            for r in 0..j {
+                let temp = n[r] / (right[r + 1] + left[j - r]);
+                if j == p {
+                    dn[r] = p as f64 * (previous - temp);
+                    previous = temp;
+                }
+                n[r] = saved + right[r + 1] * temp;
+                saved = left[j - r] * temp;
+            }
+            n[j] = saved;
+            if j == p {
+                dn[j] = p as f64 * previous;
+            }
+        }
+        (span - p, n, dn)
     }
 
     /// Greville abscissae `ξ_i = (τ_{i+1} + … + τ_{i+p}) / p`, one per basis function.
@@ -433,6 +467,50 @@ mod tests {
         assert_relative_eq!(k.knots()[0], -0.5);
         assert_eq!(k.breakpoints().len(), 7);
         assert_eq!(k.num_spans(), 6);
+    }
+
+    #[test]
+    fn basis_and_derivative_match_the_general_recursion_and_finite_differences() {
+        let mut rng_state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            rng_state ^= rng_state << 13;
+            rng_state ^= rng_state >> 7;
+            rng_state ^= rng_state << 17;
+            (rng_state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let uneven = KnotVector::new(3, vec![0.0, 0.0, 0.0, 0.0, 0.2, 0.5, 0.5, 0.9, 1.0, 1.0, 1.0, 1.0]);
+        let vectors = [
+            KnotVector::clamped(2, 5).unwrap(),
+            KnotVector::clamped(3, 9).unwrap(),
+            KnotVector::clamped(MAX_DEGREE, 14).unwrap(),
+            KnotVector::periodic(3, 6).unwrap(),
+            uneven.unwrap(),
+        ];
+        for k in &vectors {
+            let (a, b) = k.domain();
+            for i in 0..200 {
+                let t = if i == 0 { b } else { a + (b - a) * next() };
+                let (first, n, dn) = k.basis_and_derivative(t);
+                let (first2, rows) = k.basis_derivs(t, 1);
+                assert_eq!(first, first2);
+                for j in 0..=k.degree() {
+                    assert_relative_eq!(n[j], rows[0][j], epsilon = 1e-14);
+                    assert_relative_eq!(dn[j], rows[1][j], epsilon = 1e-11, max_relative = 1e-12);
+                }
+                assert!(n[k.degree() + 1..].iter().chain(&dn[k.degree() + 1..]).all(|&v| v == 0.0));
+                // Central differences of the values, inside the span (second-order accurate).
+                let h = 1e-6;
+                let (lo, hi) = (k.knots()[first + k.degree()], k.knots()[first + k.degree() + 1]);
+                if t - h > lo && t + h < hi {
+                    let (_, np, _) = k.basis_and_derivative(t + h);
+                    let (_, nm, _) = k.basis_and_derivative(t - h);
+                    for j in 0..=k.degree() {
+                        let fd = (np[j] - nm[j]) / (2.0 * h);
+                        assert!((fd - dn[j]).abs() <= 1e-5 * (1.0 + dn[j].abs()), "{fd} vs {}", dn[j]);
+                    }
+                }
+            }
+        }
     }
 
     #[test]

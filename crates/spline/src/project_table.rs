@@ -255,8 +255,8 @@ impl<const D: usize> ProjectionTable<D> {
         let n = u.len();
         let below = |x: f64| if inclusive { x <= v } else { x < v };
         let (u0, u1) = (u[0], u[n - 1]);
-        // `as` maps a NaN guess to 0 and saturates; the walk and the fallback are exact anyway.
-        let mut i = (((v - u0) / (u1 - u0) * (n - 1) as f64).ceil().max(0.0) as usize).min(n);
+        // `as` truncates (no libm call), maps a NaN guess to 0 and saturates; the walk corrects it.
+        let mut i = (((v - u0) / (u1 - u0) * (n - 1) as f64).max(0.0) as usize).min(n);
         for _ in 0..WALK {
             if i > 0 && !below(u[i - 1]) {
                 i -= 1;
