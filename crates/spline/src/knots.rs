@@ -478,7 +478,10 @@ mod tests {
             rng_state ^= rng_state << 17;
             (rng_state >> 11) as f64 / (1u64 << 53) as f64
         };
-        let uneven = KnotVector::new(3, vec![0.0, 0.0, 0.0, 0.0, 0.2, 0.5, 0.5, 0.9, 1.0, 1.0, 1.0, 1.0]);
+        let uneven = KnotVector::new(
+            3,
+            vec![0.0, 0.0, 0.0, 0.0, 0.2, 0.5, 0.5, 0.9, 1.0, 1.0, 1.0, 1.0],
+        );
         let vectors = [
             KnotVector::clamped(2, 5).unwrap(),
             KnotVector::clamped(3, 9).unwrap(),
@@ -497,16 +500,28 @@ mod tests {
                     assert_relative_eq!(n[j], rows[0][j], epsilon = 1e-14);
                     assert_relative_eq!(dn[j], rows[1][j], epsilon = 1e-11, max_relative = 1e-12);
                 }
-                assert!(n[k.degree() + 1..].iter().chain(&dn[k.degree() + 1..]).all(|&v| v == 0.0));
+                assert!(
+                    n[k.degree() + 1..]
+                        .iter()
+                        .chain(&dn[k.degree() + 1..])
+                        .all(|&v| v == 0.0)
+                );
                 // Central differences of the values, inside the span (second-order accurate).
                 let h = 1e-6;
-                let (lo, hi) = (k.knots()[first + k.degree()], k.knots()[first + k.degree() + 1]);
+                let (lo, hi) = (
+                    k.knots()[first + k.degree()],
+                    k.knots()[first + k.degree() + 1],
+                );
                 if t - h > lo && t + h < hi {
                     let (_, np, _) = k.basis_and_derivative(t + h);
                     let (_, nm, _) = k.basis_and_derivative(t - h);
                     for j in 0..=k.degree() {
                         let fd = (np[j] - nm[j]) / (2.0 * h);
-                        assert!((fd - dn[j]).abs() <= 1e-5 * (1.0 + dn[j].abs()), "{fd} vs {}", dn[j]);
+                        assert!(
+                            (fd - dn[j]).abs() <= 1e-5 * (1.0 + dn[j].abs()),
+                            "{fd} vs {}",
+                            dn[j]
+                        );
                     }
                 }
             }

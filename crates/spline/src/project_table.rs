@@ -210,9 +210,7 @@ impl<const D: usize> ProjectionTable<D> {
         let d = r.norm();
         // Window W: whole cells covering u ∈ [u(P) − d, u(P) + d] (with a rounding margin).
         let margin = 1e-9 * (self.u[self.u.len() - 1] + d);
-        let lo = self
-            .partition_u(ux - d - margin, true)
-            .saturating_sub(1);
+        let lo = self.partition_u(ux - d - margin, true).saturating_sub(1);
         let hi = self
             .partition_u(ux + d + margin, false)
             .min(self.u.len() - 1);
