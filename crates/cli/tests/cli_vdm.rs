@@ -249,13 +249,22 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         (vec!["--view2", "1,0,0.2"], "--allow-oblique"),
         (vec!["--max-triangles", "20000001"], "max-triangles"),
         (vec!["--view2", "-z"], "parallel"),
-        (vec!["--resolution", "32"], "resolution = 32 is out of range: expected an integer in [64, 16384]"),
-        (vec!["--resolution", "20000"], "resolution = 20000 is out of range: expected an integer in [64, 16384]"),
+        (
+            vec!["--resolution", "32"],
+            "resolution = 32 is out of range: expected an integer in [64, 16384]",
+        ),
+        (
+            vec!["--resolution", "20000"],
+            "resolution = 20000 is out of range: expected an integer in [64, 16384]",
+        ),
         (
             vec!["--samples", "300"],
             "use at most 256 samples or a grid of at least 18",
         ),
-        (vec!["--grid", "2"], "grid = 2 is out of range: expected an integer in [4, 48]"),
+        (
+            vec!["--grid", "2"],
+            "grid = 2 is out of range: expected an integer in [4, 48]",
+        ),
         (vec!["--subdivide", "0"], "subdivide"),
         (
             vec!["--view1", "+x", "--target", "points.obj"],
