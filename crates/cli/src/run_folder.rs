@@ -34,6 +34,21 @@ fn prefix(target: &Path, what: &str) -> String {
     format!(".{name}.ffdkit-{what}-")
 }
 
+/// A hidden temporary folder beside `target` (its parent created if need be), registered with
+/// the signal handler so an interrupt removes it (a folder dropped without commit removes
+/// itself, and removing it again is then a no-op).
+fn stage_beside(target: &Path) -> anyhow::Result<tempfile::TempDir> {
+    let parent = parent_of(target);
+    std::fs::create_dir_all(parent)
+        .with_context(|| format!("{}: cannot create", parent.display()))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(&prefix(target, "new"))
+        .tempdir_in(parent)
+        .with_context(|| format!("{}: cannot write here", parent.display()))?;
+    crate::signals::register_temp(tmp.path());
+    Ok(tmp)
+}
+
 /// Flushes every file under `dir` and `dir` itself to disk.
 fn sync_tree(dir: &Path) -> std::io::Result<()> {
     for entry in std::fs::read_dir(dir)? {
@@ -67,16 +82,7 @@ impl RunFolder {
                 target.display()
             );
         }
-        let parent = parent_of(target);
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("{}: cannot create", parent.display()))?;
-        let tmp = tempfile::Builder::new()
-            .prefix(&prefix(target, "new"))
-            .tempdir_in(parent)
-            .with_context(|| format!("{}: cannot write here", parent.display()))?;
-        // Removed by the signal handler if the command is ended mid-way (a folder dropped
-        // without commit removes itself, and removing it again is then a no-op).
-        crate::signals::register_temp(tmp.path());
+        let tmp = stage_beside(target)?;
         Ok(RunFolder {
             target: target.to_path_buf(),
             tmp,
@@ -165,13 +171,7 @@ impl FileSet {
             let stage = match set.stages.iter().position(|(p, _)| p == parent) {
                 Some(i) => i,
                 None => {
-                    std::fs::create_dir_all(parent)
-                        .with_context(|| format!("{}: cannot create", parent.display()))?;
-                    let tmp = tempfile::Builder::new()
-                        .prefix(&prefix(target, "new"))
-                        .tempdir_in(parent)
-                        .with_context(|| format!("{}: cannot write here", parent.display()))?;
-                    crate::signals::register_temp(tmp.path());
+                    let tmp = stage_beside(target)?;
                     set.stages.push((parent.to_path_buf(), tmp));
                     set.stages.len() - 1
                 }

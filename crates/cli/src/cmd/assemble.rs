@@ -299,8 +299,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Reads every cloud of `project` and checks it ([`PointCloud::validate`], float32 positions far
-/// from the origin warned) and the pairs against their clouds ([`check_pairs`]).
+/// Reads every cloud of `project` (validated by [`read_clouds_noting`]; what the readers left
+/// out and float32 positions far from the origin warned) and the pairs against their clouds ([`check_pairs`]).
 pub(crate) fn read_checked_clouds(
     project: &Project,
     allow_far_pairs: bool,
@@ -309,13 +309,10 @@ pub(crate) fn read_checked_clouds(
     for n in &notes {
         eprintln!("warning: {n}");
     }
-    for ((cloud, rest), c) in clouds.iter().zip(&project.components) {
-        cloud.validate(&c.points.display().to_string())?;
+    // The reader has validated every cloud (at least one point, all finite).
+    for ((cloud, _), c) in clouds.iter().zip(&project.components) {
         if let Some(w) = coarse_f32_positions(cloud) {
             eprintln!("warning: {}: {w}", c.points.display());
-        }
-        if let (Some(r), Some(p)) = (rest, &c.rest) {
-            r.validate(&p.display().to_string())?;
         }
     }
     let far_pairs = check_pairs(project, &clouds, allow_far_pairs)?;

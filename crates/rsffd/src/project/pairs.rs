@@ -118,6 +118,15 @@ fn permutation<const N: usize>(roles: Option<Vec<usize>>) -> Option<Vec<usize>> 
     })
 }
 
+/// The non-blank lines of a text file as `(1-based line, trimmed text)`, a leading byte-order
+/// mark removed.
+fn data_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim().trim_start_matches('\u{feff}')))
+        .filter(|(_, l)| !l.is_empty())
+}
+
 /// Reads a pairs CSV: a header, then one pair a row (blank lines skipped). The header is
 /// `ax,ay,az,bx,by,bz` (any case, any column order, or the aliases of `column_of` such as
 /// `x1,y1,z1,x2,y2,z2`), or `ia,ib` for 0-based point indices into the two clouds (also `i1,i2`,
@@ -134,12 +143,7 @@ pub fn read_pairs_csv(path: &Path) -> Result<PairsCsv, RsffdError> {
         message,
     };
     let text = std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read: {e}")))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim().trim_start_matches('\u{feff}')))
-        .filter(|(_, l)| !l.is_empty())
-        .peekable();
+    let mut lines = data_lines(&text).peekable();
     let expected = PAIRS_HEADER.join(",");
     let Some(&(n, header)) = lines.peek() else {
         return Err(err(
@@ -276,11 +280,7 @@ pub fn read_pick_list(path: &Path) -> Result<Vec<(usize, Pick)>, RsffdError> {
         message,
     };
     let text = std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read: {e}")))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim().trim_start_matches('\u{feff}')))
-        .filter(|(_, l)| !l.is_empty())
+    let mut lines = data_lines(&text)
         .map(|(n, l)| {
             let fields: Vec<&str> = l
                 .split([',', ';', ' ', '\t'])
