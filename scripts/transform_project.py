@@ -24,5 +24,10 @@ for fn in os.listdir(os.path.join(src,'pairs')):
     Q=np.c_[f(P[:,:3]),f(P[:,3:])]
     np.savetxt(os.path.join(dst,'pairs',fn),Q,delimiter=',',header='ax,ay,az,bx,by,bz',comments='',fmt='%.17g')
 toml=open(os.path.join(src,'project.toml')).read()
-toml=toml.replace('# Synthetic boat','[parameters]\nlambda = %r\n\n# Synthetic boat' % (0.5*scale),1)
+import re
+m=re.search(r'^lambda = (\S+)$',toml,re.M)
+if m:  # the project's own lambda, scaled
+    toml=toml[:m.start()]+'lambda = %r' % (float(m.group(1))*scale)+toml[m.end():]
+else:  # the default 0.5 m, scaled
+    toml=toml.replace('# Synthetic boat','[parameters]\nlambda = %r\n\n# Synthetic boat' % (0.5*scale),1)
 open(os.path.join(dst,'project.toml'),'w').write(toml)
