@@ -90,3 +90,36 @@ fn l1_skeleton_follows_a_half_circle_plank() {
         assert!(len.abs() < 0.01, "{faces:?}: length off by {len}");
     }
 }
+
+#[test]
+fn the_l1_skeleton_of_a_cloud_in_another_order_or_orientation_is_the_same() {
+    use nalgebra::{Rotation3, Unit};
+    // Large enough that the input is sub-sampled (Q).
+    let p = plank(Bend::SCurve { sagitta: 0.3 }, Faces::All, 3000.0, 4);
+    let opts = L1Options::default();
+    assert!(p.points.len() > opts.max_input_points);
+    let base = l1_medial_skeleton(&p.points, &opts).unwrap();
+    let reversed: Vec<Vec3> = p.points.iter().rev().copied().collect();
+    let rot = Rotation3::from_axis_angle(&Unit::new_normalize(Vec3::new(0.3, -0.5, 0.8)), 2.1);
+    let utm = Vec3::new(5e5, 4.1e6, 50.0);
+    // (name, rotation, offset, tolerance in metres)
+    for (name, r, t, tolerance) in [
+        ("reversed", Rotation3::identity(), Vec3::zeros(), 1e-12),
+        ("reversed and rotated", rot, Vec3::zeros(), 1e-9),
+        // The offset rounds every coordinate to ~10⁻⁹ m; where two points' sampling keys lie
+        // closer than that, another point is drawn and the skeleton moves by ~10⁻⁵ m (measured:
+        // 9.7·10⁻⁶; at a tenth of the offset, rounding only: 2.8·10⁻¹¹).
+        ("reversed, rotated, at a UTM offset", rot, utm, 1e-4),
+    ] {
+        let cloud: Vec<Vec3> = reversed.iter().map(|x| r * x + t).collect();
+        let s = l1_medial_skeleton(&cloud, &opts).unwrap();
+        let back = Skeleton {
+            points: s.points.iter().map(|x| r.inverse() * (x - t)).collect(),
+        };
+        let off = back.hausdorff(&base);
+        assert!(
+            off < tolerance,
+            "{name}: Hausdorff {off:e} to the skeleton of the original"
+        );
+    }
+}

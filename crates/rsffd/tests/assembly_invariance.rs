@@ -298,3 +298,184 @@ fn what_the_pairs_leave_free_is_named_the_same_in_any_writing() {
         assert_eq!(names(&other), names(&free), "{name}");
     }
 }
+
+/// A real scan cut into three: the Stanford dragon (`tests/data/dragon_res4.ply`, 5 205 points of
+/// the vrip reconstruction, 0.20 m long, metres) cut across its length at its thirds, the second
+/// and third piece bent by `sagitta` about their own middle and displaced by millimetres and a
+/// degree or two; pairs: the scan's points within 2 mm of each cut, each as both sides were
+/// scanned and picked with a 0.3 mm error. The pieces are not timbers: slices of a branched body
+/// (tail, legs and neck cross the cuts in several places). Returns the project written to `dir`
+/// and the truth (every piece's points as scanned before the distortion, in file order).
+fn dragon(dir: &Path, sagitta: f64) -> (Project, Vec<Vec<Vec3>>) {
+    let scan = ffdkit_geom::io::read_cloud(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dragon_res4.ply"),
+    )
+    .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (lo, hi) = scan
+        .positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+            (l.min(p.x), h.max(p.x))
+        });
+    let third = (hi - lo) / 3.0;
+    let piece_of = |x: &Vec3| (((x.x - lo) / third) as usize).min(2);
+    let centre = |k: usize| -> Vec3 {
+        let members: Vec<&Vec3> = scan.positions.iter().filter(|p| piece_of(p) == k).collect();
+        members.iter().fold(Vec3::zeros(), |s, p| s + **p) / members.len() as f64
+    };
+    let centres = [centre(0), centre(1), centre(2)];
+    let distort = |k: usize, x: Vec3| -> Vec3 {
+        if k == 0 {
+            return x;
+        }
+        let s = (x.x - centres[k].x) / (0.5 * third);
+        let bent = x + Vec3::z() * (sagitta * (1.0 - s * s));
+        let rot = Rotation3::from_euler_angles(0.02 * k as f64, -0.015, 0.01 * k as f64);
+        rot * (bent - centres[k]) + centres[k] + Vec3::new(0.002, -0.0015 * k as f64, 0.003)
+    };
+    std::fs::create_dir_all(dir.join("components")).unwrap();
+    std::fs::create_dir_all(dir.join("pairs")).unwrap();
+    let mut toml = String::from("[parameters]\nlambda = 0.01\n\n");
+    let mut truth = vec![Vec::new(); 3];
+    for (k, truth_k) in truth.iter_mut().enumerate() {
+        *truth_k = scan
+            .positions
+            .iter()
+            .copied()
+            .filter(|p| piece_of(p) == k)
+            .collect();
+        let scanned = truth_k.iter().map(|x| distort(k, *x)).collect();
+        let path = dir.join(format!("components/d{k}.ply"));
+        ffdkit_geom::io::write_cloud(&path, &PointCloud::from_positions(scanned)).unwrap();
+        toml += &format!("[[component]]\nname = \"d{k}\"\npoints = \"components/d{k}.ply\"\n\n");
+    }
+    for k in 0..2 {
+        let cut = lo + (k + 1) as f64 * third;
+        let mut csv = String::from("ax,ay,az,bx,by,bz\n");
+        for x in scan.positions.iter().filter(|p| (p.x - cut).abs() < 0.002) {
+            let mut picked = |y: Vec3| y + Vec3::from_fn(|_, _| rng.random_range(-3e-4..3e-4));
+            let (a, b) = (picked(distort(k, *x)), picked(distort(k + 1, *x)));
+            csv += &format!("{},{},{},{},{},{}\n", a.x, a.y, a.z, b.x, b.y, b.z);
+        }
+        std::fs::write(dir.join(format!("pairs/{k}.csv")), csv).unwrap();
+        toml += &format!(
+            "[[correspondence]]\na = \"d{k}\"\nb = \"d{}\"\npairs = \"pairs/{k}.csv\"\n\n",
+            k + 1
+        );
+    }
+    std::fs::write(dir.join("project.toml"), toml).unwrap();
+    (Project::load(dir.join("project.toml")).unwrap(), truth)
+}
+
+/// RMS over every point of the distance between `restored` and `truth` (same order).
+fn rms_to(restored: &[(String, Vec<Vec3>)], truth: &[Vec<Vec3>]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for ((_, r), t) in restored.iter().zip(truth) {
+        assert_eq!(r.len(), t.len());
+        sum += r
+            .iter()
+            .zip(t)
+            .map(|(a, b)| (a - b).norm_squared())
+            .sum::<f64>();
+        n += r.len();
+    }
+    (sum / n as f64).sqrt()
+}
+
+#[test]
+fn a_real_scan_cut_into_three_restores_the_same_in_any_writing_and_comes_closer_to_the_truth() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (project, truth) = dragon(tmp.path(), 0.003);
+    let clouds = read_clouds(&project).unwrap();
+    let scanned: Vec<(String, Vec<Vec3>)> = project
+        .components
+        .iter()
+        .zip(&clouds)
+        .map(|(c, (cloud, _))| (c.name.clone(), cloud.positions.clone()))
+        .collect();
+    let fall = assert_invariant(&project, &clouds);
+    let (_, restored) = restore(&project, &clouds);
+    let (before, after) = (rms_to(&scanned, &truth), rms_to(&restored, &truth));
+    eprintln!(
+        "dragon: eps_reg fell {:.1} %, RMS to the truth {:.2} mm -> {:.2} mm",
+        100.0 * fall,
+        1e3 * before,
+        1e3 * after
+    );
+    assert!(fall >= 0.8, "eps_reg fell by {:.1} %", 100.0 * fall);
+    assert!(
+        after < 0.5 * before,
+        "RMS to the truth {before:e} -> {after:e}"
+    );
+}
+
+/// `project` and `clouds` written in another order: every cloud's points shuffled (seeded), the
+/// components in reverse order (the first one's group stays the gauge, now by `fixed`), each
+/// correspondence's rows reversed. Returns them with each component's
+/// permutation (`new point j` = `old point perm[j]`), by old component index.
+fn reordered(
+    project: &Project,
+    clouds: &ProjectClouds,
+) -> (Project, ProjectClouds, Vec<Vec<usize>>) {
+    use rand::seq::SliceRandom;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let n = project.components.len();
+    let new_index = |k: usize| n - 1 - k;
+    let mut p = project.clone();
+    p.components.reverse();
+    for c in &mut p.components {
+        c.group = new_index(c.group);
+    }
+    p.groups.reverse();
+    for g in &mut p.groups {
+        for m in &mut g.members {
+            *m = new_index(*m);
+        }
+    }
+    for c in &mut p.correspondences {
+        (c.a, c.b) = (new_index(c.a), new_index(c.b));
+        c.pairs.reverse();
+    }
+    let mut perms = Vec::new();
+    let mut shuffled: ProjectClouds = clouds
+        .iter()
+        .map(|(c, r)| {
+            let mut perm: Vec<usize> = (0..c.positions.len()).collect();
+            perm.shuffle(&mut rng);
+            let pick = |c: &PointCloud| {
+                PointCloud::from_positions(perm.iter().map(|&i| c.positions[i]).collect())
+            };
+            let moved = (pick(c), r.as_ref().map(pick));
+            perms.push(perm);
+            moved
+        })
+        .collect();
+    shuffled.reverse();
+    (p, shuffled, perms)
+}
+
+#[test]
+fn a_real_scan_written_in_another_order_restores_the_same_points() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (project, _) = dragon(tmp.path(), 0.003);
+    assert!(project.groups[0].fixed && !project.groups[1].fixed);
+    let clouds = read_clouds(&project).unwrap();
+    let (base, base_points) = restore(&project, &clouds);
+    let (p, c, perms) = reordered(&project, &clouds);
+    let (sol, points) = restore(&p, &c);
+    let tolerance = 1e-6 * size(&clouds);
+    let mut worst: f64 = 0.0;
+    for (k, (name, old)) in base_points.iter().enumerate() {
+        let new = &points.iter().find(|(n, _)| n == name).unwrap().1;
+        for (j, y) in new.iter().enumerate() {
+            worst = worst.max((old[perms[k][j]] - y).norm());
+        }
+    }
+    assert!(
+        worst <= tolerance,
+        "restored points differ by {worst:e} (tolerance {tolerance:e})"
+    );
+    assert_eq!(sol.iterations, base.iterations);
+    assert_eq!(sol.stop_reason, base.stop_reason);
+}

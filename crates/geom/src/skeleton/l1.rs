@@ -10,6 +10,7 @@ use rayon::prelude::*;
 
 use super::{Skeleton, chord_tangent, dominant_axis, finish_branch};
 use crate::knn::KdTree3;
+use crate::pca::Pca;
 use crate::{GeomError, Vec3};
 
 /// Parameters of [`l1_medial_skeleton`]. The defaults follow [Huang et al. 2013] where the paper
@@ -28,7 +29,8 @@ pub struct L1Options {
     /// over millions, and costs a fraction.
     pub max_recentre_points: usize,
     /// Initial neighbourhood radius `h₀`; `None` (default) for the paper's
-    /// `h₀ = 2 d_bb / ∛|Q|`, `d_bb` the diagonal of the bounding box of the (sub-sampled) input.
+    /// `h₀ = 2 d_bb / ∛|Q|`, `d_bb` the diagonal of the bounding box of the (sub-sampled) input
+    /// in its principal axes (so that a rotated cloud gets the same radius).
     pub initial_radius: Option<f64>,
     /// Radius growth per round as a fraction of `h₀`: `h ← h + growth·h₀` (default 0.5, the
     /// paper's `Δh = h₀/2`).
@@ -177,6 +179,28 @@ struct Local {
     repulsion: Vec3,
 }
 
+/// The indices of `points` sorted by `(|d·a₀|, |d·a₁|, |d·a₂|)`, `d` a point's offset from the
+/// centroid and `a_k` the principal axes (ties by index): the order the seeded shuffle draws
+/// from. It depends on the geometry only, not on the order the points are given in nor on the
+/// axes' signs, so the same cloud reordered, rotated, moved or scaled draws the same samples
+/// (up to points whose keys tie exactly: duplicates and exact mirror images).
+fn canonical_order(points: &[Vec3], pca: &Pca) -> Vec<usize> {
+    let key = |p: &Vec3| {
+        let d = p - pca.centroid;
+        pca.axes.map(|a| d.dot(&a).abs())
+    };
+    let keys: Vec<[f64; 3]> = points.par_iter().map(key).collect();
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.par_sort_unstable_by(|&i, &j| {
+        let (a, b) = (&keys[i], &keys[j]);
+        a[0].total_cmp(&b[0])
+            .then(a[1].total_cmp(&b[1]))
+            .then(a[2].total_cmp(&b[2]))
+            .then(i.cmp(&j))
+    });
+    order
+}
+
 /// The samples that are not removed, in a kd-tree, with the tree-index → sample-index map.
 struct Samples {
     tree: KdTree3,
@@ -235,7 +259,8 @@ impl Samples {
 
 /// L1-medial skeleton of `points`, one branch, ordered end to end [Huang et al. 2013].
 ///
-/// 1. Sub-sample the input to `Q` (at most [`L1Options::max_input_points`], seeded) and draw the
+/// 1. Sub-sample the input to `Q` (at most [`L1Options::max_input_points`], seeded, drawn from the
+///    points in a canonical order that does not depend on how they are given) and draw the
 ///    samples `X ⊂ Q` ([`L1Options::sample_count`]); `h = h₀`.
 /// 2. Contract: iterate the localised L1-median with repulsion [Huang et al. 2013, Eq. 3] on the
 ///    free samples until they stop moving (Jacobi updates, kd-tree neighbourhoods within `h`):
@@ -288,26 +313,35 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     // A partial Fisher–Yates shuffle: `order[..m]` is Q, `order[..max_recentre_points]` the
     // re-centring subset (only drawn for clouds above that size).
     let drawn = if big { opts.max_recentre_points } else { m };
-    let mut order: Vec<usize> = (0..points.len()).collect();
+    let mut order = canonical_order(points, &pca);
     for k in 0..drawn {
         let j = rng.random_range(k..points.len());
         order.swap(k, j);
     }
-    let q: Vec<Vec3> = order[..m].iter().map(|&i| points[i]).collect();
-    let subset: Vec<Vec3> = if big {
-        order[..drawn].iter().map(|&i| points[i]).collect()
+    // Everything is computed about the centroid: at a georeferenced offset (10⁶ m) the
+    // coordinates' rounding (10⁻⁹ m) would otherwise move where the fixed-point iterations stop.
+    let c = pca.centroid;
+    let centred = |idx: &[usize]| -> Vec<Vec3> { idx.par_iter().map(|&i| points[i] - c).collect() };
+    let q = centred(&order[..m]);
+    let around: Vec<Vec3> = if big {
+        centred(&order[..drawn])
     } else {
-        Vec::new()
+        points.par_iter().map(|p| p - c).collect()
     };
     drop(order);
-    let around: &[Vec3] = if big { &subset } else { points };
+    let pca = Pca {
+        centroid: Vec3::zeros(),
+        ..pca
+    };
     let q_tree = KdTree3::new(&q);
     let mut x: Vec<Vec3> = q[..opts.sample_count.min(m)].to_vec();
     let mut state = vec![State::Free; x.len()];
 
-    let (lo, hi) = q
-        .iter()
-        .fold((q[0], q[0]), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+    let principal = |p: &Vec3| Vec3::from(pca.axes.map(|a| p.dot(&a)));
+    let (lo, hi) = q.iter().map(principal).fold(
+        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.inf(&p), hi.sup(&p)),
+    );
     let h0 = opts
         .initial_radius
         .unwrap_or(2.0 * (hi - lo).norm() / (m as f64).cbrt());
@@ -350,12 +384,16 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     if opts.recentre {
         // Twice: the first pass's tangents come from the off-centre samples, the second's from
         // re-centred points.
-        let tree = KdTree3::new(around);
+        let tree = KdTree3::new(&around);
         for _ in 0..2 {
-            pts = recentre(&pts, around, &tree, h);
+            pts = recentre(&pts, &around, &tree, h);
         }
     }
-    Ok(finish_branch(pts, around, &pca, h))
+    let mut skeleton = finish_branch(pts, &around, &pca, h);
+    for p in &mut skeleton.points {
+        *p += c;
+    }
+    Ok(skeleton)
 }
 
 /// Step 2: fixed-point iterations of the free samples at radius `h`.

@@ -9,7 +9,9 @@
 //! ```text
 //! q = Rᵀ (x − o) / s          (input → solver),       x = s R q + o   (solver → input)
 //! o = centroid of every point of every component cloud
-//! R = principal axes of those points about o (columns, right-handed; Pca's sign convention)
+//! R = principal axes a_k of those points about o (columns, right-handed), each signed so that
+//!     the third moment Σ ((x − o)·a_k)³ of the points along it is positive
+//!     (k = 0, 1; a_2 = a_0 × a_1)
 //! s = median over components of the cloud's extent along its own principal axis / UNITS_PER_TIMBER
 //! ```
 //!
@@ -18,10 +20,15 @@
 //!   are the same at the origin and at a UTM offset.
 //! - **Rotation** makes the solver's axes the project's own: LM scales each parameter by its
 //!   column norm (`D = diag(JᵀJ)`, [Moré 1978]), which is not invariant under a rotation of the
-//!   coordinates, and so a rotated project would take another path. In the principal frame a
-//!   rotated input gives the same problem up to the signs of the axes, which `diag(JᵀJ)` does not
-//!   see. (Projects whose two principal variances are equal have no unique frame; then a rotation
-//!   about that axis changes the path by rounding only.)
+//!   coordinates, and so a rotated project would take another path. The axes' signs come from
+//!   the data (the skewness along each axis), not from the input axes, so a rotated input gives
+//!   the same solver coordinates to rounding: a sign convention tied to the input axes would
+//!   hand the solver a mirrored problem for some rotations, whose path (the fits' orientations,
+//!   the order of ties) differs, and whose answer differs within the stopping tolerance
+//!   (measured: 4·10⁻⁶ of the size of a cut scan). (Projects whose two principal variances are
+//!   equal have no unique frame, and a project symmetric about a principal plane has no skewness
+//!   along its normal — that axis then keeps Pca's input-tied sign; a rotation then changes the
+//!   path by rounding and the stopping tolerance only.)
 //! - **Scale** fixes the balance of the objective [RS-FFD, Eq. 22]: the alignment term is a sum
 //!   of squared distances, in length², and the constraint terms [Eq. 19–21] are dimensionless, so
 //!   a project written in millimetres would weigh its gaps 10⁶ times more than in metres. The
@@ -96,9 +103,11 @@ impl SolverFrame {
         }
         let all: Vec<Vec3> = clouds.iter().flat_map(|c| c.iter().copied()).collect();
         let pca = Pca::of(&all)?;
+        let a0 = skew_signed(&all, &pca, 0);
+        let a1 = skew_signed(&all, &pca, 1);
         Ok(SolverFrame {
             origin: pca.centroid,
-            rotation: Matrix3::from_columns(&pca.axes),
+            rotation: Matrix3::from_columns(&[a0, a1, a0.cross(&a1).normalize()]),
             scale: median / UNITS_PER_TIMBER,
         })
     }
@@ -156,6 +165,29 @@ impl SolverFrame {
     }
 }
 
+/// Below this skewness `|γ| = |m₃| / σ³` along an axis, its sign is left to [`Pca`]'s
+/// convention: far above the rounding of `m₃` (≈ 10⁻¹⁵ relative), far below the skewness of any
+/// real scan along its principal axes.
+const MIN_SKEWNESS: f64 = 1e-9;
+
+/// Principal axis `k` of `points`, signed so that the points' third moment along it is positive
+/// (module documentation), or as [`Pca`] signs it when the skewness is below [`MIN_SKEWNESS`].
+fn skew_signed(points: &[Vec3], pca: &Pca, k: usize) -> Vec3 {
+    let a = pca.axes[k];
+    let n = points.len() as f64;
+    let m3 = points
+        .iter()
+        .map(|p| (p - pca.centroid).dot(&a).powi(3))
+        .sum::<f64>()
+        / n;
+    let sigma3 = pca.variances[k].powf(1.5);
+    if m3.abs() > MIN_SKEWNESS * sigma3 && m3 < 0.0 {
+        -a
+    } else {
+        a
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,20 +210,27 @@ mod tests {
         let frame = SolverFrame::of([a.as_slice(), b.as_slice()]).unwrap();
         // The median of the two extents (≈ 10 and ≈ 12) over UNITS_PER_TIMBER.
         assert!(frame.scale > 1.0 && frame.scale < 1.25, "{}", frame.scale);
-        let rot = Rotation3::from_axis_angle(&Unit::new_normalize(Vec3::new(1.0, 2.0, 3.0)), 0.7);
-        let (s, t) = (1000.0, Vec3::new(5e5, 4.1e6, 50.0));
-        let map = |p: &Vec3| rot * p * s + t;
-        let a2: Vec<Vec3> = a.iter().map(map).collect();
-        let b2: Vec<Vec3> = b.iter().map(map).collect();
-        let frame2 = SolverFrame::of([a2.as_slice(), b2.as_slice()]).unwrap();
-        assert_relative_eq!(frame2.scale, s * frame.scale, max_relative = 1e-12);
-        for (p, p2) in a.iter().zip(&a2).chain(b.iter().zip(&b2)) {
-            let (q, q2) = (frame.to_solver(p), frame2.to_solver(p2));
-            // Equal up to the signs of the axes (the principal axes' sign convention).
-            for k in 0..3 {
-                assert!((q[k].abs() - q2[k].abs()).abs() < 1e-9, "{q} vs {q2}");
+        // A generic rotation and half turns about the input axes (under which an axis-tied sign
+        // convention would hand the solver a mirrored problem).
+        let rotations = [
+            Rotation3::from_axis_angle(&Unit::new_normalize(Vec3::new(1.0, 2.0, 3.0)), 0.7),
+            Rotation3::from_axis_angle(&Vec3::z_axis(), std::f64::consts::PI),
+            Rotation3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI),
+            Rotation3::from_axis_angle(&Unit::new_normalize(Vec3::new(0.3, -0.5, 0.8)), 2.1),
+        ];
+        for rot in rotations {
+            let (s, t) = (1000.0, Vec3::new(5e5, 4.1e6, 50.0));
+            let map = |p: &Vec3| rot * p * s + t;
+            let a2: Vec<Vec3> = a.iter().map(map).collect();
+            let b2: Vec<Vec3> = b.iter().map(map).collect();
+            let frame2 = SolverFrame::of([a2.as_slice(), b2.as_slice()]).unwrap();
+            assert_relative_eq!(frame2.scale, s * frame.scale, max_relative = 1e-12);
+            for (p, p2) in a.iter().zip(&a2).chain(b.iter().zip(&b2)) {
+                let (q, q2) = (frame.to_solver(p), frame2.to_solver(p2));
+                // Equal, signs included: the axes are signed by the data.
+                assert!((q - q2).norm() < 1e-9, "{rot:?}: {q} vs {q2}");
+                assert!((frame2.to_input(&q2) - p2).norm() < 1e-9 * s);
             }
-            assert!((frame2.to_input(&q2) - p2).norm() < 1e-9 * s);
         }
         assert_relative_eq!(frame.rotation.determinant(), 1.0, epsilon = 1e-12);
     }
