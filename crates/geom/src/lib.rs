@@ -10,6 +10,7 @@
 //! - [`knn`]: kd-trees (nearest neighbours, radius queries); [`pca`]: principal axes;
 //!   [`plane`]: plane fits.
 //! - [`skeleton`]: medial skeletons of a cloud (L1-medial, slices), the start of a timber's fit.
+//! - [`thin`]: thinning that does not depend on the point order or the coordinates' writing.
 //! - [`polygon`], [`alpha_shape`]: 2D polygons, winding numbers and alpha-shape boundaries (the
 //!   assembly's overlap test).
 //! - [`raster`], [`contour`], [`image`]: the coverage rasteriser and depth buffer, boundary
@@ -59,6 +60,7 @@ pub mod raster;
 pub mod render;
 pub mod self_intersection;
 pub mod skeleton;
+pub mod thin;
 
 pub use cloud::{PointCloud, Property, PropertyValues, Scalar};
 pub use error::GeomError;

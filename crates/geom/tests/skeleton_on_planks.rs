@@ -106,10 +106,9 @@ fn the_l1_skeleton_of_a_cloud_in_another_order_or_orientation_is_the_same() {
     for (name, r, t, tolerance) in [
         ("reversed", Rotation3::identity(), Vec3::zeros(), 1e-12),
         ("reversed and rotated", rot, Vec3::zeros(), 1e-9),
-        // The offset rounds every coordinate to ~10⁻⁹ m; where two points' sampling keys lie
-        // closer than that, another point is drawn and the skeleton moves by ~10⁻⁵ m (measured:
-        // 9.7·10⁻⁶; at a tenth of the offset, rounding only: 2.8·10⁻¹¹).
-        ("reversed, rotated, at a UTM offset", rot, utm, 1e-4),
+        // The offset rounds every coordinate to ~10⁻⁹ m, which the grid thinning does not see
+        // (measured 2·10⁻¹⁰; a draw by sorted keys moved the skeleton by 10⁻⁵ m there).
+        ("reversed, rotated, at a UTM offset", rot, utm, 1e-8),
     ] {
         let cloud: Vec<Vec3> = reversed.iter().map(|x| r * x + t).collect();
         let s = l1_medial_skeleton(&cloud, &opts).unwrap();

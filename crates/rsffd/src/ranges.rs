@@ -298,6 +298,16 @@ pub const PAIR_NOISE: RealRange = at_least("pair_noise", 0.0, 10.0);
 pub const DISTORTION: RealRange = at_least("distortion", 0.0, 100.0);
 /// Pairs of a project or synthetic boat in all (correspondence residuals).
 pub const MAX_PAIRS: usize = 1_000_000;
+/// Pieces a scan is cut into (`synth cut`).
+pub const PIECES: IntRange = int("pieces", 2, 64);
+/// `synth cut`'s bend: sagitta over piece length.
+pub const BEND: RealRange = at_least("bend", 0.0, 0.5);
+/// `synth cut`'s rigid displacement: translation over piece length, and rotation in radians.
+pub const DISPLACEMENT: RealRange = at_least("displacement", 0.0, 0.5);
+/// `synth cut`'s pair band: half-width of the slab about each cut, over piece length.
+pub const BAND: RealRange = positive("band", 0.5);
+/// `synth cut`'s picking error: σ per axis over piece length.
+pub const PICK_NOISE: RealRange = at_least("pick_noise", 0.0, 0.5);
 
 #[cfg(test)]
 mod tests {

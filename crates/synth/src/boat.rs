@@ -462,6 +462,23 @@ impl Boat {
     /// [`SynthError::Geom`] for I/O failures, naming the file; [`SynthError::Project`] if the
     /// project cannot be written as TOML.
     pub fn write(&self, dir: &Path) -> Result<(), SynthError> {
+        self.write_project(
+            dir,
+            &Parameters::default(),
+            "Synthetic boat (ffdkit synth boat). Parameters: the defaults [RS-FFD, Table 1].",
+        )
+    }
+
+    /// [`Boat::write`] with `parameters` in the project and `title` as its first comment line.
+    ///
+    /// # Errors
+    /// Those of [`Boat::write`].
+    pub fn write_project(
+        &self,
+        dir: &Path,
+        parameters: &Parameters,
+        title: &str,
+    ) -> Result<(), SynthError> {
         for sub in ["components", "pairs", "truth"] {
             let d = dir.join(sub);
             std::fs::create_dir_all(&d).map_err(|e| ffdkit_geom::GeomError::Io {
@@ -500,14 +517,11 @@ impl Boat {
             });
         }
         let project = ProjectFile {
-            parameters: Parameters::default(),
+            parameters: parameters.clone(),
             components,
             correspondences,
         };
-        let toml = format!(
-            "# Synthetic boat (ffdkit synth boat). Parameters: the defaults [RS-FFD, Table 1].\n\n{}",
-            project.to_toml()?
-        );
+        let toml = format!("# {title}\n\n{}", project.to_toml()?);
         write_atomic(&dir.join("project.toml"), |w| w.write_all(toml.as_bytes()))?;
         Ok(())
     }

@@ -28,6 +28,7 @@
 
 pub mod boat;
 mod centreline;
+pub mod cut;
 mod error;
 mod plank;
 

@@ -1,6 +1,10 @@
 //! `ffdkit synth boat --out DIR [--seed N] [--planks 26] [--length 42] [--points-per-plank 30000]
 //! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5] [--pair-noise 0.0005]`: a synthetic
 //! hull of planks written as a ready assembly project ([`ffdkit_synth::boat`]).
+//!
+//! `ffdkit synth cut SCAN --out DIR [--pieces 3] [--bend 0.03] [--displacement 0.03]
+//! [--band 0.02] [--pick-noise 0.003] [--seed N]`: any scan cut into loose pieces with true pairs
+//! and its truth ([`ffdkit_synth::cut`]): the assembly tried on data ffdkit did not make.
 
 use std::path::PathBuf;
 
@@ -22,6 +26,41 @@ pub enum What {
     /// A hull of planks: DIR/project.toml, components/*.ply (as scanned), pairs/*.csv,
     /// truth/*.ply (assembled, same point order).
     Boat(BoatArgs),
+    /// Any scan cut into pieces along its longest axis, each piece but the first bent and moved as
+    /// if scanned loose: DIR/project.toml, components/*.ply, pairs/*.csv (the scan's points near
+    /// each cut, as both sides see them), truth/*.ply (the pieces as in SCAN). Sizes are
+    /// fractions of the piece length, so any unit works.
+    Cut(CutArgs),
+}
+
+/// Arguments of `ffdkit synth cut`.
+#[derive(clap::Args, Debug)]
+pub struct CutArgs {
+    /// The scan (any cloud or mesh format `ffdkit convert` reads; its vertices are used).
+    pub scan: PathBuf,
+    /// Output folder, written as a whole (as for `synth boat`).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Pieces, cut across the scan's longest principal axis at equal lengths.
+    #[arg(long, default_value_t = 3, value_parser = |s: &str| ffdkit_rsffd::ranges::PIECES.parse(s))]
+    pub pieces: usize,
+    /// Sagitta of each loose piece's bend, as a fraction of the piece length.
+    #[arg(long, default_value_t = 0.03, value_parser = |s: &str| ffdkit_rsffd::ranges::BEND.parse(s))]
+    pub bend: f64,
+    /// Rigid displacement of each loose piece: translation as a fraction of the piece length,
+    /// and rotation in radians.
+    #[arg(long, default_value_t = 0.03, value_parser = |s: &str| ffdkit_rsffd::ranges::DISPLACEMENT.parse(s))]
+    pub displacement: f64,
+    /// Half-width of the slab about each cut whose points become pairs, as a fraction of the
+    /// piece length (raise it for a sparse scan).
+    #[arg(long, default_value_t = 0.02, value_parser = |s: &str| ffdkit_rsffd::ranges::BAND.parse(s))]
+    pub band: f64,
+    /// Picking error of each pair end (σ per axis), as a fraction of the piece length.
+    #[arg(long, default_value_t = 0.003, value_parser = |s: &str| ffdkit_rsffd::ranges::PICK_NOISE.parse(s))]
+    pub pick_noise: f64,
+    /// Random seed of the displacements and picking errors.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 /// Arguments of `ffdkit synth boat`.
@@ -60,7 +99,10 @@ pub struct BoatArgs {
 
 /// Generates and writes the data set.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let What::Boat(a) = args.what;
+    let a = match args.what {
+        What::Boat(a) => a,
+        What::Cut(c) => return cut(c),
+    };
     // Before the work: the folder must be new, empty or an earlier synthetic project.
     let folder = RunFolder::create(&a.out, "project.toml")?;
     let boat = synth_boat(&BoatOptions {
@@ -80,6 +122,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "ffdkit: wrote {} planks, {} correspondences ({} pairs) to {}",
         boat.planks.len(),
         boat.correspondences.len(),
+        pairs,
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `ffdkit synth cut`.
+fn cut(a: CutArgs) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    use ffdkit_synth::cut::{CutOptions, cut_parameters, cut_scan};
+    let geometry = super::convert::read_checked(&a.scan)?;
+    let folder = RunFolder::create(&a.out, "project.toml")?;
+    let cut = cut_scan(
+        &geometry.cloud.positions,
+        &CutOptions {
+            pieces: a.pieces,
+            bend: a.bend,
+            displacement: a.displacement,
+            band: a.band,
+            pick_noise: a.pick_noise,
+            seed: a.seed,
+        },
+    )
+    .with_context(|| format!("{}", a.scan.display()))?;
+    let title = format!(
+        "{} cut into {} pieces (ffdkit synth cut); truth/ holds the pieces as in the scan",
+        a.scan.display(),
+        a.pieces
+    );
+    cut.write_project(folder.path(), &cut_parameters(&cut), &title)?;
+    folder.commit()?;
+    let pairs: usize = cut.correspondences.iter().map(|c| c.pairs.len()).sum();
+    eprintln!(
+        "ffdkit: wrote {} pieces of {} points, {} cuts ({} pairs) to {}",
+        cut.planks.len(),
+        geometry.cloud.positions.len(),
+        cut.correspondences.len(),
         pairs,
         a.out.display()
     );

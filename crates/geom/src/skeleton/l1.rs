@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use super::{Skeleton, chord_tangent, dominant_axis, finish_branch};
 use crate::knn::KdTree3;
 use crate::pca::Pca;
+use crate::thin::voxel_thin;
 use crate::{GeomError, Vec3};
 
 /// Parameters of [`l1_medial_skeleton`]. The defaults follow [Huang et al. 2013] where the paper
@@ -20,10 +21,11 @@ pub struct L1Options {
     /// Number of skeleton samples `|X|`, drawn at random from the (sub-sampled) input
     /// (default 200, at least 10).
     pub sample_count: usize,
-    /// At most this many input points `Q` enter the L1-medians: larger clouds are sub-sampled at
-    /// random first (default 4 000, at least `sample_count`).
+    /// At most this many input points `Q` enter the L1-medians: larger clouds are thinned first,
+    /// one point per cell of a grid in their principal frame ([`crate::thin::voxel_thin`];
+    /// default 4 000, at least `sample_count`).
     pub max_input_points: usize,
-    /// At most this many input points (a seeded random subset containing `Q`) enter the
+    /// At most this many input points (a grid thinning like `Q`'s, together with `Q`) enter the
     /// re-centring (step 5) and the extension of the ends (default 50 000, at least
     /// `max_input_points`): a cross-section mean over tens of thousands of points is as good as
     /// over millions, and costs a fraction.
@@ -50,7 +52,7 @@ pub struct L1Options {
     /// Re-centre each branch point on its cross-section at the end (default `true`; beyond the
     /// paper, see [`l1_medial_skeleton`] step 5).
     pub recentre: bool,
-    /// Seed of the random sub-sampling (`ChaCha8Rng::seed_from_u64`, default 0).
+    /// Seed of the draw of `X` from `Q` (`ChaCha8Rng::seed_from_u64`, default 0).
     pub seed: u64,
 }
 
@@ -179,28 +181,6 @@ struct Local {
     repulsion: Vec3,
 }
 
-/// The indices of `points` sorted by `(|d·a₀|, |d·a₁|, |d·a₂|)`, `d` a point's offset from the
-/// centroid and `a_k` the principal axes (ties by index): the order the seeded shuffle draws
-/// from. It depends on the geometry only, not on the order the points are given in nor on the
-/// axes' signs, so the same cloud reordered, rotated, moved or scaled draws the same samples
-/// (up to points whose keys tie exactly: duplicates and exact mirror images).
-fn canonical_order(points: &[Vec3], pca: &Pca) -> Vec<usize> {
-    let key = |p: &Vec3| {
-        let d = p - pca.centroid;
-        pca.axes.map(|a| d.dot(&a).abs())
-    };
-    let keys: Vec<[f64; 3]> = points.par_iter().map(key).collect();
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    order.par_sort_unstable_by(|&i, &j| {
-        let (a, b) = (&keys[i], &keys[j]);
-        a[0].total_cmp(&b[0])
-            .then(a[1].total_cmp(&b[1]))
-            .then(a[2].total_cmp(&b[2]))
-            .then(i.cmp(&j))
-    });
-    order
-}
-
 /// The samples that are not removed, in a kd-tree, with the tree-index → sample-index map.
 struct Samples {
     tree: KdTree3,
@@ -259,8 +239,8 @@ impl Samples {
 
 /// L1-medial skeleton of `points`, one branch, ordered end to end [Huang et al. 2013].
 ///
-/// 1. Sub-sample the input to `Q` (at most [`L1Options::max_input_points`], seeded, drawn from the
-///    points in a canonical order that does not depend on how they are given) and draw the
+/// 1. Thin the input to `Q` (at most [`L1Options::max_input_points`], one point per cell of a grid
+///    in the cloud's principal frame: [`crate::thin::voxel_thin`]) and draw the
 ///    samples `X ⊂ Q` ([`L1Options::sample_count`]); `h = h₀`.
 /// 2. Contract: iterate the localised L1-median with repulsion [Huang et al. 2013, Eq. 3] on the
 ///    free samples until they stop moving (Jacobi updates, kd-tree neighbourhoods within `h`):
@@ -277,7 +257,7 @@ impl Samples {
 /// 5. Re-centre, two passes (if [`L1Options::recentre`]; beyond the paper): each branch point
 ///    `x_k` with branch tangent `t_k` (the chord over `±h/2` along the branch) moves to the
 ///    centroid of the input points within `h` (all of them up to
-///    [`L1Options::max_recentre_points`], else a seeded random subset of that many containing
+///    [`L1Options::max_recentre_points`], else a grid thinning to that many, together with
 ///    `Q`), weighted by their distance along the branch only:
 ///    ```text
 ///    x_k ← Σ_j w_j q_j / Σ_j w_j,   w_j = θ((q_j − x_k)·t_k)
@@ -307,24 +287,30 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     opts.validate()?;
     let pca = dominant_axis(WHAT, points)?;
 
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    // Q and the re-centring subset are thinned by a grid in the cloud's principal frame and X is
+    // drawn from Q in its canonical order (`crate::thin`), so the samples do not depend on the
+    // order or the numbers the cloud is written in.
     let m = points.len().min(opts.max_input_points);
     let big = points.len() > opts.max_recentre_points;
-    // A partial Fisher–Yates shuffle: `order[..m]` is Q, `order[..max_recentre_points]` the
-    // re-centring subset (only drawn for clouds above that size).
-    let drawn = if big { opts.max_recentre_points } else { m };
-    let mut order = canonical_order(points, &pca);
-    for k in 0..drawn {
-        let j = rng.random_range(k..points.len());
+    let mut order = voxel_thin(points, &pca, m);
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    for k in 0..order.len() {
+        let j = rng.random_range(k..order.len());
         order.swap(k, j);
     }
     // Everything is computed about the centroid: at a georeferenced offset (10⁶ m) the
     // coordinates' rounding (10⁻⁹ m) would otherwise move where the fixed-point iterations stop.
     let c = pca.centroid;
     let centred = |idx: &[usize]| -> Vec<Vec3> { idx.par_iter().map(|&i| points[i] - c).collect() };
-    let q = centred(&order[..m]);
+    let q = centred(&order);
+    let m = q.len();
     let around: Vec<Vec3> = if big {
-        centred(&order[..drawn])
+        // The re-centring subset holds Q.
+        let mut subset = voxel_thin(points, &pca, opts.max_recentre_points);
+        subset.extend_from_slice(&order);
+        subset.par_sort_unstable();
+        subset.dedup();
+        centred(&subset)
     } else {
         points.par_iter().map(|p| p - c).collect()
     };
