@@ -17,7 +17,7 @@
 //!
 //! The triangulation is `spade`'s robust Delaunay triangulation.
 
-use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
+use spade::{DelaunayTriangulation, HasPosition, Point2, PositionInTriangulation, Triangulation};
 
 use crate::{GeomError, Vec2};
 
@@ -60,55 +60,115 @@ impl HasPosition for Site {
 /// accept (`spade::MIN_ALLOWED_VALUE ≤ |x| ≤ spade::MAX_ALLOWED_VALUE` or `x = 0`; rescale the
 /// points).
 pub fn alpha_shape_boundaries(points: &[Vec2], alpha: f64) -> Result<Vec<Vec<usize>>, GeomError> {
-    if alpha.is_nan() || alpha <= 0.0 {
-        return Err(GeomError::Degenerate {
-            what: "alpha shape".into(),
-            message: format!("alpha = {alpha} must be a positive length (or infinity)"),
-        });
-    }
-    let sites = distinct_sites(points)?;
-    if sites.len() < 3 {
-        return Ok(Vec::new());
-    }
-    let tri: DelaunayTriangulation<Site> =
-        DelaunayTriangulation::bulk_load(sites).map_err(|e| GeomError::Degenerate {
-            what: "alpha shape".into(),
-            message: format!("Delaunay triangulation failed: {e}"),
-        })?;
+    Ok(AlphaShape::new(points, alpha)?.boundaries())
+}
 
-    // kept[f] for every face index (the outer face, index 0, is never kept).
-    let mut kept = vec![false; tri.num_all_faces()];
-    for face in tri.inner_faces() {
-        let [a, b, c] = face.positions().map(|p| Vec2::new(p.x, p.y));
-        kept[face.fix().index()] = circumradius_at_most(&a, &b, &c, alpha);
-    }
-    let is_kept =
-        |e: spade::handles::DirectedEdgeHandle<'_, Site, (), (), ()>| kept[e.face().fix().index()];
-    let is_boundary = |e| is_kept(e) && !is_kept(e.rev());
+/// The alpha shape of a 2D point set: its Delaunay triangulation with the triangles of
+/// circumradius at most `α` marked kept (see the [module docs](self)), for boundary loops
+/// ([`AlphaShape::boundaries`]) and point queries ([`AlphaShape::contains`]).
+pub struct AlphaShape {
+    tri: DelaunayTriangulation<Site>,
+    /// `kept[f]` for every face index (the outer face, index 0, is never kept).
+    kept: Vec<bool>,
+}
 
-    let mut visited = vec![false; tri.num_directed_edges()];
-    let mut loops = Vec::new();
-    for start in tri.directed_edges() {
-        if visited[start.fix().index()] || !is_boundary(start) {
-            continue;
+impl AlphaShape {
+    /// Triangulates `points` (exact duplicates once, under their lowest index) and marks the
+    /// kept triangles. Fewer than 3 distinct points or collinear points give a shape with no
+    /// triangle.
+    ///
+    /// # Errors
+    /// As [`alpha_shape_boundaries`].
+    pub fn new(points: &[Vec2], alpha: f64) -> Result<AlphaShape, GeomError> {
+        if alpha.is_nan() || alpha <= 0.0 {
+            return Err(GeomError::Degenerate {
+                what: "alpha shape".into(),
+                message: format!("alpha = {alpha} must be a positive length (or infinity)"),
+            });
         }
-        let mut ring = Vec::new();
-        let mut e = start;
-        while !visited[e.fix().index()] {
-            visited[e.fix().index()] = true;
-            ring.push(e.from().data().index);
-            // Turn clockwise about e.to() through kept triangles to the next boundary edge.
-            let mut next = e.next();
-            while is_kept(next.rev()) {
-                next = next.cw();
+        let sites = distinct_sites(points)?;
+        let tri: DelaunayTriangulation<Site> = if sites.len() < 3 {
+            DelaunayTriangulation::new()
+        } else {
+            DelaunayTriangulation::bulk_load(sites).map_err(|e| GeomError::Degenerate {
+                what: "alpha shape".into(),
+                message: format!("Delaunay triangulation failed: {e}"),
+            })?
+        };
+        let mut kept = vec![false; tri.num_all_faces()];
+        for face in tri.inner_faces() {
+            let [a, b, c] = face.positions().map(|p| Vec2::new(p.x, p.y));
+            kept[face.fix().index()] = circumradius_at_most(&a, &b, &c, alpha);
+        }
+        Ok(AlphaShape { tri, kept })
+    }
+
+    /// Whether `p` lies in a kept triangle (closed: a point on a kept triangle's edge or
+    /// vertex is inside). Away from the boundary this is the loops' total winding number
+    /// ([`crate::polygon::loops_winding_number`] of [`AlphaShape::boundaries`]) being 1; on it
+    /// the two may differ. A NaN coordinate is outside.
+    ///
+    /// ```
+    /// use ffdkit_geom::{Vec2, alpha_shape::AlphaShape};
+    /// let square = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
+    /// let shape = AlphaShape::new(&square, 1.0).unwrap();
+    /// assert!(shape.contains(&Vec2::new(0.3, 0.6)));
+    /// assert!(!shape.contains(&Vec2::new(1.3, 0.6)));
+    /// assert!(!AlphaShape::new(&square, 0.5).unwrap().contains(&Vec2::new(0.3, 0.6)));
+    /// ```
+    pub fn contains(&self, p: &Vec2) -> bool {
+        if !(p.x.is_finite() && p.y.is_finite()) || self.tri.num_inner_faces() == 0 {
+            return false;
+        }
+        let kept = |f: spade::handles::FixedFaceHandle<spade::handles::PossiblyOuterTag>| {
+            self.kept[f.index()]
+        };
+        match self.tri.locate(Point2::new(p.x, p.y)) {
+            PositionInTriangulation::OnFace(f) => self.kept[f.index()],
+            PositionInTriangulation::OnEdge(e) => {
+                let e = self.tri.directed_edge(e);
+                kept(e.face().fix()) || kept(e.rev().face().fix())
             }
-            e = next;
+            PositionInTriangulation::OnVertex(v) => {
+                self.tri.vertex(v).out_edges().any(|e| kept(e.face().fix()))
+            }
+            PositionInTriangulation::OutsideOfConvexHull(_)
+            | PositionInTriangulation::NoTriangulation => false,
         }
-        debug_assert!(e == start, "boundary chain must close on its start edge");
-        loops.push(canonical_rotation(ring));
     }
-    loops.sort();
-    Ok(loops)
+
+    /// The boundary loops, as [`alpha_shape_boundaries`] returns them.
+    pub fn boundaries(&self) -> Vec<Vec<usize>> {
+        let tri = &self.tri;
+        let is_kept = |e: spade::handles::DirectedEdgeHandle<'_, Site, (), (), ()>| {
+            self.kept[e.face().fix().index()]
+        };
+        let is_boundary = |e| is_kept(e) && !is_kept(e.rev());
+
+        let mut visited = vec![false; tri.num_directed_edges()];
+        let mut loops = Vec::new();
+        for start in tri.directed_edges() {
+            if visited[start.fix().index()] || !is_boundary(start) {
+                continue;
+            }
+            let mut ring = Vec::new();
+            let mut e = start;
+            while !visited[e.fix().index()] {
+                visited[e.fix().index()] = true;
+                ring.push(e.from().data().index);
+                // Turn clockwise about e.to() through kept triangles to the next boundary edge.
+                let mut next = e.next();
+                while is_kept(next.rev()) {
+                    next = next.cw();
+                }
+                e = next;
+            }
+            debug_assert!(e == start, "boundary chain must close on its start edge");
+            loops.push(canonical_rotation(ring));
+        }
+        loops.sort();
+        loops
+    }
 }
 
 /// The loops of [`alpha_shape_boundaries`] as coordinates, in the same order.

@@ -10,8 +10,8 @@
 //! - [`knn`]: kd-trees (nearest neighbours, radius queries); [`pca`]: principal axes;
 //!   [`plane`]: plane fits.
 //! - [`skeleton`]: medial skeletons of a cloud (L1-medial, slices), the start of a timber's fit.
-//! - [`polygon`], [`alpha_shape`]: 2D polygons, winding numbers and alpha-shape boundaries (the
-//!   assembly's overlap test).
+//! - [`polygon`], [`alpha_shape`], [`hull`]: 2D polygons, winding numbers, alpha shapes and
+//!   convex hulls (the assembly's overlap test).
 //! - [`raster`], [`contour`], [`image`]: the coverage rasteriser and depth buffer, boundary
 //!   tracing and images (the view-dependent models' silhouettes); [`render`]: still pictures
 //!   for the reports.
@@ -47,6 +47,7 @@ pub mod alpha_shape;
 pub mod cloud;
 pub mod contour;
 pub mod error;
+pub mod hull;
 pub mod image;
 pub mod io;
 pub mod knn;

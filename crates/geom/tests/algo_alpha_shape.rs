@@ -1,9 +1,11 @@
-//! Alpha-shape boundary loops: closed forms (grids, bowtie), a convex-hull oracle, and the
-//! winding number of the loops against a direct point-in-kept-triangle oracle.
+//! Alpha-shape boundary loops: closed forms (grids, bowtie), the monotone-chain convex hull as
+//! the oracle of `α = ∞` (and the other way round), and the winding number of the loops and
+//! `AlphaShape::contains` against a direct point-in-kept-triangle oracle.
 
 use std::f64::consts::PI;
 
-use ffdkit_geom::alpha_shape::{alpha_shape_boundaries, alpha_shape_polygons};
+use ffdkit_geom::alpha_shape::{AlphaShape, alpha_shape_boundaries, alpha_shape_polygons};
+use ffdkit_geom::hull::convex_hull;
 use ffdkit_geom::polygon::{loops_winding_number, signed_area};
 use ffdkit_geom::{GeomError, Vec2};
 use rand::{RngExt, SeedableRng};
@@ -147,32 +149,6 @@ fn annulus_gives_one_ccw_outer_loop_and_one_cw_hole() {
     }
 }
 
-/// Andrew's monotone chain: the convex hull counter-clockwise, without collinear points.
-fn convex_hull(pts: &[Vec2]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..pts.len()).collect();
-    order.sort_by(|&a, &b| {
-        pts[a]
-            .x
-            .total_cmp(&pts[b].x)
-            .then(pts[a].y.total_cmp(&pts[b].y))
-    });
-    let cross = |o: usize, a: usize, b: usize| (pts[a] - pts[o]).perp(&(pts[b] - pts[o]));
-    let mut hull: Vec<usize> = Vec::new();
-    for pass in [order.clone(), order.iter().rev().copied().collect()] {
-        let base = hull.len();
-        for &i in &pass {
-            while hull.len() >= base + 2
-                && cross(hull[hull.len() - 2], hull[hull.len() - 1], i) <= 0.0
-            {
-                hull.pop();
-            }
-            hull.push(i);
-        }
-        hull.pop();
-    }
-    hull
-}
-
 #[test]
 fn infinite_alpha_gives_the_convex_hull() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
@@ -216,7 +192,8 @@ fn bowtie_pinch_vertex_lies_on_two_loops() {
 #[test]
 fn loops_wind_once_exactly_over_kept_triangles() {
     // Oracle: a point is in the shape iff it lies in a Delaunay triangle whose circumcircle
-    // (spade's circumcentre) has radius ≤ α; then the loops' total winding number is 1, else 0.
+    // (spade's circumcentre) has radius ≤ α; then the loops' total winding number is 1, else 0,
+    // and `AlphaShape::contains` says so.
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let (mut holes, mut pinches) = (0, 0);
     for round in 0..6 {
@@ -236,6 +213,7 @@ fn loops_wind_once_exactly_over_kept_triangles() {
                 .unwrap();
         for alpha in [0.05, 0.1, 0.2, 0.4] {
             let polys = alpha_shape_polygons(&pts, alpha).unwrap();
+            let shape = AlphaShape::new(&pts, alpha).unwrap();
             // Tally holes and pinch vertices (on two loops, or twice on one) to show they occur.
             let mut on_loops = alpha_shape_boundaries(&pts, alpha).unwrap().concat();
             let visits = on_loops.len();
@@ -261,6 +239,11 @@ fn loops_wind_once_exactly_over_kept_triangles() {
                 assert_eq!(
                     loops_winding_number(&q, &polys),
                     i32::from(inside),
+                    "round {round}, α = {alpha}, q = {q:?}"
+                );
+                assert_eq!(
+                    shape.contains(&q),
+                    inside,
                     "round {round}, α = {alpha}, q = {q:?}"
                 );
             }

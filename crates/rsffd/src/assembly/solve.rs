@@ -24,16 +24,14 @@ use std::ops::ControlFlow;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use ffdkit_geom::Vec3;
-
 use super::component::Piece;
-use super::overlap::{OverlapScene, detect};
+use super::overlap::{OverlapScene, detect, partner_points};
 use super::problem::{
     AlignmentScale, AssemblyProblem, CallTimes, Evaluation, JacobianMode, PairSet,
 };
 use crate::RsffdError;
 use crate::constraints::ConstraintParams;
-use crate::deform::{DeformedModel, Params};
+use crate::deform::Params;
 use crate::lm::{ConvergenceTest, LmOptions, LmReport, ParamSubset, StopReason, minimize};
 
 /// What [`solve`] does.
@@ -209,18 +207,6 @@ pub struct Progress {
     pub row: HistoryRow,
 }
 
-/// The deformed `b` points of every set at `params`.
-fn partner_points(pieces: &[Piece], sets: &[PairSet], params: &[Params]) -> Vec<Vec<Vec3>> {
-    sets.iter()
-        .map(
-            |set| match DeformedModel::new(&pieces[set.b].ruled, &params[set.b]) {
-                Ok(model) => set.eb.iter().map(|e| model.point(e)).collect(),
-                Err(_) => Vec::new(),
-            },
-        )
-        .collect()
-}
-
 /// The overlap flags at `params` (all `false` without overlap detection).
 fn flags(
     pieces: &[Piece],
@@ -256,7 +242,7 @@ fn count(flags: &[Vec<bool>]) -> usize {
 ///
 /// # Errors
 /// [`RsffdError::NonFiniteStart`] when the residuals at `start` are not finite, and the errors
-/// of [`DeformedModel::new`] for invalid start parameters.
+/// of [`crate::deform::DeformedModel::new`] for invalid start parameters.
 ///
 /// # Panics
 /// If `start` does not have one entry per piece (a bug in the caller).
@@ -432,6 +418,7 @@ mod tests {
     use super::*;
     use crate::assembly::component::MemberCloud;
     use crate::fit::FitSettings;
+    use ffdkit_geom::Vec3;
     use ffdkit_synth::{Bend, PlankDims, PlankShape, SampleOptions, Twist, sample_plank};
 
     /// Two 4 m planks side by side (edges at y = 0.2); `b` as scanned is shifted by `shift` and
