@@ -234,14 +234,15 @@ impl Assembly {
         from_flat: bool,
         parameters: &Parameters,
     ) -> Result<(Vec<Params>, Vec<String>), RsffdError> {
-        let mut violations = Vec::new();
         let cp = parameters.constraint_params();
-        let params = self
+        // Each piece flattened on its own (in parallel): its parameters, and whether its flat
+        // state breaks a threshold.
+        let states = self
             .pieces
-            .iter()
+            .par_iter()
             .map(|p| {
                 if !from_flat || p.fixed {
-                    return Ok(p.ruled.rest_params());
+                    return Ok((p.ruled.rest_params(), false));
                 }
                 let wrap = |source| RsffdError::ComponentSetup {
                     component: p.name.clone(),
@@ -251,12 +252,18 @@ impl Assembly {
                 let frames = DeformedModel::new(&p.ruled, &flat.params)
                     .map_err(wrap)?
                     .discrete_frames();
-                if p.constraints.summary(&frames, &cp).violated() {
-                    violations.push(p.name.clone());
-                }
-                Ok(flat.params)
+                let violated = p.constraints.summary(&frames, &cp).violated();
+                Ok((flat.params, violated))
             })
             .collect::<Result<Vec<_>, RsffdError>>()?;
+        let violations = self
+            .pieces
+            .iter()
+            .zip(&states)
+            .filter(|(_, (_, violated))| *violated)
+            .map(|(p, _)| p.name.clone())
+            .collect();
+        let params = states.into_iter().map(|(params, _)| params).collect();
         Ok((params, violations))
     }
 

@@ -17,6 +17,7 @@
 
 use ffdkit_geom::Vec3;
 use ffdkit_geom::knn::KdTree;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::ProjectClouds;
@@ -213,19 +214,22 @@ pub struct FarPairReport {
 /// order), with `(set name, check)` per correspondence; the name is its file or `inline #N`.
 pub fn check_project(project: &Project, clouds: &ProjectClouds) -> Vec<(String, SetCheck)> {
     let lambda = project.parameters.lambda;
-    let mut index: Vec<Option<CloudIndex>> = (0..clouds.len()).map(|_| None).collect();
-    let get = |i: usize, index: &mut Vec<Option<CloudIndex>>| {
-        if index[i].is_none() {
-            index[i] = Some(CloudIndex::new(&clouds[i].0.positions, lambda));
-        }
-    };
+    // One index per cloud that a correspondence names, built in parallel.
+    let mut used = vec![false; clouds.len()];
+    for c in &project.correspondences {
+        used[c.a] = true;
+        used[c.b] = true;
+    }
+    let index: Vec<Option<CloudIndex>> = clouds
+        .par_iter()
+        .zip(&used)
+        .map(|((cloud, _), &used)| used.then(|| CloudIndex::new(&cloud.positions, lambda)))
+        .collect();
     project
         .correspondences
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(k, c)| {
-            get(c.a, &mut index);
-            get(c.b, &mut index);
             let (a, b) = (
                 index[c.a].as_ref().expect("indexed"),
                 index[c.b].as_ref().expect("indexed"),
