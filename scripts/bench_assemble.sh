@@ -3,10 +3,12 @@
 # Exp. 1 (scanned state) and Exp. 2 (--from-flat), wall and CPU seconds and peak memory from
 # /usr/bin/time -v, the answer each binary printed, and the ratio old/new.
 #
-#   scripts/bench_assemble.sh OLD_FFDKIT NEW_FFDKIT [synth boat options…]
+#   [RUNS=N] scripts/bench_assemble.sh OLD_FFDKIT NEW_FFDKIT [synth boat options…]
 #
 # The boat is made once with NEW_FFDKIT (`synth boat`, defaults: 26 × 30 k points) in a
-# temporary directory, removed at the end. Runs alternate old/new so both see the same load.
+# temporary directory, removed at the end. Each experiment runs RUNS times (default 3) per
+# binary, alternating old/new so both see the same load; the best (least) wall and CPU seconds
+# of each binary are reported, each line with the load average before the first run.
 set -euo pipefail
 if [[ $# -lt 2 ]]; then
     echo "usage: $0 OLD_FFDKIT NEW_FFDKIT [synth boat options...]" >&2
@@ -14,6 +16,8 @@ if [[ $# -lt 2 ]]; then
 fi
 old=$1 new=$2
 shift 2
+runs=${RUNS:-3}
+[[ $runs =~ ^[1-9][0-9]*$ ]] || { echo "error: RUNS=$runs is not a positive count" >&2; exit 2; }
 for bin in "$old" "$new"; do
     [[ -x $bin ]] || { echo "error: $bin is not an executable" >&2; exit 2; }
 done
@@ -41,14 +45,23 @@ run() {
 }
 
 echo "boat: $(ls "$work/boat"/components/*.ply 2>/dev/null | wc -l) clouds; load $(cut -d' ' -f1-3 /proc/loadavg); $(nproc) cores"
+# best A B: the lesser of two numbers.
+best() { if (($(echo "$1 < $2" | bc))); then echo "$1"; else echo "$2"; fi; }
+
 for exp in exp1 exp2; do
     flags=()
     [[ $exp == exp2 ]] && flags=(--from-flat)
-    a=$(run "$exp-old" "$old" "${flags[@]}")
-    b=$(run "$exp-new" "$new" "${flags[@]}")
-    read -r wa ca ma <<<"${a%%|*}"
-    read -r wb cb mb <<<"${b%%|*}"
-    echo "$exp old: ${wa} s wall, ${ca} s CPU, ${ma} MB peak | ${a#*|}"
-    echo "$exp new: ${wb} s wall, ${cb} s CPU, ${mb} MB peak | ${b#*|}"
+    load=$(cut -d' ' -f1 /proc/loadavg)
+    wa=inf ca=inf wb=inf cb=inf
+    for ((i = 1; i <= runs; i++)); do
+        a=$(run "$exp-old" "$old" "${flags[@]}")
+        b=$(run "$exp-new" "$new" "${flags[@]}")
+        read -r w c ma <<<"${a%%|*}"
+        [[ $wa == inf ]] && { wa=$w ca=$c; } || { wa=$(best "$wa" "$w"); ca=$(best "$ca" "$c"); }
+        read -r w c mb <<<"${b%%|*}"
+        [[ $wb == inf ]] && { wb=$w cb=$c; } || { wb=$(best "$wb" "$w"); cb=$(best "$cb" "$c"); }
+    done
+    echo "$exp old: ${wa} s wall, ${ca} s CPU (best of $runs, load $load), ${ma} MB peak | ${a#*|}"
+    echo "$exp new: ${wb} s wall, ${cb} s CPU (best of $runs, load $load), ${mb} MB peak | ${b#*|}"
     echo "$exp ratio old/new: wall $(echo "scale=2; $wa / $wb" | bc), CPU $(echo "scale=2; $ca / $cb" | bc)"
 done

@@ -6,7 +6,8 @@
 //! ```
 //!
 //! Per experiment: seconds per stage as in `ffdkit assemble` (setup: project file, reading the
-//! clouds, ruled-surface fits, embeddings; solve: Levenberg–Marquardt rounds with overlap
+//! clouds, the pair checks, ruled-surface fits, embeddings, the start state; each printed too;
+//! solve: Levenberg–Marquardt rounds with overlap
 //! detection; writing: every deformed cloud as PLY), iterations, rounds and ms per LM
 //! iteration; the shares of the solve measured by the solver itself
 //! (`assembly::solve::SolveTimings`: overlap detection, Jacobians, residuals, the LM step);
@@ -22,6 +23,7 @@ use std::time::{Duration, Instant};
 
 use ffdkit_geom::io::write_cloud;
 use ffdkit_geom::{PointCloud, Vec3};
+use ffdkit_rsffd::assembly::pair_check::check_project;
 use ffdkit_rsffd::assembly::problem::{AssemblyProblem, Evaluation, JacobianMode};
 use ffdkit_rsffd::assembly::{Assembly, read_clouds, solve};
 use ffdkit_rsffd::deform::DeformedModel;
@@ -110,10 +112,21 @@ fn experiment(dir: &Path, boat: &Boat, from_flat: bool) {
     let t = Instant::now();
     let project = Project::load(dir.join("project.toml")).expect("project");
     let clouds = read_clouds(&project).expect("clouds");
+    let reading = t.elapsed().as_secs_f64();
+    let stage = Instant::now();
+    let far = check_project(&project, &clouds)
+        .iter()
+        .map(|(_, c)| c.far_pairs)
+        .sum::<usize>();
+    let checking = stage.elapsed().as_secs_f64();
+    let stage = Instant::now();
     let assembly = Assembly::setup(&project, &clouds).expect("setup");
+    let pieces = stage.elapsed().as_secs_f64();
+    let stage = Instant::now();
     let (start, violations) = assembly
         .start(from_flat, &project.parameters)
         .expect("start");
+    let starting = stage.elapsed().as_secs_f64();
     let setup = t.elapsed().as_secs_f64();
     let solution = solve(
         &assembly.pieces,
@@ -157,6 +170,10 @@ fn experiment(dir: &Path, boat: &Boat, from_flat: bool) {
         solution.rounds,
         1e3 * solve_secs / solution.iterations.max(1) as f64,
         solution.stop_reason,
+    );
+    println!(
+        "{name}: setup stages: project and clouds {reading:.2} s, pair checks {checking:.2} s \
+         ({far} far pairs), pieces (fits, embeddings) and pairs {pieces:.2} s, start {starting:.2} s"
     );
     println!(
         "{name}: solve shares: overlap detection {:.0} % ({} detections, {:.0} ms each), \

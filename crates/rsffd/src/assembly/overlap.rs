@@ -30,7 +30,8 @@
 //! and two facts bound the work:
 //! 1. `A_α ⊂ conv π(N_b)`: only the candidates `C = { π(y) : y ∈ N_a, π(y) in the convex hull
 //!    (grown by [`HULL_MARGIN`]·α against rounding) }` can be inside; with none (four pairs in
-//!    five on the synthetic boat) no triangulation is built at all.
+//!    five on the synthetic boat) no triangulation is built at all, and when a line separates
+//!    `π(N_a)` from `π(N_b)` not even the hull.
 //! 2. Locality: a kept triangle `T ∋ q` has a circumdisk `D` of radius ≤ α holding `q`, so
 //!    `D ⊂ B(q, 2α)`, and `T` is Delaunay iff `D` holds no point of `π(N_b)`, which only the
 //!    points within `2α` of `q` decide. Hence for `S = { p ∈ π(N_b) : ‖p − q‖ ≤ 2α for some
@@ -150,6 +151,9 @@ impl OverlapScene {
         let Some(Projected { pa, pb, alpha }) = self.projected(a, b, partner, lambda) else {
             return false;
         };
+        if separated(&pa, &pb, HULL_MARGIN * alpha) {
+            return false;
+        }
         let hull = ConvexHull::of(&pb);
         let candidates: Vec<Vec2> = pa
             .into_iter()
@@ -168,6 +172,23 @@ impl OverlapScene {
         };
         candidates.iter().any(|q| shape.contains(q))
     }
+}
+
+/// Whether a line separates `pa` from `pb` with `margin` to spare, tried along the direction
+/// `d` from `pa`'s centroid to `pb`'s: `max_{q ∈ pa} d·q < min_{p ∈ pb} d·p − margin`. Then no
+/// point of `pa` is within `margin` of `pb`'s convex hull (no candidate) and the hull need not
+/// be built; a seam whose sides do not interleave is settled so.
+fn separated(pa: &[Vec2], pb: &[Vec2], margin: f64) -> bool {
+    let centroid = |p: &[Vec2]| p.iter().sum::<Vec2>() / p.len() as f64;
+    let Some(d) = (centroid(pb) - centroid(pa)).try_normalize(0.0) else {
+        return false;
+    };
+    let low_b = pb.iter().map(|p| d.dot(p)).fold(f64::INFINITY, f64::min);
+    let high_a = pa
+        .iter()
+        .map(|q| d.dot(q))
+        .fold(f64::NEG_INFINITY, f64::max);
+    high_a < low_b - margin
 }
 
 /// The deformed `b` points of every set at `params`.
