@@ -296,6 +296,14 @@ pub const NOISE: RealRange = at_least("noise", 0.0, 10.0);
 pub const PAIR_NOISE: RealRange = at_least("pair_noise", 0.0, 10.0);
 /// Scale of a synthetic boat's distortion.
 pub const DISTORTION: RealRange = at_least("distortion", 0.0, 100.0);
+/// Section half-angle of a synthetic hull at midships (rad).
+pub const FLARE: RealRange = at_least("flare", 0.3, 1.5);
+/// Rise of a synthetic hull's keel line at the ends, as a fraction of its length.
+pub const ROCKER: RealRange = at_least("rocker", 0.0, 0.1);
+/// Hogging of a whole synthetic hull amidships (m).
+pub const SAG: RealRange = at_least("sag", 0.0, 10.0);
+/// Scale of a synthetic boat's plank bends or twists on top of its distortion.
+pub const DISTORTION_SCALE: RealRange = at_least("distortion_scale", 0.0, 20.0);
 /// Pairs of a project or synthetic boat in all (correspondence residuals).
 pub const MAX_PAIRS: usize = 1_000_000;
 

@@ -8,9 +8,12 @@
 //!
 //! ```text
 //! H(x, σ) = (x,  ρ sin(σ/ρ),  ρ (1 − cos(σ/ρ)) + R u²),   u = 2x/L,
-//! ρ(x) = S / (ψ₀ (1 + 0.6 u²)),   ψ₀ = 1.2 rad,   R = 0.03 L
+//! ρ(x) = S / (ψ₀ (1 + 0.6 u²)),   ψ₀ = flare (1.2 rad),   R = rocker · L (0.03 L)
 //! outward normal n = normalise(H_σ × H_x)
 //! ```
+//!
+//! A small `flare` gives a flat, wide bottom (a punt), a large one a round, deep section; the
+//! strake count `n_s` sets the girth and so the beam.
 //!
 //! **Planks.** `n_s` strakes (odd, about `planks / 2.4`, the middle one the keel) of width
 //! `w = 0.5` split the girth, `S = n_s w / 2`. Each strake covers `|x| ≤ 0.45 L` and is cut into
@@ -31,8 +34,15 @@
 //! ```
 //!
 //! The first plank (`p01`, on the keel) is left exactly in its true state, the gauge, so that
-//! distances to the truth are meaningful. All magnitudes scale with `distortion`. Per segment of the directrix (`L_p / 99`) the bend
-//! and twist change the frames by far less than `θ_th`, the stretch stays below `ξ_th`.
+//! distances to the truth are meaningful. All magnitudes scale with `distortion`, the bends
+//! also with `bend_scale` and the twists with `twist_scale`. At the default scales, per segment
+//! of the directrix (`L_p / 99`) the bend and twist change the frames by far less than `θ_th`,
+//! the stretch stays below `ξ_th`.
+//!
+//! **Sag.** A whole-hull distortion on top, the same smooth field on every scanned point and
+//! pair end: the hull hogs by `sag` metres amidships (`Δz = −sag (1 − u²)`, the ends fixed).
+//! It keeps every seam closed, so no correspondence sees it: it measures what the pairs cannot
+//! determine. (With a sag the gauge plank sags too: it is then not in its true state.)
 //!
 //! **Correspondences.** Rope holes on the seams between adjacent strakes every `pair_spacing`,
 //! each giving two pairs (its ends on the outer and on the inner face: a row of outer-face points
@@ -83,6 +93,18 @@ pub struct BoatOptions {
     pub pair_noise: f64,
     /// Random seed (default 0).
     pub seed: u64,
+    /// Section half-angle `ψ₀` at midships, radians (default 1.2; 0.3–1.5).
+    pub flare: f64,
+    /// Rise of the keel line at the ends as a fraction of the length (default 0.03; 0–0.1).
+    pub rocker: f64,
+    /// Number of strakes (odd; default `None`: about `planks / 2.4`).
+    pub strakes: Option<usize>,
+    /// Scale of every plank's bends on top of `distortion` (default 1).
+    pub bend_scale: f64,
+    /// Scale of every plank's twist on top of `distortion` (default 1).
+    pub twist_scale: f64,
+    /// Hogging of the whole hull amidships, metres (default 0; module documentation).
+    pub sag: f64,
 }
 
 impl Default for BoatOptions {
@@ -96,6 +118,12 @@ impl Default for BoatOptions {
             pair_spacing: 0.5,
             pair_noise: 0.0005,
             seed: 0,
+            flare: 1.2,
+            rocker: 0.03,
+            strakes: None,
+            bend_scale: 1.0,
+            twist_scale: 1.0,
+            sag: 0.0,
         }
     }
 }
@@ -142,17 +170,20 @@ pub struct Boat {
 struct Hull {
     len: f64,
     half: f64,
+    flare: f64,
+    rocker: f64,
+    sag: f64,
 }
 
 impl Hull {
     fn at(&self, x: f64, sigma: f64) -> Vec3 {
         let u = 2.0 * x / self.len;
-        let rho = self.half / (1.2 * (1.0 + 0.6 * u * u));
+        let rho = self.half / (self.flare * (1.0 + 0.6 * u * u));
         let a = sigma / rho;
         Vec3::new(
             x,
             rho * a.sin(),
-            rho * (1.0 - a.cos()) + 0.03 * self.len * u * u,
+            rho * (1.0 - a.cos()) + self.rocker * self.len * u * u,
         )
     }
 
@@ -163,6 +194,12 @@ impl Hull {
             (self.at(x + h, sigma) - self.at(x - h, sigma)) / (2.0 * h),
             (self.at(x, sigma + h) - self.at(x, sigma - h)) / (2.0 * h),
         )
+    }
+
+    /// The whole-hull sag field at `p` (module documentation).
+    fn sagged(&self, p: &Vec3) -> Vec3 {
+        let u = (2.0 * p.x / self.len).clamp(-1.0, 1.0);
+        p - Vec3::z() * (self.sag * (1.0 - u * u))
     }
 
     fn normal(&self, x: f64, sigma: f64) -> Vec3 {
@@ -212,7 +249,8 @@ impl Layout {
             + twist * (p - c)
             + t * (d.stretch * (ell - self.length / 2.0))
             + (n * d.bend_n + w * d.bend_w) * (1.0 - s * s);
-        d.rotation * (bent - d.centroid) + d.centroid + d.translation
+        let q = d.rotation * (bent - d.centroid) + d.centroid + d.translation;
+        hull.sagged(&q)
     }
 }
 
@@ -250,11 +288,31 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, SynthError> {
             ),
         ));
     }
+    ranges::FLARE.check(opts.flare)?;
+    ranges::ROCKER.check(opts.rocker)?;
+    ranges::SAG.check(opts.sag)?;
+    ranges::DISTORTION_SCALE.check(opts.bend_scale)?;
+    ranges::DISTORTION_SCALE.check(opts.twist_scale)?;
+    let n_s = match opts.strakes {
+        None => strake_count(opts.planks),
+        Some(n) => {
+            if n == 0 || n.is_multiple_of(2) || n > opts.planks {
+                return Err(SynthError::invalid(
+                    "strakes",
+                    n as f64,
+                    format!("must be odd and at most the plank count ({})", opts.planks),
+                ));
+            }
+            n
+        }
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    let n_s = strake_count(opts.planks);
     let hull = Hull {
         len,
         half: n_s as f64 * PLANK_WIDTH / 2.0,
+        flare: opts.flare,
+        rocker: opts.rocker,
+        sag: opts.sag,
     };
     let strake_len = 0.9 * len;
     let keel = n_s / 2;
@@ -336,15 +394,20 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, SynthError> {
         let dist = if i == 0 { 0.0 } else { dist };
         let d = Distortion {
             stretch: dist * rng.random_range(-0.002..0.002),
-            bend_n: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.0015 * lay.length,
-            bend_w: dist * rng.random_range(-1.0..1.0) * 0.0008 * lay.length,
-            twist: dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.06,
+            bend_n: opts.bend_scale
+                * dist
+                * sign(&mut rng)
+                * rng.random_range(0.5..1.0)
+                * 0.0015
+                * lay.length,
+            bend_w: opts.bend_scale * dist * rng.random_range(-1.0..1.0) * 0.0008 * lay.length,
+            twist: opts.twist_scale * dist * sign(&mut rng) * rng.random_range(0.5..1.0) * 0.06,
             rotation,
             translation,
             centroid,
         };
         let scanned = if i == 0 {
-            truth.clone()
+            truth.iter().map(|p| hull.sagged(p)).collect()
         } else {
             sample
                 .local
@@ -564,6 +627,100 @@ mod tests {
     }
 
     #[test]
+    fn a_sag_moves_every_plank_and_keeps_every_seam_closed() {
+        let sagged = synth_boat(&BoatOptions {
+            planks: 6,
+            length: 12.0,
+            points_per_plank: 500,
+            noise: 0.0,
+            pair_noise: 0.0,
+            distortion: 0.0,
+            sag: 0.05,
+            ..BoatOptions::default()
+        })
+        .unwrap();
+        for c in &sagged.correspondences {
+            for (a, b) in &c.pairs {
+                assert!((a - b).norm() < 1e-9);
+            }
+        }
+        // Amidships the hull has dropped by the sag, the ends not at all.
+        for p in &sagged.planks {
+            for (s, t) in p.scanned.iter().zip(&p.truth) {
+                let u = 2.0 * t.x / 12.0;
+                assert!((t.z - s.z - 0.05 * (1.0 - u * u)).abs() < 1e-9);
+                assert!((s.x - t.x).abs() < 1e-9 && (s.y - t.y).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn hull_options_shape_the_hull_and_bad_ones_are_refused() {
+        let make = |o: BoatOptions| {
+            synth_boat(&BoatOptions {
+                planks: 10,
+                length: 12.0,
+                points_per_plank: 300,
+                distortion: 0.0,
+                ..o
+            })
+        };
+        let strakes = |b: &Boat| b.planks.iter().map(|p| p.strake).max().unwrap() + 1;
+        let five = make(BoatOptions {
+            strakes: Some(5),
+            ..BoatOptions::default()
+        })
+        .unwrap();
+        assert_eq!(strakes(&five), 5);
+        assert_eq!(strakes(&make(BoatOptions::default()).unwrap()), 5);
+        let three = make(BoatOptions {
+            strakes: Some(3),
+            ..BoatOptions::default()
+        })
+        .unwrap();
+        assert_eq!(strakes(&three), 3);
+        // A flat bottom is shallower: the sheer strake's points lie lower than on a round hull.
+        let depth = |flare: f64| {
+            let b = make(BoatOptions {
+                flare,
+                rocker: 0.0,
+                ..BoatOptions::default()
+            })
+            .unwrap();
+            b.planks
+                .iter()
+                .flat_map(|p| p.truth.iter().map(|q| q.z))
+                .fold(f64::MIN, f64::max)
+        };
+        let (flat, round) = (depth(0.5), depth(1.4));
+        assert!(flat < 0.6 * round, "flat {flat}, round {round}");
+        for bad in [
+            BoatOptions {
+                strakes: Some(4),
+                ..BoatOptions::default()
+            },
+            BoatOptions {
+                strakes: Some(11),
+                ..BoatOptions::default()
+            },
+            BoatOptions {
+                flare: 2.0,
+                ..BoatOptions::default()
+            },
+            BoatOptions {
+                sag: -1.0,
+                ..BoatOptions::default()
+            },
+            BoatOptions {
+                twist_scale: f64::NAN,
+                ..BoatOptions::default()
+            },
+        ] {
+            assert!(make(bad).is_err());
+        }
+    }
+
+    #[test]
     fn planks_lie_on_the_hull_with_their_width_and_same_seed_same_boat() {
         let a = small(1.0);
         let b = small(1.0);
@@ -574,6 +731,9 @@ mod tests {
         let hull = Hull {
             len: 12.0,
             half: 3.0 * PLANK_WIDTH / 2.0,
+            flare: 1.2,
+            rocker: 0.03,
+            sag: 0.0,
         };
         for p in &a.planks {
             let x = p.x0 + p.length / 2.0;

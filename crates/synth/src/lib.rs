@@ -1,7 +1,8 @@
 //! Synthetic timbers for ffdkit's tests, benchmarks and demos (not published): planks bent along
 //! a curve, twisted, sampled on their faces with noise and missing patches, together with their
 //! ground truth; [`boat`]: a hull of such planks with correspondences, written as an assembly
-//! project that `ffdkit_rsffd::project::Project` reads.
+//! project that `ffdkit_rsffd::project::Project` reads; [`fidelity`]: a restoration of such a
+//! boat measured against its truth.
 //!
 //! Its own crate so that the random generators (`rand`, `rand_chacha`, `rand_distr`) are not
 //! runtime dependencies of the libraries; `ffdkit-rsffd` and `ffdkit-geom` take it as a
@@ -29,6 +30,7 @@
 pub mod boat;
 mod centreline;
 mod error;
+pub mod fidelity;
 mod plank;
 
 pub use error::SynthError;

@@ -1,5 +1,6 @@
 //! `ffdkit synth boat --out DIR [--seed N] [--planks 26] [--length 42] [--points-per-plank 30000]
-//! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5] [--pair-noise 0.0005]`: a synthetic
+//! [--noise 0.002] [--distortion 1.0] [--pair-spacing 0.5] [--pair-noise 0.0005] [--flare 1.2]
+//! [--rocker 0.03] [--strakes N] [--bend-scale 1] [--twist-scale 1] [--sag 0]`: a synthetic
 //! hull of planks written as a ready assembly project ([`ffdkit_synth::boat`]).
 
 use std::path::PathBuf;
@@ -56,6 +57,25 @@ pub struct BoatArgs {
     /// axis (m, ≥ 0); manual picking on a scan is off by millimetres to a few centimetres.
     #[arg(long, default_value_t = 0.0005, value_parser = |s: &str| ffdkit_rsffd::ranges::PAIR_NOISE.parse(s))]
     pub pair_noise: f64,
+    /// Section half-angle at midships (rad): small for a flat bottom, large for a round, deep
+    /// hull.
+    #[arg(long, default_value_t = 1.2, value_parser = |s: &str| ffdkit_rsffd::ranges::FLARE.parse(s))]
+    pub flare: f64,
+    /// Rise of the keel line at the ends, as a fraction of the length.
+    #[arg(long, default_value_t = 0.03, value_parser = |s: &str| ffdkit_rsffd::ranges::ROCKER.parse(s))]
+    pub rocker: f64,
+    /// Number of strakes (odd, at most the plank count; default about planks / 2.4).
+    #[arg(long)]
+    pub strakes: Option<usize>,
+    /// Scale of every plank's bends on top of --distortion.
+    #[arg(long, default_value_t = 1.0, value_parser = |s: &str| ffdkit_rsffd::ranges::DISTORTION_SCALE.parse(s))]
+    pub bend_scale: f64,
+    /// Scale of every plank's twist on top of --distortion.
+    #[arg(long, default_value_t = 1.0, value_parser = |s: &str| ffdkit_rsffd::ranges::DISTORTION_SCALE.parse(s))]
+    pub twist_scale: f64,
+    /// Hogging of the whole hull amidships (m): a distortion that keeps every seam closed.
+    #[arg(long, default_value_t = 0.0, value_parser = |s: &str| ffdkit_rsffd::ranges::SAG.parse(s))]
+    pub sag: f64,
 }
 
 /// Generates and writes the data set.
@@ -72,6 +92,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         pair_spacing: a.pair_spacing,
         pair_noise: a.pair_noise,
         seed: a.seed,
+        flare: a.flare,
+        rocker: a.rocker,
+        strakes: a.strakes,
+        bend_scale: a.bend_scale,
+        twist_scale: a.twist_scale,
+        sag: a.sag,
     })?;
     boat.write(folder.path())?;
     folder.commit()?;
