@@ -34,6 +34,25 @@ fn written(dir: &Path, options: &BoatOptions) -> Boat {
     boat
 }
 
+/// The boat of `options` with a picking error of `pair_noise` on every pair end, written in
+/// `dir`, restored as each of `specs` says.
+fn twin_runs(
+    dir: &Path,
+    options: &BoatOptions,
+    pair_noise: f64,
+    specs: [RunSpec; 2],
+) -> (Restoration, Restoration) {
+    let boat = written(
+        dir,
+        &BoatOptions {
+            pair_noise,
+            ..options.clone()
+        },
+    );
+    let [a, b] = specs.map(|s| restore(&boat, dir, &s).unwrap());
+    (a, b)
+}
+
 fn with(f: impl Fn(&mut Parameters)) -> RunSpec {
     let mut p = Parameters::default();
     f(&mut p);
@@ -42,7 +61,7 @@ fn with(f: impl Fn(&mut Parameters)) -> RunSpec {
 
 fn show(boat: &str, run: &str, r: &Restoration) {
     eprintln!(
-        "{boat} {run}: eps {:.4} -> {:.4} (truth {:.4}), shape {:.1} -> {:.1} mm ({:.0} %), \
+        "{boat} {run}: eps {:.4} -> {:.4} (truth {:.4}), shape {:.1} -> {:.1} mm ({:+.0} %), \
          raw {:.1} -> {:.1} mm, |dL| {:.2} %",
         r.eps_initial,
         r.eps_final,
@@ -105,16 +124,15 @@ fn findings_hold(name: &str, measured_gain: f64, loose_fails_at_3mm: bool) {
     );
 
     // Hand-picked pairs (1 cm): unconstrained timbers leave the band (Table 2).
-    let noisy_dir = tmp.path().join("noisy");
-    let noisy = written(
-        &noisy_dir,
-        &BoatOptions {
-            pair_noise: 0.01,
-            ..study.options.clone()
-        },
+    let (constrained, free) = twin_runs(
+        &tmp.path().join("1cm"),
+        &study.options,
+        0.01,
+        [
+            RunSpec::exp1(Parameters::default()),
+            with(|p| p.constraints = false),
+        ],
     );
-    let constrained = restore(&noisy, &noisy_dir, &RunSpec::exp1(Parameters::default())).unwrap();
-    let free = restore(&noisy, &noisy_dir, &with(|p| p.constraints = false)).unwrap();
     show(name, "1 cm pairs, constraints", &constrained);
     show(name, "1 cm pairs, no constraints", &free);
     assert!(constrained.largest_length_change_pct <= 0.5);
@@ -126,16 +144,15 @@ fn findings_hold(name: &str, measured_gain: f64, loose_fails_at_3mm: bool) {
 
     // With 3 mm pairs the looser bending fits the picking error instead.
     if loose_fails_at_3mm {
-        let dir = tmp.path().join("3mm");
-        let boat = written(
-            &dir,
-            &BoatOptions {
-                pair_noise: 0.003,
-                ..study.options.clone()
-            },
+        let (tight, loose) = twin_runs(
+            &tmp.path().join("3mm"),
+            &study.options,
+            0.003,
+            [
+                RunSpec::exp1(Parameters::default()),
+                with(|p| p.bending = 0.1),
+            ],
         );
-        let tight = restore(&boat, &dir, &RunSpec::exp1(Parameters::default())).unwrap();
-        let loose = restore(&boat, &dir, &with(|p| p.bending = 0.1)).unwrap();
         show(name, "3 mm pairs, defaults", &tight);
         show(name, "3 mm pairs, bending 0.1", &loose);
         assert!(
