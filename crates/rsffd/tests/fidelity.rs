@@ -1,19 +1,20 @@
 //! How close a restoration comes to the boat as built, on two differently shaped boats of the
 //! fidelity study (docs/fidelity.md, `ffdkit_synth::fidelity::study_boats`): "round" (8
 //! planks, 3 strakes, round sections) and "punt" (10 planks, 5 strakes, flat bottom, twists ×2).
-//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test fidelity`; ~1 min).
+//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test fidelity`; 138 s on the shared
+//! 2-core machine while other jobs ran).
 //!
 //! With the constraints on (the defaults, Table 1's thresholds), on each boat: the shape error
 //! (RMS to the truth after the best rigid alignment, the gauge-free measure of
 //! `ffdkit_synth::fidelity`) falls at least as far as measured less a margin of 5 points;
 //! ε_reg ends at most 1.3× the truth's own; every timber stays within its ±0.5 % band;
-//! without twist ε_reg ends clearly higher (Fig. 18a; measured 1.14× and 1.12×, asserted
-//! > 1.08×); with a 1 cm picking error on the pairs the unconstrained timbers leave the band
-//! (measured 4.0 % and 3.4 %, asserted > 1 %) while the constrained ones stay in it (Table 2).
-//! And the study's trade-off: a looser bending threshold (0.1) brings precisely picked pairs
-//! (0.5 mm) much closer (measured 1.4× and 1.9× less shape error, asserted > 1.2×), but on the
-//! round hull with 3 mm pairs it ends far from the boat (measured 2.6× the defaults' error,
-//! asserted > 1.5×): why the default stays at Table 1's 0.05.
+//! without twist ε_reg ends clearly higher (Fig. 18a; measured 1.14× and 1.12×, asserted more
+//! than 1.08×); with a 1 cm picking error on the pairs the unconstrained timbers leave the
+//! band (measured 4.0 % and 3.4 %, asserted more than 1 %) while the constrained ones stay in
+//! it (Table 2). And the study's trade-off: a looser bending threshold (0.1) brings precisely
+//! picked pairs (0.5 mm) much closer (measured 1.4× and 1.9× less shape error, asserted more
+//! than 1.2×), but on the round hull with 3 mm pairs it ends far from the boat (measured 2.6×
+//! the defaults' error, asserted more than 1.5×): why the default stays at Table 1's 0.05.
 //!
 //! The bar of a 50 % fall of the shape error is not met at the defaults: "round"
 //! 49 %, "punt" 2 % (docs/fidelity.md says what limits them); the test holds the measured
