@@ -1,7 +1,7 @@
 //! How close a restoration comes to the boat as built, on two differently shaped boats of the
 //! fidelity study (docs/fidelity.md, `ffdkit_synth::fidelity::study_boats`): "round" (8
 //! planks, 3 strakes, round sections) and "punt" (10 planks, 5 strakes, flat bottom, twists ×2).
-//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test fidelity`; 138 s on
+//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test fidelity`; 93–138 s on
 //! the shared 2-core machine while other jobs ran).
 //!
 //! With the constraints on (the defaults, Table 1's thresholds), on each boat: the shape error
