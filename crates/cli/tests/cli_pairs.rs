@@ -490,3 +490,49 @@ fn landmarks_as_point_indices_and_picking_lists_read_as_their_points() {
         "{err}"
     );
 }
+
+/// Picking lists count towards the project-wide limit of 10⁶ pairs like every pairs file.
+#[test]
+fn picking_lists_count_towards_the_project_pair_limit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let work = tmp.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let limit = ffdkit_rsffd::ranges::MAX_PAIRS;
+    let picks = |name: &str, rows: usize| {
+        std::fs::write(work.join(name), "0\n".repeat(rows)).unwrap();
+    };
+    let entry =
+        "[[correspondence]]\na = \"p01\"\nb = \"p02\"\npicks_a = \"a.txt\"\npicks_b = \"b.txt\"\n";
+    // At the limit: read (exit 0 or 1, whatever the check finds in them, not 2).
+    picks("a.txt", limit);
+    picks("b.txt", limit);
+    let project = bare_project(&boat, &work, "picks.toml", entry);
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_ne!(out.status.code(), Some(2), "{}", stderr(&out));
+    // One more, or the same lists beside one more pair: refused, naming the project and line.
+    picks("a.txt", limit + 1);
+    picks("b.txt", limit + 1);
+    for (name, extra) in [
+        ("over.toml", String::new()),
+        (
+            "beside.toml",
+            "[[correspondence]]\na = \"p01\"\nb = \"p03\"\npairs = [[0, 0, 0, 0, 0, 0]]\n".into(),
+        ),
+    ] {
+        if name == "beside.toml" {
+            picks("a.txt", limit);
+            picks("b.txt", limit);
+        }
+        let project = bare_project(&boat, &work, name, &format!("{extra}{entry}"));
+        let out = ffdkit(&["pairs", "check", s(&project)]);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(
+            err.contains(name) && err.contains(&format!("at most {limit} pairs")),
+            "{name}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}

@@ -36,7 +36,7 @@
 //! [[correspondence]]              # landmarks picked in CloudCompare, matched row by row
 //! a = "p02"
 //! b = "p03"
-//! picks_a = "picks/p02.txt"       # its point-list export: x,y,z, index or index,x,y,z a row
+//! picks_a = "picks/p02.txt"       # its point-list export: x,y,z, [local/global] index,x,y,z or label,x,y,z
 //! picks_b = "picks/p03.txt"
 //! ```
 //!
@@ -362,6 +362,22 @@ impl CloudCache {
 }
 
 /// 1-based line of byte offset `at` in `text`.
+/// `Ok` while a project's pairs so far, `total`, are within [`ranges::MAX_PAIRS`]; else the
+/// error naming `file` and the `line` of the correspondence that passed it.
+fn within_pair_limit(total: usize, file: &Path, line: usize) -> Result<(), RsffdError> {
+    if total > ranges::MAX_PAIRS {
+        return Err(RsffdError::InlinePairs {
+            file: file.to_path_buf(),
+            line,
+            message: format!(
+                "{total} pairs so far; a project holds at most {} pairs in all",
+                ranges::MAX_PAIRS
+            ),
+        });
+    }
+    Ok(())
+}
+
 fn line_of(text: &str, at: usize) -> usize {
     text[..at.min(text.len())]
         .bytes()
@@ -600,6 +616,8 @@ impl Project {
                         ),
                     });
                 }
+                total_pairs += la.len();
+                within_pair_limit(total_pairs, &file, line(picks_a.span()))?;
                 let mut pairs = Vec::with_capacity(la.len());
                 for ((na, pa), (nb, pb)) in la.into_iter().zip(lb) {
                     pairs.push((
@@ -607,7 +625,6 @@ impl Project {
                         clouds.pick(&components, b, pb, &fb, nb)?,
                     ));
                 }
-                total_pairs += pairs.len();
                 correspondences.push(Correspondence {
                     a,
                     b,
@@ -688,16 +705,7 @@ impl Project {
                 }
             };
             total_pairs += pairs.len();
-            if total_pairs > ranges::MAX_PAIRS {
-                return Err(RsffdError::InlinePairs {
-                    file,
-                    line: at,
-                    message: format!(
-                        "{total_pairs} pairs so far; a project holds at most {} pairs in all",
-                        ranges::MAX_PAIRS
-                    ),
-                });
-            }
+            within_pair_limit(total_pairs, &file, at)?;
             correspondences.push(Correspondence {
                 a,
                 b,

@@ -262,12 +262,44 @@ enum Columns {
     Index(usize),
     /// The x, y, z columns.
     Xyz([usize; 3]),
+    /// A label (any text, commas included) and then x, y, z: the last three fields.
+    LabelXyz,
 }
 
-/// Reads a picking list as CloudCompare's point-list picking tool exports it: one picked point a
-/// row, as `x,y,z`, `index` or `index,x,y,z` (the coordinates are used when given), fields
-/// separated by commas, semicolons or blanks, with or without a header line naming the columns
-/// in any case (`index`/`idx`/`id`, `x`, `y`, `z`). Returns `(line, pick)` in file order.
+/// The fields of one picking-list row: split at commas when it has any (CloudCompare's
+/// separator, so that a label such as `Point #3` stays whole), else at semicolons, else at blanks.
+fn pick_fields(line: &str) -> Vec<&str> {
+    let fields: Vec<&str> = if line.contains(',') {
+        line.split(',').collect()
+    } else if line.contains(';') {
+        line.split(';').collect()
+    } else {
+        line.split_whitespace().collect()
+    };
+    fields.into_iter().map(str::trim).collect()
+}
+
+/// Whether `field` is a finite number.
+fn is_number(field: &str) -> bool {
+    field.parse::<f64>().is_ok_and(f64::is_finite)
+}
+
+/// Reads a picking list as CloudCompare's point-list picking tool exports it
+/// (`qCC/ccPointListPickingDlg.cpp`, `exportToASCII`: no header, one picked point a line, comma
+/// separated, 12 significant digits), in each of its four forms:
+///
+/// ```text
+/// x,y,z                    "x,y,z"
+/// local index,x,y,z        "local index,x,y,z"   (the row's place in the list + the start index)
+/// global index,x,y,z       "global index,x,y,z"  (the point's index in the cloud)
+/// label name,x,y,z         "label name,x,y,z"    (Point #0, Point #1, … unless renamed)
+/// ```
+///
+/// The coordinates are what is read: they are the point in every form (the first column is not
+/// used: local and global indices look alike). Also read, though CloudCompare does not write
+/// them: a header line naming the columns in any case (`index`/`idx`/`id`, `x`, `y`, `z`),
+/// semicolons or blanks between the fields, and a list of 0-based point indices alone, one a
+/// line. Returns `(line, pick)` in file order.
 ///
 /// # Errors
 /// [`RsffdError::PairsFile`] naming the file and line: unreadable, a header without `index` or
@@ -281,18 +313,19 @@ pub fn read_pick_list(path: &Path) -> Result<Vec<(usize, Pick)>, RsffdError> {
     };
     let text = std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read: {e}")))?;
     let mut lines = data_lines(&text)
-        .map(|(n, l)| {
-            let fields: Vec<&str> = l
-                .split([',', ';', ' ', '\t'])
-                .filter(|f| !f.is_empty())
-                .collect();
-            (n, fields)
-        })
+        .map(|(n, l)| (n, pick_fields(l)))
         .peekable();
-    const FORMS: &str = "x,y,z, index or index,x,y,z";
-    // The columns read (x, y, z when present, else the index) and the row width.
+    const FORMS: &str = "x,y,z, index,x,y,z, label,x,y,z or index";
+    // The columns read (x, y, z when present, else the index) and the row width (0: any ≥ 4).
     let (width, columns) = match lines.peek() {
         None => return Err(err(1, format!("file is empty; expected rows of {FORMS}"))),
+        Some((_, fields))
+            if fields.len() >= 4
+                && !is_number(fields[0])
+                && fields[fields.len() - 3..].iter().all(|f| is_number(f)) =>
+        {
+            (0, Columns::LabelXyz)
+        }
         Some((n, fields)) if fields.iter().any(|f| f.parse::<f64>().is_err()) => {
             let n = *n;
             let names: Vec<String> = fields.iter().map(|f| f.to_ascii_lowercase()).collect();
@@ -335,25 +368,33 @@ pub fn read_pick_list(path: &Path) -> Result<Vec<(usize, Pick)>, RsffdError> {
     };
     let mut picks = Vec::new();
     for (n, fields) in lines {
-        if fields.len() != width {
+        if (width > 0 && fields.len() != width) || (width == 0 && fields.len() < 4) {
+            let expected = if width > 0 {
+                width.to_string()
+            } else {
+                "a label and x,y,z".into()
+            };
             return Err(err(
                 n,
-                format!("{} columns, expected {width}", fields.len()),
+                format!("{} columns, expected {expected}", fields.len()),
             ));
         }
+        let xyz = |cols: [usize; 3]| {
+            let mut v = [0.0; 3];
+            for (o, &c) in v.iter_mut().zip(&cols) {
+                *o = fields[c]
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| err(n, format!("\"{}\" is not a finite number", fields[c])))?;
+            }
+            Ok::<_, RsffdError>(Pick::Point(Vec3::new(v[0], v[1], v[2])))
+        };
         let pick = match columns {
-            Columns::Xyz(cols) => {
-                let mut v = [0.0; 3];
-                for (o, &c) in v.iter_mut().zip(&cols) {
-                    *o = fields[c]
-                        .parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite())
-                        .ok_or_else(|| {
-                            err(n, format!("\"{}\" is not a finite number", fields[c]))
-                        })?;
-                }
-                Pick::Point(Vec3::new(v[0], v[1], v[2]))
+            Columns::Xyz(cols) => xyz(cols)?,
+            Columns::LabelXyz => {
+                let k = fields.len();
+                xyz([k - 3, k - 2, k - 1])?
             }
             Columns::Index(c) => Pick::Index(fields[c].parse::<usize>().map_err(|_| {
                 err(
@@ -475,6 +516,34 @@ mod tests {
         }
     }
 
+    /// CloudCompare's four exports of one picking list (written as its `exportToASCII` writes
+    /// them, by `scripts/cloudcompare_picks.py`) read as the same points: the picked points
+    /// within the float precision CloudCompare keeps them in.
+    #[test]
+    fn cloudcompare_exports_in_all_four_forms_read_as_the_picked_points() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cloudcompare");
+        let picked = [
+            Vec3::new(500123.2468, 4649876.5123, 102.3391),
+            Vec3::new(500124.0071, 4649877.7502, 101.9688),
+            Vec3::new(500119.5013, 4649871.1249, 0.00001234),
+            Vec3::new(500120.6251, 4649880.0037, -3.4999),
+        ];
+        let read = |form: &str| read_pick_list(&dir.join(format!("picks_{form}.txt"))).unwrap();
+        let xyz = read("xyz");
+        for (k, ((line, pick), want)) in xyz.iter().zip(&picked).enumerate() {
+            assert_eq!(*line, k + 1);
+            let Pick::Point(p) = pick else {
+                panic!("{pick:?}")
+            };
+            // Shifted by (-500000, -4649000, 0) as floats: ~6e-5 apart at 877 m.
+            assert!((p - want).amax() < 1e-4, "{p} {want}");
+            assert!((p - want).amax() > 0.0 || want.z == 0.0);
+        }
+        for form in ["ixyz", "gxyz", "lxyz"] {
+            assert_eq!(read(form), xyz, "{form}");
+        }
+    }
+
     #[test]
     fn picking_lists_in_each_form_with_and_without_a_header() {
         let dir = tempfile::tempdir().unwrap();
@@ -501,6 +570,11 @@ mod tests {
             vec![(1, Pick::Index(9)), (2, Pick::Index(0))]
         );
         assert_eq!(read("INDEX\n9\n").unwrap(), vec![(2, Pick::Index(9))]);
+        // label,x,y,z: the label may hold blanks and commas.
+        assert_eq!(
+            read("Point #0,1,2,3\nhole 2, aft,-4.5,0,1e-3\n").unwrap(),
+            points
+        );
         for (bad, what) in [
             ("", "empty"),
             ("index\n", "no picked points"),
@@ -509,6 +583,11 @@ mod tests {
             ("1,2,3\n1,2\n", "picks.txt:2: 2 columns, expected 3"),
             ("1,2,3\n1,2,nan\n", "not a finite number"),
             ("index\n-3\n", "not a point index"),
+            (
+                "Point #0,1,2,3\nPoint #1,1,2\n",
+                "expected a label and x,y,z",
+            ),
+            ("Point #0,1,2,3\nPoint #1,1,2,z\n", "not a finite number"),
         ] {
             let e = read(bad).unwrap_err().to_string();
             assert!(e.contains(what) && e.contains("picks.txt"), "{bad:?}: {e}");
