@@ -45,8 +45,9 @@ pub struct ProposeArgs {
     /// The new project file; its pairs go to pairs/A-B.csv beside it (never over an input).
     #[arg(long)]
     pub out: PathBuf,
-    /// Interval between pairs along a seam (input units, > 0; default: the seam length / 20;
-    /// a seam asking for more than 100 000 pairs is refused).
+    /// Interval between stations along a seam, two pairs each: on the two edges, and 2 point
+    /// spacings below them (input units, > 0; default: the seam length / 20; a seam asking for
+    /// more than 100 000 pairs is refused).
     #[arg(long, value_parser = |s: &str| ffdkit_rsffd::ranges::SPACING.parse(s))]
     pub spacing: Option<f64>,
     /// Largest gap between the clouds along a seam (input units; default: the larger of 5
@@ -150,7 +151,7 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
             .max_gap
             .unwrap_or_else(|| default_max_gap(pa, &index[a], pb, &index[b]));
         let seam = if boxes_meet(pa, pb, g) {
-            propose_seam(pa, pb, &index[b], g, args.spacing)
+            propose_seam(pa, &index[a], pb, &index[b], g, args.spacing)
                 .with_context(|| format!("{}-{}", name(a), name(b)))?
         } else {
             None

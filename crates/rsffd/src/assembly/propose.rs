@@ -1,22 +1,40 @@
 //! Proposing correspondence pairs along the seam of two adjacent components.
 //!
 //! The paper's correspondences are points picked by hand at fixed intervals along each seam
-//! (the rope holes, [RS-FFD, Sect. 4.1]); here they are found from the clouds alone:
+//! (the rope holes, [RS-FFD, Sect. 4.1]), points of the two timbers that coincide once built.
+//! Here they are found from the clouds alone. Each cloud's facing band is cut into stations
+//! along the seam, and at each station both clouds' edges are estimated and paired:
 //!
 //! ```text
 //! band(a, b) = { x ∈ a : dist(x, b) ≤ G }                 (the facing boundary of a)
-//! u          = principal axis of band(a, b),  t(x) = (x − x̄)·u,  L = max t − min t
-//! bin k      = { x ∈ band : ⌊(t(x) − min t) / S⌋ = k }     (fixed intervals S along the seam)
-//! pair k     = (x_k, nearest point of b to x_k),  x_k = argmin_{x ∈ bin k} dist(x, b)
+//! u          = principal axis of band(a, b),  t(x) = (x − x̄)·u
+//! t_k        = t₀ + k S,  k = 0, 1, …                      (stations S apart where both bands are)
+//! Q          = { x ∈ band(a, b) : |t(x) − t_k| ≤ W/2 }     (a's window at station k)
+//! c, n       = mean of Q, normal of its plane (least principal axis)
+//! u' = normalise(u − (u·n) n),  w = n × u'   (pointing to b)
+//! v₁ ≥ … ≥ v_K  the largest of (x − c)·w over Q;   e = v₁ + (v₁ − v_K) / (K − 1)
+//! E_a(t_k)   = c + (t_k − t(c)) / (u'·u) · u' + e w        (a's edge at the station)
+//! pairs k    = (E_a, E_b),  (E_a − h n_a, E_b − h n_b)     (n_b oriented as n_a)
 //! ```
 //!
-//! The point of each interval nearest the other cloud is `a`'s boundary point facing `b`; its
-//! partner is `b`'s nearest point, its boundary point facing `a`. Where the paper is silent:
-//! the default gap `G = max(GAP_SPACINGS · spacing, GAP_WIDTH_FRACTION · width)` (spacing: the
-//! larger median nearest-neighbour distance of the two clouds; width: the smaller of the two
-//! clouds' middle principal extents `√(12 σ₂²)`, a timber's width), the default interval
-//! `S = L / PAIRS_PER_SEAM`, and pairs whose gap exceeds `median + OUTLIER_MADS · σ` of the seam's gaps
-//! are rejected, `σ = max(1.4826 · MAD, SIGMA_FLOOR · median)`.
+//! and likewise `E_b(t_k)` on `band(b, a)`. A cloud sampled uniformly up to its edge has its
+//! largest `v` short of the edge by about one gap of the order statistics, so the edge `e` is
+//! the largest `v` plus the mean of the `K − 1` gaps above `v_K` (the unbiased estimate of a
+//! uniform sample's end point). Pairing the samples nearest the other cloud instead would pull
+//! the edges into each other by that shortfall, a few centimetres at a few thousand points a
+//! plank. The second pair of a station, `h` below the surfaces, says that the two surfaces meet
+//! at the same angle as scanned (a row of pairs on one line is a hinge). Pairs along the seam
+//! are taken at the same `t` on both sides, which keeps the slide of the two clouds along their
+//! seam as scanned: nothing in two smooth facing edges tells where along them a point belongs.
+//!
+//! Where the paper is silent: the default gap
+//! `G = max(GAP_SPACINGS · spacing, GAP_WIDTH_FRACTION · width)` (spacing: the larger median
+//! nearest-neighbour distance of the two clouds; width: the smaller of the two clouds' middle
+//! principal extents `√(12 σ₂²)`, a timber's width), the default interval
+//! `S = L / PAIRS_PER_SEAM`, the window `W = max(S, EDGE_WINDOW_SPACINGS · spacing)`,
+//! `K = EDGE_POINTS`, `h = DEPTH_SPACINGS · spacing`; stations whose edge gap `‖E_a − E_b‖`
+//! exceeds `median + OUTLIER_MADS · σ` of the seam's gaps are rejected,
+//! `σ = max(1.4826 · MAD, SIGMA_FLOOR · median)`.
 
 use ffdkit_geom::Vec3;
 use nalgebra::{Matrix3, SymmetricEigen};
@@ -48,6 +66,15 @@ pub const MIN_BAND_POINTS: usize = 3;
 
 /// At most this many points of `a` are tested for the band (every k-th).
 const BAND_SAMPLE: usize = 50_000;
+
+/// Points nearest the edge that estimate it at a station (`K`).
+pub const EDGE_POINTS: usize = 10;
+
+/// Window along the seam for a station's edge, in median point spacings (`W`, at least `S`).
+pub const EDGE_WINDOW_SPACINGS: f64 = 24.0;
+
+/// Depth of a station's second pair below the surfaces, in median point spacings (`h`).
+pub const DEPTH_SPACINGS: f64 = 2.0;
 
 /// Why no seam could be sampled.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -81,13 +108,13 @@ pub struct Seam {
     pub length: f64,
     /// The interval `S` used.
     pub spacing: f64,
-    /// The proposed pairs `(x_a, x_b)`.
+    /// The proposed pairs `(x_a, x_b)`, two a station (on the edges, then `h` below them).
     pub pairs: Vec<(Vec3, Vec3)>,
-    /// Pairs rejected as gap outliers.
+    /// Stations rejected as gap outliers.
     pub rejected: usize,
-    /// Median gap of the kept pairs.
+    /// Median edge gap `‖E_a − E_b‖` of the kept stations.
     pub median_gap: f64,
-    /// Largest gap of the kept pairs.
+    /// Largest edge gap of the kept stations.
     pub max_gap: f64,
 }
 
@@ -124,14 +151,52 @@ fn median(v: &mut [f64]) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
 
-/// Proposes pairs from cloud `a` to cloud `b` (indexed as `ia`, `ib`) within gap `max_gap`, one
-/// per interval `spacing` (default `L / PAIRS_PER_SEAM`); `None` when the clouds do not come
-/// within `max_gap` of each other along a stretch ([`MIN_BAND_POINTS`]).
+/// The points of `a` (every k-th, at most [`BAND_SAMPLE`]) within `max_gap` of the cloud `ib`
+/// indexes.
+fn band(a: &[Vec3], ib: &CloudIndex, max_gap: f64) -> Vec<Vec3> {
+    let step = a.len().div_ceil(BAND_SAMPLE).max(1);
+    a.iter()
+        .step_by(step)
+        .filter(|p| ib.distance(p) <= max_gap)
+        .copied()
+        .collect()
+}
+
+/// One side's edge at a station: the point `E` and the window's normal `n` (module
+/// documentation); `None` with fewer than `EDGE_POINTS + 2` points in the window.
+fn edge_at(
+    window: &[Vec3],
+    facing: Vec3,
+    (mean, axis): (Vec3, Vec3),
+    t: f64,
+) -> Option<(Vec3, Vec3)> {
+    if window.len() < EDGE_POINTS + 2 {
+        return None;
+    }
+    let (c, eig) = principal(window.iter().copied());
+    let n = eig.eigenvectors.column(eig.eigenvalues.imin()).into_owned();
+    let along = (axis - axis.dot(&n) * n).try_normalize(1e-12)?;
+    let mut w = n.cross(&along);
+    if (facing - c).dot(&w) < 0.0 {
+        w = -w;
+    }
+    let mut v: Vec<f64> = window.iter().map(|p| (p - c).dot(&w)).collect();
+    v.sort_by(|x, y| y.total_cmp(x));
+    let e = v[0] + (v[0] - v[EDGE_POINTS - 1]) / (EDGE_POINTS - 1) as f64;
+    let slide = (t - (c - mean).dot(&axis)) / along.dot(&axis);
+    Some((c + slide * along + e * w, n))
+}
+
+/// Proposes pairs between clouds `a` and `b` (indexed as `ia`, `ib`) within gap `max_gap`, one
+/// station per interval `spacing` (default `L / PAIRS_PER_SEAM`), two pairs a station (module
+/// documentation); `None` when the clouds do not come within `max_gap` of each other along a
+/// stretch ([`MIN_BAND_POINTS`]).
 ///
 /// # Errors
 /// [`ProposeError`] for a non-positive interval or gap, or one giving too many pairs.
 pub fn propose_seam(
     a: &[Vec3],
+    ia: &CloudIndex,
     b: &[Vec3],
     ib: &CloudIndex,
     max_gap: f64,
@@ -142,67 +207,82 @@ pub fn propose_seam(
             return Err(ProposeError::NotPositive { what, value });
         }
     }
-    let step = a.len().div_ceil(BAND_SAMPLE).max(1);
-    let band: Vec<(Vec3, f64)> = a
-        .iter()
-        .step_by(step)
-        .map(|p| (*p, ib.distance(p)))
-        .filter(|(_, d)| *d <= max_gap)
-        .collect();
-    if band.len() < MIN_BAND_POINTS {
+    let (band_a, band_b) = (band(a, ib, max_gap), band(b, ia, max_gap));
+    if band_a.len() < MIN_BAND_POINTS || band_b.len() < MIN_BAND_POINTS {
         return Ok(None);
     }
-    let (mean, eig) = principal(band.iter().map(|(p, _)| *p));
+    let (mean, eig) = principal(band_a.iter().copied());
     let axis = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
-    let t: Vec<f64> = band.iter().map(|(p, _)| (p - mean).dot(&axis)).collect();
-    let (lo, hi) = t
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-            (l.min(x), h.max(x))
-        });
+    let t = |p: &Vec3| (p - mean).dot(&axis);
+    let range = |band: &[Vec3]| {
+        band.iter()
+            .map(t)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                (l.min(x), h.max(x))
+            })
+    };
+    let ((la, ha), (lb, hb)) = (range(&band_a), range(&band_b));
+    let (lo, hi) = (la.max(lb), ha.min(hb));
+    if hi < lo {
+        return Ok(None);
+    }
     let length = hi - lo;
     let spacing = spacing.unwrap_or(length / PAIRS_PER_SEAM);
-    let count = (length / spacing).floor() + 1.0;
-    if count > MAX_PAIRS_PER_SEAM as f64 {
+    let count = if length > 0.0 {
+        (length / spacing).floor() + 1.0
+    } else {
+        1.0
+    };
+    if 2.0 * count > MAX_PAIRS_PER_SEAM as f64 {
         return Err(ProposeError::TooManyPairs {
             spacing,
             length,
-            count,
+            count: 2.0 * count,
         });
     }
-    // A zero-length seam (all band points on one plane across the axis) is one interval.
-    let bins = count as usize;
-    let mut best: Vec<Option<(Vec3, f64)>> = vec![None; bins];
-    for ((p, d), t) in band.iter().zip(&t) {
-        let k = if spacing > 0.0 && length > 0.0 {
-            (((t - lo) / spacing) as usize).min(bins - 1)
-        } else {
-            0
+    let point_spacing = ia.spacing.max(ib.spacing);
+    let half = 0.5 * spacing.max(EDGE_WINDOW_SPACINGS * point_spacing);
+    let depth = DEPTH_SPACINGS * point_spacing;
+    let window = |band: &[Vec3], tk: f64| -> Vec<Vec3> {
+        band.iter()
+            .filter(|p| (t(p) - tk).abs() <= half)
+            .copied()
+            .collect()
+    };
+    let centre = |q: &[Vec3], band: &[Vec3]| {
+        let q = if q.is_empty() { band } else { q };
+        q.iter().sum::<Vec3>() / q.len() as f64
+    };
+    // Each station's two pairs and its edge gap.
+    let mut stations: Vec<([(Vec3, Vec3); 2], f64)> = Vec::new();
+    for k in 0..count as usize {
+        let tk = lo + k as f64 * spacing;
+        let (qa, qb) = (window(&band_a, tk), window(&band_b, tk));
+        let (ca, cb) = (centre(&qa, &band_a), centre(&qb, &band_b));
+        let (Some((ea, na)), Some((eb, nb))) = (
+            edge_at(&qa, cb, (mean, axis), tk),
+            edge_at(&qb, ca, (mean, axis), tk),
+        ) else {
+            continue;
         };
-        if best[k].is_none_or(|(_, e)| *d < e) {
-            best[k] = Some((*p, *d));
-        }
+        let nb = if na.dot(&nb) < 0.0 { -nb } else { nb };
+        stations.push((
+            [(ea, eb), (ea - depth * na, eb - depth * nb)],
+            (ea - eb).norm(),
+        ));
     }
-    let candidates: Vec<(Vec3, Vec3, f64)> = best
-        .into_iter()
-        .flatten()
-        .map(|(p, _)| {
-            let (j, d) = ib.nearest(&p);
-            (p, b[j], d)
-        })
-        .collect();
-    let mut gaps: Vec<f64> = candidates.iter().map(|c| c.2).collect();
+    let mut gaps: Vec<f64> = stations.iter().map(|s| s.1).collect();
     let med = median(&mut gaps);
     let mut deviations: Vec<f64> = gaps.iter().map(|g| (g - med).abs()).collect();
     let sigma = (1.4826 * median(&mut deviations)).max(SIGMA_FLOOR * med);
     let limit = med + OUTLIER_MADS * sigma;
-    let (kept, rejected): (Vec<_>, Vec<_>) = candidates.into_iter().partition(|c| c.2 <= limit);
-    let mut kept_gaps: Vec<f64> = kept.iter().map(|c| c.2).collect();
+    let (kept, rejected): (Vec<_>, Vec<_>) = stations.into_iter().partition(|s| s.1 <= limit);
+    let mut kept_gaps: Vec<f64> = kept.iter().map(|s| s.1).collect();
     let max_gap = kept_gaps.iter().copied().fold(0.0, f64::max);
     Ok(Some(Seam {
         length,
         spacing,
-        pairs: kept.into_iter().map(|(x, y, _)| (x, y)).collect(),
+        pairs: kept.into_iter().flat_map(|s| s.0).collect(),
         rejected: rejected.len(),
         median_gap: median(&mut kept_gaps),
         max_gap,
@@ -230,32 +310,98 @@ mod tests {
         let g = default_max_gap(&a, &ia, &b, &ib);
         // width √12·σ of a uniform 0.3 strip ≈ 0.3 (a grid: slightly more), so G ≈ 0.1.
         assert!((g - 0.1).abs() < 0.01, "{g}");
-        let seam = propose_seam(&a, &b, &ib, g, Some(0.1)).unwrap().unwrap();
+        let seam = propose_seam(&a, &ia, &b, &ib, g, Some(0.1))
+            .unwrap()
+            .unwrap();
         assert!((seam.length - 2.0).abs() < 1e-9, "{}", seam.length);
-        assert_eq!(seam.pairs.len(), 21);
-        for (x, y) in &seam.pairs {
-            // a's edge row y = 0.3 and b's edge row y = 0.33, straight across.
+        // 21 stations, two pairs each.
+        assert_eq!(seam.pairs.len(), 42);
+        let depth = DEPTH_SPACINGS * 0.01;
+        for (k, (x, y)) in seam.pairs.iter().enumerate() {
+            // a's edge y = 0.3 and b's edge y = 0.33 (the grid's last rows: every gap above
+            // v_K is 0), straight across, on the plane or h below it (either side of it).
             assert!(
                 (x.y - 0.3).abs() < 1e-9 && (y.y - 0.33).abs() < 1e-9,
                 "{x} {y}"
             );
+            assert!((x.x - 0.1 * (k / 2) as f64).abs() < 1e-9, "{k}: {x}");
             assert!((x.x - y.x).abs() < 1e-9);
+            let z = if k % 2 == 0 { 0.0 } else { depth };
+            assert!(
+                (x.z.abs() - z).abs() < 1e-9 && (x.z - y.z).abs() < 1e-9,
+                "{x} {y}"
+            );
         }
         assert!((seam.median_gap - 0.03).abs() < 1e-9);
         // Default interval: L / 20.
-        let seam = propose_seam(&a, &b, &ib, g, None).unwrap().unwrap();
+        let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
         assert!((seam.spacing - 0.1).abs() < 1e-9);
         // Far apart: no seam; absurd intervals refused.
         let far = strip(1.0, 0.3);
         let ifar = CloudIndex::new(&far, 0.01);
-        assert_eq!(propose_seam(&a, &far, &ifar, g, None).unwrap(), None);
+        assert_eq!(propose_seam(&a, &ia, &far, &ifar, g, None).unwrap(), None);
         assert!(matches!(
-            propose_seam(&a, &b, &ib, g, Some(1e-9)),
+            propose_seam(&a, &ia, &b, &ib, g, Some(1e-9)),
             Err(ProposeError::TooManyPairs { .. })
         ));
         assert!(matches!(
-            propose_seam(&a, &b, &ib, g, Some(0.0)),
+            propose_seam(&a, &ia, &b, &ib, g, Some(0.0)),
             Err(ProposeError::NotPositive { .. })
         ));
+    }
+
+    /// `n` points uniform on `[0, 2] × [y0, y0 + w]` (seeded).
+    fn random_strip(y0: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|_| {
+                Vec3::new(
+                    rng.random_range(0.0..2.0),
+                    y0 + rng.random_range(0.0..w),
+                    0.0,
+                )
+            })
+            .collect()
+    }
+
+    /// On sparse random samples the edge estimate lands on the edges, where the samples nearest
+    /// the other cloud lie short of them: strips touching at y = 0.3 (the truth of a seam) get
+    /// pairs whose ends nearly meet, far nearer than their nearest samples do.
+    #[test]
+    fn sparse_samples_get_pairs_on_the_edges_not_short_of_them() {
+        // 1 500 points on 0.6 m²: 5 cm apart on average, like a scanned plank at 3 000 points.
+        let (a, b) = (
+            random_strip(0.0, 0.3, 1500, 1),
+            random_strip(0.3, 0.3, 1500, 2),
+        );
+        let (ia, ib) = (CloudIndex::new(&a, 0.01), CloudIndex::new(&b, 0.01));
+        let g = default_max_gap(&a, &ia, &b, &ib);
+        let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+        assert!(seam.pairs.len() >= 30, "{}", seam.pairs.len());
+        let mean = |d: &mut dyn Iterator<Item = f64>| {
+            let v: Vec<f64> = d.collect();
+            v.iter().sum::<f64>() / v.len() as f64
+        };
+        // Edge estimates: the ends' distances from the true edge y = 0.3, and the pair gaps.
+        let off = mean(
+            &mut seam
+                .pairs
+                .iter()
+                .flat_map(|(x, y)| [x, y])
+                .map(|p| (p.y - 0.3).abs()),
+        );
+        let gap = mean(&mut seam.pairs.iter().map(|(x, y)| (x - y).norm()));
+        // The nearest samples: a's sample nearest b in each station's interval, and b's nearest.
+        let near = mean(&mut seam.pairs.iter().step_by(2).map(|(x, _)| {
+            a.iter()
+                .filter(|p| (p.x - x.x).abs() <= 0.5 * seam.spacing)
+                .map(|p| ib.distance(p))
+                .fold(f64::INFINITY, f64::min)
+        }));
+        assert!(
+            off < 0.25 * near && gap < 0.4 * near,
+            "edge {off}, gap {gap}, nearest {near}"
+        );
     }
 }
