@@ -46,8 +46,8 @@ pub struct ProposeArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Interval between stations along a seam, two pairs each: on the two edges, and 2 point
-    /// spacings below them (input units, > 0; default: the seam length / 20; a seam asking for
-    /// more than 100 000 pairs is refused).
+    /// spacings below them (input units, > 0; default: the larger of the seam length / 20 and
+    /// 12 point spacings; a seam asking for more than 100 000 pairs is refused).
     #[arg(long, value_parser = |s: &str| ffdkit_rsffd::ranges::SPACING.parse(s))]
     pub spacing: Option<f64>,
     /// Largest gap between the clouds along a seam (input units; default: the larger of 5

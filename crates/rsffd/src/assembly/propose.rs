@@ -8,7 +8,7 @@
 //! ```text
 //! band(a, b) = { x ∈ a : dist(x, b) ≤ G }                 (the facing boundary of a)
 //! u          = principal axis of band(a, b),  t(x) = (x − x̄)·u
-//! t_k        = t₀ + k S,  k = 0, 1, …                      (stations S apart where both bands are)
+//! t_k        = t₀ + k S,  k = 0, 1, …                      (stations S apart, centred where both bands are)
 //! Q          = { x ∈ band(a, b) : |t(x) − t_k| ≤ W/2 }     (a's window at station k)
 //! c, n       = mean of Q, normal of its plane (least principal axis)
 //! u' = normalise(u − (u·n) n),  w = n × u'   (pointing to b)
@@ -31,7 +31,8 @@
 //! `G = max(GAP_SPACINGS · spacing, GAP_WIDTH_FRACTION · width)` (spacing: the larger median
 //! nearest-neighbour distance of the two clouds; width: the smaller of the two clouds' middle
 //! principal extents `√(12 σ₂²)`, a timber's width), the default interval
-//! `S = L / PAIRS_PER_SEAM`, the window `W = max(S, EDGE_WINDOW_SPACINGS · spacing)`,
+//! `S = max(L / PAIRS_PER_SEAM, W₀ / 2)` (stations nearer than that share more than half of
+//! their points), the window `W = max(S, W₀)`, `W₀ = EDGE_WINDOW_SPACINGS · spacing`,
 //! `K = EDGE_POINTS`, `h = DEPTH_SPACINGS · spacing`; stations whose edge gap `‖E_a − E_b‖`
 //! exceeds `median + OUTLIER_MADS · σ` of the seam's gaps are rejected,
 //! `σ = max(1.4826 · MAD, SIGMA_FLOOR · median)`.
@@ -41,7 +42,7 @@ use nalgebra::{Matrix3, SymmetricEigen};
 
 use super::pair_check::CloudIndex;
 
-/// Pairs per seam when no interval is given.
+/// Stations per seam when no interval is given (on seams longer than 20 half windows).
 pub const PAIRS_PER_SEAM: f64 = 20.0;
 
 /// Most pairs one seam may get (a smaller interval is refused).
@@ -188,7 +189,7 @@ fn edge_at(
 }
 
 /// Proposes pairs between clouds `a` and `b` (indexed as `ia`, `ib`) within gap `max_gap`, one
-/// station per interval `spacing` (default `L / PAIRS_PER_SEAM`), two pairs a station (module
+/// station per interval `spacing` (default: module documentation), two pairs a station (module
 /// documentation); `None` when the clouds do not come within `max_gap` of each other along a
 /// stretch ([`MIN_BAND_POINTS`]).
 ///
@@ -227,7 +228,9 @@ pub fn propose_seam(
         return Ok(None);
     }
     let length = hi - lo;
-    let spacing = spacing.unwrap_or(length / PAIRS_PER_SEAM);
+    let point_spacing = ia.spacing.max(ib.spacing);
+    let window = EDGE_WINDOW_SPACINGS * point_spacing;
+    let spacing = spacing.unwrap_or((length / PAIRS_PER_SEAM).max(0.5 * window));
     let count = if length > 0.0 {
         (length / spacing).floor() + 1.0
     } else {
@@ -240,8 +243,7 @@ pub fn propose_seam(
             count: 2.0 * count,
         });
     }
-    let point_spacing = ia.spacing.max(ib.spacing);
-    let half = 0.5 * spacing.max(EDGE_WINDOW_SPACINGS * point_spacing);
+    let half = 0.5 * spacing.max(window);
     let depth = DEPTH_SPACINGS * point_spacing;
     let window = |band: &[Vec3], tk: f64| -> Vec<Vec3> {
         band.iter()
@@ -256,7 +258,7 @@ pub fn propose_seam(
     // Each station's two pairs and its edge gap.
     let mut stations: Vec<([(Vec3, Vec3); 2], f64)> = Vec::new();
     for k in 0..count as usize {
-        let tk = lo + k as f64 * spacing;
+        let tk = lo + 0.5 * (length - (count - 1.0) * spacing) + k as f64 * spacing;
         let (qa, qb) = (window(&band_a, tk), window(&band_b, tk));
         let (ca, cb) = (centre(&qa, &band_a), centre(&qb, &band_b));
         let (Some((ea, na)), Some((eb, nb))) = (
@@ -333,9 +335,16 @@ mod tests {
             );
         }
         assert!((seam.median_gap - 0.03).abs() < 1e-9);
-        // Default interval: L / 20.
+        // Default interval: L / 20, but at least half a window (24 spacings of 0.01); the
+        // stations centred on the seam.
         let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
-        assert!((seam.spacing - 0.1).abs() < 1e-9);
+        assert!((seam.spacing - 0.12).abs() < 1e-9, "{}", seam.spacing);
+        assert_eq!(seam.pairs.len(), 2 * 17);
+        assert!(
+            (seam.pairs[0].0.x - 0.04).abs() < 1e-9,
+            "{}",
+            seam.pairs[0].0
+        );
         // Far apart: no seam; absurd intervals refused.
         let far = strip(1.0, 0.3);
         let ifar = CloudIndex::new(&far, 0.01);
