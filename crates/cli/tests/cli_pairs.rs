@@ -153,12 +153,12 @@ fn restore(planks: usize, points: usize) -> Restored {
 }
 
 /// The acceptance test of proposed pairs. NOT MET yet, so ignored: on this boat the proposed
-/// pairs take the mean true-pair distance 0.0462 -> 0.0303 (34 %, not 70 %) and the RMS to the
-/// truth to 0.166 (the true pairs: 0.0028 and 0.021; as scanned: 0.044), re-measured on this
-/// branch. Carried to the truth state, a proposed pair's ends lie 0.02–0.03 apart on the long
-/// seams (edge samples short of the edge, and the slide along the seam) and 0.08–0.14 on butt
-/// joints (README, "Pairs without hand-writing"). Run it with `-- --ignored` when changing the
-/// proposal.
+/// pairs take the mean true-pair distance 0.0462 -> 0.0155 (67 %, not 70 %) and the RMS to the
+/// truth to 0.055 (the true pairs: 0.0028 and 0.021; as scanned: 0.044), measured on this
+/// branch. Carried to the truth state, a proposed pair's ends lie 0.004–0.015 apart across the
+/// seams, but slid along them as scanned by 0.001–0.02 on the long seams and 0.012–0.043 on the
+/// butt joints (README, "Pairs without hand-writing"). Run it with `-- --ignored` when changing
+/// the proposal.
 #[test]
 #[ignore = "proposed pairs do not yet restore the boat as well as the true ones"]
 fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
@@ -178,7 +178,8 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
 }
 
 /// The same on the full-size boat (26 × 30 000 points; minutes): `cargo test --release -p
-/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`.
+/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0209
+/// (58 %) and RMS 0.070, 1.21 × (the true pairs: 0.0029 and 0.058), measured on this branch.
 #[test]
 #[ignore = "minutes; the full-size figures"]
 fn full_size_boat() {
@@ -489,4 +490,50 @@ fn landmarks_as_point_indices_and_picking_lists_read_as_their_points() {
         err.starts_with("warning: ") && err.contains("no header"),
         "{err}"
     );
+}
+
+/// Picking lists count towards the project-wide limit of 10⁶ pairs like every pairs file.
+#[test]
+fn picking_lists_count_towards_the_project_pair_limit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let work = tmp.path().join("work");
+    std::fs::create_dir(&work).unwrap();
+    let limit = ffdkit_rsffd::ranges::MAX_PAIRS;
+    let picks = |name: &str, rows: usize| {
+        std::fs::write(work.join(name), "0\n".repeat(rows)).unwrap();
+    };
+    let entry =
+        "[[correspondence]]\na = \"p01\"\nb = \"p02\"\npicks_a = \"a.txt\"\npicks_b = \"b.txt\"\n";
+    // At the limit: read (exit 0 or 1, whatever the check finds in them, not 2).
+    picks("a.txt", limit);
+    picks("b.txt", limit);
+    let project = bare_project(&boat, &work, "picks.toml", entry);
+    let out = ffdkit(&["pairs", "check", s(&project)]);
+    assert_ne!(out.status.code(), Some(2), "{}", stderr(&out));
+    // One more, or the same lists beside one more pair: refused, naming the project and line.
+    picks("a.txt", limit + 1);
+    picks("b.txt", limit + 1);
+    for (name, extra) in [
+        ("over.toml", String::new()),
+        (
+            "beside.toml",
+            "[[correspondence]]\na = \"p01\"\nb = \"p03\"\npairs = [[0, 0, 0, 0, 0, 0]]\n".into(),
+        ),
+    ] {
+        if name == "beside.toml" {
+            picks("a.txt", limit);
+            picks("b.txt", limit);
+        }
+        let project = bare_project(&boat, &work, name, &format!("{extra}{entry}"));
+        let out = ffdkit(&["pairs", "check", s(&project)]);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(
+            err.contains(name) && err.contains(&format!("at most {limit} pairs")),
+            "{name}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
 }
