@@ -11,79 +11,49 @@
 //! so the image of the triangulation's boundary *is* C2. The piecewise-linear map is injective
 //! when every image triangle is positively oriented, which is checked, not assumed.
 //!
-//! The map's domain is the largest component of C1's region, holes filled; its image the largest
-//! component of C2's, holes filled (warnings say so). Points outside the domain follow the affine
-//! map of the nearest triangle.
+//! The outlines are each one polygon: the parts and holes of a silhouette are joined by thin
+//! corridors ([`crate::bridge`]), so every part is mapped and a hole of the target stays a hole.
+//! Where the untangling cannot make the direct map fold-free (thin features of the target), the
+//! map goes through the unit disc instead, `g⁻¹ ∘ f` with `f` and `g` the Tutte embeddings of
+//! both regions ([`crate::disc`]): injective by construction, and still boundary-exact. Points
+//! outside the domain follow the nearest triangle.
 
 use ffdkit_geom::Vec2;
 use ffdkit_geom::knn::KdTree2;
-use ffdkit_geom::polygon::signed_area;
-use spade::{
-    AngleLimit, ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation,
-    RefinementParameters, Triangulation,
-};
 
+use crate::bridge::bridge;
+use crate::disc::DiscEmbedding;
 use crate::exact::Shapes;
 use crate::matching::{ArcPolyline, MatchOptions, Normalisation, match_curves};
+use crate::region::Region;
 use crate::untangle::{cross, min_cross, tutte, untangle};
 
 /// Blend `ε` of the uniform parametrisation that makes `φ_ε` strictly increasing.
 const PHI_BLEND: f64 = 0.1;
-/// Largest triangle area of the domain's triangulation, in normalised units (`1/48` squared).
-const MAX_TRIANGLE_AREA: f64 = 1.0 / (48.0 * 48.0);
-/// Smallest angle the refinement aims for, in degrees.
-const MIN_ANGLE_DEG: f64 = 25.0;
-/// Steiner points the refinement may add at most.
-const MAX_STEINER: usize = 40_000;
+/// `ε` steps of the direct untangling before the map goes through the disc instead (the fold-free
+/// direct maps of the real-mesh tests take at most 20).
+const DIRECT_STEPS: usize = 24;
 /// Spacing of the boundary sample behind [`CdtMap::boundary_distance`] (normalised units).
 const BOUNDARY_SPACING: f64 = 1.0 / 512.0;
-/// Nearest triangle centroids examined for a point outside the domain.
-const NEAREST_CANDIDATES: usize = 12;
 
 /// The map, its triangulation and how it was made.
 pub struct CdtMap {
-    cdt: ConstrainedDelaunayTriangulation<Point2<f64>>,
-    /// Domain position of every triangulation vertex (normalised C1 coordinates).
-    domain: Vec<Vec2>,
-    /// Image of every vertex (normalised C2 coordinates).
-    image: Vec<Vec2>,
-    /// Domain triangles (counter-clockwise), vertex indices.
-    triangles: Vec<[u32; 3]>,
-    /// Spade face index → triangle index (`u32::MAX` for faces outside the domain).
-    face_to_triangle: Vec<u32>,
-    centroids: KdTree2,
+    /// The base's silhouette region triangulated (normalised C1 coordinates).
+    region: Region,
+    /// How its interior is mapped.
+    how: How,
     /// The domain's boundary sampled every [`BOUNDARY_SPACING`].
     outline: KdTree2,
-    /// `min_t det J_t` of the image triangles against the domain triangles.
+    /// `min_t det J_t` of the image triangles against the domain triangles, or through the disc
+    /// the smaller of both embeddings' (positive: the map is injective).
     pub min_det: f64,
-    /// `ε` steps of the untangling (0 when the Tutte embedding was already fold-free).
+    /// `ε` steps of the direct untangling (0 when the Tutte embedding was already fold-free).
     pub untangle_steps: usize,
     /// Boundary vertices and their images `(P1, P2)` (the domain polygon after simplification
     /// and insertion of C2's vertices' pre-images).
     pub boundary: Vec<(Vec2, Vec2)>,
     /// What was done about components and holes, as `warning:` lines.
     pub warnings: Vec<String>,
-}
-
-/// The largest part's outer contour of `shapes` normalised by `norm`, counter-clockwise, and the
-/// numbers of parts and holes.
-fn main_contour(shapes: &Shapes, norm: &Normalisation) -> Option<(Vec<Vec2>, usize, usize)> {
-    let contour = |c: &Vec<[f64; 2]>| -> Vec<Vec2> {
-        c.iter()
-            .map(|p| norm.apply(Vec2::new(p[0], p[1])))
-            .collect()
-    };
-    let outer = shapes
-        .iter()
-        .filter_map(|s| s.first())
-        .map(contour)
-        .max_by(|a, b| signed_area(a).abs().total_cmp(&signed_area(b).abs()))?;
-    let holes = shapes.iter().map(|s| s.len().saturating_sub(1)).sum();
-    let mut outer = outer;
-    if signed_area(&outer) < 0.0 {
-        outer.reverse();
-    }
-    Some((outer, shapes.len(), holes))
 }
 
 /// Douglas–Peucker simplification of the closed polygon `p` to tolerance `tol` (split at the
@@ -128,18 +98,6 @@ fn simplify_closed(p: &[Vec2], tol: f64) -> Vec<Vec2> {
         .collect()
 }
 
-/// Arc fractions of the vertices of the closed polyline `c` (`c[0]` at 0).
-fn vertex_fractions(c: &ArcPolyline) -> Vec<f64> {
-    let p = c.points();
-    let mut acc = 0.0;
-    let mut out = Vec::with_capacity(p.len());
-    for k in 0..p.len() {
-        out.push(acc / c.length());
-        acc += (p[(k + 1) % p.len()] - p[k]).norm();
-    }
-    out
-}
-
 impl CdtMap {
     /// The map of C1's region (`base`, in V1's image plane, normalised by `n1`) onto C2's
     /// (`target`, normalised by `n2`), the outlines simplified to `tol` (normalised units). `None`
@@ -152,30 +110,35 @@ impl CdtMap {
         tol: f64,
         matching: &MatchOptions,
     ) -> Option<Self> {
-        let (c1, parts1, holes1) = main_contour(base, n1)?;
-        let (c2, parts2, holes2) = main_contour(target, n2)?;
+        let simplify = |l: &[Vec2]| simplify_closed(l, tol);
+        let mut b1 = bridge(base, n1, simplify, true)?;
+        let mut b2 = bridge(target, n2, simplify, true)?;
+        // Where the corridors cross an outline: the largest part alone.
+        if Region::new(&b1.polygon).is_none() {
+            b1 = bridge(base, n1, simplify, false)?;
+        }
+        if Region::new(&b2.polygon).is_none() {
+            b2 = bridge(target, n2, simplify, false)?;
+        }
         let mut warnings = Vec::new();
-        if parts1 > 1 || parts2 > 1 {
-            warnings.push(format!(
-                "warning: the base's silhouette from V1 has {parts1} parts and the target's {parts2}; \
-                 the largest base part was mapped onto the largest target part, the rest follows \
-                 the nearest mapped triangle (use meshes with one-part silhouettes for an exact outline)"
-            ));
+        for (b, what, view) in [(&b1, "base", "V1"), (&b2, "target", "V2")] {
+            if !b.has_corridors() && (b.parts > 1 || b.holes > 0) {
+                warnings.push(format!(
+                    "warning: the {what}'s silhouette from {view} has {} parts and {} holes that \
+                     could not be joined into one outline; only the largest part was mapped, its \
+                     holes filled (use a {what} with a one-part silhouette)",
+                    b.parts, b.holes
+                ));
+            }
         }
-        if holes1 > 0 || holes2 > 0 {
-            warnings.push(format!(
-                "warning: holes filled in the map ({holes1} in the base's silhouette, {holes2} in \
-                 the target's); the output does not show the target's holes"
-            ));
-        }
-        let c1 = ArcPolyline::ccw(&simplify_closed(&c1, tol));
-        let c2 = ArcPolyline::ccw(&simplify_closed(&c2, tol));
+        let c1 = ArcPolyline::ccw(&b1.polygon);
+        let c2 = ArcPolyline::ccw(&b2.polygon);
         let m = match_curves(&c1, &c2, matching);
         let shift = m.eval(0.0);
         let phi = |s: f64| (1.0 - PHI_BLEND) * m.eval(s) + PHI_BLEND * (shift + s);
-        // Boundary arc fractions on C1: its vertices and the pre-images of C2's vertices.
-        let mut fractions = vertex_fractions(&c1);
-        for t in vertex_fractions(&c2) {
+        // Boundary parameters on C1: its vertices and the pre-images of C2's vertices.
+        let mut fractions = b1.vertex_fractions();
+        for t in b2.vertex_fractions() {
             let t = shift + (t - shift).rem_euclid(1.0);
             let (mut lo, mut hi) = (0.0, 1.0);
             for _ in 0..60 {
@@ -190,99 +153,79 @@ impl CdtMap {
         }
         fractions.sort_by(f64::total_cmp);
         fractions.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        let min_gap = 1e-9 * c1.length();
-        let mut boundary: Vec<(Vec2, Vec2)> = Vec::with_capacity(fractions.len());
-        for &s in &fractions {
-            let p = c1.at(s);
-            if boundary.last().is_none_or(|b| (b.0 - p).norm() > min_gap) {
-                boundary.push((p, c2.at(phi(s))));
-            }
-        }
-        if boundary.len() > 3 && (boundary[0].0 - boundary[boundary.len() - 1].0).norm() <= min_gap
-        {
-            boundary.pop();
-        }
-
-        let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
-        let handles: Vec<_> = boundary
+        let min_gap = 1e-9 * c1.length().min(c2.length());
+        let boundary: Vec<(Vec2, Vec2)> = fractions
             .iter()
-            .map(|(p, _)| cdt.insert(Point2::new(p.x, p.y)).ok())
-            .collect::<Option<_>>()?;
-        for k in 0..handles.len() {
-            let (a, b) = (handles[k], handles[(k + 1) % handles.len()]);
-            if a != b && cdt.try_add_constraint(a, b).is_empty() {
-                return None;
-            }
-        }
-        let result = cdt.refine(
-            RefinementParameters::new()
-                .exclude_outer_faces(true)
-                .keep_constraint_edges()
-                .with_max_allowed_area(MAX_TRIANGLE_AREA)
-                .with_angle_limit(AngleLimit::from_deg(MIN_ANGLE_DEG))
-                .with_max_additional_vertices(MAX_STEINER),
-        );
-        let mut outer = vec![false; cdt.num_all_faces()];
-        for f in &result.excluded_faces {
-            outer[f.index()] = true;
-        }
-        let n = cdt.num_vertices();
-        let domain: Vec<Vec2> = cdt
-            .vertices()
-            .map(|v| Vec2::new(v.position().x, v.position().y))
+            .map(|&s| (b1.at(s), b2.at(phi(s))))
             .collect();
-        let mut image = domain.clone();
-        let mut fixed = vec![true; n];
-        let mut face_to_triangle = vec![u32::MAX; cdt.num_all_faces()];
-        let mut triangles = Vec::new();
-        for f in cdt.inner_faces() {
-            if outer[f.fix().index()] {
-                continue;
-            }
-            let t = f.vertices().map(|v| v.fix().index() as u32);
-            face_to_triangle[f.fix().index()] = triangles.len() as u32;
-            triangles.push(t);
-            for &v in &t {
-                fixed[v as usize] = false;
+        let fraction_of = fractions;
+
+        // Both ends distinct, so that either region can be triangulated on its boundary pairs.
+        let mut keep: Vec<(f64, (Vec2, Vec2))> = Vec::with_capacity(boundary.len());
+        for (s, b) in fraction_of.into_iter().zip(boundary) {
+            let distinct = |x: &(f64, (Vec2, Vec2))| {
+                (x.1.0 - b.0).norm() > min_gap && (x.1.1 - b.1).norm() > min_gap
+            };
+            if keep.last().is_none_or(distinct) && (keep.len() < 3 || distinct(&keep[0])) {
+                keep.push((s, b));
             }
         }
-        if triangles.is_empty() {
-            return None;
-        }
-        for (h, (_, q)) in handles.iter().zip(&boundary) {
-            fixed[h.index()] = true;
-            image[h.index()] = *q;
-        }
-        // Start the interior at the image's centre; Tutte, then untangle if folded.
+        let (fractions, boundary): (Vec<f64>, Vec<(Vec2, Vec2)>) = keep.into_iter().unzip();
+        let region = Region::new(&boundary.iter().map(|b| b.0).collect::<Vec<_>>())?;
+        let fixed = region.on_boundary();
+        // Direct: Tutte from the image's centre, untangled if folded.
+        let mut image = region.points.clone();
         let centre = boundary.iter().map(|b| b.1).sum::<Vec2>() / boundary.len() as f64;
         for (p, f) in image.iter_mut().zip(&fixed) {
             if !f {
                 *p = centre;
             }
         }
-        tutte(&mut image, &triangles, &fixed);
-        let mut untangle_steps = 0;
-        if min_cross(&image, &triangles) <= 0.0 {
-            let reference: Vec<[Vec2; 3]> = triangles
-                .iter()
-                .map(|t| t.map(|i| domain[i as usize]))
-                .collect();
-            untangle_steps = untangle(&mut image, &triangles, &reference, &fixed).steps;
+        for (&i, b) in region.boundary.iter().zip(&boundary) {
+            image[i] = b.1;
         }
-        let min_det = triangles
+        tutte(&mut image, &region.triangles, &fixed);
+        let mut untangle_steps = 0;
+        if min_cross(&image, &region.triangles) <= 0.0 {
+            untangle_steps = untangle(
+                &mut image,
+                &region.triangles,
+                &region.shapes(),
+                &fixed,
+                DIRECT_STEPS,
+            )
+            .steps;
+        }
+        let min_det = region
+            .triangles
             .iter()
             .map(|t| {
                 let [a, b, c] = t.map(|i| image[i as usize]);
-                let [p, q, r] = t.map(|i| domain[i as usize]);
+                let [p, q, r] = t.map(|i| region.points[i as usize]);
                 cross(a, b, c) / cross(p, q, r)
             })
             .fold(f64::INFINITY, f64::min);
-        let centroids = KdTree2::new(
-            &triangles
-                .iter()
-                .map(|t| t.iter().map(|&i| domain[i as usize]).sum::<Vec2>() / 3.0)
-                .collect::<Vec<_>>(),
-        );
+        let (how, min_det) = if min_det > 0.0 {
+            (How::Direct(image), min_det)
+        } else {
+            // Through the disc: both regions embedded with the same boundary angles.
+            let target = Region::new(&boundary.iter().map(|b| b.1).collect::<Vec<_>>())?;
+            let base_disc = DiscEmbedding::new(&region, &fractions);
+            let target_disc = DiscEmbedding::new(&target, &fractions);
+            let composite_det = base_disc.min_det.min(target_disc.min_det);
+            if composite_det > 0.0 || composite_det > min_det {
+                (
+                    How::Composite {
+                        base_disc,
+                        target,
+                        target_disc,
+                    },
+                    composite_det,
+                )
+            } else {
+                (How::Direct(image), min_det)
+            }
+        };
         let mut outline = Vec::new();
         for k in 0..boundary.len() {
             let (a, b) = (boundary[k].0, boundary[(k + 1) % boundary.len()].0);
@@ -291,12 +234,8 @@ impl CdtMap {
         }
         Some(CdtMap {
             outline: KdTree2::new(&outline),
-            cdt,
-            domain,
-            image,
-            triangles,
-            face_to_triangle,
-            centroids,
+            region,
+            how,
             min_det,
             untangle_steps,
             boundary,
@@ -304,10 +243,15 @@ impl CdtMap {
         })
     }
 
-    /// Whether every image triangle is positively oriented: the piecewise-linear map is then
-    /// injective on the domain (a proof, not a sample).
+    /// Whether the map is injective on the domain (a proof, not a sample): every image triangle
+    /// positively oriented, or, through the disc, every triangle of both embeddings.
     pub fn fold_free(&self) -> bool {
         self.min_det > 0.0
+    }
+
+    /// Whether the map goes through the disc (the direct untangling left folds).
+    pub fn is_composite(&self) -> bool {
+        matches!(self.how, How::Composite { .. })
     }
 
     /// Distance from `p` to the domain's boundary, within `BOUNDARY_SPACING`.
@@ -315,75 +259,46 @@ impl CdtMap {
         self.outline.nearest(&p).1
     }
 
-    /// Triangles of the domain's triangulation.
+    /// Triangles of the domain's triangulation (and of the target's, through the disc).
     pub fn triangle_count(&self) -> usize {
-        self.triangles.len()
-    }
-
-    /// Barycentric coordinates of `p` in triangle `t` (unclamped).
-    fn barycentric(&self, t: usize, p: Vec2) -> [f64; 3] {
-        let [a, b, c] = self.triangles[t].map(|i| self.domain[i as usize]);
-        let d = cross(a, b, c);
-        let l1 = cross(a, p, c) / d;
-        let l2 = cross(a, b, p) / d;
-        [1.0 - l1 - l2, l1, l2]
-    }
-
-    /// The triangle containing `p`, or the nearest one.
-    fn locate(&self, p: Vec2) -> usize {
-        if let PositionInTriangulation::OnFace(f) = self.cdt.locate(Point2::new(p.x, p.y)) {
-            let t = self.face_to_triangle[f.index()];
-            if t != u32::MAX {
-                return t as usize;
+        self.region.triangles.len()
+            + match &self.how {
+                How::Direct(_) => 0,
+                How::Composite { target, .. } => target.triangles.len(),
             }
-        }
-        // Distance outside: the most negative barycentric coordinate's deficit, scaled by size.
-        self.centroids
-            .knn(&p, NEAREST_CANDIDATES)
-            .into_iter()
-            .map(|(t, _)| {
-                let [a, b, c] = self.triangles[t].map(|i| self.domain[i as usize]);
-                let seg = |a: Vec2, b: Vec2| {
-                    let e = b - a;
-                    let s = ((p - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-                    (p - a - s * e).norm()
-                };
-                let inside = self.barycentric(t, p).iter().all(|&l| l >= 0.0);
-                let d = if inside {
-                    0.0
-                } else {
-                    seg(a, b).min(seg(b, c)).min(seg(c, a))
-                };
-                (t, d)
-            })
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .map(|(t, _)| t)
-            .expect("the domain has triangles")
     }
 
     /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates. Outside the
     /// domain: the image of the nearest point `q` of the nearest triangle, plus `p − q` (bounded,
     /// unlike the affine extrapolation, for parts of the base the map does not cover).
     pub fn map(&self, p: Vec2) -> Vec2 {
-        let t = self.locate(p);
-        let l = self.barycentric(t, p);
-        let [a, b, c] = self.triangles[t].map(|i| self.image[i as usize]);
-        if l.iter().all(|&x| x >= 0.0) {
-            return l[0] * a + l[1] * b + l[2] * c;
-        }
-        let [pa, pb, pc] = self.triangles[t].map(|i| self.domain[i as usize]);
-        let nearest = |u: Vec2, v: Vec2| {
-            let e = v - u;
-            let s = ((p - u).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-            u + s * e
+        let (t, q) = self.region.locate(p);
+        let l = self.region.barycentric(t, q);
+        let image = match &self.how {
+            How::Direct(image) => {
+                let [a, b, c] = self.region.triangles[t].map(|i| image[i as usize]);
+                l[0] * a + l[1] * b + l[2] * c
+            }
+            How::Composite {
+                base_disc,
+                target,
+                target_disc,
+            } => target_disc.unembed(target, base_disc.embed(t, l)),
         };
-        let q = [nearest(pa, pb), nearest(pb, pc), nearest(pc, pa)]
-            .into_iter()
-            .min_by(|x, y| (p - x).norm().total_cmp(&(p - y).norm()))
-            .expect("three edges");
-        let l = self.barycentric(t, q);
-        l[0] * a + l[1] * b + l[2] * c + (p - q)
+        image + (p - q)
     }
+}
+
+/// How the interior is mapped.
+enum How {
+    /// Image position of every vertex of the domain's triangulation.
+    Direct(Vec<Vec2>),
+    /// `g⁻¹ ∘ f` through the unit disc: `f` the base region's embedding, `g` the target's.
+    Composite {
+        base_disc: DiscEmbedding,
+        target: Region,
+        target_disc: DiscEmbedding,
+    },
 }
 
 #[cfg(test)]
@@ -437,9 +352,9 @@ mod tests {
         let star_n: Vec<Vec2> = star.iter().map(|&p| n2.apply(p)).collect();
         for q in &star_n {
             let d = m
-                .image
+                .boundary
                 .iter()
-                .map(|p| (p - q).norm())
+                .map(|(_, p)| (p - q).norm())
                 .fold(f64::INFINITY, f64::min);
             assert!(d < 1e-9, "corner {q:?} missed by {d}");
         }
@@ -460,10 +375,11 @@ mod tests {
             assert!(on_star(q) < 1e-3, "{p:?} ↦ {q:?}: {} off", on_star(q));
         }
         let image_area: f64 = m
+            .region
             .triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|i| m.image[i as usize]);
+                let [a, b, c] = t.map(|i| m.map(m.region.points[i as usize]));
                 0.5 * cross(a, b, c)
             })
             .sum();

@@ -26,8 +26,10 @@
 //! ```
 
 pub mod axis;
+pub mod bridge;
 pub mod cdt_map;
 pub mod certificate;
+pub mod disc;
 pub mod error;
 pub mod exact;
 pub mod extrude;
@@ -37,6 +39,7 @@ pub mod matching;
 pub mod metrics;
 pub mod pipeline;
 pub mod refine;
+pub mod region;
 pub mod silhouette;
 pub mod untangle;
 pub mod view;

@@ -31,8 +31,8 @@ use nalgebra::{Matrix2, Matrix3x2};
 const CG_ITERATIONS: usize = 4000;
 /// L-BFGS iterations per `ε` step.
 const LBFGS_ITERATIONS: usize = 300;
-/// `ε` steps at most.
-const OUTER_STEPS: usize = 60;
+/// `ε` steps at most, by default.
+pub const OUTER_STEPS: usize = 60;
 /// Weight λ of the area term against the shape term.
 const LAMBDA: f64 = 1.0;
 /// L-BFGS memory.
@@ -223,12 +223,13 @@ pub struct Untangled {
 
 /// Moves the vertices not `fixed` so that every triangle has positive area, minimising the
 /// foldover-free energy against the `reference` shapes (module documentation; each reference
-/// triangle counter-clockwise with positive area).
+/// triangle counter-clockwise with positive area), in at most `max_steps` `ε` steps.
 pub fn untangle(
     points: &mut [Vec2],
     triangles: &[[u32; 3]],
     reference: &[[Vec2; 3]],
     fixed: &[bool],
+    max_steps: usize,
 ) -> Untangled {
     // The energy prefers det J = 1: scale the references to the current total area.
     let ref_area: f64 = reference.iter().map(|r| cross(r[0], r[1], r[2])).sum();
@@ -270,7 +271,7 @@ pub fn untangle(
     let mut eps = (1e-12 + 0.04 * min_det.min(0.0).powi(2)).sqrt();
     let mut prev = f64::INFINITY;
     let mut steps = 0;
-    while steps < OUTER_STEPS {
+    while steps < max_steps {
         steps += 1;
         let energy = lbfgs(&problem, &mut x, eps);
         min_det = problem.eval(&x, eps, &mut grad).1;
@@ -431,7 +432,7 @@ mod tests {
         assert!(min_cross(&moved, &t) < 0.0, "Tutte folds on this boundary");
         let reference: Vec<[Vec2; 3]> = t.iter().map(|tr| tr.map(|i| p[i as usize])).collect();
         let before = moved.clone();
-        let r = untangle(&mut moved, &t, &reference, &fixed);
+        let r = untangle(&mut moved, &t, &reference, &fixed, OUTER_STEPS);
         assert!(r.min_det > 0.0, "{r:?}");
         assert!(min_cross(&moved, &t) > 0.0);
         for i in 0..p.len() {

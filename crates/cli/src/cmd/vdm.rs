@@ -305,22 +305,32 @@ fn added_intersections(m: &Metrics) -> bool {
 }
 
 /// The option changes tried when the output adds self-intersections, with the flag that names
-/// each: the other mode, and in free mode a quarter of the constraint samples (a smoother map).
+/// each: the other mode, and in free mode the other map (with the fair map, also a quarter of the
+/// constraint samples: a smoother map).
 fn alternatives(opts: &VdmOptions) -> Vec<(String, VdmOptions)> {
     let with = |f: &dyn Fn(&mut VdmOptions)| {
         let mut o = opts.clone();
         f(&mut o);
         o
     };
-    match opts.mode {
-        Mode::Free => {
+    let other_mode = match opts.mode {
+        Mode::Free => ("--mode axis".to_string(), with(&|o| o.mode = Mode::Axis)),
+        Mode::Axis => ("--mode free".to_string(), with(&|o| o.mode = Mode::Free)),
+    };
+    match (opts.mode, opts.map) {
+        (Mode::Free, MapKind::Cdt) => vec![
+            other_mode,
+            ("--map bspline".to_string(), with(&|o| o.map = MapKind::Bspline)),
+        ],
+        (Mode::Free, MapKind::Bspline) => {
             let fewer = (opts.samples / 4).max(MIN_SAMPLES);
             vec![
-                ("--mode axis".to_string(), with(&|o| o.mode = Mode::Axis)),
+                other_mode,
+                ("--map cdt".to_string(), with(&|o| o.map = MapKind::Cdt)),
                 (format!("--samples {fewer}"), with(&|o| o.samples = fewer)),
             ]
         }
-        Mode::Axis => vec![("--mode free".to_string(), with(&|o| o.mode = Mode::Free))],
+        (Mode::Axis, _) => vec![other_mode],
     }
 }
 

@@ -1,0 +1,206 @@
+//! One simple polygon from a silhouette of several parts and holes: every loop is spliced into
+//! the outline of the largest part by a corridor of width `w` between two nearest vertices.
+//!
+//! Loops are oriented with the region on their left (outer contours counter-clockwise, holes
+//! clockwise) and joined in Prim's order: each time the loop nearest to the polygon built so far,
+//! by the nearest pair of vertices `(p, q)`. At `p` the polygon runs `… p⁻, p_a, q_b, …, q_a, p_b,
+//! p⁺ …`, with `p_a`, `p_b` on `p`'s edges and `q_a`, `q_b` on `q`'s, each at `w` from the corner
+//! it replaces: a corridor through the exterior joins a part, one through the region cuts a hole
+//! open. That the result is simple is left to the triangulation to check (it refuses crossing
+//! edges).
+
+use ffdkit_geom::Vec2;
+use ffdkit_geom::polygon::signed_area;
+
+use crate::exact::Shapes;
+use crate::matching::Normalisation;
+
+/// Corridor width, normalised units (a hundredth of a pixel at 1024²).
+const CORRIDOR_WIDTH: f64 = 1e-5;
+/// Weight of a corridor side's length in the outline's parametrisation.
+const CORRIDOR_WEIGHT: f64 = 1e-3;
+
+/// A silhouette as one polygon.
+pub struct Bridged {
+    /// The polygon, counter-clockwise, normalised coordinates.
+    pub polygon: Vec<Vec2>,
+    /// Whether edge `k` (from vertex `k` to `k + 1`) is a side of a corridor.
+    pub corridor: Vec<bool>,
+    /// Parameter length before each vertex (and the total, last).
+    cum: Vec<f64>,
+    /// Parts of the silhouette.
+    pub parts: usize,
+    /// Holes of the silhouette.
+    pub holes: usize,
+}
+
+/// The loops of `shapes` normalised by `norm`, each simplified by `simplify`, bridged into one
+/// polygon (all of them when `all`, else only the largest part's outer contour). `None` if there
+/// is no part.
+pub fn bridge(
+    shapes: &Shapes,
+    norm: &Normalisation,
+    simplify: impl Fn(&[Vec2]) -> Vec<Vec2>,
+    all: bool,
+) -> Option<Bridged> {
+    let parts = shapes.len();
+    let holes = shapes.iter().map(|s| s.len().saturating_sub(1)).sum();
+    let mut loops: Vec<Vec<Vec2>> = Vec::new();
+    for shape in shapes {
+        for (k, c) in shape.iter().enumerate() {
+            let mut l: Vec<Vec2> = c
+                .iter()
+                .map(|p| norm.apply(Vec2::new(p[0], p[1])))
+                .collect();
+            if (signed_area(&l) < 0.0) == (k == 0) {
+                l.reverse();
+            }
+            let l = simplify(&l);
+            if l.len() >= 3 {
+                loops.push(l);
+            }
+        }
+    }
+    let largest = (0..loops.len()).max_by(|&a, &b| signed_area(&loops[a]).total_cmp(&signed_area(&loops[b])))?;
+    let mut polygon = loops.swap_remove(largest);
+    let mut corridor = vec![false; polygon.len()];
+    if !all {
+        loops.clear();
+    }
+    while !loops.is_empty() {
+        // Nearest loop and pair of points, each made a vertex.
+        let (l, (i, ti, j, tj, _)) = loops
+            .iter()
+            .enumerate()
+            .map(|(l, lp)| (l, nearest_pair(&polygon, lp)))
+            .min_by(|a, b| a.1.4.total_cmp(&b.1.4))
+            .expect("a loop is left");
+        let mut q = loops.swap_remove(l);
+        let i = split_at(&mut polygon, Some(&mut corridor), i, ti);
+        let j = split_at(&mut q, None, j, tj);
+        let n = polygon.len();
+        let toward = |a: Vec2, b: Vec2| {
+            let e = b - a;
+            a + e * (CORRIDOR_WIDTH / e.norm()).min(0.25)
+        };
+        let p = polygon[i];
+        let (pa, pb) = (toward(p, polygon[(i + n - 1) % n]), toward(p, polygon[(i + 1) % n]));
+        let m = q.len();
+        let qv = q[j];
+        let (qa, qb) = (toward(qv, q[(j + m - 1) % m]), toward(qv, q[(j + 1) % m]));
+        let mut next = Vec::with_capacity(n + m + 3);
+        let mut flags = Vec::with_capacity(n + m + 3);
+        // polygon[i+1 .. i+n-1] (skipping p), then p_a, q_b, q[j+1 .. j+m-1], q_a, p_b.
+        for k in 1..n {
+            next.push(polygon[(i + k) % n]);
+            flags.push(corridor[(i + k) % n]);
+        }
+        // The edge polygon[i-1] → p_a keeps the flag of polygon[i-1] → p (already pushed).
+        next.push(pa);
+        flags.push(true);
+        next.push(qb);
+        flags.push(false);
+        for k in 1..m {
+            next.push(q[(j + k) % m]);
+            flags.push(false);
+        }
+        next.push(qa);
+        flags.push(true);
+        next.push(pb);
+        // The edge p_b → polygon[i+1] keeps the flag of p → polygon[i+1].
+        flags.push(corridor[i]);
+        polygon = next;
+        corridor = flags;
+    }
+    let n = polygon.len();
+    let mut cum = vec![0.0; n + 1];
+    for k in 0..n {
+        let w = if corridor[k] { CORRIDOR_WEIGHT } else { 1.0 };
+        cum[k + 1] = cum[k] + w * (polygon[(k + 1) % n] - polygon[k]).norm();
+    }
+    Some(Bridged {
+        polygon,
+        corridor,
+        cum,
+        parts,
+        holes,
+    })
+}
+
+impl Bridged {
+    /// Whether any loop was spliced in.
+    pub fn has_corridors(&self) -> bool {
+        self.corridor.iter().any(|&c| c)
+    }
+
+    /// The parameter of every vertex: the fraction of the outline's length before it, corridor
+    /// sides counted at [`CORRIDOR_WEIGHT`] of theirs (so that little of the other outline is
+    /// spent on them).
+    pub fn vertex_fractions(&self) -> Vec<f64> {
+        let total = self.cum[self.polygon.len()];
+        self.cum[..self.polygon.len()].iter().map(|c| c / total).collect()
+    }
+
+    /// The point at parameter `s` (wrapped modulo 1).
+    pub fn at(&self, s: f64) -> Vec2 {
+        let n = self.polygon.len();
+        let l = s.rem_euclid(1.0) * self.cum[n];
+        let k = self.cum.partition_point(|&c| c <= l).clamp(1, n) - 1;
+        let seg = self.cum[k + 1] - self.cum[k];
+        let t = if seg > 0.0 { (l - self.cum[k]) / seg } else { 0.0 };
+        self.polygon[k] + t * (self.polygon[(k + 1) % n] - self.polygon[k])
+    }
+}
+
+/// The nearest points of the closed polygons `a` and `b`, as `(i, s, j, t, d²)`: the point
+/// `a_i + s (a_{i+1} − a_i)` and the point `b_j + t (b_{j+1} − b_j)`, `d` apart (one of them a
+/// vertex: the nearest points of two disjoint polygons are a vertex and a point of an edge).
+fn nearest_pair(a: &[Vec2], b: &[Vec2]) -> (usize, f64, usize, f64, f64) {
+    let foot = |p: Vec2, poly: &[Vec2]| {
+        (0..poly.len())
+            .map(|k| {
+                let (u, v) = (poly[k], poly[(k + 1) % poly.len()]);
+                let e = v - u;
+                let t = ((p - u).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
+                (k, t, (u + t * e - p).norm_squared())
+            })
+            .min_by(|x, y| x.2.total_cmp(&y.2))
+            .expect("a polygon has edges")
+    };
+    let from_a = (0..a.len())
+        .map(|i| {
+            let (j, t, d) = foot(a[i], b);
+            (i, 0.0, j, t, d)
+        })
+        .min_by(|x, y| x.4.total_cmp(&y.4));
+    let from_b = (0..b.len())
+        .map(|j| {
+            let (i, s, d) = foot(b[j], a);
+            (i, s, j, 0.0, d)
+        })
+        .min_by(|x, y| x.4.total_cmp(&y.4));
+    [from_a, from_b]
+        .into_iter()
+        .flatten()
+        .min_by(|x, y| x.4.total_cmp(&y.4))
+        .expect("polygons have vertices")
+}
+
+/// Makes the point at `t` along edge `k` of the closed polygon `p` a vertex (unless it is one
+/// already, to within 10⁻⁹ of the edge) and returns its index; a split edge's corridor flag goes
+/// to both halves.
+fn split_at(p: &mut Vec<Vec2>, flags: Option<&mut Vec<bool>>, k: usize, t: f64) -> usize {
+    let n = p.len();
+    if t < 1e-9 {
+        return k;
+    }
+    if t > 1.0 - 1e-9 {
+        return (k + 1) % n;
+    }
+    let q = p[k] + t * (p[(k + 1) % n] - p[k]);
+    p.insert(k + 1, q);
+    if let Some(f) = flags {
+        f.insert(k + 1, f[k]);
+    }
+    k + 1
+}

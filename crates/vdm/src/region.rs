@@ -1,0 +1,163 @@
+//! A simple polygon's region triangulated by spade's constrained Delaunay triangulation with
+//! refinement (its boundary edges kept whole, so the boundary vertices are the polygon's), and
+//! point location in it.
+
+use ffdkit_geom::Vec2;
+use ffdkit_geom::knn::KdTree2;
+use spade::{
+    AngleLimit, ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation,
+    RefinementParameters, Triangulation,
+};
+
+use crate::untangle::cross;
+
+/// Largest triangle area of the refinement, in normalised units (`1/48` squared).
+const MAX_TRIANGLE_AREA: f64 = 1.0 / (48.0 * 48.0);
+/// Smallest angle the refinement aims for, in degrees.
+const MIN_ANGLE_DEG: f64 = 25.0;
+/// Steiner points the refinement may add at most.
+const MAX_STEINER: usize = 40_000;
+/// Nearest triangle centroids examined for a point outside the region.
+const NEAREST_CANDIDATES: usize = 12;
+
+/// The triangulated region of a counter-clockwise simple polygon.
+pub struct Region {
+    cdt: ConstrainedDelaunayTriangulation<Point2<f64>>,
+    /// Position of every triangulation vertex.
+    pub points: Vec<Vec2>,
+    /// Triangles inside the polygon (counter-clockwise), vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+    /// Vertex index of each polygon vertex, in the polygon's order.
+    pub boundary: Vec<usize>,
+    /// Spade face index → triangle index (`u32::MAX` for faces outside the region).
+    face_to_triangle: Vec<u32>,
+    centroids: KdTree2,
+}
+
+impl Region {
+    /// Triangulates the region bounded by `polygon` (counter-clockwise, distinct vertices).
+    /// `None` if an edge cannot be inserted (the polygon crosses itself) or nothing is inside.
+    pub fn new(polygon: &[Vec2]) -> Option<Self> {
+        let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
+        let handles: Vec<_> = polygon
+            .iter()
+            .map(|p| cdt.insert(Point2::new(p.x, p.y)).ok())
+            .collect::<Option<_>>()?;
+        for k in 0..handles.len() {
+            let (a, b) = (handles[k], handles[(k + 1) % handles.len()]);
+            if a == b || cdt.try_add_constraint(a, b).is_empty() {
+                return None;
+            }
+        }
+        let result = cdt.refine(
+            RefinementParameters::new()
+                .exclude_outer_faces(true)
+                .keep_constraint_edges()
+                .with_max_allowed_area(MAX_TRIANGLE_AREA)
+                .with_angle_limit(AngleLimit::from_deg(MIN_ANGLE_DEG))
+                .with_max_additional_vertices(MAX_STEINER),
+        );
+        let mut outer = vec![false; cdt.num_all_faces()];
+        for f in &result.excluded_faces {
+            outer[f.index()] = true;
+        }
+        let points: Vec<Vec2> = cdt
+            .vertices()
+            .map(|v| Vec2::new(v.position().x, v.position().y))
+            .collect();
+        let mut face_to_triangle = vec![u32::MAX; cdt.num_all_faces()];
+        let mut triangles = Vec::new();
+        for f in cdt.inner_faces() {
+            if outer[f.fix().index()] {
+                continue;
+            }
+            face_to_triangle[f.fix().index()] = triangles.len() as u32;
+            triangles.push(f.vertices().map(|v| v.fix().index() as u32));
+        }
+        if triangles.is_empty() {
+            return None;
+        }
+        let centroids = KdTree2::new(
+            &triangles
+                .iter()
+                .map(|t| t.iter().map(|&i| points[i as usize]).sum::<Vec2>() / 3.0)
+                .collect::<Vec<_>>(),
+        );
+        Some(Region {
+            cdt,
+            points,
+            triangles,
+            boundary: handles.iter().map(|h| h.index()).collect(),
+            face_to_triangle,
+            centroids,
+        })
+    }
+
+    /// Which vertices are on the polygon.
+    pub fn on_boundary(&self) -> Vec<bool> {
+        let mut b = vec![false; self.points.len()];
+        for &i in &self.boundary {
+            b[i] = true;
+        }
+        b
+    }
+
+    /// The triangles as reference shapes (for the untangling).
+    pub fn shapes(&self) -> Vec<[Vec2; 3]> {
+        self.triangles
+            .iter()
+            .map(|t| t.map(|i| self.points[i as usize]))
+            .collect()
+    }
+
+    /// Barycentric coordinates of `p` in triangle `t` (unclamped).
+    pub fn barycentric(&self, t: usize, p: Vec2) -> [f64; 3] {
+        barycentric(self.triangles[t].map(|i| self.points[i as usize]), p)
+    }
+
+    /// The triangle containing `p` and `p` itself, or, for `p` outside the region, the nearest
+    /// triangle and the nearest point of it.
+    pub fn locate(&self, p: Vec2) -> (usize, Vec2) {
+        if let PositionInTriangulation::OnFace(f) = self.cdt.locate(Point2::new(p.x, p.y)) {
+            let t = self.face_to_triangle[f.index()];
+            if t != u32::MAX {
+                return (t as usize, p);
+            }
+        }
+        self.centroids
+            .knn(&p, NEAREST_CANDIDATES)
+            .into_iter()
+            .map(|(t, _)| {
+                let tri = self.triangles[t].map(|i| self.points[i as usize]);
+                let q = if barycentric(tri, p).iter().all(|&l| l >= 0.0) {
+                    p
+                } else {
+                    nearest_on_triangle(tri, p)
+                };
+                (t, q)
+            })
+            .min_by(|x, y| (p - x.1).norm().total_cmp(&(p - y.1).norm()))
+            .expect("the region has triangles")
+    }
+}
+
+/// Barycentric coordinates of `p` in the triangle `[a, b, c]` (unclamped).
+pub fn barycentric([a, b, c]: [Vec2; 3], p: Vec2) -> [f64; 3] {
+    let d = cross(a, b, c);
+    let l1 = cross(a, p, c) / d;
+    let l2 = cross(a, b, p) / d;
+    [1.0 - l1 - l2, l1, l2]
+}
+
+/// The point of the boundary of triangle `[a, b, c]` nearest to `p`.
+fn nearest_on_triangle([a, b, c]: [Vec2; 3], p: Vec2) -> Vec2 {
+    let nearest = |u: Vec2, v: Vec2| {
+        let e = v - u;
+        let s = ((p - u).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
+        u + s * e
+    };
+    [nearest(a, b), nearest(b, c), nearest(c, a)]
+        .into_iter()
+        .min_by(|x, y| (p - x).norm().total_cmp(&(p - y).norm()))
+        .expect("three edges")
+}
