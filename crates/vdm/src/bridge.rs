@@ -204,3 +204,50 @@ fn split_at(p: &mut Vec<Vec2>, flags: Option<&mut Vec<bool>>, k: usize, t: f64) 
     }
     k + 1
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::region::Region;
+
+    fn square(x: f64, y: f64, s: f64) -> Vec<[f64; 2]> {
+        vec![[x, y], [x + s, y], [x + s, y + s], [x, y + s]]
+    }
+
+    #[test]
+    fn parts_and_holes_become_one_simple_polygon_of_the_same_area() {
+        // Three squares, the largest with a square hole: one polygon whose area is theirs minus
+        // the hole's (the corridors add or remove ~ width × length), that triangulates, with two
+        // corridor sides per loop joined.
+        let mut hole = square(0.3, 0.3, 0.2);
+        hole.reverse();
+        let shapes: Shapes = vec![
+            vec![square(0.0, 0.0, 1.0), hole],
+            vec![square(1.5, 0.2, 0.4)],
+            vec![square(0.1, 1.3, 0.3)],
+        ];
+        let norm = Normalisation {
+            lo: Vec2::zeros(),
+            size: Vec2::new(1.0, 1.0),
+        };
+        let b = bridge(&shapes, &norm, |l| l.to_vec(), true).unwrap();
+        assert_eq!((b.parts, b.holes), (3, 1));
+        let expected = 1.0 - 0.04 + 0.16 + 0.09;
+        let area = signed_area(&b.polygon);
+        assert!((area - expected).abs() < 1e-4, "{area} vs {expected}");
+        assert_eq!(b.corridor.iter().filter(|&&c| c).count(), 6);
+        assert!(Region::new(&b.polygon).is_some());
+        // The parameter spends little on the corridors: fractions increase, and the corridor
+        // sides take less than 1 % of the outline.
+        let f = b.vertex_fractions();
+        assert!(f.windows(2).all(|w| w[1] > w[0]));
+        let corridor_share: f64 = (0..f.len())
+            .filter(|&k| b.corridor[k])
+            .map(|k| f.get(k + 1).copied().unwrap_or(1.0) - f[k])
+            .sum();
+        assert!(corridor_share < 0.01, "{corridor_share}");
+        // Only the largest part's outer contour when asked.
+        let one = bridge(&shapes, &norm, |l| l.to_vec(), false).unwrap();
+        assert!((signed_area(&one.polygon) - 1.0).abs() < 1e-12 && !one.has_corridors());
+    }
+}

@@ -304,6 +304,7 @@ enum How {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ffdkit_geom::polygon::signed_area;
     use crate::exact::silhouette;
     use std::f64::consts::TAU;
 

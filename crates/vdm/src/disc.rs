@@ -126,3 +126,57 @@ impl DiscEmbedding {
 fn min3(l: [f64; 3]) -> f64 {
     l[0].min(l[1]).min(l[2])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ffdkit_geom::polygon::point_in_polygon;
+
+    #[test]
+    fn a_square_through_the_disc_onto_a_star_is_injective_and_boundary_exact() {
+        // Square → star with thin arms (where a direct Tutte map into the star folds): corner k of
+        // the common parametrisation lands on star vertex k, every disc triangle is positive, and
+        // the images of interior points lie inside the star.
+        let n = 40;
+        let fractions: Vec<f64> = (0..n).map(|k| k as f64 / n as f64).collect();
+        let square: Vec<Vec2> = fractions
+            .iter()
+            .map(|&s| {
+                let t = 4.0 * s;
+                match t as usize {
+                    0 => Vec2::new(t, 0.0),
+                    1 => Vec2::new(1.0, t - 1.0),
+                    2 => Vec2::new(3.0 - t, 1.0),
+                    _ => Vec2::new(0.0, 4.0 - t),
+                }
+            })
+            .collect();
+        let star: Vec<Vec2> = fractions
+            .iter()
+            .enumerate()
+            .map(|(k, &s)| {
+                let r = if k % 2 == 0 { 1.0 } else { 0.15 };
+                Vec2::new(r * (TAU * s).cos(), r * (TAU * s).sin())
+            })
+            .collect();
+        let (a, b) = (Region::new(&square).unwrap(), Region::new(&star).unwrap());
+        let (ea, eb) = (
+            DiscEmbedding::new(&a, &fractions),
+            DiscEmbedding::new(&b, &fractions),
+        );
+        assert!(ea.fold_free() && eb.fold_free(), "{} {}", ea.min_det, eb.min_det);
+        let map = |p: Vec2| {
+            let (t, q) = a.locate(p);
+            eb.unembed(&b, ea.embed(t, a.barycentric(t, q)))
+        };
+        for (p, q) in square.iter().zip(&star) {
+            assert!((map(*p) - q).norm() < 1e-9, "{p:?} ↦ {:?}, not {q:?}", map(*p));
+        }
+        for i in 1..20 {
+            for j in 1..20 {
+                let p = Vec2::new(i as f64 / 20.0, j as f64 / 20.0);
+                assert!(point_in_polygon(&map(p), &star), "{p:?} ↦ {:?}", map(p));
+            }
+        }
+    }
+}
