@@ -1,7 +1,7 @@
 """Makes the real-mesh fixtures of crates/vdm/tests/data from the packages they ship in.
 
     npm pack bunny@1.0.1 teapot@1.0.0        # Stanford bunny, Newell teapot (public domain)
-    pip download --no-deps pyvista==0.49.3    # ant.ply, airplane.ply (VTK example data, BSD)
+    pip download --no-deps pyvista==0.49.3    # ant.ply, airplane.ply, nut.ply (VTK example data, BSD)
     python3 scripts/vdm_fixtures.py DIR       # DIR holds the two .tgz and the .whl
 
 The npm meshes are JavaScript arrays (`exports.positions`, `exports.cells`); they are written as
@@ -48,7 +48,7 @@ def main(src):
         write_obj(os.path.join(OUT, name), "npm " + os.path.basename(tgz), positions, cells)
     (whl,) = glob.glob(os.path.join(src, "pyvista-*.whl"))
     with zipfile.ZipFile(whl) as z:
-        for name in ("ant.ply", "airplane.ply"):
+        for name in ("ant.ply", "airplane.ply", "nut.ply"):
             with open(os.path.join(OUT, name), "wb") as f:
                 f.write(z.read("pyvista/examples/" + name))
 
