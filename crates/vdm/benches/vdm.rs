@@ -94,3 +94,51 @@ fn deform(bencher: Bencher) {
     let n = Normalisation::of_box(Vec2::new(-1.0, -1.0), Vec2::new(1.0, 1.0));
     bencher.bench(|| extrude(&b, &view, |p| out.invert(fm.map(n.apply(p)))));
 }
+
+/// The exact silhouette of `mesh` from `dir` and its normalisation.
+fn exact_region(mesh: &TriMesh, dir: Vec3) -> (ffdkit_vdm::exact::Shapes, Normalisation) {
+    let view = ViewFrame::new(dir, "view").unwrap();
+    let pts: Vec<Vec2> = mesh.vertices.iter().map(|p| view.project(p)).collect();
+    let (lo, hi) = ffdkit_geom::cloud::bounds_of(&pts).unwrap();
+    (
+        ffdkit_vdm::exact::silhouette(&pts, &mesh.triangles),
+        Normalisation::of_box(lo, hi),
+    )
+}
+
+/// The triangulated map of the 100 k-triangle sphere's silhouette onto the cube's (direct Tutte
+/// map, a convex target), and onto a five-pointed star's (thin arms: untangling, then the map
+/// through the disc), then every base vertex mapped.
+#[divan::bench(args = ["cube", "star"], sample_count = 5)]
+fn cdt_map(bencher: Bencher, onto: &str) {
+    use ffdkit_vdm::cdt_map::CdtMap;
+    let b = base();
+    let (s1, n1) = exact_region(&b, Vec3::z());
+    let (s2, n2) = match onto {
+        "cube" => exact_region(&target(), Vec3::x()),
+        _ => {
+            let mut pts = vec![Vec2::zeros()];
+            pts.extend((0..10).map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 10.0;
+                let r = if k % 2 == 0 { 1.0 } else { 0.2 };
+                Vec2::new(r * a.cos(), r * a.sin())
+            }));
+            let tris: Vec<[u32; 3]> = (0..10).map(|k| [0, 1 + k, 1 + (k + 1) % 10]).collect();
+            let (lo, hi) = ffdkit_geom::cloud::bounds_of(&pts).unwrap();
+            (
+                ffdkit_vdm::exact::silhouette(&pts, &tris),
+                Normalisation::of_box(lo, hi),
+            )
+        }
+    };
+    let view = ViewFrame::new(Vec3::z(), "view1").unwrap();
+    let seen: Vec<Vec2> = b
+        .vertices
+        .iter()
+        .map(|p| n1.apply(view.project(p)))
+        .collect();
+    bencher.bench(|| {
+        let m = CdtMap::new(&s1, &n1, &s2, &n2, 1e-7, &MatchOptions::default()).unwrap();
+        seen.iter().map(|&p| m.map(p)).fold(0.0, |a, q| a + q.x)
+    });
+}

@@ -61,7 +61,8 @@ pub fn bridge(
             }
         }
     }
-    let largest = (0..loops.len()).max_by(|&a, &b| signed_area(&loops[a]).total_cmp(&signed_area(&loops[b])))?;
+    let largest = (0..loops.len())
+        .max_by(|&a, &b| signed_area(&loops[a]).total_cmp(&signed_area(&loops[b])))?;
     let mut polygon = loops.swap_remove(largest);
     let mut corridor = vec![false; polygon.len()];
     if !all {
@@ -84,7 +85,10 @@ pub fn bridge(
             a + e * (CORRIDOR_WIDTH / e.norm()).min(0.25)
         };
         let p = polygon[i];
-        let (pa, pb) = (toward(p, polygon[(i + n - 1) % n]), toward(p, polygon[(i + 1) % n]));
+        let (pa, pb) = (
+            toward(p, polygon[(i + n - 1) % n]),
+            toward(p, polygon[(i + 1) % n]),
+        );
         let m = q.len();
         let qv = q[j];
         let (qa, qb) = (toward(qv, q[(j + m - 1) % m]), toward(qv, q[(j + 1) % m]));
@@ -138,7 +142,10 @@ impl Bridged {
     /// spent on them).
     pub fn vertex_fractions(&self) -> Vec<f64> {
         let total = self.cum[self.polygon.len()];
-        self.cum[..self.polygon.len()].iter().map(|c| c / total).collect()
+        self.cum[..self.polygon.len()]
+            .iter()
+            .map(|c| c / total)
+            .collect()
     }
 
     /// The point at parameter `s` (wrapped modulo 1).
@@ -147,7 +154,11 @@ impl Bridged {
         let l = s.rem_euclid(1.0) * self.cum[n];
         let k = self.cum.partition_point(|&c| c <= l).clamp(1, n) - 1;
         let seg = self.cum[k + 1] - self.cum[k];
-        let t = if seg > 0.0 { (l - self.cum[k]) / seg } else { 0.0 };
+        let t = if seg > 0.0 {
+            (l - self.cum[k]) / seg
+        } else {
+            0.0
+        };
         self.polygon[k] + t * (self.polygon[(k + 1) % n] - self.polygon[k])
     }
 }

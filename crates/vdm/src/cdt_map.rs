@@ -304,8 +304,8 @@ enum How {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ffdkit_geom::polygon::signed_area;
     use crate::exact::silhouette;
+    use ffdkit_geom::polygon::signed_area;
     use std::f64::consts::TAU;
 
     fn polygon_shapes(p: &[Vec2]) -> Shapes {

@@ -62,12 +62,19 @@ impl DiscEmbedding {
             })
             .fold(f64::INFINITY, f64::min);
         let cells = ((region.triangles.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
-        let cell = |x: f64| (((x + 1.0) * 0.5 * cells as f64).floor().max(0.0) as usize).min(cells - 1);
+        let cell =
+            |x: f64| (((x + 1.0) * 0.5 * cells as f64).floor().max(0.0) as usize).min(cells - 1);
         let mut buckets = vec![Vec::new(); cells * cells];
         for (t, tri) in region.triangles.iter().enumerate() {
             let p = tri.map(|i| disc[i as usize]);
-            let (x0, x1) = (p.iter().map(|q| q.x).fold(f64::INFINITY, f64::min), p.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max));
-            let (y0, y1) = (p.iter().map(|q| q.y).fold(f64::INFINITY, f64::min), p.iter().map(|q| q.y).fold(f64::NEG_INFINITY, f64::max));
+            let (x0, x1) = (
+                p.iter().map(|q| q.x).fold(f64::INFINITY, f64::min),
+                p.iter().map(|q| q.x).fold(f64::NEG_INFINITY, f64::max),
+            );
+            let (y0, y1) = (
+                p.iter().map(|q| q.y).fold(f64::INFINITY, f64::min),
+                p.iter().map(|q| q.y).fold(f64::NEG_INFINITY, f64::max),
+            );
             for j in cell(y0)..=cell(y1) {
                 for i in cell(x0)..=cell(x1) {
                     buckets[j * cells + i].push(t as u32);
@@ -102,7 +109,11 @@ impl DiscEmbedding {
             })
             .max_by(|a, b| min3(a.1).total_cmp(&min3(b.1)))
         };
-        let found = best(&mut self.buckets[cell(d.y) * self.cells + cell(d.x)].iter().copied());
+        let found = best(
+            &mut self.buckets[cell(d.y) * self.cells + cell(d.x)]
+                .iter()
+                .copied(),
+        );
         match found {
             Some(f) if min3(f.1) >= -1e-9 => f,
             _ => best(&mut (0..self.triangles.len() as u32)).expect("the region has triangles"),
@@ -164,13 +175,22 @@ mod tests {
             DiscEmbedding::new(&a, &fractions),
             DiscEmbedding::new(&b, &fractions),
         );
-        assert!(ea.fold_free() && eb.fold_free(), "{} {}", ea.min_det, eb.min_det);
+        assert!(
+            ea.fold_free() && eb.fold_free(),
+            "{} {}",
+            ea.min_det,
+            eb.min_det
+        );
         let map = |p: Vec2| {
             let (t, q) = a.locate(p);
             eb.unembed(&b, ea.embed(t, a.barycentric(t, q)))
         };
         for (p, q) in square.iter().zip(&star) {
-            assert!((map(*p) - q).norm() < 1e-9, "{p:?} ↦ {:?}, not {q:?}", map(*p));
+            assert!(
+                (map(*p) - q).norm() < 1e-9,
+                "{p:?} ↦ {:?}, not {q:?}",
+                map(*p)
+            );
         }
         for i in 1..20 {
             for j in 1..20 {

@@ -7,10 +7,11 @@
 //! thin-plate-fair B-spline map interpolating the pairs — [`extrude`]d along V1 into a 3D FFD of
 //! the base mesh; or the [`axis`]-restricted mode that moves vertices only along V2, keeping V2's
 //! silhouette exactly. The default free-mode map is instead the [`cdt_map`]: a triangulation of
-//! the base's silhouette region whose boundary lands on the target's outline, made fold-free by
-//! [`untangle`]; [`refine`] can split the mesh where that map bends its edges. Oblique views are
-//! sheared to orthogonal ones ([`view::Shear`]). [`metrics`] measures the result;
-//! [`pipeline::build`] runs it all.
+//! the base's silhouette region ([`region`]; parts and holes joined into one outline by
+//! [`bridge`]) whose boundary lands on the target's outline, made fold-free by [`untangle`] or,
+//! where that leaves folds, composed through the unit disc ([`disc`]); [`refine`] can split the
+//! mesh where that map bends its edges. Oblique views are sheared to orthogonal ones
+//! ([`view::Shear`]). [`metrics`] measures the result; [`pipeline::build`] runs it all.
 //!
 //! "[VDM 2007, Eq. N]" refers to that paper (The Visual Computer, 2007; docs/design.md).
 //!

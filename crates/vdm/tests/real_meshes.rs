@@ -235,7 +235,9 @@ fn every_part_and_hole_is_mapped_and_thin_targets_stay_inside() {
         assert!(independent >= least, "{b} → {t}: {independent}");
         assert!(!m.folds && m.min_jacobian_det > 0.0, "{b} → {t}");
         assert!(
-            r.warnings.iter().all(|w| !w.contains("could not be joined")),
+            r.warnings
+                .iter()
+                .all(|w| !w.contains("could not be joined")),
             "{b} → {t}: {:?}",
             r.warnings
         );
@@ -246,7 +248,9 @@ fn every_part_and_hole_is_mapped_and_thin_targets_stay_inside() {
         let s2 = extract(&target, &pair.v2, opts.resolution, "target").unwrap();
         let out = output_box(s1.bounds, s2.bounds);
         let n2 = Normalisation::of_box(s2.bounds.0, s2.bounds.1);
-        let seen = |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
+        let seen = |m: &TriMesh, v: &ViewFrame| {
+            m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>()
+        };
         let placed: Vec<Vec2> = seen(&target, &pair.v2)
             .into_iter()
             .map(|p| out.invert(n2.apply(p)))

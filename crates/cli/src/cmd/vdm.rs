@@ -320,7 +320,10 @@ fn alternatives(opts: &VdmOptions) -> Vec<(String, VdmOptions)> {
     match (opts.mode, opts.map) {
         (Mode::Free, MapKind::Cdt) => vec![
             other_mode,
-            ("--map bspline".to_string(), with(&|o| o.map = MapKind::Bspline)),
+            (
+                "--map bspline".to_string(),
+                with(&|o| o.map = MapKind::Bspline),
+            ),
         ],
         (Mode::Free, MapKind::Bspline) => {
             let fewer = (opts.samples / 4).max(MIN_SAMPLES);
