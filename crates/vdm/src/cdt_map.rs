@@ -215,11 +215,11 @@ impl CdtMap {
             let composite_det = base_disc.min_det.min(target_disc.min_det);
             if composite_det > 0.0 || composite_det > min_det {
                 (
-                    How::Composite {
+                    How::Composite(Box::new(Composite {
                         base_disc,
                         target,
                         target_disc,
-                    },
+                    })),
                     composite_det,
                 )
             } else {
@@ -251,7 +251,7 @@ impl CdtMap {
 
     /// Whether the map goes through the disc (the direct untangling left folds).
     pub fn is_composite(&self) -> bool {
-        matches!(self.how, How::Composite { .. })
+        matches!(self.how, How::Composite(_))
     }
 
     /// Distance from `p` to the domain's boundary, within `BOUNDARY_SPACING`.
@@ -264,7 +264,7 @@ impl CdtMap {
         self.region.triangles.len()
             + match &self.how {
                 How::Direct(_) => 0,
-                How::Composite { target, .. } => target.triangles.len(),
+                How::Composite(c) => c.target.triangles.len(),
             }
     }
 
@@ -279,11 +279,7 @@ impl CdtMap {
                 let [a, b, c] = self.region.triangles[t].map(|i| image[i as usize]);
                 l[0] * a + l[1] * b + l[2] * c
             }
-            How::Composite {
-                base_disc,
-                target,
-                target_disc,
-            } => target_disc.unembed(target, base_disc.embed(t, l)),
+            How::Composite(c) => c.target_disc.unembed(&c.target, c.base_disc.embed(t, l)),
         };
         image + (p - q)
     }
@@ -293,12 +289,15 @@ impl CdtMap {
 enum How {
     /// Image position of every vertex of the domain's triangulation.
     Direct(Vec<Vec2>),
-    /// `g⁻¹ ∘ f` through the unit disc: `f` the base region's embedding, `g` the target's.
-    Composite {
-        base_disc: DiscEmbedding,
-        target: Region,
-        target_disc: DiscEmbedding,
-    },
+    /// `g⁻¹ ∘ f` through the unit disc.
+    Composite(Box<Composite>),
+}
+
+/// The map through the unit disc: `f` the base region's embedding, `g` the target's.
+struct Composite {
+    base_disc: DiscEmbedding,
+    target: Region,
+    target_disc: DiscEmbedding,
 }
 
 #[cfg(test)]

@@ -332,9 +332,14 @@ pub fn build(
                 min_det: cm.min_det,
                 min_det_domain: cm.min_det,
                 solver: format!(
-                    "cdt: {} triangles, {} untangling steps",
+                    "cdt: {} triangles, {} untangling steps{}",
                     cm.triangle_count(),
-                    cm.untangle_steps
+                    cm.untangle_steps,
+                    if cm.is_composite() {
+                        ", through the disc"
+                    } else {
+                        ""
+                    }
                 ),
                 capacity: cm.boundary.len(),
                 split_rows: Vec::new(),
