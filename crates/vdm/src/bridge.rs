@@ -13,7 +13,7 @@ use ffdkit_geom::Vec2;
 use ffdkit_geom::polygon::signed_area;
 
 use crate::exact::Shapes;
-use crate::matching::Normalisation;
+use crate::matching::{Normalisation, at_parameter};
 
 /// Corridor width, normalised units (a hundredth of a pixel at 1024²).
 const CORRIDOR_WIDTH: f64 = 1e-5;
@@ -150,16 +150,7 @@ impl Bridged {
 
     /// The point at parameter `s` (wrapped modulo 1).
     pub fn at(&self, s: f64) -> Vec2 {
-        let n = self.polygon.len();
-        let l = s.rem_euclid(1.0) * self.cum[n];
-        let k = self.cum.partition_point(|&c| c <= l).clamp(1, n) - 1;
-        let seg = self.cum[k + 1] - self.cum[k];
-        let t = if seg > 0.0 {
-            (l - self.cum[k]) / seg
-        } else {
-            0.0
-        };
-        self.polygon[k] + t * (self.polygon[(k + 1) % n] - self.polygon[k])
+        at_parameter(&self.polygon, &self.cum, s)
     }
 }
 

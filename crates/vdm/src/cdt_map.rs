@@ -26,7 +26,7 @@ use crate::disc::DiscEmbedding;
 use crate::exact::Shapes;
 use crate::matching::{ArcPolyline, MatchOptions, Normalisation, match_curves};
 use crate::region::Region;
-use crate::untangle::{cross, min_cross, tutte, untangle};
+use crate::untangle::{min_cross, tutte, untangle};
 
 /// Blend `ε` of the uniform parametrisation that makes `φ_ε` strictly increasing.
 const PHI_BLEND: f64 = 0.1;
@@ -196,15 +196,7 @@ impl CdtMap {
             )
             .steps;
         }
-        let min_det = region
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| image[i as usize]);
-                let [p, q, r] = t.map(|i| region.points[i as usize]);
-                cross(a, b, c) / cross(p, q, r)
-            })
-            .fold(f64::INFINITY, f64::min);
+        let min_det = region.min_det(&image);
         let (how, min_det) = if min_det > 0.0 {
             (How::Direct(image), min_det)
         } else {
@@ -304,6 +296,7 @@ struct Composite {
 mod tests {
     use super::*;
     use crate::exact::silhouette;
+    use crate::untangle::cross;
     use ffdkit_geom::polygon::signed_area;
     use std::f64::consts::TAU;
 

@@ -18,7 +18,7 @@ use std::f64::consts::TAU;
 use ffdkit_geom::Vec2;
 
 use crate::region::{Region, barycentric};
-use crate::untangle::{OUTER_STEPS, cross, min_cross, tutte, untangle};
+use crate::untangle::{OUTER_STEPS, min_cross, tutte, untangle};
 
 /// The region's vertices in the disc and a grid locating points among its triangles.
 pub struct DiscEmbedding {
@@ -52,15 +52,7 @@ impl DiscEmbedding {
                 OUTER_STEPS,
             );
         }
-        let min_det = region
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| disc[i as usize]);
-                let [p, q, r] = t.map(|i| region.points[i as usize]);
-                cross(a, b, c) / cross(p, q, r)
-            })
-            .fold(f64::INFINITY, f64::min);
+        let min_det = region.min_det(&disc);
         let cells = ((region.triangles.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
         let cell =
             |x: f64| (((x + 1.0) * 0.5 * cells as f64).floor().max(0.0) as usize).min(cells - 1);

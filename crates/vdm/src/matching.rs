@@ -83,17 +83,19 @@ impl ArcPolyline {
 
     /// The point at arc-length fraction `s` (any real; wrapped modulo 1).
     pub fn at(&self, s: f64) -> Vec2 {
-        let n = self.points.len();
-        let l = s.rem_euclid(1.0) * self.length();
-        let k = self.cum.partition_point(|&c| c <= l).clamp(1, n) - 1;
-        let seg = self.cum[k + 1] - self.cum[k];
-        let t = if seg > 0.0 {
-            (l - self.cum[k]) / seg
-        } else {
-            0.0
-        };
-        self.points[k] + t * (self.points[(k + 1) % n] - self.points[k])
+        at_parameter(&self.points, &self.cum, s)
     }
+}
+
+/// The point at fraction `s` (wrapped modulo 1) of the closed polyline `points` whose vertex `k`
+/// sits at parameter `cum[k]` (increasing from 0; `cum[n]` the total).
+pub(crate) fn at_parameter(points: &[Vec2], cum: &[f64], s: f64) -> Vec2 {
+    let n = points.len();
+    let l = s.rem_euclid(1.0) * cum[n];
+    let k = cum.partition_point(|&c| c <= l).clamp(1, n) - 1;
+    let seg = cum[k + 1] - cum[k];
+    let t = if seg > 0.0 { (l - cum[k]) / seg } else { 0.0 };
+    points[k] + t * (points[(k + 1) % n] - points[k])
 }
 
 /// A constraint pair `(P1, P2)`: the point of C1 and the point of C2 it must map to.

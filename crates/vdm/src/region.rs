@@ -110,6 +110,19 @@ impl Region {
             .collect()
     }
 
+    /// `min_t` of the area of triangle `t` at `image` (a position per vertex) over its area in the
+    /// region: positive when every image triangle is positively oriented.
+    pub fn min_det(&self, image: &[Vec2]) -> f64 {
+        self.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| image[i as usize]);
+                let [p, q, r] = t.map(|i| self.points[i as usize]);
+                cross(a, b, c) / cross(p, q, r)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Barycentric coordinates of `p` in triangle `t` (unclamped).
     pub fn barycentric(&self, t: usize, p: Vec2) -> [f64; 3] {
         barycentric(self.triangles[t].map(|i| self.points[i as usize]), p)
