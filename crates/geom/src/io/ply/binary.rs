@@ -162,10 +162,10 @@ fn decode_vertices<const BE: bool>(block: &[u8], el: &Element, layout: &Layout) 
     let (sx, sy, sz) = (scalar(ix), scalar(iy), scalar(iz));
     let (positions, position_scalar) = if sx == sy && sy == sz {
         let packed = o == [0, size_of(sx), 2 * size_of(sx)] && stride == 3 * size_of(sx);
-        let positions = match (sx, packed) {
-            (Scalar::F32, true) => packed_positions::<f32, 12, BE>(block),
-            (Scalar::F64, true) => packed_positions::<f64, 24, BE>(block),
-            _ => with_num!(sx, T => positions::<T, BE>(block, stride, o)),
+        let positions = if packed {
+            packed_decode(block, sx, BE)
+        } else {
+            with_num!(sx, T => positions::<T, BE>(block, stride, o))
         };
         (positions, sx)
     } else {
@@ -192,6 +192,19 @@ fn decode_vertices<const BE: bool>(block: &[u8], el: &Element, layout: &Layout) 
         positions,
         properties,
         position_scalar,
+    }
+}
+
+/// Positions from a block of records of exactly three `scalar` values (big-endian when `big`).
+pub(super) fn packed_decode(block: &[u8], scalar: Scalar, big: bool) -> Vec<Vec3> {
+    let s = size_of(scalar);
+    match (scalar, big) {
+        (Scalar::F32, false) => packed_positions::<f32, 12, false>(block),
+        (Scalar::F32, true) => packed_positions::<f32, 12, true>(block),
+        (Scalar::F64, false) => packed_positions::<f64, 24, false>(block),
+        (Scalar::F64, true) => packed_positions::<f64, 24, true>(block),
+        (_, false) => with_num!(scalar, T => positions::<T, false>(block, 3 * s, [0, s, 2 * s])),
+        (_, true) => with_num!(scalar, T => positions::<T, true>(block, 3 * s, [0, s, 2 * s])),
     }
 }
 
@@ -228,38 +241,24 @@ fn column<T: Num, const BE: bool>(block: &[u8], stride: usize, offset: usize) ->
         .collect()
 }
 
-/// Encodes the body: the vertex block filled column by column, then the faces.
+/// Records encoded per buffer fill: the vertex block goes out in pieces of this many records,
+/// so writing a large cloud needs no buffer of its size.
+const RECORDS_PER_WRITE: usize = 1 << 15;
+
+/// Encodes the body: the vertex block filled column by column ([`RECORDS_PER_WRITE`] records at
+/// a time), then the faces. Packed `double` positions in the machine's byte order and no other
+/// property (the common scan layout) are written straight from the positions.
 pub(super) fn encode<const BE: bool>(
     cloud: &PointCloud,
     triangles: &[[u32; 3]],
     w: &mut dyn Write,
 ) -> std::io::Result<()> {
-    let ps = size_of(cloud.position_scalar);
-    let stride = 3 * ps
-        + cloud
-            .properties
-            .iter()
-            .map(|p| size_of(p.values.scalar()))
-            .sum::<usize>();
-    let mut block = vec![0u8; cloud.len() * stride];
-    with_num!(cloud.position_scalar, T => {
-        for (r, p) in block.chunks_exact_mut(stride).zip(&cloud.positions) {
-            for k in 0..3 {
-                T::from_f64(p[k]).write::<BE>(&mut r[k * ps..(k + 1) * ps]);
-            }
-        }
-    });
-    let mut offset = 3 * ps;
-    for p in &cloud.properties {
-        with_num!(p.values.scalar(), T => {
-            let values = T::unwrap(&p.values).expect("scalar() names the variant");
-            for (r, &v) in block.chunks_exact_mut(stride).zip(values) {
-                v.write::<BE>(&mut r[offset..offset + T::SIZE]);
-            }
-            offset += T::SIZE;
-        });
+    let native = BE == cfg!(target_endian = "big");
+    if native && cloud.position_scalar == Scalar::F64 && cloud.properties.is_empty() {
+        w.write_all(bytemuck::cast_slice(&cloud.positions))?;
+    } else {
+        encode_vertices::<BE>(cloud, w)?;
     }
-    w.write_all(&block)?;
     let mut faces = vec![0u8; triangles.len() * 13];
     for (r, t) in faces.chunks_exact_mut(13).zip(triangles) {
         r[0] = 3;
@@ -268,4 +267,40 @@ pub(super) fn encode<const BE: bool>(
         }
     }
     w.write_all(&faces)
+}
+
+/// The vertex block, column by column into a buffer of [`RECORDS_PER_WRITE`] records.
+fn encode_vertices<const BE: bool>(cloud: &PointCloud, w: &mut dyn Write) -> std::io::Result<()> {
+    let ps = size_of(cloud.position_scalar);
+    let stride = 3 * ps
+        + cloud
+            .properties
+            .iter()
+            .map(|p| size_of(p.values.scalar()))
+            .sum::<usize>();
+    let mut block = vec![0u8; cloud.len().min(RECORDS_PER_WRITE) * stride];
+    for first in (0..cloud.len()).step_by(RECORDS_PER_WRITE) {
+        let records = (cloud.len() - first).min(RECORDS_PER_WRITE);
+        let block = &mut block[..records * stride];
+        let range = first..first + records;
+        with_num!(cloud.position_scalar, T => {
+            for (r, p) in block.chunks_exact_mut(stride).zip(&cloud.positions[range.clone()]) {
+                for k in 0..3 {
+                    T::from_f64(p[k]).write::<BE>(&mut r[k * ps..(k + 1) * ps]);
+                }
+            }
+        });
+        let mut offset = 3 * ps;
+        for p in &cloud.properties {
+            with_num!(p.values.scalar(), T => {
+                let values = T::unwrap(&p.values).expect("scalar() names the variant");
+                for (r, &v) in block.chunks_exact_mut(stride).zip(&values[range.clone()]) {
+                    v.write::<BE>(&mut r[offset..offset + T::SIZE]);
+                }
+                offset += T::SIZE;
+            });
+        }
+        w.write_all(block)?;
+    }
+    Ok(())
 }

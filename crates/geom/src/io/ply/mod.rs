@@ -16,6 +16,7 @@
 
 mod ascii;
 mod binary;
+mod fast;
 mod header;
 mod value;
 
@@ -186,8 +187,13 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
     Ok(geometry)
 }
 
-/// Reads the PLY file at `path` (one read of the whole file, then [`parse`]).
+/// Reads the PLY file at `path`: a binary file holding only packed `x y z` vertices (the common
+/// scan layout) is read straight into its positions, any other in one read of the whole file,
+/// then [`parse`]; both give the same geometry and errors.
 pub fn read(path: &Path) -> Result<Geometry, GeomError> {
+    if let Some(geometry) = fast::read(path)? {
+        return Ok(geometry);
+    }
     let bytes = std::fs::read(path).map_err(|e| GeomError::io(path, e))?;
     parse(&bytes, path)
 }
