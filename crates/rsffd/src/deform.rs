@@ -18,7 +18,8 @@
 //! rigid motion of the control points (zero twist) moves every point by that motion.
 
 use ffdkit_geom::Vec3;
-use ffdkit_spline::Curve3;
+use ffdkit_spline::project_table::PowerBasis;
+use ffdkit_spline::{Curve3, ProjectionTable};
 use nalgebra::Matrix3;
 use rayon::prelude::*;
 
@@ -26,7 +27,7 @@ use crate::carry::carry_rotation;
 use crate::embed::{EmbeddedPoint, Embedding};
 use crate::error::RsffdError;
 use crate::ruled::{RuledSurface, check_frame, frame_axes, frame_from, polyline_length};
-use crate::twist::{twist_angle, twist_frame};
+use crate::twist::{TwistTable, twist_angle, twist_frame};
 
 /// Deformation parameters of one timber: one control point and one twist angle per rest control
 /// point.
@@ -237,10 +238,76 @@ impl<'a> DeformedModel<'a> {
     }
 }
 
+/// Embeds and deforms one point at a time, for a cloud deformed in place (no [`Embedding`]
+/// kept): `x ↦ x̂` of [Eq. 7] then [Eq. 11]. A rest directrix with a [`ProjectionTable`] gives
+/// the foot point and its tangent from its power form, and the deformed directrix is evaluated
+/// in power form too ([`PowerBasis`]: Horner's rule, no knot search); the twist's sine and cosine
+/// come from a [`TwistTable`]. The result equals [`DeformedModel::point`] of
+/// [`Embedder::embed`] up to rounding and the table's checked tolerance
+/// ([`crate::twist::TWIST_TOLERANCE`] in angle).
+#[derive(Debug, Clone)]
+pub struct PointDeformer<'a> {
+    model: &'a DeformedModel<'a>,
+    /// The rest directrix's table and the deformed directrix in power form, when it has one.
+    table: Option<(ProjectionTable<3>, PowerBasis<3>)>,
+    twist: Option<TwistTable>,
+}
+
+impl<'a> PointDeformer<'a> {
+    /// The deformer of `model`'s rest surface into `model`.
+    pub fn new(model: &'a DeformedModel<'a>) -> PointDeformer<'a> {
+        let ruled = model.ruled();
+        PointDeformer {
+            model,
+            table: ruled
+                .directrix()
+                .projection_table()
+                .map(|table| (table, PowerBasis::new(model.directrix()))),
+            twist: (!model.twist_free).then(|| {
+                TwistTable::new(
+                    model.directrix(),
+                    model.twist_angles(),
+                    ruled.options().twist_weights,
+                )
+            }),
+        }
+    }
+
+    /// The deformed position of the (finite) point `x` of the rest cloud [Eq. 7, Eq. 11].
+    #[inline]
+    pub fn point(&self, x: &Vec3) -> Vec3 {
+        let rest = self.model.ruled.directrix();
+        let certified = self.table.as_ref().and_then(|(table, deformed)| {
+            let (foot, d1) = table.project_certified_with_tangent(x)?;
+            let [q, q1, _] = deformed.derivs(foot.t);
+            Some((foot.t, foot.point, d1, q, q1))
+        });
+        let (beta, d, d1, q, q1) = certified.unwrap_or_else(|| {
+            let beta = rest.project(x).t;
+            let [d, d1, _] = rest.derivs(beta);
+            let [q, q1, _] = self.model.curve.derivs(beta);
+            (beta, d, d1, q, q1)
+        });
+        let [l1, l2, l3] = frame_axes(&d1, &self.model.ruled.generator());
+        let r = x - d;
+        let local = Vec3::new(l1.dot(&r), l2.dot(&r), l3.dot(&r));
+        let [m1, m2, m3] = frame_axes(&q1, &self.model.generator);
+        let w = self.model.scale.component_mul(&local);
+        let (c2, c3) = match &self.twist {
+            None => (w.y, w.z),
+            Some(table) => {
+                let (c, s) = table.cos_sin(beta, &q);
+                (w.y * c - w.z * s, w.y * s + w.z * c)
+            }
+        };
+        q + m1 * w.x + m2 * c2 + m3 * c3
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::embed::embed;
+    use crate::embed::{embed, embed_point};
     use crate::ruled::RuledOptions;
     use crate::ruled::fixtures::bent_timber;
     use crate::twist::TwistWeights;
@@ -360,6 +427,50 @@ mod tests {
             assert!(
                 far >= (1.0 + 5.0 * m) * rest - 1e-12 && far <= (1.0 + 10.0 * m) * rest + 1e-12
             );
+        }
+    }
+
+    #[test]
+    fn the_point_deformer_equals_the_exact_path_within_its_bound() {
+        // Bent and twisted: two control points moved across and up, twists of both signs, both
+        // weightings, the section kept and not; points around the timber, past its ends, and
+        // far off (the exact projection there). Bound: 1e-9 of the timber's length.
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for w in [TwistWeights::Normalised, TwistWeights::Paper] {
+            for keep in [false, true] {
+                let r = if keep {
+                    ruled(w).keeping_section()
+                } else {
+                    ruled(w)
+                };
+                let (mut pts, _) = cloud(&r, 13);
+                pts.extend((0..300).map(|_| {
+                    Vec3::new(
+                        rng.random_range(-3.0..9.0),
+                        rng.random_range(-8.0..8.0),
+                        rng.random_range(-8.0..8.0),
+                    )
+                }));
+                let mut p = r.rest_params();
+                p.control_points[1] += Vec3::new(0.1, 0.3, -0.2);
+                p.control_points[2] += Vec3::new(-0.05, 0.1, 0.25);
+                p.twist = vec![0.2, -0.6, 0.9, -0.3];
+                let model = DeformedModel::new(&r, &p).unwrap();
+                let fast = PointDeformer::new(&model);
+                let worst = pts
+                    .iter()
+                    .map(|x| (fast.point(x) - model.point(&embed_point(&r, x))).norm())
+                    .fold(0.0, f64::max);
+                assert!(worst <= 1e-9 * r.length(), "{w:?} keep {keep}: {worst:e}");
+                // Without twist the same (no table).
+                p.twist = vec![0.0; 4];
+                let model = DeformedModel::new(&r, &p).unwrap();
+                let fast = PointDeformer::new(&model);
+                for x in &pts {
+                    let exact = model.point(&embed_point(&r, x));
+                    assert!((fast.point(x) - exact).norm() <= 1e-12 * r.length());
+                }
+            }
         }
     }
 

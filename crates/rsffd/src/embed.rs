@@ -162,11 +162,16 @@ impl<'a> Embedder<'a> {
     /// One (finite) point embedded [Eq. 7]; the same as [`embed`] and [`embed_point`] give.
     #[inline]
     pub fn embed(&self, x: &Vec3) -> EmbeddedPoint {
-        let beta = match &self.table {
+        embed_at(self.ruled, x, self.foot_param(x))
+    }
+
+    /// The foot-point parameter `β_c` of a (finite) point, as [`Embedder::embed`] finds it.
+    #[inline]
+    pub fn foot_param(&self, x: &Vec3) -> f64 {
+        match &self.table {
             Some(table) => table.project(x).t,
             None => self.ruled.directrix().project(x).t,
-        };
-        embed_at(self.ruled, x, beta)
+        }
     }
 }
 

@@ -18,6 +18,7 @@
 //! ```
 
 use ffdkit_geom::Vec3;
+use ffdkit_spline::Curve3;
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
 
@@ -129,11 +130,142 @@ pub fn twist_frame(frame: &Matrix3<f64>, alpha: f64) -> Matrix3<f64> {
     out
 }
 
+/// Cells per knot span of a [`TwistTable`].
+pub const TWIST_CELLS_PER_SPAN: usize = 4096;
+
+/// Largest deviation of the interpolated `(cos α, sin α)` from the exact values at a cell's
+/// midpoint for the cell to be interpolated; points of other cells get the exact angle.
+pub const TWIST_TOLERANCE: f64 = 1e-11;
+
+/// `(cos α(β), sin α(β))` of the twist along a directrix [Eq. 8], tabulated on a uniform grid of
+/// `β` (step `h`) and interpolated by the cubic through the four nearest nodes: a look-up instead
+/// of `n_c` distances and a sine and cosine per point. The interpolation error is
+/// `h⁴ |f⁗(ξ)| |Π_j (x − x_j)| / 24`, whose node polynomial peaks at a cell's midpoint, so each
+/// cell is checked against the exact value there: a cell off by more than [`TWIST_TOLERANCE`] is
+/// marked, and [`TwistTable::cos_sin`] computes the exact angle in it (near a control point the
+/// curve passes close to, where the inverse-distance weights change fast).
+#[derive(Debug, Clone)]
+pub struct TwistTable {
+    start: f64,
+    /// Cells per unit of `β`, `1/h`.
+    scale: f64,
+    /// `(cos α, sin α)` at the nodes `β_k = a + k h`.
+    nodes: Vec<[f64; 2]>,
+    /// Per cell: interpolated within [`TWIST_TOLERANCE`].
+    good: Vec<bool>,
+    control_points: Vec<Vec3>,
+    angles: Vec<f64>,
+    weights: TwistWeights,
+}
+
+impl TwistTable {
+    /// The table of the twist of `curve` (the deformed directrix) by `angles` (one per control
+    /// point) with `weights`.
+    pub fn new(curve: &Curve3, angles: &[f64], weights: TwistWeights) -> TwistTable {
+        let (a, b) = curve.domain();
+        let n = TWIST_CELLS_PER_SPAN * curve.knots().num_spans();
+        let h = (b - a) / n as f64;
+        let control_points = curve.control_points().to_vec();
+        let exact = |beta: f64| {
+            let (s, c) = twist_angle(&curve.eval(beta), &control_points, angles, weights).sin_cos();
+            [c, s]
+        };
+        let nodes: Vec<[f64; 2]> = (0..=n)
+            .map(|k| exact(if k == n { b } else { a + h * k as f64 }))
+            .collect();
+        let mut table = TwistTable {
+            start: a,
+            scale: 1.0 / h,
+            nodes,
+            good: vec![true; n],
+            control_points: Vec::new(),
+            angles: angles.to_vec(),
+            weights,
+        };
+        table.good = (0..n)
+            .map(|k| {
+                let [c, s] = exact(a + h * (k as f64 + 0.5));
+                let [ci, si] = table.interpolate(k, k as f64 + 0.5);
+                (c - ci).abs().max((s - si).abs()) <= TWIST_TOLERANCE
+            })
+            .collect();
+        table.control_points = control_points;
+        table
+    }
+
+    /// The cubic through the four nodes around cell `k` (shifted inwards at the ends) at grid
+    /// coordinate `x` (`β = a + x h`), by Lagrange's formula.
+    #[inline]
+    fn interpolate(&self, k: usize, x: f64) -> [f64; 2] {
+        let j = k.saturating_sub(1).min(self.nodes.len() - 4);
+        let u = x - j as f64;
+        let (u1, u2, u3) = (u - 1.0, u - 2.0, u - 3.0);
+        let w = [
+            -u1 * u2 * u3 / 6.0,
+            0.5 * u * u2 * u3,
+            -0.5 * u * u1 * u3,
+            u * u1 * u2 / 6.0,
+        ];
+        let n = &self.nodes[j..j + 4];
+        [0, 1].map(|i| w[0] * n[0][i] + w[1] * n[1][i] + w[2] * n[2][i] + w[3] * n[3][i])
+    }
+
+    /// `(cos α, sin α)` at `β` (in the domain), the directrix point there being `at`: interpolated
+    /// in a checked cell, else exact.
+    #[inline]
+    pub fn cos_sin(&self, beta: f64, at: &Vec3) -> (f64, f64) {
+        let x = (beta - self.start) * self.scale;
+        // `as` truncates and saturates (NaN to 0); the clamp keeps the last node's cell.
+        let k = (x.max(0.0) as usize).min(self.good.len() - 1);
+        if self.good[k] {
+            let [c, s] = self.interpolate(k, x);
+            (c, s)
+        } else {
+            let (s, c) =
+                twist_angle(at, &self.control_points, &self.angles, self.weights).sin_cos();
+            (c, s)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use nalgebra::{Rotation3, Unit};
+
+    #[test]
+    fn the_table_follows_the_exact_angle_and_computes_it_near_a_control_point() {
+        // A bent directrix, and one whose second control point lies on the curve's path almost
+        // (the curve passes within millimetres of it, where the weights change fast).
+        let ctrl = ctrl();
+        let angles = [0.3, -0.5, 0.8, 0.1];
+        let bent = Curve3::clamped(3, ctrl.clone()).unwrap();
+        let mut near = ctrl;
+        near[1] = bent.eval(0.3) + Vec3::new(0.0, 0.0, 2e-3);
+        let close = Curve3::clamped(2, near).unwrap();
+        for (curve, flagged) in [(&bent, false), (&close, true)] {
+            for weights in [TwistWeights::Normalised, TwistWeights::Paper] {
+                let table = TwistTable::new(curve, &angles, weights);
+                assert_eq!(
+                    table.good.iter().any(|g| !g),
+                    flagged,
+                    "{weights:?}: cells computed exactly"
+                );
+                let mut worst: f64 = 0.0;
+                for k in 0..=20_000 {
+                    let beta = k as f64 / 20_000.0 + if k % 2 == 0 { 0.0 } else { 1.3e-5 };
+                    let beta = beta.min(1.0);
+                    let at = curve.eval(beta);
+                    let (s, c) =
+                        twist_angle(&at, curve.control_points(), &angles, weights).sin_cos();
+                    let (ct, st) = table.cos_sin(beta, &at);
+                    worst = worst.max((ct - c).abs()).max((st - s).abs());
+                }
+                assert!(worst <= 2.0 * TWIST_TOLERANCE, "{weights:?}: {worst:e}");
+            }
+        }
+    }
 
     fn ctrl() -> Vec<Vec3> {
         vec![

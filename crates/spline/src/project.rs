@@ -96,6 +96,7 @@ impl<const D: usize> Curve<D> {
 
 /// [`Curve::refine`] with the curve given by `derivs(t) = [C(t), C'(t), C''(t)]`, stopping
 /// after a Newton step below `tol · (1 + |t|)` (a bisection step: below `PARAM_EPSILON`).
+#[inline]
 pub(crate) fn refine_by<const D: usize>(
     derivs: impl Fn(f64) -> [Vector<D>; 3],
     p: &Vector<D>,

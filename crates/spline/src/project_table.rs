@@ -50,14 +50,70 @@ pub struct ProjectionTable<const D: usize> {
     /// Parameters `t_i` (uniform) and chord coordinates `u_i = u(t_i)` (strictly increasing).
     t: Vec<f64>,
     u: Vec<f64>,
-    /// Span start parameters and each span's power-basis coefficients `C^{(k)}(τ_s) / k!`: the
-    /// Newton iterations evaluate `C, C', C''` by Horner's rule (a fraction of the cost of the
-    /// B-spline recursion; equal up to rounding).
-    starts: Vec<f64>,
-    power: Vec<[Vector<D>; MAX_ORDER]>,
+    /// The curve in power form: the Newton iterations evaluate `C, C', C''` by Horner's rule.
+    power: PowerBasis<D>,
     /// Per cell `[t_i, t_{i+1}]`: `(c, V, A₂)`, bounds of `u'` from below (positive) and of
     /// `‖C'‖`, `‖C''‖` from above.
     cells: Vec<[f64; 3]>,
+    /// The cells' bounds over the whole curve: `(min c, max V, max A₂)`, for a first
+    /// certificate that needs no table look-up.
+    global: [f64; 3],
+    /// Table step `h = (b − a) / n`.
+    step: f64,
+}
+
+/// A curve in power form: per knot span `[τ_s, τ_{s+1})` the coefficients `C^{(k)}(τ_s) / k!`,
+/// so that `C(t) = Σ_k c_k (t − τ_s)^k` evaluates with its first two derivatives by Horner's
+/// rule, a fraction of the cost of the B-spline recursion and equal to it up to rounding.
+#[derive(Debug, Clone)]
+pub struct PowerBasis<const D: usize> {
+    degree: usize,
+    starts: Vec<f64>,
+    coefficients: Vec<[Vector<D>; MAX_ORDER]>,
+}
+
+impl<const D: usize> PowerBasis<D> {
+    /// The power form of the open (clamped or not) B-spline `curve` on its domain.
+    pub fn new(curve: &Curve<D>) -> PowerBasis<D> {
+        let breaks = curve.knots().breakpoints();
+        let starts = breaks[..breaks.len() - 1].to_vec();
+        let p = curve.degree();
+        let coefficients = starts
+            .iter()
+            .map(|&ts| {
+                let mut c = [Vector::<D>::zeros(); MAX_ORDER];
+                let mut factorial = 1.0;
+                for (k, ck) in c.iter_mut().enumerate().take(p + 1) {
+                    factorial *= k.max(1) as f64;
+                    *ck = curve.derivative(ts, k) / factorial;
+                }
+                c
+            })
+            .collect();
+        PowerBasis {
+            degree: p,
+            starts,
+            coefficients,
+        }
+    }
+
+    /// `[C(t), C'(t), C''(t)]` (`t` in the domain; below it, the first span's polynomial).
+    #[inline]
+    pub fn derivs(&self, t: f64) -> [Vector<D>; 3] {
+        let k = if self.starts.len() == 1 {
+            0
+        } else {
+            self.starts.partition_point(|&s| s <= t).max(1) - 1
+        };
+        let (c, s) = (&self.coefficients[k], t - self.starts[k]);
+        let (mut v, mut d1, mut d2) = (c[self.degree], Vector::<D>::zeros(), Vector::<D>::zeros());
+        for j in (0..self.degree).rev() {
+            d2 = d2 * s + d1 * 2.0;
+            d1 = d1 * s + v;
+            v = v * s + c[j];
+        }
+        [v, d1, d2]
+    }
 }
 
 /// The control points of the derivative of the B-spline with knots `knots`, degree `p` and
@@ -142,28 +198,21 @@ impl<const D: usize> Curve<D> {
             .collect();
         let u: Vec<f64> = at.iter().map(|s| s[0]).collect();
         let increasing = u.windows(2).all(|w| w[1] > w[0]) && cells.iter().all(|c| c[0] > 0.0);
-        let starts = breaks[..breaks.len() - 1].to_vec();
-        let power = starts
+        let global = cells
             .iter()
-            .map(|&ts| {
-                let mut c = [Vector::<D>::zeros(); MAX_ORDER];
-                let mut factorial = 1.0;
-                for (k, ck) in c.iter_mut().enumerate().take(p + 1) {
-                    factorial *= k.max(1) as f64;
-                    *ck = self.derivative(ts, k) / factorial;
-                }
-                c
-            })
-            .collect();
+            .fold([f64::INFINITY, 0.0, 0.0], |[c, v, a2], cell| {
+                [c.min(cell[0]), v.max(cell[1]), a2.max(cell[2])]
+            });
         increasing.then(|| ProjectionTable {
             curve: self.clone(),
             origin,
             axis,
             t,
             u,
-            starts,
-            power,
+            power: PowerBasis::new(self),
             cells,
+            global,
+            step: h,
         })
     }
 }
@@ -184,6 +233,17 @@ impl<const D: usize> ProjectionTable<D> {
     /// The fast answer when it is certified to be the global closest point (module docs), else
     /// `None` (also for a non-finite `p`).
     pub fn project_certified(&self, p: &Vector<D>) -> Option<Projection<D>> {
+        self.project_certified_with_tangent(p)
+            .map(|(found, _)| found)
+    }
+
+    /// [`ProjectionTable::project_certified`] with the derivative `C'(t)` at the foot point
+    /// (from the power form, as the foot point itself).
+    #[inline]
+    pub fn project_certified_with_tangent(
+        &self,
+        p: &Vector<D>,
+    ) -> Option<(Projection<D>, Vector<D>)> {
         let (a, b) = self.curve.domain();
         let ux = (p - self.origin).dot(&self.axis);
         if !ux.is_finite() {
@@ -208,8 +268,21 @@ impl<const D: usize> ProjectionTable<D> {
             return None;
         }
         let d = r.norm();
-        // Window W: whole cells covering u ∈ [u(P) − d, u(P) + d] (with a rounding margin).
+        let found = Projection {
+            t,
+            point: foot,
+            distance: d,
+        };
+        // First with the whole curve's bounds: the window W below spans at most
+        // 2(d + margin)/c + 2h in t (u' ≥ c, widened by a cell at each end), so this test
+        // implies the windowed one and needs no table look-up.
         let margin = 1e-9 * (self.u[self.u.len() - 1] + d);
+        let [c, v, a2] = self.global;
+        let width = (2.0 * (d + margin) / c + 2.0 * self.step).min(b - a);
+        if c * c > a2 * (d + v * width) * (1.0 + 1e-9) {
+            return Some((found, d1));
+        }
+        // Window W: whole cells covering u ∈ [u(P) − d, u(P) + d] (with a rounding margin).
         let lo = self.partition_u(ux - d - margin, true).saturating_sub(1);
         let hi = self
             .partition_u(ux + d + margin, false)
@@ -221,11 +294,7 @@ impl<const D: usize> ProjectionTable<D> {
             });
         let reach = d + v * (self.t[hi] - self.t[lo]);
         let convex = c * c > a2 * reach * (1.0 + 1e-9);
-        convex.then_some(Projection {
-            t,
-            point: foot,
-            distance: d,
-        })
+        convex.then_some((found, d1))
     }
 
     /// `t(u)`: linear interpolation of the table, clamped to the domain.
@@ -273,18 +342,15 @@ impl<const D: usize> ProjectionTable<D> {
         d1.dot(&(c - p))
     }
 
-    /// `[C(t), C'(t), C''(t)]` from the power basis of `t`'s span (`t` in the domain).
+    /// `[C(t), C'(t), C''(t)]` from the power basis (`t` in the domain).
+    #[inline]
     fn derivs(&self, t: f64) -> [Vector<D>; 3] {
-        let k = self.starts.partition_point(|&s| s <= t).max(1) - 1;
-        let (c, s) = (&self.power[k], t - self.starts[k]);
-        let p = self.curve.degree();
-        let (mut v, mut d1, mut d2) = (c[p], Vector::<D>::zeros(), Vector::<D>::zeros());
-        for j in (0..p).rev() {
-            d2 = d2 * s + d1 * 2.0;
-            d1 = d1 * s + v;
-            v = v * s + c[j];
-        }
-        [v, d1, d2]
+        self.power.derivs(t)
+    }
+
+    /// The tabulated curve in power form.
+    pub fn power(&self) -> &PowerBasis<D> {
+        &self.power
     }
 }
 

@@ -11,7 +11,7 @@ use anyhow::Context;
 use ffdkit_geom::io::Encoding;
 use ffdkit_geom::{PointCloud, PropertyValues, Vec3};
 use ffdkit_rsffd::assembly::report::PieceParams;
-use ffdkit_rsffd::deform::{DeformedModel, Params};
+use ffdkit_rsffd::deform::{DeformedModel, Params, PointDeformer};
 use ffdkit_rsffd::edit::{Edits, Move, Twist};
 use ffdkit_rsffd::embed::Embedder;
 use ffdkit_rsffd::file::{RuledSurfaceFile, TargetFile};
@@ -128,7 +128,8 @@ pub fn deform_cloud(
 
 /// Deforms `cloud` by `params` on `ruled`, in place: positions moved, `nx, ny, nz` (float)
 /// normals carried with the local frame, every other property unchanged. Each point is embedded
-/// and deformed in one pass (no embedding is kept), in parallel. A progress bar on stderr for
+/// and deformed in one pass (no embedding is kept), in parallel; without normals by
+/// [`PointDeformer`] (within its stated bound of the exact path). A progress bar on stderr for
 /// clouds over [`PROGRESS_THRESHOLD`] points.
 pub fn deform_cloud_in_place(
     cloud: &mut PointCloud,
@@ -137,6 +138,7 @@ pub fn deform_cloud_in_place(
 ) -> anyhow::Result<()> {
     let model = DeformedModel::new(ruled, params)?;
     let embedder = Embedder::new(ruled);
+    let fast = PointDeformer::new(&model);
     let mut normals: Option<Vec<Vec3>> = match (
         float_property(cloud, "nx"),
         float_property(cloud, "ny"),
@@ -175,9 +177,7 @@ pub fn deform_cloud_in_place(
                         *n = model.rotate_normal(&e, n);
                     });
             }
-            None => chunk
-                .par_iter_mut()
-                .for_each(|x| *x = model.point(&embedder.embed(x))),
+            None => chunk.par_iter_mut().for_each(|x| *x = fast.point(x)),
         }
         bar.inc(chunk.len() as u64);
     }

@@ -111,7 +111,10 @@ pub(super) fn read(path: &Path) -> Result<Option<Geometry>, GeomError> {
         properties: Vec::new(),
         position_scalar: scalar,
     };
-    cloud.validate(&path.display().to_string())?;
+    if scalar != Scalar::F64 || count == 0 {
+        // Finite `double`s were checked above; other floats, and an empty cloud, here.
+        cloud.validate(&path.display().to_string())?;
+    }
     Ok(Some(Geometry::from_cloud(cloud)))
 }
 
