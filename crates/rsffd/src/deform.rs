@@ -243,7 +243,7 @@ impl<'a> DeformedModel<'a> {
 /// the foot point and its tangent from its power form, and the deformed directrix is evaluated
 /// in power form too ([`PowerBasis`]: Horner's rule, no knot search); the twist's sine and cosine
 /// come from a [`TwistTable`]. The result equals [`DeformedModel::point`] of
-/// [`Embedder::embed`] up to rounding and the table's checked tolerance
+/// [`crate::embed::Embedder::embed`] up to rounding and the table's checked tolerance
 /// ([`crate::twist::TWIST_TOLERANCE`] in angle).
 #[derive(Debug, Clone)]
 pub struct PointDeformer<'a> {
