@@ -123,19 +123,9 @@ mod tests {
     use super::*;
     use crate::cloud::{Property, PropertyValues};
     use crate::io::ply;
+    use crate::io::ply::value::SCALARS;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-
-    const SCALARS: [Scalar; 8] = [
-        Scalar::I8,
-        Scalar::U8,
-        Scalar::I16,
-        Scalar::U16,
-        Scalar::I32,
-        Scalar::U32,
-        Scalar::F32,
-        Scalar::F64,
-    ];
 
     /// `n` seeded points whose coordinates every scalar type holds exactly (small integers for
     /// the integer types, floats of that precision otherwise).

@@ -162,6 +162,19 @@ pub(crate) fn parse_ply_name(name: &str) -> Option<Scalar> {
     })
 }
 
+/// The eight scalar types, for tests that cover each.
+#[cfg(test)]
+pub(crate) const SCALARS: [Scalar; 8] = [
+    Scalar::I8,
+    Scalar::U8,
+    Scalar::I16,
+    Scalar::U16,
+    Scalar::I32,
+    Scalar::U32,
+    Scalar::F32,
+    Scalar::F64,
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,16 +192,7 @@ mod tests {
 
     #[test]
     fn names_and_aliases() {
-        for s in [
-            Scalar::I8,
-            Scalar::U8,
-            Scalar::I16,
-            Scalar::U16,
-            Scalar::I32,
-            Scalar::U32,
-            Scalar::F32,
-            Scalar::F64,
-        ] {
+        for s in SCALARS {
             assert_eq!(parse_ply_name(ply_name(s)), Some(s));
         }
         assert_eq!(parse_ply_name("float32"), Some(Scalar::F32));
