@@ -6,7 +6,6 @@
 mod cmd;
 mod input;
 mod paths;
-mod plot;
 mod report;
 mod run_folder;
 mod signals;

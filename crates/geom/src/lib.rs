@@ -13,8 +13,8 @@
 //! - [`polygon`], [`alpha_shape`]: 2D polygons, winding numbers and alpha-shape boundaries (the
 //!   assembly's overlap test).
 //! - [`raster`], [`contour`], [`image`]: the coverage rasteriser and depth buffer, boundary
-//!   tracing and images (the view-dependent models' silhouettes); [`render`]: still pictures
-//!   for the reports.
+//!   tracing and images (the view-dependent models' silhouettes; the program's report pictures
+//!   draw through the same depth buffer).
 //! - [`self_intersection`]: the exact self-intersection test of a mesh;
 //!   [`primitives`]: built-in shapes.
 //! - [`error`]: the crate's error type [`GeomError`].
@@ -56,7 +56,6 @@ pub mod plane;
 pub mod polygon;
 pub mod primitives;
 pub mod raster;
-pub mod render;
 pub mod self_intersection;
 pub mod skeleton;
 

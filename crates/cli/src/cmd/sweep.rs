@@ -15,10 +15,10 @@ use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
+use crate::report::render::{self, Item, Paint, RenderOptions, Shape, View};
 use anyhow::Context;
 use ffdkit_geom::Vec3;
 use ffdkit_geom::io::atomic::write_atomic;
-use ffdkit_geom::render::{self, Item, Paint, RenderOptions, Shape, View};
 use ffdkit_rsffd::assembly::report::Report;
 use ffdkit_rsffd::assembly::solve::AssemblyStop;
 use ffdkit_rsffd::assembly::{Assembly, solve};

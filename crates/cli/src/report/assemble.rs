@@ -9,8 +9,8 @@
 
 use std::path::{Path, PathBuf};
 
+use super::render::{Item, Paint, Preset, Shape, palette};
 use anyhow::{Context, Result, bail};
-use ffdkit_geom::render::{Item, Paint, Preset, Shape, palette};
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_set};
 use ffdkit_rsffd::assembly::report::{ComponentReport, Report};
@@ -18,11 +18,11 @@ use ffdkit_rsffd::assembly::solve::HistoryRow;
 use ffdkit_rsffd::project::Project;
 use serde_json::Value;
 
+use super::plot::{LengthChange, Plot};
 use super::{
     Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num, read_json,
     render_png, results, viewer,
 };
-use crate::plot::{LengthChange, Plot};
 
 /// Whether `dir` holds an assembly run (`report.json` with a `components` list).
 ///

@@ -6,10 +6,19 @@
 //! ([`html`], `viewer.js`) fed from base64 `Float32Array`s in the page. Nothing is fetched: the
 //! page works opened from disk without a network. `ffdkit assemble` calls [`write()`] on its
 //! output directory and `ffdkit vdm` on its `OUT.json`, unless given `--no-report`.
+//!
+//! The pictures: [`render`] draws meshes and clouds through geom's depth buffer, with the
+//! cameras in [`camera`], the palette and colour map in [`colour`] and the lighting in
+//! [`shade`]; [`plot`] draws the charts (SVG and PNG).
 
 pub mod assemble;
+pub mod camera;
+pub mod colour;
 pub mod html;
+pub mod plot;
+pub mod render;
 pub mod results;
+pub mod shade;
 pub mod sweep;
 pub mod vdm;
 
@@ -19,9 +28,9 @@ use anyhow::{Context, Result, bail};
 use base64::Engine;
 use ffdkit_geom::Vec3;
 use ffdkit_geom::image::Image;
-use ffdkit_geom::render::{self, Item, Preset, RenderOptions, View};
+use render::{Item, Preset, RenderOptions, View};
 
-use crate::plot::Plot;
+use crate::report::plot::Plot;
 
 /// What kind of run a directory holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

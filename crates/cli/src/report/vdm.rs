@@ -10,9 +10,9 @@
 
 use std::path::{Path, PathBuf};
 
+use super::render::{self, Item, Paint, Preset, RenderOptions, Shape, View, palette};
 use anyhow::{Context, Result, bail};
 use ffdkit_geom::primitives::Primitive;
-use ffdkit_geom::render::{self, Item, Paint, Preset, RenderOptions, Shape, View, palette};
 use ffdkit_geom::{TriMesh, Vec3};
 use serde_json::Value;
 

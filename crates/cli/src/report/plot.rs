@@ -22,7 +22,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// The bundled font (see the module docs).
-const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans-subset.ttf");
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
 /// The family name the plots ask for.
 const FAMILY: &str = "sans-serif";
 
