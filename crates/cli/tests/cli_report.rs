@@ -8,9 +8,6 @@ use std::path::{Path, PathBuf};
 
 use base64::Engine;
 use common::{ffdkit, stderr};
-use ffdkit_geom::image::Image;
-use ffdkit_geom::primitives::Primitive;
-use ffdkit_geom::raster::Mask;
 use ffdkit_geom::{PointCloud, Vec3, io};
 use ffdkit_rsffd::project::Parameters;
 
@@ -92,39 +89,37 @@ fn assembly_run(root: &Path) -> PathBuf {
     run
 }
 
-/// A vdm result directory as `ffdkit vdm --out DIR/OUT.obj` writes it.
+/// A vdm result directory written by `ffdkit vdm --out DIR/OUT.obj --no-report` (a sphere that
+/// shows a cube's square from +z, at a low resolution).
 fn vdm_run(root: &Path) -> PathBuf {
     let dir = root.join("vdm");
     std::fs::create_dir_all(&dir).unwrap();
-    let mesh = Primitive::Cube.mesh(8).unwrap();
-    io::write_mesh(&dir.join("OUT.obj"), &mesh).unwrap();
-    let names = ["base-view1", "target-view2", "output-view1", "output-view2"];
-    for (k, n) in names.iter().enumerate() {
-        let mut mask = Mask::new(64, 64);
-        for j in 8..40 + 4 * k {
-            for i in 8..48 {
-                mask.data[j * 64 + i] = true;
-            }
-        }
-        Image::from_mask(&mask, 0, 255)
-            .write_png(&dir.join(format!("OUT.{n}.png")))
-            .unwrap();
-    }
-    let record = serde_json::json!({
-        "base": "builtin:sphere?res=16", "target": "builtin:cube", "output": "OUT.obj",
-        "images": names.map(|n| format!("OUT.{n}.png")),
-        "metrics": {
-            "mode": "free", "view1": [0.0, 0.0, 1.0], "view2": [1.0, 0.0, 0.0], "resolution": 256,
-            "iou_view1": 0.987, "iou_view2": 0.91, "watertight": true,
-            "seconds": {"silhouettes": 0.02, "fair_map": 0.1, "total": 0.2},
-        },
-    });
-    std::fs::write(
-        dir.join("OUT.json"),
-        serde_json::to_string_pretty(&record).unwrap(),
-    )
-    .unwrap();
+    let args = [
+        "vdm",
+        "--base",
+        "builtin:sphere?res=16",
+        "--view1",
+        "+z",
+        "--target",
+        "builtin:cube",
+        "--view2",
+        "+x",
+        "--resolution",
+        "128",
+        "--no-report",
+        "--out",
+    ];
+    let mut args: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+    let out_path = dir.join("OUT.obj");
+    args.push(out_path.as_os_str());
+    let out = ffdkit(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
     dir
+}
+
+/// The run record of [`vdm_run`], as JSON.
+fn vdm_record(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("OUT.json")).unwrap()).unwrap()
 }
 
 /// The PNGs embedded in a page, decoded to RGB(A)/gray bytes.
@@ -248,15 +243,19 @@ fn assembly_report_without_project_says_what_it_left_out() {
 fn vdm_report_shows_silhouettes_metrics_and_viewer() {
     let root = tempfile::tempdir().unwrap();
     let dir = vdm_run(root.path());
+    let record = vdm_record(&dir);
     let html = run_report(&dir);
+    let iou = record["metrics"]["iou_view1"].as_f64().unwrap();
+    assert!((0.9..1.0).contains(&iou), "{iou}");
     for needle in [
-        "silhouette base view1",
-        "silhouette output view2",
-        "iou_view1</td><td>0.9870",
-        "<td>fair_map</td><td>0.1000 s</td>",
-        "output seen along view2",
+        "silhouette base view1".to_string(),
+        "silhouette output view2".to_string(),
+        format!("iou_view1</td><td>{iou:.4}"),
+        "<td>fair map</td><td>".to_string(),
+        "output seen along view2".to_string(),
+        "built-in sphere at resolution 16".to_string(),
     ] {
-        assert!(html.contains(needle), "missing {needle}");
+        assert!(html.contains(&needle), "missing {needle}");
     }
     // Four silhouettes in the record's order (inputs first), a three-quarter render, renders
     // along both views.
@@ -299,6 +298,41 @@ fn an_older_report_reads_and_a_foreign_one_is_refused_in_one_line() {
         "{err}"
     );
     assert!(!run.join("report.html").exists() && !run.join("figures").exists());
+}
+
+#[test]
+fn an_older_vdm_record_reads_and_a_broken_one_is_refused_in_one_line() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = vdm_run(root.path());
+    let path = dir.join("OUT.json");
+    // Written before the inputs and the map were recorded: the base is rebuilt from `base`
+    // (`?res=16`), and the map is the B-spline one.
+    let mut record = vdm_record(&dir);
+    record.as_object_mut().unwrap().remove("inputs");
+    record["metrics"].as_object_mut().unwrap().remove("map");
+    std::fs::write(&path, record.to_string()).unwrap();
+    let html = run_report(&dir);
+    assert!(
+        html.contains("map</td><td>bspline"),
+        "older map not read as bspline"
+    );
+    assert!(!html.contains("built-in sphere at resolution"));
+    assert!(html.contains("\"name\":\"base\""), "no base state");
+    assert!(!html.contains("base mesh not shown"));
+    // A metric of the wrong type: refused naming the file and the field, nothing written.
+    std::fs::remove_file(dir.join("report.html")).unwrap();
+    std::fs::remove_dir_all(dir.join("figures")).unwrap();
+    record["metrics"]["iou_view1"] = serde_json::json!("high");
+    std::fs::write(&path, record.to_string()).unwrap();
+    let out = ffdkit(&[Path::new("report"), &dir]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("OUT.json: not a vdm run record") && err.contains("invalid type"),
+        "{err}"
+    );
+    assert!(!dir.join("report.html").exists() && !dir.join("figures").exists());
 }
 
 #[test]

@@ -9,10 +9,10 @@ use std::collections::HashMap;
 use ffdkit_geom::TriMesh;
 use ffdkit_geom::primitives::is_watertight;
 use ffdkit_geom::self_intersection::self_intersecting_faces;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What was measured of one mesh.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Printability {
     /// Faces that meet another face away from their shared vertices and edges (exact test,
     /// [`self_intersecting_faces`]).

@@ -1,12 +1,13 @@
 //! How well a view-dependent model does what it should, as numbers: silhouette IoU and contour
 //! Hausdorff distance from both views, constraint residual, fold-over, volume, watertightness and
-//! time per stage. Serialised as the run's JSON.
+//! time per stage. Serialised as the run's JSON, and read back from it: a record written before
+//! free mode had a choice of map reads as the B-spline map, the only one there was.
 
 use ffdkit_geom::Vec2;
 use ffdkit_geom::cloud::bounds_of;
 use ffdkit_geom::knn::KdTree2;
 use ffdkit_geom::raster::Mask;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::certificate::Printability;
 use crate::exact::compare_exact;
@@ -64,7 +65,7 @@ pub fn hausdorff(a: &[Vec2], b: &[Vec2]) -> f64 {
 }
 
 /// Wall-clock seconds per pipeline stage.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Seconds {
     /// Long-edge subdivision of the base mesh.
     pub subdivide: f64,
@@ -83,11 +84,12 @@ pub struct Seconds {
 }
 
 /// Everything measured about one view-dependent model.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Free (paper) or axis-restricted mode.
     pub mode: Mode,
-    /// The planar map of free mode.
+    /// The planar map of free mode (records without it: [`MapKind::Bspline`]).
+    #[serde(default = "bspline")]
     pub map: MapKind,
     /// Unit view V1.
     pub view1: [f64; 3],
@@ -155,6 +157,11 @@ pub struct Metrics {
     pub seconds: Seconds,
 }
 
+/// The map of records written before the choice existed.
+fn bspline() -> MapKind {
+    MapKind::Bspline
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,6 +186,40 @@ mod tests {
         assert!((c.a.iou(&c.b) - c.iou).abs() < 0.005, "{}", c.a.iou(&c.b));
         let same = compare(&a, &ta, &a, &ta, 256).unwrap();
         assert!((same.iou - 1.0).abs() < 1e-12 && same.hausdorff < 1e-12);
+    }
+
+    #[test]
+    fn metrics_read_back_as_written_and_older_records_take_the_bspline_map() {
+        use crate::pipeline::{VdmOptions, build};
+        use ffdkit_geom::Vec3;
+        use ffdkit_geom::primitives::Primitive;
+        let sphere = Primitive::Sphere.mesh(16).unwrap();
+        let cube = Primitive::Cube.mesh(4).unwrap();
+        let run = |mode, map| {
+            let opts = VdmOptions {
+                resolution: 128,
+                mode,
+                map,
+                ..VdmOptions::default()
+            };
+            build(&sphere, &cube, Vec3::z(), Vec3::x(), &opts)
+                .unwrap()
+                .metrics
+        };
+        for (mode, map) in [(Mode::Axis, MapKind::Cdt), (Mode::Free, MapKind::Bspline)] {
+            let m = run(mode, map);
+            let back: Metrics = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+            assert_eq!(back, m, "{mode} {map}");
+        }
+        let m = run(Mode::Free, MapKind::Cdt);
+        let json = serde_json::to_value(&m).unwrap();
+        let back: Metrics = serde_json::from_value(json.clone()).unwrap();
+        assert_eq!(back, m);
+        let mut old = json;
+        old.as_object_mut().unwrap().remove("map");
+        let old: Metrics = serde_json::from_value(old).unwrap();
+        assert_eq!(old.map, MapKind::Bspline);
+        assert_eq!(Metrics { map: m.map, ..old }, m);
     }
 
     #[test]

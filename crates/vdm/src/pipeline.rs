@@ -9,7 +9,7 @@ use ffdkit_geom::primitives::signed_volume;
 use ffdkit_geom::raster::Mask;
 use ffdkit_geom::{TriMesh, Vec2, Vec3};
 use ffdkit_spline::SolvePath;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::axis::AxisMap;
 use crate::cdt_map::CdtMap;
@@ -27,7 +27,7 @@ use crate::silhouette::{MAX_RESOLUTION, MIN_RESOLUTION, Silhouette, extract, fit
 use crate::view::{Shear, ViewFrame, ViewPair};
 
 /// How vertices may move.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Mode {
     /// The paper's fair planar map: vertices move anywhere in V1's image plane.
@@ -58,7 +58,7 @@ impl FromStr for Mode {
 }
 
 /// Which planar map free mode uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MapKind {
     /// A triangulation of the base's silhouette region whose boundary lands on the target's

@@ -20,11 +20,14 @@ use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_rsffd::compare::compare_dirs;
 use ffdkit_synth::boat::{self, BoatOptions};
-use ffdkit_vdm::Mode;
+use ffdkit_rsffd::assembly::report::Report;
+use ffdkit_vdm::{Metrics, Mode};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
 
+use crate::report::assemble::read_report;
 use crate::report::html::escape;
+use crate::report::vdm::RunRecord;
 
 use super::{assemble, vdm};
 
@@ -301,44 +304,10 @@ fn build_model(dir: &Path, run: &VdmRun) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// What `report.json` of an assembly run holds that the index shows.
-#[derive(Deserialize)]
-struct AssemblyJson {
-    mean_distance_initial: f64,
-    mean_distance_final: f64,
-    overlaps_initial: usize,
-    overlaps_final: usize,
-    iterations: usize,
-    stop_reason: String,
-    components: Vec<ComponentJson>,
-}
-
-/// One component of [`AssemblyJson`].
-#[derive(Deserialize)]
-struct ComponentJson {
-    length_change_pct: f64,
-}
-
 /// The overall RMS of a `truth.json`.
 #[derive(Deserialize)]
 struct TruthJson {
     rms: f64,
-}
-
-/// What `NAME.json` of a vdm run holds that the index shows.
-#[derive(Deserialize)]
-struct VdmJson {
-    metrics: VdmMetricsJson,
-}
-
-/// The metrics of [`VdmJson`].
-#[derive(Deserialize)]
-struct VdmMetricsJson {
-    iou_view1: f64,
-    iou_view2: f64,
-    hausdorff_view1: f64,
-    min_jacobian_det: f64,
-    folds: bool,
 }
 
 /// One run in the index.
@@ -354,11 +323,11 @@ struct Entry {
 /// The headline numbers of a run.
 enum Numbers {
     Assembly {
-        run: AssemblyJson,
+        run: Box<Report>,
         rms_before: f64,
         rms_after: f64,
     },
-    Vdm(VdmMetricsJson),
+    Vdm(Box<Metrics>),
 }
 
 impl Entry {
@@ -371,7 +340,7 @@ impl Entry {
             report: format!("{}/report.html", run.name),
             thumbnail: format!("{}/figures/after-three-quarter.png", run.name),
             numbers: Numbers::Assembly {
-                run: read_json(&run_dir.join("report.json"))?,
+                run: Box::new(read_report(&run_dir.join("report.json"))?),
                 rms_before: before.rms,
                 rms_after: after.rms,
             },
@@ -380,12 +349,12 @@ impl Entry {
 
     fn vdm(dir: &Path, run: &VdmRun) -> anyhow::Result<Entry> {
         let json = dir.join(run.name).join(format!("{}.json", run.name));
-        let record: VdmJson = read_json(&json)?;
+        let record = RunRecord::read(&json)?;
         Ok(Entry {
             title: run.title,
             report: format!("{}/report.html", run.name),
             thumbnail: format!("{}/figures/output-three-quarter.png", run.name),
-            numbers: Numbers::Vdm(record.metrics),
+            numbers: Numbers::Vdm(Box::new(record.metrics)),
         })
     }
 }

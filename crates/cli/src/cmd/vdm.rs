@@ -20,11 +20,10 @@ use ffdkit_geom::primitives::Primitive;
 use ffdkit_rsffd::ranges::{MAX_TRIANGLES, check_subdivision};
 use ffdkit_vdm::pipeline::{MIN_SAMPLES, MapKind};
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
-use serde::Serialize;
 
 use crate::input::MeshSource;
 use crate::paths::refuse_input_as_output;
-use crate::report::vdm::RecordedInputs;
+use crate::report::vdm::{RecordedInputs, RunRecord};
 use crate::run_folder::FileSet;
 
 /// Arguments of `ffdkit vdm`.
@@ -84,18 +83,6 @@ pub struct Args {
     /// Also write the output mesh as binary glTF, `OUT.glb`.
     #[arg(long)]
     pub gltf: bool,
-}
-
-/// What `OUT.json` holds: the inputs as given and resolved, the files written beside it and the
-/// metrics.
-#[derive(Serialize)]
-struct RunRecord<'a> {
-    base: &'a str,
-    target: &'a str,
-    inputs: &'a RecordedInputs,
-    output: String,
-    images: [String; 4],
-    metrics: &'a Metrics,
 }
 
 /// The files one model was written to, and its metrics.
@@ -198,8 +185,8 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
         target: target_source,
         view1: view1.into(),
         view2: view2.into(),
-        mode: args.mode.to_string(),
-        map: args.map.to_string(),
+        mode: args.mode,
+        map: args.map,
         subdivide: args.subdivide,
         allow_oblique: args.allow_oblique,
     };
@@ -261,12 +248,12 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     ]
     .map(|m| Image::from_mask(m, 0, 255).encode_png());
     let record = RunRecord {
-        base: &args.base,
-        target: &args.target,
-        inputs: &recorded,
+        base: args.base.clone(),
+        target: args.target.clone(),
+        inputs: Some(recorded),
         output: file_name(&args.out),
         images: png_paths.clone().map(|p| file_name(&p)),
-        metrics: &result.metrics,
+        metrics: result.metrics.clone(),
     };
     let json = serde_json::to_string_pretty(&record)? + "\n";
 

@@ -16,26 +16,17 @@ use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_set};
 use ffdkit_rsffd::assembly::report::{ComponentReport, Report};
 use ffdkit_rsffd::assembly::solve::HistoryRow;
 use ffdkit_rsffd::project::Project;
-use serde_json::Value;
 
 use super::plot::{LengthChange, Plot};
 use super::{
-    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num, read_json,
-    render_png, results, viewer,
+    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num, render_png,
+    results, viewer,
 };
 
-/// Whether `dir` holds an assembly run (`report.json` with a `components` list).
-///
-/// # Errors
-/// When `report.json` exists but cannot be read or is not JSON.
-pub fn is_assembly(dir: &Path) -> Result<bool> {
-    let path = dir.join("report.json");
-    if !path.is_file() {
-        return Ok(false);
-    }
-    Ok(read_json(&path)?
-        .get("components")
-        .is_some_and(Value::is_array))
+/// Whether `dir` holds an assembly run: its `report.json` (read by [`collect`], which names the
+/// file when it is not an assembly report).
+pub fn is_assembly(dir: &Path) -> bool {
+    dir.join("report.json").is_file()
 }
 
 /// Reads `report.json` as the typed [`Report`].

@@ -35,7 +35,7 @@ use crate::report::plot::Plot;
 /// What kind of run a directory holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RunKind {
-    /// `ffdkit assemble`: `report.json` with `components`, `history.csv`, `components/*.ply`.
+    /// `ffdkit assemble`: `report.json`, `history.csv`, `components/*.ply`.
     Assembly,
     /// `ffdkit vdm`: a metrics JSON beside its output mesh and silhouette PNGs.
     Vdm,
@@ -165,7 +165,7 @@ pub const VIEWER_TRIANGLE_BUDGET: usize = 400_000;
 /// Size of the still renders.
 const RENDER_SIZE: (usize, usize) = (720, 480);
 
-/// Reads the run at `path`: a directory holding an assembly (`report.json` with `components`)
+/// Reads the run at `path`: a directory holding an assembly (`report.json`)
 /// or one vdm result (a JSON beside a mesh), or a vdm result's `NAME.json` itself.
 pub fn collect(path: &Path) -> Result<ReportData> {
     if let Some((dir, stem)) = vdm_file(path) {
@@ -177,13 +177,13 @@ pub fn collect(path: &Path) -> Result<ReportData> {
             path.display()
         );
     }
-    if assemble::is_assembly(path)? {
+    if assemble::is_assembly(path) {
         assemble::collect(path)
     } else if let Some(stem) = vdm::find_result(path)? {
         vdm::collect(path, &stem)
     } else {
         bail!(
-            "{}: neither an assembly run (report.json with components) nor a vdm run (NAME.json beside NAME.obj/.ply/.stl)",
+            "{}: neither an assembly run (report.json) nor a vdm run (NAME.json beside NAME.obj/.ply/.stl)",
             path.display()
         )
     }
@@ -336,9 +336,10 @@ fn fmt_num(value: f64) -> String {
 /// A JSON value as report text: numbers by [`fmt_num`], strings bare, the rest compact JSON.
 fn fmt_json(v: &serde_json::Value) -> String {
     match v {
-        serde_json::Value::Number(n) => match n.as_i64() {
-            Some(i) => i.to_string(),
-            None => fmt_num(n.as_f64().unwrap_or(f64::NAN)),
+        serde_json::Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) => i.to_string(),
+            (None, Some(x)) => fmt_num(x),
+            (None, None) => n.to_string(),
         },
         serde_json::Value::String(s) => s.clone(),
         other => other.to_string(),
@@ -360,28 +361,6 @@ fn flatten_json(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, Stri
         }
         other => out.push((prefix.to_string(), fmt_json(other))),
     }
-}
-
-/// Seconds per stage from a JSON number (one "total" stage) or an object of numbers.
-fn timings_of(v: Option<&serde_json::Value>) -> Vec<(String, f64)> {
-    match v {
-        Some(serde_json::Value::Object(map)) => map
-            .iter()
-            .filter_map(|(k, x)| Some((k.clone(), x.as_f64()?)))
-            .collect(),
-        Some(x) => x
-            .as_f64()
-            .map(|s| vec![("total".into(), s)])
-            .unwrap_or_default(),
-        None => Vec::new(),
-    }
-}
-
-/// Reads and parses a JSON file.
-fn read_json(path: &Path) -> Result<serde_json::Value> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{}: not valid JSON", path.display()))
 }
 
 #[cfg(test)]
@@ -423,6 +402,10 @@ mod tests {
         assert!(collect(&dir.path().join("missing")).is_err());
         std::fs::write(dir.path().join("report.json"), "{ not json").unwrap();
         let err = format!("{:#}", collect(dir.path()).unwrap_err());
-        assert!(err.contains("report.json: not valid JSON"), "{err}");
+        assert!(
+            err.contains("report.json: not an assembly report of this ffdkit"),
+            "{err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
     }
 }

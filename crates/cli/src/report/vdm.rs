@@ -1,12 +1,13 @@
 //! The report of an `ffdkit vdm` result: `NAME.json` beside the output mesh
 //! `NAME.obj|.ply|.stl` and the silhouette pictures `NAME*.png` (`NAME.base-view1.png`, …).
 //!
-//! `NAME.json` is `{base, target, inputs, output, images, metrics: {mode, view1, view2, …,
-//! seconds}}` as `ffdkit vdm` writes it; a bare metrics object is read too. `inputs`
-//! ([`RecordedInputs`]) holds every input resolved, so the viewer's "base" state is the very
-//! mesh that was deformed; records without it fall back to `base` (a mesh path, as given or
-//! relative to the directory, or `builtin:NAME[?res=N]` at the default resolution). `view1`,
-//! `view2` (unit vectors) give renders along both views.
+//! `NAME.json` is the typed [`RunRecord`] `ffdkit vdm` writes: the inputs as given and resolved,
+//! the files written and the [`Metrics`]. `inputs` ([`RecordedInputs`]) holds every input
+//! resolved, so the viewer's "base" state is the very mesh that was deformed; older records
+//! without it fall back to `base` (a mesh path, as given or relative to the directory, or
+//! `builtin:NAME[?res=N]` at the default resolution), and those without a map read as the
+//! B-spline map. A record that does not parse is a one-line error naming the file. `view1`,
+//! `view2` give renders along both views.
 
 use std::path::{Path, PathBuf};
 
@@ -14,15 +15,14 @@ use super::render::{self, Item, Paint, Preset, RenderOptions, Shape, View, palet
 use anyhow::{Context, Result, bail};
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_geom::{TriMesh, Vec3};
-use serde_json::Value;
-
+use ffdkit_vdm::Metrics;
+use ffdkit_vdm::pipeline::{MapKind, Mode};
 use serde::{Deserialize, Serialize};
 
 use crate::input::MeshSource;
 
 use super::{
-    Figure, FigureBody, ReportData, RunKind, Section, flatten_json, png_bytes, read_json,
-    render_png, timings_of, viewer,
+    Figure, FigureBody, ReportData, RunKind, Section, flatten_json, png_bytes, render_png, viewer,
 };
 
 /// Mesh extensions a vdm result may have.
@@ -48,7 +48,7 @@ fn mesh_of(dir: &Path, stem: &str) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// The stem of the one vdm result in `dir` (a JSON object `STEM.json` beside a mesh `STEM.*`),
+/// The stem of the one vdm result in `dir` (a `STEM.json` beside a mesh `STEM.*`),
 /// `None` when there is none.
 ///
 /// # Errors
@@ -65,7 +65,7 @@ pub fn find_result(dir: &Path) -> Result<Option<String>> {
         let Some(stem) = path.file_stem().and_then(|s| s.to_str()) else {
             continue;
         };
-        if mesh_of(dir, stem).is_some() && read_json(&path).is_ok_and(|v| v.is_object()) {
+        if mesh_of(dir, stem).is_some() {
             stems.push(stem.to_string());
         }
     }
@@ -92,14 +92,48 @@ pub struct RecordedInputs {
     pub view1: [f64; 3],
     /// V2, unit vector.
     pub view2: [f64; 3],
-    /// `free` or `axis`.
-    pub mode: String,
-    /// Free mode's planar map (`cdt`, `bspline`).
-    pub map: String,
+    /// How vertices may move.
+    pub mode: Mode,
+    /// Free mode's planar map.
+    pub map: MapKind,
     /// `--subdivide N`, if given.
     pub subdivide: Option<usize>,
     /// Whether oblique views were accepted.
     pub allow_oblique: bool,
+}
+
+/// What `NAME.json` of an `ffdkit vdm` run holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// `--base` as given.
+    pub base: String,
+    /// `--target` as given.
+    pub target: String,
+    /// Every input as resolved (absent from records written before they were recorded).
+    pub inputs: Option<RecordedInputs>,
+    /// The output mesh's file name.
+    pub output: String,
+    /// The silhouette pictures' file names: base from V1, target from V2, output from V1 and V2.
+    pub images: [String; 4],
+    /// What was measured.
+    pub metrics: Metrics,
+}
+
+impl RunRecord {
+    /// Reads `path`.
+    ///
+    /// # Errors
+    /// When it cannot be read or does not parse as a record (one line naming the file).
+    pub fn read(path: &Path) -> Result<RunRecord> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| {
+            anyhow::anyhow!(
+                "{}: not a vdm run record of this ffdkit ({e}); re-run `ffdkit vdm`",
+                path.display()
+            )
+        })
+    }
 }
 
 /// How a source reads in the report: the file, or the shape and its resolution.
@@ -112,49 +146,16 @@ fn describe(source: &MeshSource) -> String {
     }
 }
 
-/// The record's `inputs`, if it has them.
-///
-/// # Errors
-/// When `inputs` is there but does not parse (naming the file).
-fn recorded_inputs(path: &Path, record: &Value) -> Result<Option<RecordedInputs>> {
-    record
-        .get("inputs")
-        .map(|v| {
-            serde_json::from_value(v.clone()).map_err(|e| {
-                anyhow::anyhow!(
-                    "{}: `inputs` is not a vdm run's inputs ({e}); re-run `ffdkit vdm`",
-                    path.display()
-                )
-            })
-        })
-        .transpose()
-}
-
-/// A unit vector under `key` (`[x, y, z]`).
-fn vector(metrics: &Value, key: &str) -> Option<Vec3> {
-    let v: Vec<f64> = metrics
-        .get(key)?
-        .as_array()?
-        .iter()
-        .map(Value::as_f64)
-        .collect::<Option<_>>()?;
-    (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
-}
-
 /// The base mesh: the recorded source when the record has `inputs`, else the one named by
 /// `record.base`, a built-in at the default resolution without `?res=N`, or a mesh file as
 /// given or relative to `dir`.
-fn base_mesh(
-    dir: &Path,
-    record: &Value,
-    inputs: Option<&RecordedInputs>,
-) -> Option<Result<TriMesh>> {
-    if let Some(inputs) = inputs {
-        return Some(inputs.base.load());
+fn base_mesh(dir: &Path, record: &RunRecord) -> Result<TriMesh> {
+    if let Some(inputs) = &record.inputs {
+        return inputs.base.load();
     }
-    let name = record.get("base")?.as_str()?;
+    let name = &record.base;
     if name.starts_with("builtin:") {
-        return Some(MeshSource::parse(name, Primitive::DEFAULT_RESOLUTION).and_then(|s| s.load()));
+        return MeshSource::parse(name, Primitive::DEFAULT_RESOLUTION).and_then(|s| s.load());
     }
     let given = PathBuf::from(name);
     let path = if given.is_file() {
@@ -162,32 +163,26 @@ fn base_mesh(
     } else {
         dir.join(name)
     };
-    Some(ffdkit_geom::io::read_mesh(&path).map_err(Into::into))
+    Ok(ffdkit_geom::io::read_mesh(&path)?)
 }
 
 /// Reads the vdm result `dir/STEM.json`.
 pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
     let record_path = dir.join(format!("{stem}.json"));
-    let record = read_json(&record_path)?;
-    let inputs = recorded_inputs(&record_path, &record)?;
-    let metrics = record
-        .get("metrics")
-        .filter(|m| m.is_object())
-        .unwrap_or(&record);
+    let record = RunRecord::read(&record_path)?;
+    let inputs = record.inputs.as_ref();
+    let metrics = &record.metrics;
     let mesh_path = mesh_of(dir, stem).context("the result's mesh vanished")?;
     let output = ffdkit_geom::io::read_mesh(&mesh_path)?;
     let mut notes = Vec::new();
 
     let (mut summary, mut parameters) = (Vec::new(), Vec::new());
-    if let Value::Object(map) = &record {
-        for (k, v) in map
-            .iter()
-            .filter(|(k, _)| !matches!(k.as_str(), "metrics" | "images" | "inputs"))
-        {
-            flatten_json(k, v, &mut parameters);
-        }
-    }
-    if let Some(i) = &inputs {
+    parameters.extend([
+        ("base".to_string(), record.base.clone()),
+        ("target".to_string(), record.target.clone()),
+        ("output".to_string(), record.output.clone()),
+    ]);
+    if let Some(i) = inputs {
         let view = |v: &[f64; 3]| format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2]);
         parameters.extend([
             ("base (M1), as read".to_string(), describe(&i.base)),
@@ -196,7 +191,7 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
             ("V2 (keeps the base)".to_string(), view(&i.view2)),
         ]);
     }
-    if let Value::Object(map) = metrics {
+    if let serde_json::Value::Object(map) = serde_json::to_value(metrics)? {
         for (k, v) in map.iter().filter(|(k, _)| k.as_str() != "seconds") {
             let into = if PARAMETER_KEYS.contains(&k.as_str()) {
                 &mut parameters
@@ -209,15 +204,14 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
 
     let mut figures = Vec::new();
     // The pictures the record lists, in its order (inputs first), else every STEM*.png.
-    let listed: Option<Vec<PathBuf>> = record.get("images").and_then(Value::as_array).map(|a| {
-        a.iter()
-            .filter_map(Value::as_str)
-            .map(|n| dir.join(n))
-            .filter(|p| p.is_file())
-            .collect()
-    });
+    let listed: Vec<PathBuf> = record
+        .images
+        .iter()
+        .map(|n| dir.join(n))
+        .filter(|p| p.is_file())
+        .collect();
     let pngs = match listed {
-        Some(l) if !l.is_empty() => l,
+        l if !l.is_empty() => l,
         _ => {
             let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
                 .with_context(|| format!("listing {}", dir.display()))?
@@ -260,33 +254,31 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
         caption: "output, three-quarter view".into(),
         body: FigureBody::Png(render_png(&item, Preset::ThreeQuarter)?),
     });
-    for key in ["view1", "view2"] {
-        if let Some(d) = vector(metrics, key) {
-            let view = View::along(d, Vec3::z())?;
-            let opts = RenderOptions {
-                width: 480,
-                height: 480,
-                ..RenderOptions::default()
-            };
-            let img = render::render(&item, &view, &opts)?;
-            figures.push(Figure {
-                name: format!("output-{key}"),
-                caption: format!(
-                    "output seen along {key} ({:.3}, {:.3}, {:.3})",
-                    d.x, d.y, d.z
-                ),
-                body: FigureBody::Png(png_bytes(&img)?),
-            });
-        }
+    for (key, d) in [("view1", metrics.view1), ("view2", metrics.view2)] {
+        let d = Vec3::from(d);
+        let view = View::along(d, Vec3::z())?;
+        let opts = RenderOptions {
+            width: 480,
+            height: 480,
+            ..RenderOptions::default()
+        };
+        let img = render::render(&item, &view, &opts)?;
+        figures.push(Figure {
+            name: format!("output-{key}"),
+            caption: format!(
+                "output seen along {key} ({:.3}, {:.3}, {:.3})",
+                d.x, d.y, d.z
+            ),
+            body: FigureBody::Png(png_bytes(&img)?),
+        });
     }
 
-    let base = match base_mesh(dir, &record, inputs.as_ref()) {
-        Some(Ok(m)) => Some(m),
-        Some(Err(e)) => {
+    let base = match base_mesh(dir, &record) {
+        Ok(m) => Some(m),
+        Err(e) => {
             notes.push(format!("base mesh not shown: {e:#}"));
             None
         }
-        None => None,
     };
     let mut states = Vec::new();
     if let Some(b) = &base {
@@ -321,8 +313,24 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
         parameters,
         figures,
         table: None,
-        timings: timings_of(metrics.get("seconds")),
+        timings: timings(&metrics.seconds),
         viewer: Some(viewer(states)),
         notes,
     })
+}
+
+/// Seconds per stage, for the timings table.
+fn timings(s: &ffdkit_vdm::metrics::Seconds) -> Vec<(String, f64)> {
+    [
+        ("subdivide", s.subdivide),
+        ("silhouettes", s.silhouettes),
+        ("matching", s.matching),
+        ("fair map", s.fair_map),
+        ("deform", s.deform),
+        ("metrics", s.metrics),
+        ("total", s.total),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
 }
