@@ -1,16 +1,14 @@
-//! Comparing two sets of same-named clouds point by point (`ffdkit compare`):
-//! how a restoration is measured against a reference.
+//! Comparing two sets of same-named clouds point by point: how a restoration is measured
+//! against a reference.
 //!
-//! For each name present in both directories, with `n` points in the same order:
+//! For each name present in both sets, with `n` points in the same order:
 //!
 //! ```text
 //! d_i = ‖a_i − b_i‖,   rms = sqrt((1/n) Σ_i d_i²),   max = max_i d_i
 //! overall: the same over the points of every component together
 //! ```
 //!
-//! A directory's clouds are `DIR/components/*.ply` when that folder exists, else `DIR/*.ply`.
-
-use std::path::{Path, PathBuf};
+//! Where the clouds come from (files, a run folder) is the caller's business.
 
 use ffdkit_geom::Vec3;
 use serde::Serialize;
@@ -20,7 +18,7 @@ use crate::RsffdError;
 /// The distances of one component.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ComponentDistance {
-    /// The cloud's name (file stem).
+    /// The cloud's name.
     pub name: String,
     /// Points compared.
     pub points: usize,
@@ -30,7 +28,7 @@ pub struct ComponentDistance {
     pub max: f64,
 }
 
-/// The comparison of two directories.
+/// The comparison of two sets of clouds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Comparison {
     /// Per common name, sorted by name.
@@ -41,37 +39,10 @@ pub struct Comparison {
     pub rms: f64,
     /// Largest distance over all points.
     pub max: f64,
-    /// Names only in the first directory.
+    /// Names only in the first set, sorted.
     pub only_in_a: Vec<String>,
-    /// Names only in the second directory.
+    /// Names only in the second set, sorted.
     pub only_in_b: Vec<String>,
-}
-
-/// The `.ply` clouds of `dir` (module documentation), sorted by name.
-fn clouds_in(dir: &Path) -> Result<Vec<(String, PathBuf)>, RsffdError> {
-    let sub = dir.join("components");
-    let root = if sub.is_dir() { sub } else { dir.to_path_buf() };
-    let io = |e| ffdkit_geom::GeomError::Io {
-        path: root.clone(),
-        source: e,
-    };
-    let mut out = Vec::new();
-    for entry in std::fs::read_dir(&root).map_err(io)? {
-        let path = entry.map_err(io)?.path();
-        let stem = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .map(str::to_string);
-        if let (true, Some(stem)) = (
-            path.extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("ply")),
-            stem,
-        ) {
-            out.push((stem, path));
-        }
-    }
-    out.sort();
-    Ok(out)
 }
 
 /// `(Σ d², max d)` over same-index points.
@@ -82,37 +53,35 @@ fn distances(a: &[Vec3], b: &[Vec3]) -> (f64, f64) {
     })
 }
 
-/// Compares the same-named clouds of `a` and `b` (module documentation).
+/// A cloud and its name: the positions of one component.
+pub type NamedCloud = (String, Vec<Vec3>);
+
+/// Compares the same-named clouds of `a` and `b` (module documentation); names are matched
+/// exactly, whatever the order of either set.
 ///
 /// # Errors
-/// [`RsffdError::Geom`] for an unreadable directory or cloud; [`RsffdError::InvalidParameter`]
-/// when the directories share no cloud name, or two same-named clouds differ in point count
-/// (naming the cloud).
-pub fn compare_dirs(a: &Path, b: &Path) -> Result<Comparison, RsffdError> {
-    let (la, lb) = (clouds_in(a)?, clouds_in(b)?);
+/// [`RsffdError::InvalidParameter`] when the sets share no cloud name, or two same-named clouds
+/// differ in point count (naming the cloud).
+pub fn compare(a: &[NamedCloud], b: &[NamedCloud]) -> Result<Comparison, RsffdError> {
     let mut components = Vec::new();
     let (mut sum, mut max, mut points) = (0.0, 0.0_f64, 0);
-    for (name, pa) in &la {
-        let Some((_, pb)) = lb.iter().find(|(n, _)| n == name) else {
+    for (name, pa) in a {
+        let Some((_, pb)) = b.iter().find(|(n, _)| n == name) else {
             continue;
         };
-        let ca = ffdkit_geom::io::read_cloud(pa)?;
-        let cb = ffdkit_geom::io::read_cloud(pb)?;
-        if ca.len() != cb.len() {
+        if pa.len() != pb.len() {
             return Err(RsffdError::invalid(
                 "point count",
-                cb.len() as f64,
+                pb.len() as f64,
                 format!(
-                    "{} has {} points, {} has {}; compare clouds with the same points in the same order",
-                    pa.display(),
-                    ca.len(),
-                    pb.display(),
-                    cb.len()
+                    "cloud `{name}` has {} points in the first set and {} in the second; compare clouds with the same points in the same order",
+                    pa.len(),
+                    pb.len()
                 ),
             ));
         }
-        let (s, m) = distances(&ca.positions, &cb.positions);
-        let n = ca.len();
+        let (s, m) = distances(pa, pb);
+        let n = pa.len();
         components.push(ComponentDistance {
             name: name.clone(),
             points: n,
@@ -127,22 +96,22 @@ pub fn compare_dirs(a: &Path, b: &Path) -> Result<Comparison, RsffdError> {
         return Err(RsffdError::invalid(
             "common clouds",
             0.0,
-            format!(
-                "{} and {} share no .ply cloud name (looked in components/ or the directory itself)",
-                a.display(),
-                b.display()
-            ),
+            "the two sets share no cloud name; name the clouds of a restoration as those of its reference",
         ));
     }
-    let names = |l: &[(String, PathBuf)], other: &[(String, PathBuf)]| {
-        l.iter()
+    components.sort_by(|x, y| x.name.cmp(&y.name));
+    let only = |l: &[NamedCloud], other: &[NamedCloud]| {
+        let mut names: Vec<String> = l
+            .iter()
             .filter(|(n, _)| !other.iter().any(|(m, _)| m == n))
             .map(|(n, _)| n.clone())
-            .collect()
+            .collect();
+        names.sort();
+        names
     };
     Ok(Comparison {
-        only_in_a: names(&la, &lb),
-        only_in_b: names(&lb, &la),
+        only_in_a: only(a, b),
+        only_in_b: only(b, a),
         components,
         points,
         rms: if points > 0 {
@@ -157,35 +126,48 @@ pub fn compare_dirs(a: &Path, b: &Path) -> Result<Comparison, RsffdError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ffdkit_geom::PointCloud;
-    use ffdkit_geom::io::write_cloud;
 
     #[test]
     fn rms_and_max_against_hand_values() {
-        let dir = tempfile::tempdir().unwrap();
-        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-        std::fs::create_dir_all(a.join("components")).unwrap();
-        std::fs::create_dir_all(&b).unwrap();
         let p = vec![Vec3::zeros(), Vec3::x(), Vec3::y()];
         let q = vec![
             Vec3::new(0.0, 0.0, 3.0),
             Vec3::x(),
             Vec3::new(0.0, 5.0, 0.0),
         ];
-        write_cloud(
-            &a.join("components/t.ply"),
-            &PointCloud::from_positions(p.clone()),
-        )
-        .unwrap();
-        write_cloud(&b.join("t.ply"), &PointCloud::from_positions(q)).unwrap();
-        write_cloud(&b.join("extra.ply"), &PointCloud::from_positions(p)).unwrap();
-        let c = compare_dirs(&a, &b).unwrap();
+        let a = vec![("t".to_string(), p.clone())];
+        let b = vec![("extra".to_string(), p.clone()), ("t".to_string(), q)];
+        let c = compare(&a, &b).unwrap();
         // d = (3, 0, 4): rms = sqrt(25/3), max = 4.
         assert_eq!(c.components.len(), 1);
-        assert!((c.rms - (25.0_f64 / 3.0).sqrt()).abs() < 1e-6);
-        assert!((c.max - 4.0).abs() < 1e-6);
+        assert!((c.rms - (25.0_f64 / 3.0).sqrt()).abs() < 1e-12);
+        assert!((c.max - 4.0).abs() < 1e-12);
         assert_eq!(c.only_in_b, vec!["extra".to_string()]);
-        let same = compare_dirs(&a, &a.join("components")).unwrap();
+        assert!(c.only_in_a.is_empty());
+        let same = compare(&a, &a).unwrap();
         assert_eq!((same.rms, same.max), (0.0, 0.0));
+    }
+
+    #[test]
+    fn overall_pools_the_points_and_mismatches_are_errors() {
+        // Two components: one point off by 1, two points off by 2 → overall sqrt((1 + 8) / 3).
+        let z = |n: usize| vec![Vec3::zeros(); n];
+        let a = vec![("u".to_string(), z(1)), ("v".to_string(), z(2))];
+        let b = vec![
+            ("v".to_string(), vec![Vec3::new(2.0, 0.0, 0.0); 2]),
+            ("u".to_string(), vec![Vec3::new(0.0, 1.0, 0.0)]),
+        ];
+        let c = compare(&a, &b).unwrap();
+        assert_eq!(c.points, 3);
+        assert!((c.rms - 3.0_f64.sqrt()).abs() < 1e-12);
+        assert_eq!(c.max, 2.0);
+        assert_eq!(c.components[0].name, "u");
+        let short = vec![("u".to_string(), z(2))];
+        let e = compare(&a, &short).unwrap_err().to_string();
+        assert!(
+            e.contains("cloud `u` has 1 points in the first set and 2"),
+            "{e}"
+        );
+        assert!(compare(&a, &[("w".to_string(), z(1))]).is_err());
     }
 }

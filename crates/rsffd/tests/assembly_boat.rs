@@ -8,7 +8,7 @@ use std::path::Path;
 use ffdkit_geom::Vec3;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds};
 use ffdkit_rsffd::assembly::{Assembly, Solution, read_clouds, solve};
-use ffdkit_rsffd::project::{Overrides, Parameters, Project};
+use ffdkit_rsffd::project::{Parameters, Project};
 use ffdkit_synth::boat::{Boat, BoatOptions, synth_boat};
 
 /// One run: its report and the RMS distance of its output to the truth.
@@ -45,21 +45,14 @@ fn rms(a: &[(String, Vec<Vec3>)], boat: &Boat) -> f64 {
     (sum / n as f64).sqrt()
 }
 
-fn run(dir: &Path, boat: &Boat, overrides: Overrides, from_flat: bool) -> Run {
-    run_with(dir, boat, overrides, from_flat, |_| {})
+fn run(dir: &Path, boat: &Boat, from_flat: bool) -> Run {
+    run_with(dir, boat, from_flat, |_| {})
 }
 
 /// [`run`] with the project's parameters changed by `tweak` first.
-fn run_with(
-    dir: &Path,
-    boat: &Boat,
-    overrides: Overrides,
-    from_flat: bool,
-    tweak: impl Fn(&mut Parameters),
-) -> Run {
+fn run_with(dir: &Path, boat: &Boat, from_flat: bool, tweak: impl Fn(&mut Parameters)) -> Run {
     let mut project = Project::load(dir.join("project.toml")).unwrap();
     tweak(&mut project.parameters);
-    project.override_with(&overrides);
     let clouds = read_clouds(&project).unwrap();
     let assembly = Assembly::setup(&project, &clouds).unwrap();
     let (start, violations) = assembly.start(from_flat, &project.parameters).unwrap();
@@ -136,12 +129,12 @@ fn the_papers_findings_hold_on_a_small_boat() {
     let rms_scanned = rms_scanned(&boat);
 
     // Exp. 1: from the scanned state.
-    let exp1 = run(dir, &boat, Overrides::default(), false);
+    let exp1 = run(dir, &boat, false);
     let r1 = &exp1.report;
     assert_exp1_findings(&exp1, rms_scanned);
 
     // Exp. 2: from the flattened state; the constraints hold, eps_reg is reported.
-    let exp2 = run(dir, &boat, Overrides::default(), true);
+    let exp2 = run(dir, &boat, true);
     let r2 = &exp2.report;
     assert!(r2.converged, "Exp. 2 stopped by {}", r2.stop_reason);
     assert!(r2.from_flat && r2.flat_violations.is_empty());
@@ -153,15 +146,7 @@ fn the_papers_findings_hold_on_a_small_boat() {
     );
 
     // No twist (plain B-spline FFD, Fig. 18a): clearly worse than Exp. 1.
-    let no_twist = run(
-        dir,
-        &boat,
-        Overrides {
-            no_twist: true,
-            ..Overrides::default()
-        },
-        false,
-    );
+    let no_twist = run_with(dir, &boat, false, |p| p.twist = false);
     assert!(
         no_twist.report.mean_distance_final > 1.1 * r1.mean_distance_final,
         "no twist {} vs {}",
@@ -171,15 +156,7 @@ fn the_papers_findings_hold_on_a_small_boat() {
 
     // No constraints: the pairs are met more closely, but the solution is not determined by
     // them and drifts away from the truth [RS-FFD, Sect. 5.5, Fig. 17].
-    let free = run(
-        dir,
-        &boat,
-        Overrides {
-            no_constraints: true,
-            ..Overrides::default()
-        },
-        false,
-    );
+    let free = run_with(dir, &boat, false, |p| p.constraints = false);
     assert!(free.report.mean_distance_final < r1.mean_distance_final);
     assert!(
         free.truth_rms > 2.0 * exp1.truth_rms,
@@ -203,13 +180,13 @@ fn a_steep_total_elasticity_term_lets_exp1_approach_the_truth() {
     let boat = boat(dir, 14, 500);
     let rms_scanned = rms_scanned(&boat);
 
-    let steep = run(dir, &boat, Overrides::default(), false);
+    let steep = run(dir, &boat, false);
     let r = &steep.report;
     assert_exp1_findings(&steep, rms_scanned);
     // Lengths do move (stretches of up to 0.2 % are undone), inside the band.
     assert!(largest_length_change(r) > 0.05, "{:?}", r.components);
 
-    let literal = run_with(dir, &boat, Overrides::default(), false, |p| {
+    let literal = run_with(dir, &boat, false, |p| {
         p.total_sigmoid_a = p.sigmoid_a;
     });
     assert!(
@@ -242,16 +219,8 @@ fn without_constraints_hand_picked_pairs_stretch_timbers_beyond_the_band() {
         })
         .unwrap();
         boat.write(dir).unwrap();
-        let constrained = run(dir, &boat, Overrides::default(), false);
-        let free = run(
-            dir,
-            &boat,
-            Overrides {
-                no_constraints: true,
-                ..Overrides::default()
-            },
-            false,
-        );
+        let constrained = run(dir, &boat, false);
+        let free = run_with(dir, &boat, false, |p| p.constraints = false);
         let (c, f) = (
             largest_length_change(&constrained.report),
             largest_length_change(&free.report),
@@ -273,10 +242,8 @@ fn pieces_that_interpenetrate_at_the_start_are_resolved_and_the_penalty_is_exerc
     // it is closing the gaps, not the penalty, that resolves them here.
     let tmp = tempfile::tempdir().unwrap();
     let boat = seeded_boat(tmp.path(), 8, 3000, 0);
-    let penalised = run(tmp.path(), &boat, Overrides::default(), false);
-    let plain = run_with(tmp.path(), &boat, Overrides::default(), false, |p| {
-        p.penalty = 1.0
-    });
+    let penalised = run(tmp.path(), &boat, false);
+    let plain = run_with(tmp.path(), &boat, false, |p| p.penalty = 1.0);
     for (name, r) in [("p = 5", &penalised.report), ("p = 1", &plain.report)] {
         assert!(
             r.overlaps_initial >= 20,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use ffdkit_geom::Vec3;
 use ffdkit_rsffd::RsffdError;
 use ffdkit_rsffd::constraints::{ConstraintWeights, UniformForm};
-use ffdkit_rsffd::project::{Overrides, Parameters, Project, read_pairs_csv};
+use ffdkit_rsffd::project::{Parameters, Project, read_pairs_csv};
 
 fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/project")
@@ -443,31 +443,6 @@ fn unreadable_project_file_is_an_error() {
         "{err:?}"
     );
     assert!(!err.to_string().contains('\n'));
-}
-
-#[test]
-fn overrides_replace_iterations_and_switch_features_off() {
-    let mut p = parse(&format!("[parameters]\ntwist = false\n{COMPONENTS}{PAIRS}")).unwrap();
-    p.override_with(&Overrides::default());
-    assert_eq!(
-        (
-            p.parameters.max_iterations,
-            p.parameters.constraints,
-            p.parameters.twist
-        ),
-        (10_000, true, false)
-    );
-    p.override_with(&Overrides {
-        max_iterations: Some(7),
-        no_constraints: true,
-        no_twist: false,
-        no_overlap: true,
-    });
-    let q = &p.parameters;
-    assert_eq!(
-        (q.max_iterations, q.constraints, q.twist, q.overlap),
-        (7, false, false, false)
-    );
 }
 
 #[test]

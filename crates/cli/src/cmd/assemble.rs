@@ -29,7 +29,7 @@ use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, wri
 use ffdkit_rsffd::assembly::solve::{AssemblyStop, Solution};
 use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, SolveSettings, read_clouds_noting, solve};
 use ffdkit_rsffd::deform::Params;
-use ffdkit_rsffd::project::{Overrides, Project};
+use ffdkit_rsffd::project::{Parameters, Project};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::paths::{Output, check_outputs};
@@ -159,6 +159,19 @@ fn create_dir(dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))
 }
 
+impl Args {
+    /// Applies the command-line overrides to the project's `parameters`: `--max-iterations` when
+    /// given; the `--no-*` flags switch the corresponding feature off (they never switch one on).
+    fn override_parameters(&self, p: &mut Parameters) {
+        if let Some(n) = self.max_iterations {
+            p.max_iterations = n;
+        }
+        p.constraints &= !self.no_constraints;
+        p.twist &= !self.no_twist;
+        p.overlap &= !self.no_overlap;
+    }
+}
+
 /// Runs the assembly (module documentation).
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t_setup = Instant::now();
@@ -169,12 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     check_outputs(&project.inputs(), &[Output::Dir(&args.out, "--out")])?;
     let folder = RunFolder::create(&args.out, "report.json")?;
-    project.override_with(&Overrides {
-        max_iterations: args.max_iterations,
-        no_constraints: args.no_constraints,
-        no_twist: args.no_twist,
-        no_overlap: args.no_overlap,
-    });
+    args.override_parameters(&mut project.parameters);
     let (clouds, far_pairs) = read_checked_clouds(&project, args.allow_far_pairs)?;
     crate::signals::check(&stop)?;
     let assembly = setup(&project, &clouds)?;
@@ -494,4 +502,51 @@ fn warn_if_little_moved(report: &Report, project: &Project) {
         project.parameters.lambda,
         fixed.join(", ")
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(max_iterations: Option<usize>, no_constraints: bool, no_overlap: bool) -> Args {
+        Args {
+            project: PathBuf::from("p.toml"),
+            out: PathBuf::from("out"),
+            max_iterations,
+            no_constraints,
+            no_twist: false,
+            no_overlap,
+            from_flat: false,
+            quiet: true,
+            no_report: true,
+            gltf: false,
+            allow_far_pairs: false,
+            jacobian: JacobianArg::Analytic,
+        }
+    }
+
+    #[test]
+    fn overrides_replace_iterations_and_only_switch_features_off() {
+        let mut p = Parameters {
+            twist: false,
+            ..Parameters::default()
+        };
+        let before = p.clone();
+        args(None, false, false).override_parameters(&mut p);
+        assert_eq!(p, before);
+        args(Some(7), true, true).override_parameters(&mut p);
+        assert_eq!(
+            (p.max_iterations, p.constraints, p.twist, p.overlap),
+            (7, false, false, false)
+        );
+        assert_eq!(
+            Parameters {
+                max_iterations: before.max_iterations,
+                constraints: true,
+                overlap: true,
+                ..p
+            },
+            before
+        );
+    }
 }

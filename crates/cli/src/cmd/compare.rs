@@ -1,10 +1,14 @@
 //! `ffdkit compare DIR_A DIR_B [--json OUT]`: per component and overall RMS and max distance
 //! between same-index points of same-named clouds ([`ffdkit_rsffd::compare`]).
+//!
+//! A directory's clouds are `DIR/components/*.ply` when that folder exists (a run folder of
+//! `ffdkit assemble`), else `DIR/*.ply`, each named by its file stem.
 
 use std::path::{Path, PathBuf};
 
+use anyhow::Context;
 use ffdkit_geom::io::atomic::write_atomic;
-use ffdkit_rsffd::compare::compare_dirs;
+use ffdkit_rsffd::compare::{Comparison, NamedCloud, compare};
 
 use crate::paths::{Output, check_outputs};
 
@@ -18,6 +22,50 @@ pub struct Args {
     /// Also write the comparison as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+}
+
+/// The folder holding `dir`'s clouds (module documentation).
+fn cloud_folder(dir: &Path) -> PathBuf {
+    let sub = dir.join("components");
+    if sub.is_dir() { sub } else { dir.to_path_buf() }
+}
+
+/// The `.ply` clouds of `dir` (module documentation), read, sorted by name.
+fn clouds_in(dir: &Path) -> anyhow::Result<Vec<NamedCloud>> {
+    let root = cloud_folder(dir);
+    let mut paths = Vec::new();
+    for entry in std::fs::read_dir(&root).with_context(|| format!("listing {}", root.display()))? {
+        let path = entry
+            .with_context(|| format!("listing {}", root.display()))?
+            .path();
+        let is_ply = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+        if let (true, Some(stem)) = (is_ply, path.file_stem().and_then(|s| s.to_str())) {
+            paths.push((stem.to_string(), path.clone()));
+        }
+    }
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|(name, path)| Ok((name, ffdkit_geom::io::read_cloud(&path)?.positions)))
+        .collect()
+}
+
+/// Compares the same-named clouds of directories `a` and `b` (module documentation).
+///
+/// # Errors
+/// An unreadable directory or cloud; no common name, or two same-named clouds of different
+/// point counts (naming both directories).
+pub fn compare_dirs(a: &Path, b: &Path) -> anyhow::Result<Comparison> {
+    let (la, lb) = (clouds_in(a)?, clouds_in(b)?);
+    compare(&la, &lb).with_context(|| {
+        format!(
+            "{} against {} (clouds in components/ or the directory itself)",
+            cloud_folder(a).display(),
+            cloud_folder(b).display()
+        )
+    })
 }
 
 /// Every file directly in `dir` and in `dir/components` (what [`compare_dirs`] may read).
@@ -66,4 +114,53 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         write_atomic(path, |w| w.write_all(text.as_bytes()))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ffdkit_geom::io::write_cloud;
+    use ffdkit_geom::{PointCloud, Vec3};
+
+    #[test]
+    fn a_run_folder_is_read_from_components_and_a_plain_one_from_itself() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        std::fs::create_dir_all(a.join("components")).unwrap();
+        std::fs::create_dir_all(&b).unwrap();
+        let p = vec![Vec3::zeros(), Vec3::x(), Vec3::y()];
+        let q = vec![
+            Vec3::new(0.0, 0.0, 3.0),
+            Vec3::x(),
+            Vec3::new(0.0, 5.0, 0.0),
+        ];
+        let cloud = |v: &[Vec3]| PointCloud::from_positions(v.to_vec());
+        write_cloud(&a.join("components/t.ply"), &cloud(&p)).unwrap();
+        // Beside components/, not one of a's clouds.
+        write_cloud(&a.join("stray.ply"), &cloud(&p)).unwrap();
+        write_cloud(&b.join("t.ply"), &cloud(&q)).unwrap();
+        write_cloud(&b.join("extra.ply"), &cloud(&p)).unwrap();
+        std::fs::write(b.join("notes.txt"), "not a cloud").unwrap();
+        let c = compare_dirs(&a, &b).unwrap();
+        // d = (3, 0, 4): rms = sqrt(25/3), max = 4 (f32 PLY coordinates).
+        assert_eq!(c.components.len(), 1);
+        assert!((c.rms - (25.0_f64 / 3.0).sqrt()).abs() < 1e-6);
+        assert!((c.max - 4.0).abs() < 1e-6);
+        assert_eq!(c.only_in_b, vec!["extra".to_string()]);
+        assert!(c.only_in_a.is_empty());
+        let same = compare_dirs(&a, &a.join("components")).unwrap();
+        assert_eq!((same.rms, same.max), (0.0, 0.0));
+        let e = format!(
+            "{:#}",
+            compare_dirs(&a, &dir.path().join("missing")).unwrap_err()
+        );
+        assert!(e.contains("missing"), "{e}");
+        let empty = dir.path().join("empty");
+        std::fs::create_dir_all(&empty).unwrap();
+        let e = format!("{:#}", compare_dirs(&a, &empty).unwrap_err());
+        assert!(
+            e.contains("share no cloud name") && e.contains("empty"),
+            "{e}"
+        );
+    }
 }

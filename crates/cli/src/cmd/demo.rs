@@ -18,9 +18,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::primitives::Primitive;
-use ffdkit_rsffd::compare::compare_dirs;
-use ffdkit_synth::boat::{self, BoatOptions};
 use ffdkit_rsffd::assembly::report::Report;
+use ffdkit_synth::boat::{self, BoatOptions};
 use ffdkit_vdm::{Metrics, Mode};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
@@ -29,6 +28,7 @@ use crate::report::assemble::read_report;
 use crate::report::html::escape;
 use crate::report::vdm::RunRecord;
 
+use super::compare::compare_dirs;
 use super::{assemble, vdm};
 
 /// Arguments of `ffdkit demo`.
