@@ -53,16 +53,8 @@ fn per_call(dir: &Path) {
     let (start, _) = assembly.start(false, &project.parameters).expect("start");
     let settings = assembly.solve_settings(&project.parameters);
     let stats = std::sync::Mutex::new(Evaluation::default());
-    let weights = assembly.sets.iter().map(|s| vec![1.0; s.len()]).collect();
-    let mut problem = AssemblyProblem::new(
-        &assembly.pieces,
-        &assembly.sets,
-        weights,
-        settings.constraints,
-        settings.alignment,
-        settings.twist,
-        &stats,
-    );
+    let mut problem =
+        AssemblyProblem::unweighted(&assembly.pieces, &assembly.sets, &settings, &stats);
     let x = problem.layout(&start);
     let mut r = vec![0.0; problem.num_residuals()];
     let t = Instant::now();
@@ -76,16 +68,9 @@ fn per_call(dir: &Path) {
         problem.num_params()
     );
     for mode in [JacobianMode::Analytic, JacobianMode::Fd] {
-        let mut p = AssemblyProblem::new(
-            &assembly.pieces,
-            &assembly.sets,
-            assembly.sets.iter().map(|s| vec![1.0; s.len()]).collect(),
-            settings.constraints,
-            settings.alignment,
-            settings.twist,
-            &stats,
-        )
-        .with_jacobian(mode);
+        let mut p =
+            AssemblyProblem::unweighted(&assembly.pieces, &assembly.sets, &settings, &stats)
+                .with_jacobian(mode);
         p.residuals(&x, &mut r);
         let mut jac = SparseJacobian::new(p.num_residuals(), p.num_params());
         let t = Instant::now();

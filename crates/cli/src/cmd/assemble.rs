@@ -19,10 +19,10 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::Context;
-use ffdkit_geom::PointCloud;
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_cloud;
 use ffdkit_geom::io::{coarse_f32_positions, write_cloud};
+use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::pair_check::{FarPairReport, check_project};
 use ffdkit_rsffd::assembly::problem::JacobianMode;
 use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
@@ -238,7 +238,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // state; one after it means the writing itself is unwanted).
     let signals_at_solve_end = crate::signals::received();
 
-    let report = write_run(
+    let (report, _) = write_run(
         folder.path(),
         &Run {
             project: &project,
@@ -365,9 +365,13 @@ pub(crate) struct Run<'a> {
     pub solve: f64,
 }
 
+/// The deformed clouds of a run, `(component name, positions)`, as written.
+pub(crate) type Members = Vec<(String, Vec<Vec3>)>;
+
 /// Writes `run` into the (temporary) run folder `dir` as the module documentation lists,
-/// except `report.html`, and returns its report.
-pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<Report> {
+/// except `report.html`, and returns its report and the deformed clouds it wrote (each member
+/// deformed once).
+pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<(Report, Members)> {
     let Run {
         project,
         clouds,
@@ -450,7 +454,11 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<Report> {
     )?;
     report.far_pairs = run.far_pairs.clone();
     write_json(&dir.join("report.json"), &report)?;
-    Ok(report)
+    let members = outputs
+        .into_iter()
+        .map(|(name, cloud)| (name, cloud.positions))
+        .collect();
+    Ok((report, members))
 }
 
 /// Prints a `warning:` line listing what the pairs and constraints leave free

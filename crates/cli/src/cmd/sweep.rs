@@ -245,7 +245,7 @@ fn solve_one(
     }
     let solve_secs = t_solve.elapsed().as_secs_f64();
     std::fs::create_dir(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-    let report = write_run(
+    let (report, members) = write_run(
         dir,
         &Run {
             project: &project,
@@ -261,10 +261,9 @@ fn solve_one(
             solve: solve_secs,
         },
     )?;
-    let members = thin(assembly.deformed_members(&solution.params)?);
     Ok(Solved {
         report,
-        members,
+        members: thin(members),
         seconds: t.elapsed().as_secs_f64(),
     })
 }

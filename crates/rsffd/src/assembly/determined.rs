@@ -89,16 +89,8 @@ pub fn determinacy(
     settings: &SolveSettings,
 ) -> Result<Determinacy, RsffdError> {
     let stats = Mutex::new(Evaluation::default());
-    let weights = assembly.sets.iter().map(|s| vec![1.0; s.len()]).collect();
-    let mut problem = AssemblyProblem::new(
-        &assembly.pieces,
-        &assembly.sets,
-        weights,
-        settings.constraints,
-        settings.alignment,
-        settings.twist,
-        &stats,
-    );
+    let mut problem =
+        AssemblyProblem::unweighted(&assembly.pieces, &assembly.sets, settings, &stats);
     let free = problem.free_parameters();
     let n = free.len();
     if n == 0 {

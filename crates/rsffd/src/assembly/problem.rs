@@ -269,6 +269,26 @@ impl<'a> AssemblyProblem<'a> {
         }
     }
 
+    /// [`AssemblyProblem::new`] with every overlap weight 1 and the terms `settings` asks for.
+    pub fn unweighted(
+        pieces: &'a [Piece],
+        sets: &'a [PairSet],
+        settings: &super::SolveSettings,
+        stats: &'a Mutex<Evaluation>,
+    ) -> Self {
+        let weights = sets.iter().map(|s| vec![1.0; s.len()]).collect();
+        let s = settings;
+        Self::new(
+            pieces,
+            sets,
+            weights,
+            s.constraints,
+            s.alignment,
+            s.twist,
+            stats,
+        )
+    }
+
     /// The same problem forming its Jacobian by `mode` (default [`JacobianMode::Analytic`]).
     pub fn with_jacobian(self, mode: JacobianMode) -> Self {
         AssemblyProblem {
