@@ -10,6 +10,28 @@
 //! - [`Surface`]: tensor-product surfaces, partial derivatives, Jacobian determinant.
 //! - [`Fairing`]: exact thin-plate energy and constrained fair surfaces (KKT with fallback).
 //!
+//! ```
+//! use ffdkit_spline::{Vector, fit_periodic};
+//! use std::f64::consts::TAU;
+//!
+//! // A closed cubic fitted to 64 samples of the unit circle stays on it within 1e-3, and its
+//! // arc length is 2π within the same margin.
+//! let pts: Vec<Vector<2>> = (0..64)
+//!     .map(|k| {
+//!         let t = TAU * k as f64 / 64.0;
+//!         Vector::<2>::new(t.cos(), t.sin())
+//!     })
+//!     .collect();
+//! let c = fit_periodic(&pts, 3, 16)?;
+//! for k in 0..100 {
+//!     let (lo, hi) = c.domain();
+//!     let p = c.eval(lo + (hi - lo) * k as f64 / 100.0);
+//!     assert!((p.norm() - 1.0).abs() < 1e-3, "{p:?}");
+//! }
+//! assert!((c.arc_length() - TAU).abs() < 1e-3 * TAU);
+//! # Ok::<(), ffdkit_spline::SplineError>(())
+//! ```
+//!
 //! References: "[RS-FFD, Eq. N]" is "Virtual Restoration of Ancient Wooden Ships Through
 //! Non-rigid 3D Shape Assembly with Ruled-Surface FFD", "[VDM 2007, Eq. N]" is
 //! "Generation of view dependent models using free form deformation" (docs/design.md).

@@ -91,6 +91,23 @@ pub struct Silhouette {
 
 /// Extracts the silhouette of `mesh` seen from `view` on a `resolution²` raster. `what` names the
 /// mesh in errors. The mesh must be valid ([`TriMesh::validate`]).
+///
+/// ```
+/// use ffdkit_geom::Vec3;
+/// use ffdkit_geom::primitives::Primitive;
+/// use ffdkit_vdm::ViewFrame;
+/// use ffdkit_vdm::silhouette::extract;
+///
+/// // The cube [-1, 1]³ seen from +z: one square of area 4 without holes, its outline's box
+/// // the square's within two pixels.
+/// let cube = Primitive::Cube.mesh(4).unwrap();
+/// let s = extract(&cube, &ViewFrame::new(Vec3::z(), "view1")?, 512, "cube")?;
+/// assert!((s.area - 4.0).abs() < 0.05, "{}", s.area);
+/// assert_eq!((s.holes, s.components), (0, 1));
+/// let (lo, hi) = s.bounds;
+/// assert!((hi - lo - ffdkit_geom::Vec2::new(2.0, 2.0)).norm() < 0.02);
+/// # Ok::<(), ffdkit_vdm::VdmError>(())
+/// ```
 pub fn extract(
     mesh: &TriMesh,
     view: &ViewFrame,

@@ -445,6 +445,23 @@ pub fn write_cloud(path: &Path, cloud: &PointCloud) -> Result<(), GeomError> {
 
 /// Reads a triangle mesh (polygons fanned into triangles), validated. A file without faces is an
 /// error (read it with [`read_cloud`]).
+///
+/// ```
+/// use ffdkit_geom::io::{read_cloud, read_mesh, write_mesh};
+/// use ffdkit_geom::primitives::Primitive;
+///
+/// // A binary PLY round trip keeps every vertex and triangle; read as a cloud, the same file
+/// // gives the vertices.
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("cube.ply");
+/// let cube = Primitive::Cube.mesh(4)?;
+/// write_mesh(&path, &cube)?;
+/// let back = read_mesh(&path)?;
+/// assert_eq!(back.triangles, cube.triangles);
+/// assert!(back.vertices.iter().zip(&cube.vertices).all(|(a, b)| (a - b).norm() < 1e-6));
+/// assert_eq!(read_cloud(&path)?.len(), cube.vertices.len());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_mesh(path: &Path) -> Result<TriMesh, GeomError> {
     let mesh = read(path)?.into_mesh(path)?;
     mesh.validate(&path.display().to_string())?;
