@@ -48,9 +48,9 @@
 //! piece); `fixed = true` and `fixed = false` in one group is an error. Without any fixed
 //! component the first component's group is fixed, so the assembly cannot drift rigidly.
 //!
-//! [`Project::load`] parses and validates everything before anything runs; each problem is a
-//! typed [`RsffdError`] printing as one line that names the file and line or the component.
-//! Point clouds are not read here (their paths are kept and checked to exist), except those of
+//! [`Project::load`] (in `project/load.rs`) parses and validates everything before anything
+//! runs; each problem is a typed [`RsffdError`](crate::RsffdError) printing as one line that
+//! names the file and line or the component. Point clouds are not read here (their paths are kept and checked to exist), except those of
 //! components that pairs name by point index, which are read to resolve the indices.
 //!
 //! References: "[RS-FFD, Eq. N]" is "Virtual Restoration of Ancient Wooden Ships Through
