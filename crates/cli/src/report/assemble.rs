@@ -19,8 +19,8 @@ use ffdkit_rsffd::project::Project;
 
 use super::plot::{LengthChange, Plot};
 use super::{
-    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num, render_png,
-    results, viewer,
+    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num,
+    read_record, render_png, results, viewer,
 };
 
 /// Whether `dir` holds an assembly run: its `report.json` (read by [`collect`], which names the
@@ -34,14 +34,7 @@ pub fn is_assembly(dir: &Path) -> bool {
 /// # Errors
 /// When the file cannot be read, or does not parse as a report (one line naming the file).
 pub fn read_report(path: &Path) -> Result<Report> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| {
-        anyhow::anyhow!(
-            "{}: not an assembly report of this ffdkit ({e}); re-run `ffdkit assemble`",
-            path.display()
-        )
-    })
+    read_record(path, "an assembly report", "ffdkit assemble")
 }
 
 /// The cells of a component's table row after its name.

@@ -363,6 +363,19 @@ fn flatten_json(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, Stri
     }
 }
 
+/// Reads the run record `path` as `T`: `what` it should be and the command that `rerun`s it
+/// name the problem in the one-line error.
+fn read_record<T: serde::de::DeserializeOwned>(path: &Path, what: &str, rerun: &str) -> Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: not {what} of this ffdkit ({e}); re-run `{rerun}`",
+            path.display()
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,7 +22,8 @@ use serde::{Deserialize, Serialize};
 use crate::input::MeshSource;
 
 use super::{
-    Figure, FigureBody, ReportData, RunKind, Section, flatten_json, png_bytes, render_png, viewer,
+    Figure, FigureBody, ReportData, RunKind, Section, flatten_json, png_bytes, read_record,
+    render_png, viewer,
 };
 
 /// Mesh extensions a vdm result may have.
@@ -125,14 +126,7 @@ impl RunRecord {
     /// # Errors
     /// When it cannot be read or does not parse as a record (one line naming the file).
     pub fn read(path: &Path) -> Result<RunRecord> {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| {
-            anyhow::anyhow!(
-                "{}: not a vdm run record of this ffdkit ({e}); re-run `ffdkit vdm`",
-                path.display()
-            )
-        })
+        read_record(path, "a vdm run record", "ffdkit vdm")
     }
 }
 
