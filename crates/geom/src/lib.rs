@@ -14,8 +14,8 @@
 //! - [`polygon`], [`alpha_shape`], [`hull`]: 2D polygons, winding numbers, alpha shapes and
 //!   convex hulls (the assembly's overlap test).
 //! - [`raster`], [`contour`], [`image`]: the coverage rasteriser and depth buffer, boundary
-//!   tracing and images (the view-dependent models' silhouettes); [`render`]: still pictures
-//!   for the reports.
+//!   tracing and images (the view-dependent models' silhouettes; the program's report pictures
+//!   draw through the same depth buffer).
 //! - [`self_intersection`]: the exact self-intersection test of a mesh;
 //!   [`primitives`]: built-in shapes.
 //! - [`error`]: the crate's error type [`GeomError`].
@@ -58,7 +58,6 @@ pub mod plane;
 pub mod polygon;
 pub mod primitives;
 pub mod raster;
-pub mod render;
 pub mod self_intersection;
 pub mod skeleton;
 pub mod thin;

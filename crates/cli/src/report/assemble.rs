@@ -9,33 +9,24 @@
 
 use std::path::{Path, PathBuf};
 
+use super::render::{Item, Paint, Preset, Shape, palette};
 use anyhow::{Context, Result, bail};
-use ffdkit_geom::render::{Item, Paint, Preset, Shape, palette};
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_set};
 use ffdkit_rsffd::assembly::report::{ComponentReport, Report};
 use ffdkit_rsffd::assembly::solve::HistoryRow;
 use ffdkit_rsffd::project::Project;
-use serde_json::Value;
 
+use super::plot::{LengthChange, Plot};
 use super::{
-    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num, read_json,
-    render_png, results, viewer,
+    Figure, FigureBody, ReportData, RunKind, SceneObject, Table, flatten_json, fmt_num,
+    read_record, render_png, results, viewer,
 };
-use crate::plot::{LengthChange, Plot};
 
-/// Whether `dir` holds an assembly run (`report.json` with a `components` list).
-///
-/// # Errors
-/// When `report.json` exists but cannot be read or is not JSON.
-pub fn is_assembly(dir: &Path) -> Result<bool> {
-    let path = dir.join("report.json");
-    if !path.is_file() {
-        return Ok(false);
-    }
-    Ok(read_json(&path)?
-        .get("components")
-        .is_some_and(Value::is_array))
+/// Whether `dir` holds an assembly run: its `report.json` (read by [`collect`], which names the
+/// file when it is not an assembly report).
+pub fn is_assembly(dir: &Path) -> bool {
+    dir.join("report.json").is_file()
 }
 
 /// Reads `report.json` as the typed [`Report`].
@@ -43,14 +34,7 @@ pub fn is_assembly(dir: &Path) -> Result<bool> {
 /// # Errors
 /// When the file cannot be read, or does not parse as a report (one line naming the file).
 pub fn read_report(path: &Path) -> Result<Report> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| {
-        anyhow::anyhow!(
-            "{}: not an assembly report of this ffdkit ({e}); re-run `ffdkit assemble`",
-            path.display()
-        )
-    })
+    read_record(path, "an assembly report", "ffdkit assemble")
 }
 
 /// The cells of a component's table row after its name.
