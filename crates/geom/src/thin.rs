@@ -76,17 +76,28 @@ pub fn canonical_order(points: &[Vec3], pca: &Pca) -> Vec<usize> {
     idx
 }
 
-/// The cell of principal coordinates `p` in the grid of side `h` (module documentation).
-fn cell(p: &Vec3, h: f64) -> [i64; 3] {
-    [0, 1, 2].map(|k| (p[k] / h + 0.5).floor() as i64)
+/// The cell of principal coordinates `p` in the grid of side `h` (module documentation), packed
+/// into one integer (21 bits per axis, offset to be non-negative; a grid is at most 2²⁰ cells
+/// across either side of the centroid, which the cell sizes searched for never approach).
+fn cell(p: &Vec3, h: f64) -> u64 {
+    const HALF: i64 = 1 << 20;
+    let k = |c: f64| ((c / h + 0.5).floor() as i64).clamp(-HALF, HALF - 1) + HALF;
+    ((k(p.x) as u64) << 42) | ((k(p.y) as u64) << 21) | k(p.z) as u64
 }
 
 /// Occupied cells of the grid of side `h`.
 fn occupied(local: &[Vec3], h: f64) -> usize {
-    let mut cells: Vec<[i64; 3]> = local.par_iter().map(|p| cell(p, h)).collect();
+    let mut cells: Vec<u64> = local.par_iter().map(|p| cell(p, h)).collect();
     cells.par_sort_unstable();
     cells.dedup();
     cells.len()
+}
+
+/// The centre of packed cell `c` at side `h`.
+fn centre(c: u64, h: f64) -> Vec3 {
+    const HALF: i64 = 1 << 20;
+    let k = |shift: u32| (((c >> shift) & ((1 << 21) - 1)) as i64 - HALF) as f64 * h;
+    Vec3::new(k(42), k(21), k(0))
 }
 
 /// Indices of at most `target` points of `points`, one per occupied grid cell (module
@@ -108,14 +119,38 @@ fn occupied(local: &[Vec3], h: f64) -> usize {
 /// assert!(kept.iter().any(|&i| pts[i].x < 0.1) && kept.iter().any(|&i| pts[i].x > 1.9));
 /// ```
 pub fn voxel_thin(points: &[Vec3], pca: &Pca, target: usize) -> Vec<usize> {
-    let local = principal(points, pca);
-    if points.len() <= target || target == 0 {
+    PrincipalCloud::new(points, pca).voxel_thin(target)
+}
+
+/// A cloud in its principal coordinates, to thin it to several sizes ([`voxel_thin`]) for the
+/// price of one change of coordinates.
+pub struct PrincipalCloud {
+    local: Vec<Vec3>,
+}
+
+impl PrincipalCloud {
+    /// `points` in the principal frame of `pca` (the points' own [`Pca`]).
+    pub fn new(points: &[Vec3], pca: &Pca) -> Self {
+        PrincipalCloud {
+            local: principal(points, pca),
+        }
+    }
+
+    /// [`voxel_thin`] of the cloud.
+    pub fn voxel_thin(&self, target: usize) -> Vec<usize> {
+        thin_local(&self.local, target)
+    }
+}
+
+/// [`voxel_thin`] on principal coordinates `local`.
+fn thin_local(local: &[Vec3], target: usize) -> Vec<usize> {
+    if local.len() <= target || target == 0 {
         let mut idx: Vec<usize> = if target == 0 {
             Vec::new()
         } else {
-            (0..points.len()).collect()
+            (0..local.len()).collect()
         };
-        sort_canonically(&mut idx, &local);
+        sort_canonically(&mut idx, local);
         return idx;
     }
     // The occupied count falls as a power of the cell side (h⁻² for a surface, h⁻³ for a
@@ -128,7 +163,7 @@ pub fn voxel_thin(points: &[Vec3], pca: &Pca, target: usize) -> Vec<usize> {
     let mut best: Option<(f64, usize)> = None;
     let mut last: Option<(f64, usize)> = None;
     for _ in 0..SEARCH_PASSES {
-        let n = occupied(&local, h);
+        let n = occupied(local, h);
         let fits = n <= target;
         if fits && best.is_none_or(|(_, m)| n > m) {
             best = Some((h, n));
@@ -149,19 +184,18 @@ pub fn voxel_thin(points: &[Vec3], pca: &Pca, target: usize) -> Vec<usize> {
     }
     let h = best.map_or(h, |(h, _)| h);
     // One point per cell: the nearest to the cell's centre (ties by index).
-    let mut cells: Vec<([i64; 3], f64, usize)> = local
+    let mut cells: Vec<(u64, f64, usize)> = local
         .par_iter()
         .enumerate()
         .map(|(i, p)| {
             let c = cell(p, h);
-            let centre = Vec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * h;
-            (c, (p - centre).norm_squared(), i)
+            (c, (p - centre(c, h)).norm_squared(), i)
         })
         .collect();
     cells.par_sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
     cells.dedup_by(|later, first| later.0 == first.0);
     let mut kept: Vec<usize> = cells.into_iter().map(|(_, _, i)| i).collect();
-    sort_canonically(&mut kept, &local);
+    sort_canonically(&mut kept, local);
     kept.truncate(target);
     kept
 }

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::{Skeleton, chord_tangent, dominant_axis, finish_branch};
 use crate::knn::KdTree3;
 use crate::pca::Pca;
-use crate::thin::voxel_thin;
+use crate::thin::PrincipalCloud;
 use crate::{GeomError, Vec3};
 
 /// Parameters of [`l1_medial_skeleton`]. The defaults follow [Huang et al. 2013] where the paper
@@ -292,7 +292,18 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     // order or the numbers the cloud is written in.
     let m = points.len().min(opts.max_input_points);
     let big = points.len() > opts.max_recentre_points;
-    let mut order = voxel_thin(points, &pca, m);
+    let principal = PrincipalCloud::new(points, &pca);
+    // A large cloud is thinned to the re-centring subset first and Q is thinned from that (a
+    // grid thinning of a grid thinning is as free of the input's order, and Q ⊂ subset).
+    let subset = big.then(|| principal.voxel_thin(opts.max_recentre_points));
+    let mut order = match &subset {
+        Some(sub) => {
+            let sub_points: Vec<Vec3> = sub.iter().map(|&i| points[i]).collect();
+            let within = PrincipalCloud::new(&sub_points, &pca).voxel_thin(m);
+            within.into_iter().map(|k| sub[k]).collect()
+        }
+        None => principal.voxel_thin(m),
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     for k in 0..order.len() {
         let j = rng.random_range(k..order.len());
@@ -304,17 +315,12 @@ pub fn l1_medial_skeleton(points: &[Vec3], opts: &L1Options) -> Result<Skeleton,
     let centred = |idx: &[usize]| -> Vec<Vec3> { idx.par_iter().map(|&i| points[i] - c).collect() };
     let q = centred(&order);
     let m = q.len();
-    let around: Vec<Vec3> = if big {
-        // The re-centring subset holds Q.
-        let mut subset = voxel_thin(points, &pca, opts.max_recentre_points);
-        subset.extend_from_slice(&order);
-        subset.par_sort_unstable();
-        subset.dedup();
-        centred(&subset)
-    } else {
-        points.par_iter().map(|p| p - c).collect()
+    let around: Vec<Vec3> = match &subset {
+        Some(sub) => centred(sub),
+        None => points.par_iter().map(|p| p - c).collect(),
     };
     drop(order);
+    drop(principal);
     let pca = Pca {
         centroid: Vec3::zeros(),
         ..pca
