@@ -183,7 +183,7 @@ fn assembly_report_shows_table_plots_renders_and_viewer() {
     for row in [
         "<td>ε_reg (mean pair distance), scanned → restored (lower is better)</td>\
          <td>0.1500 → 0.01000 input units (−93 %)</td>",
-        "<td>ε_cons (constraint cost), start → end (0: every constraint met)</td><td>0 → 0.01600</td>",
+        "<td>ε_cons above its floor (Eq. 18), start → end (0: undeformed; steep past a threshold)</td><td>0 → 0.01600</td>",
         "<td>ruled-surface fit, largest RMS residual of a piece (lower is better)</td>\
          <td>0.004000 input units (p02)</td>",
         "<td>directrix coverage, lowest of a piece (1: reaches both ends)</td><td>0.9700 (p02)</td>",

@@ -97,7 +97,7 @@ pub fn sections(report: &Report) -> Vec<Section> {
             change(report.mean_distance_initial, report.mean_distance_final),
         ),
         row(
-            "ε_cons (constraint cost), start → end (0: every constraint met)",
+            "ε_cons above its floor (Eq. 18), start → end (0: undeformed; steep past a threshold)",
             format!(
                 "{} → {}",
                 fmt_num(report.constraint_cost_initial),

@@ -127,7 +127,10 @@ impl PairSet {
 pub struct Evaluation {
     /// `ε_reg` of Eq. 13 without the penalty: `(1/n_p) Σ_s (1/n_s) Σ_k ‖x̂_a,k − x̂_b,k‖`.
     pub mean_distance: f64,
-    /// `ε_cons` of Eq. 18 over the free pieces (0 without constraints).
+    /// `ε_cons` of Eq. 18 over the free pieces above its floor: `Σ r²` of the constraint
+    /// residuals, `ε_cons − Σ_terms w ς(−θ_th)`, so 0 for undeformed timbers, small while
+    /// every deviation is within its threshold and steep beyond (0 without constraints). The
+    /// floor is a constant of the project (how many terms it has), which Eq. 18 carries along.
     pub constraint_cost: f64,
 }
 
@@ -159,8 +162,6 @@ impl std::ops::AddAssign for CallTimes {
 struct PieceEval {
     points: Vec<Vec<Vec3>>,
     constraints: Vec<f64>,
-    /// The constant part of `ε_cons` left out of the residuals.
-    floor: f64,
 }
 
 /// One derivative column of a piece: its global column and the derivatives of the piece's
@@ -358,20 +359,20 @@ impl<'a> AssemblyProblem<'a> {
                 e.iter().map(|e| model.point(e)).collect()
             })
             .collect();
-        let (constraints, floor) = match (&self.constraints, self.row0[c]) {
+        // The residuals' constant floor is left out of the reported cost too (Evaluation).
+        let constraints = match (&self.constraints, self.row0[c]) {
             (Some(cp), Some(_)) => {
                 let mut r = vec![0.0; piece.constraints.num_residuals()];
-                let floor = piece
+                piece
                     .constraints
                     .residuals(&model.discrete_frames(), cp, &mut r);
-                (r, floor)
+                r
             }
-            _ => (Vec::new(), 0.0),
+            _ => Vec::new(),
         };
         Some(PieceEval {
             points,
             constraints,
-            floor,
         })
     }
 
@@ -468,7 +469,6 @@ impl<'a> AssemblyProblem<'a> {
                     PieceEval {
                         points,
                         constraints,
-                        floor: 0.0,
                     },
                 ))
             })
@@ -548,7 +548,7 @@ impl AssemblyProblem<'_> {
         for (c, e) in evals.iter().enumerate() {
             if let Some(row) = self.row0[c] {
                 r[row..row + e.constraints.len()].copy_from_slice(&e.constraints);
-                constraint_cost += e.constraints.iter().map(|v| v * v).sum::<f64>() + e.floor;
+                constraint_cost += e.constraints.iter().map(|v| v * v).sum::<f64>();
             }
         }
         self.record(Evaluation {
@@ -716,9 +716,9 @@ mod tests {
     }
 
     #[test]
-    fn constraint_cost_is_the_squared_residuals_plus_the_floor() {
-        // Σ r² + floor = ε_cons of Eq. 18 with the smoothed deviations |Δ|_ε, summed
-        // independently here from the deviations.
+    fn constraint_cost_is_eq18_above_its_floor() {
+        // Σ r² = ε_cons − floor, ε_cons of Eq. 18 with the smoothed deviations |Δ|_ε and the
+        // floor its value at zero deviation, both summed independently here.
         let pieces = vec![piece("a", 0.0, false), group(0.45)];
         let sets = vec![PairSet::new(0, &pieces, 0, 1, &seam(0.2, 5))];
         let stats = Mutex::new(Evaluation::default());
@@ -747,6 +747,7 @@ mod tests {
             (d * d + eps * eps).sqrt() - eps
         };
         let mut expected = 0.0;
+        let mut floor = 0.0;
         let mut violated = 0;
         for (p, params) in pieces.iter().zip(problem.split(&x)) {
             let model = DeformedModel::new(&p.ruled, &params).unwrap();
@@ -760,22 +761,27 @@ mod tests {
                     cp.total_a(),
                     smooth(dev.total, cp.total_threshold) - cp.total_threshold,
                 );
+            floor += w.total * sigmoid(cp.total_a(), -cp.total_threshold);
             violated += usize::from(dev.total > cp.total_threshold);
             for d in &dev.uniform {
                 expected +=
                     w.uniform * sigmoid(a, smooth(*d, cp.uniform_threshold) - cp.uniform_threshold);
+                floor += w.uniform * sigmoid(a, -cp.uniform_threshold);
                 violated += usize::from(*d > cp.uniform_threshold);
             }
             for d in dev.bending.iter().flatten() {
                 expected +=
                     w.bending * sigmoid(a, smooth(*d, cp.bending_threshold) - cp.bending_threshold);
+                floor += w.bending * sigmoid(a, -cp.bending_threshold);
                 violated += usize::from(*d > cp.bending_threshold);
             }
         }
         assert!(violated > 0, "the state must break some thresholds");
+        assert!(floor > 0.0 && cost > 0.0);
         assert!(
-            (cost - expected).abs() <= 1e-12 * expected,
-            "Σ r² + floor = {cost}, ε_cons = {expected}"
+            (cost - (expected - floor)).abs() <= 1e-12 * expected,
+            "Σ r² = {cost}, ε_cons − floor = {}",
+            expected - floor
         );
     }
 }

@@ -64,7 +64,8 @@ pub struct Report {
     pub mean_distance_initial: f64,
     /// `ε_reg` at the end.
     pub mean_distance_final: f64,
-    /// `ε_cons` at the start (free pieces; 0 without constraints).
+    /// `ε_cons` at the start above its floor ([`super::problem::Evaluation::constraint_cost`];
+    /// free pieces; 0 without constraints).
     pub constraint_cost_initial: f64,
     /// `ε_cons` at the end.
     pub constraint_cost_final: f64,

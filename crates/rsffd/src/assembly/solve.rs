@@ -504,11 +504,12 @@ mod tests {
             sol.initial.mean_distance,
             sol.last.mean_distance
         );
-        // A rigid move costs no constraint; the solver's small non-rigid moves cost little.
+        // A rigid move costs no constraint: the cost above its floor starts and stays at zero
+        // (measured exactly 0: the solver makes no non-rigid move here).
+        assert_eq!(sol.initial.constraint_cost, 0.0);
         assert!(
-            sol.last.constraint_cost < 1.01 * sol.initial.constraint_cost,
-            "{} -> {}",
-            sol.initial.constraint_cost,
+            sol.last.constraint_cost <= 1e-9,
+            "constraint cost above its floor {}",
             sol.last.constraint_cost
         );
         assert_eq!(sol.overlaps_final, 0);
