@@ -517,3 +517,58 @@ fn the_fd_jacobian_restores_like_the_analytic_one() {
         finals[1]
     );
 }
+
+/// `synth cut` on a real scan (the Stanford dragon fixture of ffdkit-rsffd): a project that
+/// `assemble` restores, whose restored pieces `compare` finds closer to the truth than the
+/// scanned ones; bad options and inputs exit 2 with one line and write nothing.
+#[test]
+fn a_scan_cut_by_synth_cut_is_a_project_that_assembles() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scan = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rsffd/tests/data/dragon_res4.ply");
+    let cut = tmp.path().join("cut");
+    let out = ffdkit(&["synth", "cut", s(&scan), "--out", s(&cut), "--band", "0.03"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for k in 1..=3 {
+        assert!(cut.join(format!("components/piece{k}.ply")).is_file());
+        assert!(cut.join(format!("truth/piece{k}.ply")).is_file());
+    }
+    assert_eq!(std::fs::read_dir(cut.join("pairs")).unwrap().count(), 2);
+    let run = tmp.path().join("run");
+    let out = ffdkit(&[
+        "assemble",
+        s(&cut.join("project.toml")),
+        "--out",
+        s(&run),
+        "--no-report",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let rms = |dir: &Path| -> f64 {
+        let out = ffdkit(&["compare", s(dir), s(&cut.join("truth"))]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let text = String::from_utf8_lossy(&out.stdout).to_string() + &stderr(&out);
+        let line = text.lines().find(|l| l.starts_with("overall")).unwrap().to_string();
+        line.split_whitespace().nth(2).unwrap().parse().unwrap()
+    };
+    let (scanned, restored) = (rms(&cut.join("components")), rms(&run.join("components")));
+    assert!(restored < 0.8 * scanned, "RMS to the truth {scanned} -> {restored}");
+
+    for (args, needle) in [
+        (vec!["--pieces", "1"], "pieces = 1 is out of range"),
+        (vec!["--band", "1e-7"], "raise --band"),
+        (vec!["--pieces", "64"], "give fewer --pieces"),
+    ] {
+        let out_dir = tmp.path().join("bad");
+        let mut all = vec!["synth", "cut", s(&scan), "--out", s(&out_dir)];
+        all.extend(args);
+        let out = ffdkit(&all);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{needle}: {err}");
+        assert!(!out_dir.exists(), "{err}");
+    }
+    let missing = tmp.path().join("nothing.ply");
+    let out = ffdkit(&["synth", "cut", s(&missing), "--out", s(&tmp.path().join("x"))]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("nothing.ply"), "{}", stderr(&out));
+}
