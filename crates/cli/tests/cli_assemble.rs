@@ -546,11 +546,18 @@ fn a_scan_cut_by_synth_cut_is_a_project_that_assembles() {
         let out = ffdkit(&["compare", s(dir), s(&cut.join("truth"))]);
         assert!(out.status.success(), "{}", stderr(&out));
         let text = String::from_utf8_lossy(&out.stdout).to_string() + &stderr(&out);
-        let line = text.lines().find(|l| l.starts_with("overall")).unwrap().to_string();
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("overall"))
+            .unwrap()
+            .to_string();
         line.split_whitespace().nth(2).unwrap().parse().unwrap()
     };
     let (scanned, restored) = (rms(&cut.join("components")), rms(&run.join("components")));
-    assert!(restored < 0.8 * scanned, "RMS to the truth {scanned} -> {restored}");
+    assert!(
+        restored < 0.8 * scanned,
+        "RMS to the truth {scanned} -> {restored}"
+    );
 
     for (args, needle) in [
         (vec!["--pieces", "1"], "pieces = 1 is out of range"),
@@ -568,7 +575,13 @@ fn a_scan_cut_by_synth_cut_is_a_project_that_assembles() {
         assert!(!out_dir.exists(), "{err}");
     }
     let missing = tmp.path().join("nothing.ply");
-    let out = ffdkit(&["synth", "cut", s(&missing), "--out", s(&tmp.path().join("x"))]);
+    let out = ffdkit(&[
+        "synth",
+        "cut",
+        s(&missing),
+        "--out",
+        s(&tmp.path().join("x")),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("nothing.ply"), "{}", stderr(&out));
 }
