@@ -18,7 +18,7 @@ use crate::matching::{Normalisation, at_parameter};
 /// Corridor width, normalised units (a hundredth of a pixel at 1024²).
 const CORRIDOR_WIDTH: f64 = 1e-5;
 /// Weight of a corridor side's length in the outline's parametrisation.
-const CORRIDOR_WEIGHT: f64 = 1e-3;
+pub const CORRIDOR_WEIGHT: f64 = 1e-3;
 
 /// A silhouette as one polygon.
 pub struct Bridged {
