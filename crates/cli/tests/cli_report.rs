@@ -250,7 +250,8 @@ fn vdm_report_shows_silhouettes_metrics_and_viewer() {
     for needle in [
         "silhouette base view1".to_string(),
         "silhouette output view2".to_string(),
-        format!("iou_view1</td><td>{iou:.4}"),
+        format!("IoU from V1 against the target&#39;s silhouette (1: exact)</td><td>{iou:.4}"),
+        "self-intersecting faces (no more than the base&#39;s is good)</td><td>0 → 0".to_string(),
         "<td>fair map</td><td>".to_string(),
         "output seen along view2".to_string(),
         "built-in sphere at resolution 16".to_string(),

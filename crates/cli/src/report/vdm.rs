@@ -22,25 +22,12 @@ use serde::{Deserialize, Serialize};
 use crate::input::MeshSource;
 
 use super::{
-    Figure, FigureBody, ReportData, RunKind, Section, flatten_json, png_bytes, read_record,
-    render_png, viewer,
+    Figure, FigureBody, ReportData, RunKind, Section, fmt_num, png_bytes, read_record, render_png,
+    viewer,
 };
 
 /// Mesh extensions a vdm result may have.
 const MESH_EXTENSIONS: [&str; 3] = ["obj", "ply", "stl"];
-/// Metrics keys that describe the run's set-up rather than its outcome.
-const PARAMETER_KEYS: [&str; 9] = [
-    "mode",
-    "view1",
-    "view2",
-    "resolution",
-    "grid",
-    "samples",
-    "subdivide",
-    "base",
-    "target",
-];
-
 /// The output mesh beside `dir/STEM.json`, if any.
 fn mesh_of(dir: &Path, stem: &str) -> Option<PathBuf> {
     MESH_EXTENSIONS
@@ -170,7 +157,7 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
     let output = ffdkit_geom::io::read_mesh(&mesh_path)?;
     let mut notes = Vec::new();
 
-    let (mut summary, mut parameters) = (Vec::new(), Vec::new());
+    let mut parameters = Vec::new();
     parameters.extend([
         ("base".to_string(), record.base.clone()),
         ("target".to_string(), record.target.clone()),
@@ -185,17 +172,8 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
             ("V2 (keeps the base)".to_string(), view(&i.view2)),
         ]);
     }
-    if let serde_json::Value::Object(map) = serde_json::to_value(metrics)? {
-        for (k, v) in map.iter().filter(|(k, _)| k.as_str() != "seconds") {
-            let into = if PARAMETER_KEYS.contains(&k.as_str()) {
-                &mut parameters
-            } else {
-                &mut summary
-            };
-            flatten_json(k, v, into);
-        }
-    }
-
+    parameters.extend(setting_rows(metrics));
+    let summary = outcome_sections(metrics);
     let mut figures = Vec::new();
     // The pictures the record lists, in its order (inputs first), else every STEM*.png.
     let listed: Vec<PathBuf> = record
@@ -300,10 +278,7 @@ pub fn collect(dir: &Path, stem: &str) -> Result<ReportData> {
         title: format!("ffdkit view-dependent model: {stem}"),
         kind: RunKind::Vdm,
         run_dir: dir.to_path_buf(),
-        summary: vec![Section {
-            title: String::new(),
-            rows: summary,
-        }],
+        summary,
         parameters,
         figures,
         table: None,
@@ -327,4 +302,128 @@ fn timings(s: &ffdkit_vdm::metrics::Seconds) -> Vec<(String, f64)> {
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
     .collect()
+}
+
+/// The run's settings, labelled.
+fn setting_rows(m: &Metrics) -> Vec<(String, String)> {
+    let mut rows = vec![
+        ("mode".to_string(), m.mode.to_string()),
+        (
+            "raster resolution (pixels per side)".to_string(),
+            m.resolution.to_string(),
+        ),
+    ];
+    if m.mode == Mode::Free {
+        rows.push(("planar map".to_string(), m.map.to_string()));
+        if m.map == MapKind::Bspline {
+            rows.push((
+                "fair-map grid (control points per side)".to_string(),
+                m.grid.to_string(),
+            ));
+            rows.push((
+                "constraint samples asked for".to_string(),
+                m.samples.to_string(),
+            ));
+        }
+    }
+    rows
+}
+
+/// The outcome, grouped and labelled with what is good (the record's numbers, formatted).
+fn outcome_sections(m: &Metrics) -> Vec<Section> {
+    let n = |v: f64| fmt_num(v);
+    let yes = |b: bool| if b { "yes" } else { "no" }.to_string();
+    let fidelity = Section {
+        title: "fidelity (exact polygon evaluation)".into(),
+        rows: vec![
+            (
+                "IoU from V1 against the target's silhouette (1: exact)".into(),
+                format!("{:.4}", m.iou_view1),
+            ),
+            (
+                "IoU from V2 against the base's silhouette (1: kept)".into(),
+                format!("{:.4}", m.iou_view2),
+            ),
+            (
+                "Hausdorff from V1, of the target's box diagonal (0: exact)".into(),
+                n(m.hausdorff_view1),
+            ),
+            (
+                "Hausdorff from V2, of the base's box diagonal (0: kept)".into(),
+                n(m.hausdorff_view2),
+            ),
+        ],
+    };
+    let mut map_rows = vec![
+        (
+            "folds (no: the map is shown injective)".into(),
+            yes(m.folds),
+        ),
+        (
+            "smallest Jacobian determinant where the mesh is (> 0: no fold)".into(),
+            n(m.min_jacobian_det),
+        ),
+        (
+            "largest constraint residual (normalised units; 0: on the target)".into(),
+            n(m.max_constraint_residual),
+        ),
+        ("solver".into(), m.solver.clone()),
+    ];
+    if m.mode == Mode::Free && m.map == MapKind::Bspline {
+        map_rows.push((
+            "constraint samples kept / asked for".into(),
+            format!("{} / {}", m.samples_used, m.samples),
+        ));
+    }
+    let faces = |i: usize, o: usize| format!("{i} → {o}");
+    let printability = Section {
+        title: "printability, base → output".into(),
+        rows: vec![
+            (
+                "self-intersecting faces (no more than the base's is good)".into(),
+                faces(
+                    m.input.self_intersecting_faces,
+                    m.output.self_intersecting_faces,
+                ),
+            ),
+            (
+                "watertight".into(),
+                format!("{} → {}", yes(m.input.watertight), yes(m.output.watertight)),
+            ),
+            (
+                "manifold".into(),
+                format!("{} → {}", yes(m.input.manifold), yes(m.output.manifold)),
+            ),
+            (
+                "enclosed volume, output over base".into(),
+                n(m.volume_ratio),
+            ),
+        ],
+    };
+    let silhouettes = Section {
+        title: "silhouettes".into(),
+        rows: vec![
+            (
+                "base from V1: parts, holes".into(),
+                format!("{}, {}", m.base_components, m.base_holes),
+            ),
+            (
+                "target from V2: parts, holes".into(),
+                format!("{}, {}", m.target_components, m.target_holes),
+            ),
+            (
+                "output: vertices, triangles".into(),
+                format!("{}, {}", m.vertices, m.triangles),
+            ),
+        ],
+    };
+    vec![
+        fidelity,
+        Section {
+            title: "planar map".into(),
+            rows: map_rows,
+        },
+        printability,
+        silhouettes,
+    ]
 }
