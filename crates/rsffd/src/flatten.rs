@@ -53,6 +53,31 @@ impl FlattenResult {
 
 /// Straightens the directrix of `ruled` (module documentation for the two modes).
 ///
+/// ```
+/// use ffdkit_geom::Vec3;
+/// use ffdkit_rsffd::fit::FitSettings;
+/// use ffdkit_rsffd::flatten::{FlattenMode, flatten};
+/// use ffdkit_rsffd::ruled::RuledSurface;
+/// // A 4 m plank bent into an arc of sagitta 0.2 m, 0.3 m wide.
+/// let (r, half) = (10.1_f64, 2.0_f64);
+/// let mut points = Vec::new();
+/// for i in 0..=200 {
+///     let a = (i as f64 / 100.0 - 1.0) * (half / r);
+///     for j in 0..7 {
+///         points.push(Vec3::new(r * a.sin(), 0.05 * j as f64 - 0.15, r * a.cos() - r));
+///     }
+/// }
+/// let ruled = RuledSurface::fit(&points, &FitSettings::default())?;
+/// let flat = flatten(&ruled, FlattenMode::KeepLength)?;
+/// // Straight: every control point on the line through the first and the last.
+/// let q = &flat.params.control_points;
+/// let d = (q[q.len() - 1] - q[0]).normalize();
+/// assert!(q.iter().all(|p| (p - q[0]).cross(&d).norm() < 1e-9));
+/// // And as long as the bent directrix.
+/// assert!(flat.length_change().abs() < 1e-3, "{}", flat.length_change());
+/// # Ok::<(), ffdkit_rsffd::RsffdError>(())
+/// ```
+///
 /// # Errors
 /// [`RsffdError::Spline`] if the arc-length fit fails, [`RsffdError::DegenerateFrame`] if the
 /// flat state has an undefined frame (the generator along the line).

@@ -166,6 +166,23 @@ fn features(c: &ArcPolyline, n: usize) -> (Vec<Vec2>, Vec<Vec2>) {
 
 /// Matches outline `c1` to outline `c2` (both normalised to `[0, 1]²`, counter-clockwise; see
 /// the module documentation).
+///
+/// ```
+/// use ffdkit_geom::Vec2;
+/// use ffdkit_vdm::matching::{ArcPolyline, MatchOptions, match_curves};
+/// // A square against the same square started at another corner: the match maps each point of
+/// // the first onto the same point of the second, a quarter of the way round.
+/// let corners = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].map(|(x, y)| Vec2::new(x, y));
+/// let c1 = ArcPolyline::ccw(&corners);
+/// let mut turned = corners;
+/// turned.rotate_left(1);
+/// let c2 = ArcPolyline::ccw(&turned);
+/// let m = match_curves(&c1, &c2, &MatchOptions::default());
+/// for s in [0.1, 0.3, 0.6, 0.9] {
+///     let off = (m.eval(s) - (s - 0.25)).rem_euclid(1.0);
+///     assert!(off.min(1.0 - off) < 0.02, "s = {s}: phi = {}", m.eval(s));
+/// }
+/// ```
 pub fn match_curves(c1: &ArcPolyline, c2: &ArcPolyline, opts: &MatchOptions) -> CurveMatch {
     let n = opts.samples.max(8);
     let w = opts.position_weight;

@@ -15,6 +15,60 @@
 //! {P̃, Ã} = argmin Σ_s c_s² Σ_k ‖w_sk (x̂_a,k − x̂_b,k)‖² + ε_cons      [RS-FFD, Eq. 22]
 //! ```
 //!
+//! Two planks side by side, the second moved 3 cm off its seam; the pairs on the seam pull it
+//! back (the first plank is the gauge):
+//!
+//! ```
+//! use std::ops::ControlFlow;
+//! use ffdkit_geom::{PointCloud, Vec3};
+//! use ffdkit_rsffd::assembly::{Assembly, solve};
+//! use ffdkit_rsffd::project::Project;
+//!
+//! // A 4 m × 0.3 m plank at `y0`, both faces sampled; `shift` moves it.
+//! let plank = |y0: f64, shift: Vec3| -> PointCloud {
+//!     let mut p = Vec::new();
+//!     for i in 0..=100 {
+//!         for j in 0..=6 {
+//!             for z in [-0.02, 0.02] {
+//!                 p.push(Vec3::new(0.04 * i as f64, y0 + 0.05 * j as f64, z) + shift);
+//!             }
+//!         }
+//!     }
+//!     PointCloud::from_positions(p)
+//! };
+//! let shift = Vec3::new(0.0, 0.03, 0.01);
+//! let clouds = vec![(plank(0.0, Vec3::zeros()), None), (plank(0.3, shift), None)];
+//! // The seam y = 0.3, as each plank was scanned: the same point, once per side.
+//! let rows: Vec<String> = [0.5, 1.5, 2.5, 3.5]
+//!     .iter()
+//!     .flat_map(|&x| [-0.02, 0.02].map(move |z: f64| (x, z)))
+//!     .map(|(x, z)| {
+//!         let b = Vec3::new(x, 0.3, z) + shift;
+//!         format!("[{x}, 0.3, {z}, {}, {}, {}]", b.x, b.y, b.z)
+//!     })
+//!     .collect();
+//! let toml = format!(
+//!     "[parameters]\nlambda = 0.1\n\n[[component]]\nname = \"a\"\npoints = \"a.ply\"\n\n\
+//!      [[component]]\nname = \"b\"\npoints = \"b.ply\"\n\n\
+//!      [[correspondence]]\na = \"a\"\nb = \"b\"\npairs = [{}]\n",
+//!     rows.join(", ")
+//! );
+//! let dir = tempfile::tempdir().unwrap();
+//! for (name, (cloud, _)) in ["a", "b"].iter().zip(&clouds) {
+//!     ffdkit_geom::io::write_cloud(&dir.path().join(format!("{name}.ply")), cloud)?;
+//! }
+//! let project = Project::parse(&toml, &dir.path().join("boat.toml"))?;
+//! let assembly = Assembly::setup(&project, &clouds)?;
+//! let (start, _) = assembly.start(false, &project.parameters)?;
+//! let settings = assembly.solve_settings(&project.parameters);
+//! let solution = solve::solve(&assembly.pieces, &assembly.sets, start, &settings, |_| {
+//!     ControlFlow::Continue(())
+//! })?;
+//! assert!(solution.initial.mean_distance > 0.03);
+//! assert!(solution.last.mean_distance < 0.1 * solution.initial.mean_distance);
+//! # Ok::<(), ffdkit_rsffd::RsffdError>(())
+//! ```
+//!
 //! Where this departs from the paper's literal form (docs/design.md), with the evidence in the
 //! items' docs:
 //! - [`problem::AlignmentScale::Sum`] (`c_s = 1`) by default rather than `1/sqrt(n_p n_s)`: with
