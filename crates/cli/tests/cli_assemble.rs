@@ -574,6 +574,13 @@ fn a_scan_cut_by_synth_cut_is_a_project_that_assembles() {
         assert!(err.contains(needle), "{needle}: {err}");
         assert!(!out_dir.exists(), "{err}");
     }
+    // A scan inside an earlier cut project that --out would replace is refused, and kept.
+    let inside = cut.join("components/piece2.ply");
+    let before = std::fs::read(&inside).unwrap();
+    let out = ffdkit(&["synth", "cut", s(&inside), "--out", s(&cut)]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("refusing"), "{}", stderr(&out));
+    assert_eq!(std::fs::read(&inside).unwrap(), before);
     let missing = tmp.path().join("nothing.ply");
     let out = ffdkit(&[
         "synth",

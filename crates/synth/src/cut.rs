@@ -85,7 +85,8 @@ pub const MIN_PAIRS_PER_CUT: usize = 3;
 /// with a non-finite point or too few points for a principal frame;
 /// [`SynthError::InvalidParameter`] for a piece with fewer than
 /// [`ffdkit_rsffd::assembly::component::MIN_COMPONENT_POINTS`] points or a cut with fewer than
-/// [`MIN_PAIRS_PER_CUT`] pairs (saying which option to change).
+/// [`MIN_PAIRS_PER_CUT`] pairs, or more pairs in all than a project holds
+/// ([`ffdkit_rsffd::ranges::MAX_PAIRS`]), saying which option to change.
 pub fn cut_scan(scan: &[Vec3], opts: &CutOptions) -> Result<Boat, SynthError> {
     let n = ranges::PIECES.check(opts.pieces)?;
     ranges::BEND.check(opts.bend)?;
@@ -186,6 +187,17 @@ pub fn cut_scan(scan: &[Vec3], opts: &CutOptions) -> Result<Boat, SynthError> {
             b: k + 1,
             pairs,
         });
+    }
+    let total: usize = correspondences.iter().map(|c| c.pairs.len()).sum();
+    if total > ranges::MAX_PAIRS {
+        return Err(SynthError::invalid(
+            "pairs at the cuts",
+            total as f64,
+            format!(
+                "a project holds at most {} pairs: narrow --band",
+                ranges::MAX_PAIRS
+            ),
+        ));
     }
     Ok(Boat {
         planks,

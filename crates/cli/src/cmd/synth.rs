@@ -158,6 +158,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn cut(a: CutArgs) -> anyhow::Result<()> {
     use anyhow::Context as _;
     use ffdkit_synth::cut::{CutOptions, cut_parameters, cut_scan};
+    // The scan may lie in an earlier synthetic project that --out would replace.
+    crate::paths::check_outputs(&[&a.scan], &[crate::paths::Output::Dir(&a.out, "--out")])?;
     let geometry = super::convert::read_checked(&a.scan)?;
     let folder = RunFolder::create(&a.out, "project.toml")?;
     let cut = cut_scan(
