@@ -7,7 +7,7 @@
 //! a near-tie. Here the choices are made in the cloud's own principal frame (centroid `c`, axes
 //! `a_k`, coordinates `p'_k = (p − c)·a_k`):
 //!
-//! - [`canonical_order`]: the points sorted by `(|p'_0|, |p'_1|, |p'_2|)` (ties by index). It
+//! - the canonical order: the points sorted by `(|p'_0|, |p'_1|, |p'_2|)` (ties by index). It
 //!   does not depend on the input order nor on the axes' signs; two points swap places only
 //!   where their keys tie to within the coordinates' rounding, which among `n` points spread over
 //!   an extent `E` happens about `n² ε / E` times (`ε` the rounding).
@@ -16,7 +16,7 @@
 //!   itself), the point nearest its cell's centre; `h` is searched so that about `target`
 //!   cells are occupied. A rounding `ε` moves a point across a cell face with probability
 //!   ~`ε / h`, so about `n ε / h` choices change — for a 150 000-point scan at a 4·10⁶ m offset
-//!   (`ε` ≈ 10⁻⁹ m, `h` ≈ 1 mm) a fraction of one point, where a draw in [`canonical_order`]
+//!   (`ε` ≈ 10⁻⁹ m, `h` ≈ 1 mm) a fraction of one point, where a draw in the canonical order
 //!   changes hundreds.
 
 use rayon::prelude::*;
@@ -57,25 +57,6 @@ fn sort_canonically(idx: &mut [usize], local: &[Vec3]) {
     });
 }
 
-/// Every index of `points` in the canonical order (module documentation); `pca` is the points'
-/// own [`Pca`].
-///
-/// ```
-/// use ffdkit_geom::{Vec3, pca::Pca, thin::canonical_order};
-/// let pts: Vec<Vec3> = (0..50).map(|i| Vec3::new(i as f64, (i % 7) as f64, (i % 3) as f64)).collect();
-/// let reversed: Vec<Vec3> = pts.iter().rev().copied().collect();
-/// let a = canonical_order(&pts, &Pca::of(&pts).unwrap());
-/// let b = canonical_order(&reversed, &Pca::of(&reversed).unwrap());
-/// // The same points, in the same order, whatever order they were given in.
-/// assert!(a.iter().zip(&b).all(|(&i, &j)| pts[i] == reversed[j]));
-/// ```
-pub fn canonical_order(points: &[Vec3], pca: &Pca) -> Vec<usize> {
-    let local = principal(points, pca);
-    let mut idx: Vec<usize> = (0..points.len()).collect();
-    sort_canonically(&mut idx, &local);
-    idx
-}
-
 /// The cell of principal coordinates `p` in the grid of side `h` (module documentation), packed
 /// into one integer (21 bits per axis, offset to be non-negative; a grid is at most 2²⁰ cells
 /// across either side of the centroid, which the cell sizes searched for never approach).
@@ -101,7 +82,7 @@ fn centre(c: u64, h: f64) -> Vec3 {
 }
 
 /// Indices of at most `target` points of `points`, one per occupied grid cell (module
-/// documentation), in the [`canonical_order`]; all of them when there are at most `target`.
+/// documentation), in the canonical order; all of them when there are at most `target`.
 /// `pca` is the points' own [`Pca`].
 ///
 /// The cell side is searched (at most a few sorting passes over the cloud) for between
