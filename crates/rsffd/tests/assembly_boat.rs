@@ -6,8 +6,8 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use ffdkit_geom::Vec3;
-use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds};
-use ffdkit_rsffd::assembly::{Assembly, Solution, read_clouds, solve};
+use ffdkit_rsffd::assembly::report::{Report, Seconds};
+use ffdkit_rsffd::assembly::{Assembly, read_clouds};
 use ffdkit_rsffd::project::{Parameters, Project};
 use ffdkit_synth::boat::{Boat, BoatOptions, synth_boat};
 
@@ -55,26 +55,23 @@ fn run_with(dir: &Path, boat: &Boat, from_flat: bool, tweak: impl Fn(&mut Parame
     tweak(&mut project.parameters);
     let clouds = read_clouds(&project).unwrap();
     let assembly = Assembly::setup(&project, &clouds).unwrap();
-    let (start, violations) = assembly.start(from_flat, &project.parameters).unwrap();
-    let solution: Solution = solve(
-        &assembly.pieces,
-        &assembly.sets,
-        start.clone(),
-        &assembly.solve_settings(&project.parameters),
-        |_| ControlFlow::Continue(()),
-    )
-    .unwrap();
-    let truth_rms = rms(&assembly.deformed_members(&solution.params).unwrap(), boat);
+    let outcome = assembly
+        .run(
+            from_flat,
+            &project.parameters,
+            &assembly.solve_settings(&project.parameters),
+            |_| ControlFlow::Continue(()),
+        )
+        .unwrap();
+    let truth_rms = rms(
+        &assembly.deformed_members(&outcome.solution.params).unwrap(),
+        boat,
+    );
     let report = Report::new(
         &assembly,
-        &solution,
-        RunInfo {
-            project: &project.path,
-            parameters: &project.parameters,
-            start: &start,
-            from_flat,
-        },
-        violations,
+        &outcome,
+        &project.path,
+        &project.parameters,
         Seconds::default(),
     )
     .unwrap();

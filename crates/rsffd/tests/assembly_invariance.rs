@@ -17,7 +17,7 @@ use std::path::Path;
 
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::determined::{Determinacy, UNDETERMINED_RATIO, determinacy};
-use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, Solution, read_clouds, solve};
+use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, Solution, read_clouds};
 use ffdkit_rsffd::project::Project;
 use ffdkit_synth::boat::{BoatOptions, synth_boat};
 use ffdkit_synth::cut::{CutOptions, cut_parameters, cut_scan};
@@ -87,15 +87,15 @@ fn mapped(project: &Project, clouds: &ProjectClouds, t: &Similarity) -> (Project
 /// Solves `project` and returns the solution and every member's restored points.
 fn restore(project: &Project, clouds: &ProjectClouds) -> (Solution, Vec<(String, Vec<Vec3>)>) {
     let assembly = Assembly::setup(project, clouds).unwrap();
-    let (start, _) = assembly.start(false, &project.parameters).unwrap();
-    let solution = solve(
-        &assembly.pieces,
-        &assembly.sets,
-        start,
-        &assembly.solve_settings(&project.parameters),
-        |_| ControlFlow::Continue(()),
-    )
-    .unwrap();
+    let solution = assembly
+        .run(
+            false,
+            &project.parameters,
+            &assembly.solve_settings(&project.parameters),
+            |_| ControlFlow::Continue(()),
+        )
+        .unwrap()
+        .solution;
     let members = assembly.deformed_members(&solution.params).unwrap();
     (solution, members)
 }

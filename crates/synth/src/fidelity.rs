@@ -23,10 +23,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use ffdkit_geom::Vec3;
-use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds};
-use ffdkit_rsffd::assembly::{
-    Assembly, MemberCloud, PairSet, Piece, fit_settings, read_clouds, solve,
-};
+use ffdkit_rsffd::assembly::report::{Report, Seconds};
+use ffdkit_rsffd::assembly::{Assembly, MemberCloud, PairSet, Piece, fit_settings, read_clouds};
 use ffdkit_rsffd::deform::{DeformedModel, Params};
 use ffdkit_rsffd::project::{Parameters, Project};
 use nalgebra::Matrix3;
@@ -191,31 +189,22 @@ pub fn restore(boat: &Boat, dir: &Path, spec: &RunSpec) -> Result<Restoration, S
     }
     let clouds = read_clouds(&project)?;
     let assembly = Assembly::setup(&project, &clouds)?;
-    let (start, violations) = assembly.start(spec.from_flat, &project.parameters)?;
     let mut settings = assembly.solve_settings(&project.parameters);
     if let Some(r) = spec.max_rounds {
         settings.max_rounds = r;
     }
-    let solution = solve(
-        &assembly.pieces,
-        &assembly.sets,
-        start.clone(),
-        &settings,
-        |_| ControlFlow::Continue(()),
-    )?;
+    let outcome = assembly.run(spec.from_flat, &project.parameters, &settings, |_| {
+        ControlFlow::Continue(())
+    })?;
     let seconds = started.elapsed().as_secs_f64();
     let report = Report::new(
         &assembly,
-        &solution,
-        RunInfo {
-            project: &project.path,
-            parameters: &project.parameters,
-            start: &start,
-            from_flat: spec.from_flat,
-        },
-        violations,
+        &outcome,
+        &project.path,
+        &project.parameters,
         Seconds::default(),
     )?;
+    let solution = &outcome.solution;
     let truth_params = truth_params(&assembly, boat, &project.parameters)?;
     let eps_truth =
         mean_distance(&assembly.pieces, &assembly.sets, &truth_params)? * assembly.frame.scale;

@@ -25,10 +25,9 @@ use ffdkit_geom::io::{coarse_f32_positions, write_cloud};
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::pair_check::{FarPairReport, check_project};
 use ffdkit_rsffd::assembly::problem::JacobianMode;
-use ffdkit_rsffd::assembly::report::{Report, RunInfo, Seconds, piece_params, write_history};
-use ffdkit_rsffd::assembly::solve::{AssemblyStop, Solution};
-use ffdkit_rsffd::assembly::{Assembly, ProjectClouds, SolveSettings, read_clouds_noting, solve};
-use ffdkit_rsffd::deform::Params;
+use ffdkit_rsffd::assembly::report::{Report, Seconds, piece_params, write_history};
+use ffdkit_rsffd::assembly::solve::AssemblyStop;
+use ffdkit_rsffd::assembly::{Assembly, Outcome, ProjectClouds, SolveSettings, read_clouds_noting};
 use ffdkit_rsffd::project::{Parameters, Project};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -186,8 +185,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (clouds, far_pairs) = read_checked_clouds(&project, args.allow_far_pairs)?;
     crate::signals::check(&stop)?;
     let assembly = setup(&project, &clouds)?;
-    crate::signals::check(&stop)?;
-    let (start, flat_violations) = assembly.start(args.from_flat, &project.parameters)?;
     let setup = t_setup.elapsed().as_secs_f64();
     crate::signals::check(&stop)?;
 
@@ -211,27 +208,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         jacobian: args.jacobian.into(),
         ..assembly.solve_settings(&project.parameters)
     };
-    let solution = solve(
-        &assembly.pieces,
-        &assembly.sets,
-        start.clone(),
-        &settings,
-        |p| {
-            bar.set_position(p.row.iteration as u64);
-            bar.set_message(format!(
-                "round {} eps_reg {:.5} cons {:.4} overlaps {}",
-                p.round + 1,
-                p.row.mean_distance,
-                p.row.constraint_cost,
-                p.row.overlaps
-            ));
-            if stop.load(Ordering::SeqCst) {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        },
-    )?;
+    let outcome = assembly.run(args.from_flat, &project.parameters, &settings, |p| {
+        bar.set_position(p.row.iteration as u64);
+        bar.set_message(format!(
+            "round {} eps_reg {:.5} cons {:.4} overlaps {}",
+            p.round + 1,
+            p.row.mean_distance,
+            p.row.constraint_cost,
+            p.row.overlaps
+        ));
+        if stop.load(Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })?;
     bar.finish_and_clear();
     let solve_secs = t_solve.elapsed().as_secs_f64();
     // A signal from here on abandons the run folder (the solve's own stop writes the best
@@ -244,10 +235,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             project: &project,
             clouds: &clouds,
             assembly: &assembly,
-            solution: &solution,
-            start: &start,
-            from_flat: args.from_flat,
-            flat_violations,
+            outcome: &outcome,
             far_pairs,
             gltf: args.gltf,
             setup,
@@ -275,7 +263,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         report.overlaps_initial,
         report.overlaps_final,
         report.iterations,
-        solution.stop_reason,
+        outcome.solution.stop_reason,
         worst,
         report.seconds.setup,
         report.seconds.solve,
@@ -301,7 +289,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             )));
         }
     }
-    if solution.stop_reason == AssemblyStop::Interrupted || stop.load(Ordering::SeqCst) {
+    if outcome.solution.stop_reason == AssemblyStop::Interrupted || stop.load(Ordering::SeqCst) {
         return Err(crate::signals::Interrupted.into());
     }
     Ok(())
@@ -347,21 +335,15 @@ pub(crate) struct Run<'a> {
     pub clouds: &'a ProjectClouds,
     /// The set-up assembly.
     pub assembly: &'a Assembly,
-    /// The solver's result.
-    pub solution: &'a Solution,
-    /// The starting parameters.
-    pub start: &'a [Params],
-    /// Whether the start was the flattened state.
-    pub from_flat: bool,
-    /// Constraint thresholds the flat start exceeds.
-    pub flat_violations: Vec<String>,
+    /// Where the run started and where the solver ended.
+    pub outcome: &'a Outcome,
     /// Pair ends far from their own clouds.
     pub far_pairs: Vec<FarPairReport>,
     /// Also write `gltf/NAME.glb`.
     pub gltf: bool,
     /// Seconds of setup.
     pub setup: f64,
-    /// Seconds of solving.
+    /// Seconds of the start and the solve.
     pub solve: f64,
 }
 
@@ -376,9 +358,10 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<(Report, Member
         project,
         clouds,
         assembly,
-        solution,
+        outcome,
         ..
     } = *run;
+    let solution = &outcome.solution;
     // Everything in memory first, then written.
     let t_write = Instant::now();
     let params = piece_params(assembly, &solution.params)?;
@@ -442,14 +425,9 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<(Report, Member
     };
     let mut report = Report::new(
         assembly,
-        solution,
-        RunInfo {
-            project: &project.path,
-            parameters: &project.parameters,
-            start: run.start,
-            from_flat: run.from_flat,
-        },
-        run.flat_violations.clone(),
+        outcome,
+        &project.path,
+        &project.parameters,
         seconds,
     )?;
     report.far_pairs = run.far_pairs.clone();

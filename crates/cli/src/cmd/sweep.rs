@@ -19,9 +19,9 @@ use crate::report::render::{self, Item, Paint, RenderOptions, Shape, View};
 use anyhow::Context;
 use ffdkit_geom::Vec3;
 use ffdkit_geom::io::atomic::write_atomic;
+use ffdkit_rsffd::assembly::Assembly;
 use ffdkit_rsffd::assembly::report::Report;
 use ffdkit_rsffd::assembly::solve::AssemblyStop;
-use ffdkit_rsffd::assembly::{Assembly, solve};
 use ffdkit_rsffd::project::Project;
 use ffdkit_rsffd::project::sweep::{Alternative, SweepGrid};
 use ffdkit_rsffd::ranges;
@@ -224,23 +224,16 @@ fn solve_one(
         parameters: alt.parameters.clone(),
         ..base.clone()
     };
-    let (start, flat_violations) = assembly.start(from_flat, &project.parameters)?;
     let settings = assembly.solve_settings(&project.parameters);
     let t_solve = Instant::now();
-    let solution = solve(
-        &assembly.pieces,
-        &assembly.sets,
-        start.clone(),
-        &settings,
-        |_| {
-            if stop.load(Ordering::SeqCst) {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        },
-    )?;
-    if solution.stop_reason == AssemblyStop::Interrupted {
+    let outcome = assembly.run(from_flat, &project.parameters, &settings, |_| {
+        if stop.load(Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })?;
+    if outcome.solution.stop_reason == AssemblyStop::Interrupted {
         return Err(crate::signals::Interrupted.into());
     }
     let solve_secs = t_solve.elapsed().as_secs_f64();
@@ -251,10 +244,7 @@ fn solve_one(
             project: &project,
             clouds,
             assembly,
-            solution: &solution,
-            start: &start,
-            from_flat,
-            flat_violations,
+            outcome: &outcome,
             far_pairs: far_pairs.to_vec(),
             gltf: false,
             setup: 0.0,

@@ -11,6 +11,9 @@
 //! 4. [`report`]: the run report (Table 2 lengths, Eq. 13 distances, overlaps, stop reason),
 //!    the history and the parameter files.
 //!
+//! [`Assembly::run`] ([`run`]) is steps 2 and 3 in one call, and [`report::Report::new`] of its
+//! [`Outcome`] step 4: what every caller runs once the project is set up.
+//!
 //! ```text
 //! {P̃, Ã} = argmin Σ_s c_s² Σ_k ‖w_sk (x̂_a,k − x̂_b,k)‖² + ε_cons      [RS-FFD, Eq. 22]
 //! ```
@@ -21,7 +24,7 @@
 //! ```
 //! use std::ops::ControlFlow;
 //! use ffdkit_geom::{PointCloud, Vec3};
-//! use ffdkit_rsffd::assembly::{Assembly, solve};
+//! use ffdkit_rsffd::assembly::Assembly;
 //! use ffdkit_rsffd::project::Project;
 //!
 //! // A 4 m × 0.3 m plank at `y0`, both faces sampled; `shift` moves it.
@@ -59,11 +62,9 @@
 //! }
 //! let project = Project::parse(&toml, &dir.path().join("boat.toml"))?;
 //! let assembly = Assembly::setup(&project, &clouds)?;
-//! let (start, _) = assembly.start(false, &project.parameters)?;
 //! let settings = assembly.solve_settings(&project.parameters);
-//! let solution = solve::solve(&assembly.pieces, &assembly.sets, start, &settings, |_| {
-//!     ControlFlow::Continue(())
-//! })?;
+//! let outcome = assembly.run(false, &project.parameters, &settings, |_| ControlFlow::Continue(()))?;
+//! let solution = &outcome.solution;
 //! assert!(solution.initial.mean_distance > 0.03);
 //! assert!(solution.last.mean_distance < 0.1 * solution.initial.mean_distance);
 //! # Ok::<(), ffdkit_rsffd::RsffdError>(())
@@ -97,6 +98,7 @@ pub mod pair_check;
 pub mod problem;
 pub mod propose;
 pub mod report;
+pub mod run;
 pub mod solve;
 
 use ffdkit_geom::{PointCloud, Vec3};
@@ -105,6 +107,7 @@ use rayon::prelude::*;
 pub use component::{MemberCloud, Piece};
 pub use frame::SolverFrame;
 pub use problem::PairSet;
+pub use run::Outcome;
 pub use solve::{Solution, SolveSettings, solve};
 
 use crate::RsffdError;

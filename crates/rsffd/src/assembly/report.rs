@@ -11,8 +11,8 @@ use std::io::Write;
 
 use serde::{Deserialize, Serialize};
 
-use super::Assembly;
-use super::solve::{AssemblyStop, HistoryRow, Solution};
+use super::solve::{AssemblyStop, HistoryRow};
+use super::{Assembly, Outcome};
 use crate::RsffdError;
 use crate::deform::{DeformedModel, Params};
 use crate::file::RuledSurfaceFile;
@@ -45,7 +45,7 @@ pub struct ComponentReport {
 pub struct Seconds {
     /// Reading, ruled-surface fits, embeddings.
     pub setup: f64,
-    /// The solver, overlap rounds included.
+    /// The start (flattening the timbers, Exp. 2) and the solver, overlap rounds included.
     pub solve: f64,
     /// Writing the outputs.
     pub writing: f64,
@@ -145,19 +145,6 @@ pub fn pair_distances(assembly: &Assembly, params: &[Params]) -> Result<Vec<f64>
         .collect())
 }
 
-/// What a run was: the project file, its parameters, the start.
-#[derive(Debug, Clone, Copy)]
-pub struct RunInfo<'a> {
-    /// The project file.
-    pub project: &'a std::path::Path,
-    /// The parameters in force.
-    pub parameters: &'a Parameters,
-    /// The starting parameters (one per piece).
-    pub start: &'a [Params],
-    /// Whether the start was the flattened state.
-    pub from_flat: bool,
-}
-
 /// The name of a serialisable unit enum value (`"ftol"`, `"flags_repeated"`).
 fn name_of(value: &impl Serialize) -> Option<String> {
     serde_json::to_value(value)
@@ -166,17 +153,19 @@ fn name_of(value: &impl Serialize) -> Option<String> {
 }
 
 impl Report {
-    /// The report of `solution` on `assembly`.
+    /// The report of the run `outcome` on `assembly` ([`Assembly::run`]), for the project file
+    /// `project` and the `parameters` it ran under.
     ///
     /// # Errors
     /// Those of [`DeformedModel::new`] for the start or final parameters.
     pub fn new(
         assembly: &Assembly,
-        solution: &Solution,
-        run: RunInfo<'_>,
-        flat_violations: Vec<String>,
+        outcome: &Outcome,
+        project: &std::path::Path,
+        parameters: &Parameters,
         seconds: Seconds,
     ) -> Result<Report, RsffdError> {
+        let solution = &outcome.solution;
         let mut components = Vec::new();
         let frame = &assembly.frame;
         for (piece, p) in assembly.pieces.iter().zip(&solution.params) {
@@ -215,21 +204,21 @@ impl Report {
             stop_reason: solution.stop_reason.name().to_string(),
             convergence_test,
             rounds_end,
-            from_flat: run.from_flat,
-            flat_violations,
+            from_flat: outcome.from_flat,
+            flat_violations: outcome.flat_violations.clone(),
             seconds,
-            parameters: run.parameters.clone(),
-            project: std::fs::canonicalize(run.project)
-                .unwrap_or_else(|_| run.project.to_path_buf())
+            parameters: parameters.clone(),
+            project: std::fs::canonicalize(project)
+                .unwrap_or_else(|_| project.to_path_buf())
                 .display()
                 .to_string(),
             far_pairs: Vec::new(),
-            distances_initial: pair_distances(assembly, run.start)?,
+            distances_initial: pair_distances(assembly, &outcome.start)?,
             distances_final: pair_distances(assembly, &solution.params)?,
             determinacy: super::determined::determinacy(
                 assembly,
                 &solution.params,
-                &assembly.solve_settings(run.parameters),
+                &assembly.solve_settings(parameters),
             )?,
         })
     }
