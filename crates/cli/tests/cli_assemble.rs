@@ -592,3 +592,67 @@ fn a_scan_cut_by_synth_cut_is_a_project_that_assembles() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("nothing.ply"), "{}", stderr(&out));
 }
+
+/// A component given as LAZ comes out as LAZ with its input's header: its coordinate system
+/// (the geom fixture's WKT, UTM zone 32N) and records kept; `compare` and `report` find it.
+#[test]
+fn a_laz_component_is_written_as_laz_with_its_coordinate_system() {
+    use ffdkit_geom::io::{Encoding, Geometry, read_metadata, write_geometry};
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = tmp.path().join("boat");
+    small_boat(&boat);
+    let crs_source =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../geom/tests/fixtures/las/pf7.las");
+    let metadata = read_metadata(&crs_source).unwrap();
+    let scanned = read_cloud(&boat.join("components/p02.ply")).unwrap();
+    let laz = boat.join("components/p02.laz");
+    let geometry = Geometry {
+        cloud: scanned.clone(),
+        triangles: Vec::new(),
+        metadata,
+    };
+    write_geometry(&laz, &geometry, Encoding::Binary).unwrap();
+    std::fs::remove_file(boat.join("components/p02.ply")).unwrap();
+    let toml = std::fs::read_to_string(boat.join("project.toml")).unwrap();
+    assert!(toml.contains("components/p02.ply"));
+    std::fs::write(
+        boat.join("project.toml"),
+        toml.replace("components/p02.ply", "components/p02.laz"),
+    )
+    .unwrap();
+
+    let run = tmp.path().join("run");
+    let out = ffdkit(&["assemble", s(&boat.join("project.toml")), "--out", s(&run)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("p02.laz"), "{}", stderr(&out));
+    assert!(!run.join("components/p02.ply").exists());
+    assert!(run.join("components/p01.ply").is_file());
+    let written = run.join("components/p02.laz");
+    let header = read_metadata(&written).unwrap().las.expect("a LAS header");
+    let wkt = header
+        .vlrs()
+        .iter()
+        .find(|v| v.is_wkt_crs())
+        .expect("the input's WKT kept");
+    assert!(String::from_utf8_lossy(&wkt.data).contains("UTM zone 32N"));
+    let restored = read_cloud(&written).unwrap();
+    assert_eq!(restored.len(), scanned.len());
+    // It moved (the assembly deforms it) and kept its per-point properties.
+    assert!(
+        restored
+            .positions
+            .iter()
+            .zip(&scanned.positions)
+            .any(|(a, b)| (a - b).norm() > 1e-3)
+    );
+    for p in &scanned.properties {
+        assert!(restored.property(&p.name).is_some(), "{} kept", p.name);
+    }
+    let out = ffdkit(&["compare", s(&run), s(&boat.join("truth"))]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(table.lines().any(|l| l.starts_with("p02")), "{table}");
+    assert!(std::fs::read_to_string(run.join("report.html")).is_ok());
+    let out = ffdkit(&["report", s(&run)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}

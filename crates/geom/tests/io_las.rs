@@ -290,3 +290,73 @@ fn values_that_do_not_fit_the_point_format_are_errors() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn the_metadata_alone_is_the_header_a_full_read_gives() {
+    for name in ["pf2.las", "pf7.las"] {
+        let path = fixture(name);
+        let full = io::read(&path).unwrap().metadata;
+        let alone = io::read_metadata(&path).unwrap();
+        assert!(alone.las.is_some(), "{name}");
+        assert_eq!(alone.las, full.las, "{name}");
+    }
+    // Other formats keep nothing a writer of another file needs; an unknown extension is an
+    // error naming the file.
+    let ply = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/ply");
+    let any_ply = std::fs::read_dir(&ply)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|e| e == "ply"))
+        .unwrap();
+    assert_eq!(
+        io::read_metadata(&any_ply).unwrap(),
+        io::Metadata::default()
+    );
+    let e = io::read_metadata(Path::new("cloud.xyz"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cloud.xyz"), "{e}");
+    for f in [
+        Format::Ply,
+        Format::Obj,
+        Format::Off,
+        Format::Glb,
+        Format::Stl,
+        Format::E57,
+        Format::Las,
+        Format::Laz,
+    ] {
+        let named = format!("x.{}", f.extension());
+        assert_eq!(Format::from_path(Path::new(&named)).unwrap(), f);
+    }
+}
+
+#[test]
+fn the_coordinate_system_is_kept_when_the_point_format_is_not() {
+    // Bare positions (none of point format 7's fields) written with pf7's header: a fresh
+    // point format, the header's WKT and EVLR kept.
+    let dir = tempfile::tempdir().unwrap();
+    let metadata = io::read(&fixture("pf7.las")).unwrap().metadata;
+    let cloud = PointCloud::from_positions(vec![
+        Vec3::new(500_000.0, 4_100_000.0, 50.0),
+        Vec3::new(500_001.5, 4_100_002.0, 51.0),
+    ]);
+    for name in ["bare.las", "bare.laz"] {
+        let out = dir.path().join(name);
+        let g = io::Geometry {
+            cloud: cloud.clone(),
+            triangles: Vec::new(),
+            metadata: metadata.clone(),
+        };
+        io::write_geometry(&out, &g, Encoding::Binary).unwrap();
+        let (_, h) = records(&out);
+        assert_ne!(h.point_format().to_u8().unwrap(), 7, "{name}");
+        let wkt = h.vlrs().iter().find(|v| v.is_wkt_crs()).expect("WKT kept");
+        assert!(String::from_utf8_lossy(&wkt.data).contains("UTM zone 32N"));
+        assert_eq!(h.evlrs().len(), 1, "{name}");
+        let back = io::read_cloud(&out).unwrap();
+        for (a, b) in back.positions.iter().zip(&cloud.positions) {
+            assert!((a - b).norm() < 1e-3, "{name}: {a} vs {b}");
+        }
+    }
+}

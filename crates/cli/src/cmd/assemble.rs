@@ -21,7 +21,9 @@ use std::time::Instant;
 use anyhow::Context;
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_geom::io::gltf::write_glb_cloud;
-use ffdkit_geom::io::{coarse_f32_positions, write_cloud};
+use ffdkit_geom::io::{
+    Encoding, Format, Geometry, Metadata, coarse_f32_positions, read_metadata, write_geometry,
+};
 use ffdkit_geom::{PointCloud, Vec3};
 use ffdkit_rsffd::assembly::pair_check::{FarPairReport, check_project};
 use ffdkit_rsffd::assembly::problem::JacobianMode;
@@ -396,7 +398,11 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<(Report, Member
     create_dir(&dir.join("ruled"))?;
     create_dir(&dir.join("target"))?;
     for (name, cloud) in &outputs {
-        write_cloud(&dir.join("components").join(format!("{name}.ply")), cloud)?;
+        let input = &project.components[project
+            .component_index(name)
+            .expect("members are project components")]
+        .points;
+        write_component(&dir.join("components"), name, input, cloud)?;
     }
     if run.gltf {
         create_dir(&dir.join("gltf"))?;
@@ -437,6 +443,39 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<(Report, Member
         .map(|(name, cloud)| (name, cloud.positions))
         .collect();
     Ok((report, members))
+}
+
+/// Writes the deformed `cloud` of component `name`, read from `input`, into `folder` in the
+/// format of its input when that is LAS or LAZ (`NAME.las`, `NAME.laz`: the input's header, so
+/// its coordinate system, scale and offset, kept), else as `NAME.ply` (every per-point property
+/// kept). One `warning:` line says what the output cannot keep (e.g. coordinates moved beyond
+/// what the input's LAS scale and offset can store).
+fn write_component(
+    folder: &Path,
+    name: &str,
+    input: &Path,
+    cloud: &PointCloud,
+) -> anyhow::Result<()> {
+    let format = Format::from_path(input)?;
+    let (extension, metadata) = match format {
+        Format::Las | Format::Laz => (
+            format.extension(),
+            read_metadata(input).with_context(|| format!("component {name:?}"))?,
+        ),
+        _ => (Format::Ply.extension(), Metadata::default()),
+    };
+    let path = folder.join(format!("{name}.{extension}"));
+    let geometry = Geometry {
+        cloud: cloud.clone(),
+        triangles: Vec::new(),
+        metadata,
+    };
+    let losses = Format::from_path(&path)?.losses(&geometry)?;
+    if !losses.is_empty() {
+        eprintln!("warning: {}: {}", path.display(), losses.join("; "));
+    }
+    write_geometry(&path, &geometry, Encoding::Binary)?;
+    Ok(())
 }
 
 /// Prints a `warning:` line listing what the pairs and constraints leave free

@@ -1,12 +1,14 @@
 //! `ffdkit compare DIR_A DIR_B [--json OUT]`: per component and overall RMS and max distance
 //! between same-index points of same-named clouds ([`ffdkit_rsffd::compare`]).
 //!
-//! A directory's clouds are `DIR/components/*.ply` when that folder exists (a run folder of
-//! `ffdkit assemble`), else `DIR/*.ply`, each named by its file stem.
+//! A directory's clouds are the `.ply`, `.las` and `.laz` files of `DIR/components` when that
+//! folder exists (a run folder of `ffdkit assemble`, which writes a LAS/LAZ component in its own
+//! format), else of `DIR`, each named by its file stem.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use ffdkit_geom::io::Format;
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_rsffd::compare::{Comparison, NamedCloud, compare};
 
@@ -15,7 +17,7 @@ use crate::paths::{Output, check_outputs};
 /// Arguments of `ffdkit compare`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// First directory (`components/*.ply` or `*.ply`).
+    /// First directory (its `components/` clouds, or its own: `.ply`, `.las`, `.laz`).
     pub dir_a: PathBuf,
     /// Second directory.
     pub dir_b: PathBuf,
@@ -30,7 +32,28 @@ fn cloud_folder(dir: &Path) -> PathBuf {
     if sub.is_dir() { sub } else { dir.to_path_buf() }
 }
 
-/// The `.ply` clouds of `dir` (module documentation), read, sorted by name.
+/// The formats a run folder's clouds are written in (`ffdkit assemble`): PLY, or a LAS/LAZ
+/// component's own format.
+const RUN_CLOUD_FORMATS: [Format; 3] = [Format::Ply, Format::Las, Format::Laz];
+
+/// The file of component `name` in the run folder `dir`: `components/NAME.ply`, or `.las` /
+/// `.laz` when that is the one there.
+pub(crate) fn component_file(dir: &Path, name: &str) -> PathBuf {
+    let file = |f: Format| {
+        dir.join("components")
+            .join(format!("{name}.{}", f.extension()))
+    };
+    RUN_CLOUD_FORMATS
+        .into_iter()
+        .map(file)
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| file(Format::Ply))
+}
+
+/// The clouds of `dir` (module documentation), read, sorted by name.
+///
+/// # Errors
+/// An unreadable folder or cloud, or two clouds of one name (`a.ply` and `a.las`).
 fn clouds_in(dir: &Path) -> anyhow::Result<Vec<NamedCloud>> {
     let root = cloud_folder(dir);
     let mut paths = Vec::new();
@@ -38,14 +61,20 @@ fn clouds_in(dir: &Path) -> anyhow::Result<Vec<NamedCloud>> {
         let path = entry
             .with_context(|| format!("listing {}", root.display()))?
             .path();
-        let is_ply = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
-        if let (true, Some(stem)) = (is_ply, path.file_stem().and_then(|s| s.to_str())) {
+        let is_cloud = Format::from_path(&path).is_ok_and(|f| RUN_CLOUD_FORMATS.contains(&f));
+        if let (true, Some(stem)) = (is_cloud, path.file_stem().and_then(|s| s.to_str())) {
             paths.push((stem.to_string(), path.clone()));
         }
     }
     paths.sort();
+    if let Some(w) = paths.windows(2).find(|w| w[0].0 == w[1].0) {
+        anyhow::bail!(
+            "{} and {}: two clouds named {:?}; keep one",
+            w[0].1.display(),
+            w[1].1.display(),
+            w[0].0
+        );
+    }
     paths
         .into_iter()
         .map(|(name, path)| Ok((name, ffdkit_geom::io::read_cloud(&path)?.positions)))
@@ -162,5 +191,25 @@ mod tests {
             e.contains("share no cloud name") && e.contains("empty"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn las_and_laz_clouds_count_and_two_of_one_name_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        std::fs::create_dir_all(a.join("components")).unwrap();
+        std::fs::create_dir_all(&b).unwrap();
+        let p = vec![Vec3::zeros(), Vec3::x(), Vec3::y()];
+        let cloud = PointCloud::from_positions(p);
+        write_cloud(&a.join("components/t.laz"), &cloud).unwrap();
+        write_cloud(&b.join("t.las"), &cloud).unwrap();
+        assert_eq!(component_file(&a, "t"), a.join("components/t.laz"));
+        assert_eq!(component_file(&a, "u"), a.join("components/u.ply"));
+        let c = compare_dirs(&a, &b).unwrap();
+        assert_eq!((c.components.len(), c.points), (1, 3));
+        assert!(c.max < 1e-6, "{}", c.max);
+        write_cloud(&b.join("t.ply"), &cloud).unwrap();
+        let e = format!("{:#}", compare_dirs(&a, &b).unwrap_err());
+        assert!(e.contains("two clouds named \"t\""), "{e}");
     }
 }

@@ -285,7 +285,7 @@ pub fn collect(dir: &Path) -> Result<ReportData> {
     // with the count report.json gives, before anything is written.
     let mut after = Vec::new();
     for r in rows {
-        let p = dir.join("components").join(format!("{}.ply", r.name));
+        let p = crate::cmd::compare::component_file(dir, &r.name);
         let cloud = ffdkit_geom::io::read_cloud(&p).with_context(|| {
             format!(
                 "{}: the run is incomplete (component {} unreadable); re-run the assembly",

@@ -203,6 +203,21 @@ impl Format {
         })
     }
 
+    /// The file extension of the format, lower case, without the dot: [`Format::from_path`]
+    /// of a file so named gives the format back.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Ply => "ply",
+            Format::Obj => "obj",
+            Format::Off => "off",
+            Format::Glb => "glb",
+            Format::Stl => "stl",
+            Format::E57 => "e57",
+            Format::Las => "las",
+            Format::Laz => "laz",
+        }
+    }
+
     /// The format's name as users know it.
     pub fn name(self) -> &'static str {
         match self {
@@ -419,6 +434,19 @@ pub fn coarse_f32_positions(cloud: &PointCloud) -> Option<String> {
              offset before writing them",
             resolution / extent
         )
+    })
+}
+
+/// What [`read`] would give as the [`Metadata`] of `path` that writing the same format back
+/// keeps, without reading its points: a LAS/LAZ file's header ([`las::read_header`]); nothing
+/// for the other formats (their [`Metadata`] holds nothing a writer of another file needs).
+pub fn read_metadata(path: &Path) -> Result<Metadata, GeomError> {
+    Ok(match Format::from_path(path)? {
+        Format::Las | Format::Laz => Metadata {
+            las: Some(Box::new(las::read_header(path)?)),
+            ..Metadata::default()
+        },
+        _ => Metadata::default(),
     })
 }
 

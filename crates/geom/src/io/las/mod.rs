@@ -9,10 +9,11 @@
 //! records in batches (at most 2^20 points, 64 MiB), so a header that claims more points than the file holds gives an
 //! error, not a giant allocation.
 //!
-//! Writing with a kept header reuses its point format when the cloud still has every field the
-//! format holds, its scale and offset when every coordinate still fits their 32-bit grid, and
-//! its VLRs, EVLRs and extra-bytes descriptors: LAS → LAS, LAZ → LAZ and LAS → LAZ reproduce
-//! every point record bit for bit. Otherwise the point format is the smallest one that holds
+//! Writing with a kept header keeps its VLRs and EVLRs (the coordinate system) and its header
+//! fields whatever the cloud holds, reuses its point format when the cloud still has every
+//! field the format holds, its scale and offset when every coordinate still fits their 32-bit
+//! grid, and its extra-bytes descriptors when they still describe the cloud: LAS → LAS, LAZ → LAZ
+//! and LAS → LAZ reproduce every point record bit for bit. Otherwise the point format is the smallest one that holds
 //! the cloud's standard fields (0–3, or 6–10 when a field needs the extended records), and per
 //! axis `offset` = the middle of the bounding box and `scale` = the finest power of ten from
 //! 10⁻⁹ at which the half-extent fits, so positions come back within `scale / 2`. Integer
@@ -64,6 +65,25 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
             ))
         },
     )
+}
+
+/// The header of a LAS or LAZ file (version, point format, scale/offset, VLRs and EVLRs: the
+/// coordinate system), without its points: what [`write`] keeps when the points it is given
+/// came from that file.
+pub fn read_header(path: &Path) -> Result<Header, GeomError> {
+    guard::check(path)?;
+    let err = |e: ::las::Error| GeomError::parse(path, format!("LAS: {e}"));
+    std::panic::catch_unwind(|| {
+        ::las::Reader::from_path(path)
+            .map(|r| r.header().clone())
+            .map_err(err)
+    })
+    .unwrap_or_else(|_| {
+        Err(GeomError::parse(
+            path,
+            "LAS: the decoder failed on a malformed header",
+        ))
+    })
 }
 
 /// [`read`] after the checks.
@@ -137,7 +157,8 @@ struct Plan<'a> {
     /// The properties stored in the extra bytes, in layout order.
     extras: Vec<&'a Property>,
     layout: Layout,
-    /// The kept header to start from, when its point format is reused.
+    /// The kept header to start from (its records and fields; its point format only when
+    /// `format` is it).
     kept: Option<&'a Header>,
     /// The range float intensity is measured in, mapped to 0..65535.
     intensity_range: [f64; 2],
@@ -177,7 +198,6 @@ fn plan<'a>(
         .filter(|f| fields::fields(f).iter().all(|(name, _)| has(name)))
         .filter(|f| f.is_extended || !extended);
     let mut format = kept_format.unwrap_or_else(|| fresh_format(cloud, extended));
-    let kept = kept.filter(|_| kept_format.is_some());
     let standard = fields::fields(&format);
     let mut losses = Vec::new();
     let (extras, long): (Vec<&Property>, Vec<&Property>) = cloud
