@@ -10,7 +10,7 @@
 //! the base's silhouette region ([`region`]; parts and holes joined into one outline by
 //! [`bridge`]) whose boundary lands on the target's outline, made fold-free by [`untangle`] or,
 //! where that leaves folds, composed through the unit disc ([`disc`]); [`refine`] can split the
-//! mesh where that map bends its edges. Oblique views are sheared to orthogonal ones
+//! mesh where that map bends its edges ([`follow`]). Oblique views are sheared to orthogonal ones
 //! ([`view::Shear`]). [`metrics`] measures the result; [`pipeline::build`] runs it all.
 //!
 //! "[VDM 2007, Eq. N]" refers to that paper (The Visual Computer, 2007; docs/design.md).
@@ -35,6 +35,7 @@ pub mod error;
 pub mod exact;
 pub mod extrude;
 pub mod fairmap;
+pub mod follow;
 pub mod injectivity;
 pub mod matching;
 pub mod metrics;

@@ -18,11 +18,11 @@ use crate::error::VdmError;
 use crate::exact::silhouette;
 use crate::extrude::{extrude, output_box, subdivide_long_edges};
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
+use crate::follow::follow_map;
 use crate::matching::{
     ArcPolyline, MatchOptions, Normalisation, Pair, constraint_pairs, match_curves,
 };
 use crate::metrics::{Metrics, Seconds, compare};
-use crate::refine::split_edges;
 use crate::silhouette::{MAX_RESOLUTION, MIN_RESOLUTION, Silhouette, extract, fit_outline};
 use crate::view::{Shear, ViewFrame, ViewPair};
 
@@ -108,8 +108,9 @@ pub struct VdmOptions {
     pub mode: Mode,
     /// The planar map of free mode (default [`MapKind::Cdt`]).
     pub map: MapKind,
-    /// Triangle budget of the map-driven refinement ([`MAX_TRIANGLES_RANGE`]; default 0: no
-    /// refinement, as on the bunny it adds self-intersections near the outline, see the README).
+    /// Triangle budget of the refinement that makes the output follow the triangulated map
+    /// ([`follow_map`]; [`MAX_TRIANGLES_RANGE`]; default 0: none, as it still adds
+    /// self-intersections on thin target features, see the README).
     pub max_triangles: usize,
     /// Split edges longer than `1/N` of the base's bounding-box diagonal first.
     pub subdivide: Option<usize>,
@@ -302,20 +303,16 @@ pub fn build(
             }
             seconds.fair_map = t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let norm = |p: &Vec3| n1.apply(v1.project(p));
-            // Split the edges near the silhouette whose image bends by more than the tolerance,
-            // most bent first: only those can shape the outline from V1.
+            // Split edges whose image deviates from the map's by more than half a pixel,
+            // anywhere on the mesh ([`follow_map`]; off at the default budget).
             let budget = opts.max_triangles.max(base.triangles.len());
-            let base = split_edges(&base, budget, |a, b| {
-                let (pa, pb) = (norm(a), norm(b));
-                let near = cm.boundary_distance(pa).min(cm.boundary_distance(pb));
-                if near > (pa - pb).norm() + 4.0 * tol {
-                    return None;
-                }
-                let mid = cm.map(norm(&(0.5 * (a + b))));
-                let dev = (mid - 0.5 * (cm.map(pa) + cm.map(pb))).norm();
-                (dev > tol).then_some(dev)
-            });
+            let base = follow_map(
+                &base,
+                budget,
+                tol,
+                |p| n1.apply(v1.project(p)),
+                |p| cm.map(p),
+            );
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| out_box.invert(cm.map(n1.apply(p))));

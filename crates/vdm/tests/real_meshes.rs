@@ -152,7 +152,8 @@ fn exact_iou_from_view1(
 fn triangulated_map_carries_a_real_silhouette_without_folds() {
     // The bunny from +z shown as the teapot's side from +x with the default (triangulated) map:
     // fold-free, IoU ≥ 0.99 by an independent exact evaluation, no new self-intersections. With
-    // the refinement the outline comes closer still, on the same surface.
+    // the refinement the outline comes closer still, on the same surface, and no self-intersection
+    // is added either (splitting only near the outline added 283 faces at this budget).
     use ffdkit_vdm::{VdmOptions, build};
     let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
     let (da, db) = (Vec3::z(), Vec3::x());
@@ -166,11 +167,16 @@ fn triangulated_map_carries_a_real_silhouette_without_folds() {
     assert!(m.output.self_intersecting_faces <= m.input.self_intersecting_faces);
     assert!(r.warnings.is_empty());
     let refined = VdmOptions {
-        max_triangles: 10_000,
+        max_triangles: 20_000,
         ..VdmOptions::default()
     };
     let rr = build(&base, &target, da, db, &refined).unwrap();
-    assert!(rr.mesh.triangles.len() > base.triangles.len() && rr.mesh.triangles.len() <= 10_000);
+    assert!(rr.mesh.triangles.len() > base.triangles.len() && rr.mesh.triangles.len() <= 20_000);
+    let (before, after) = (
+        rr.metrics.input.self_intersecting_faces,
+        rr.metrics.output.self_intersecting_faces,
+    );
+    assert!(after <= before, "{before} -> {after}");
     let finer = exact_iou_from_view1(&rr, &base, &target, da, db, opts.resolution);
     assert!(finer > independent, "{finer} vs {independent}");
 }

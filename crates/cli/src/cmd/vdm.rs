@@ -62,8 +62,8 @@ pub struct Args {
     /// target's outline and untangled to be fold-free; `bspline`, the paper's fair B-spline map.
     #[arg(long, default_value = "cdt")]
     pub map: MapKind,
-    /// Triangle budget of the refinement that lets the mesh follow the map (cdt map; 0: none;
-    /// at most 1 000 000).
+    /// Triangle budget of the refinement that splits edges whose image is off the map's by more
+    /// than half a pixel (cdt map; 0: none; at most 1 000 000).
     #[arg(long, default_value_t = 0, value_parser = |s: &str| MAX_TRIANGLES.parse(s))]
     pub max_triangles: usize,
     /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming; N in
