@@ -90,12 +90,35 @@ impl<const D: usize> Curve<D> {
     /// whether it converged (`g = 0` or a step below the tolerance) within
     /// [`NEWTON_MAX_ITERATIONS`].
     fn refine(&self, p: &Vector<D>, lo: f64, hi: f64, t: f64) -> (f64, bool) {
-        refine_by(|t| self.derivs(t), p, lo, hi, t, PARAM_EPSILON)
+        let refined = refine_by(|t| self.derivs(t), p, lo, hi, t, PARAM_EPSILON);
+        (refined.t, refined.converged)
     }
 }
 
+/// The end of a [`refine_by`] run: the last iterate `t`, whether it converged, and the curve
+/// point and derivative there, `C(t)` and `C'(t)`.
+///
+/// They are carried from the last evaluation at `s` over the last step `δ = t − s` by Taylor's
+/// formula, `C(s) + δ C'(s) + δ²/2 C''(s)` and `C'(s) + δ C''(s)`: the step is below the
+/// tolerance, so the remainders `‖C'''‖ |δ|³/6` and `‖C'''‖ δ²/2` are at the level of rounding
+/// and no further evaluation is needed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Refined<const D: usize> {
+    /// The last iterate.
+    pub t: f64,
+    /// `g(t) = 0`, a Newton step below the tolerance (or below `t`'s rounding), or a bisection
+    /// step below [`PARAM_EPSILON`], within [`NEWTON_MAX_ITERATIONS`].
+    pub converged: bool,
+    /// `C(t)`.
+    pub point: Vector<D>,
+    /// `C'(t)`.
+    pub tangent: Vector<D>,
+}
+
 /// [`Curve::refine`] with the curve given by `derivs(t) = [C(t), C'(t), C''(t)]`, stopping
-/// after a Newton step below `tol · (1 + |t|)` (a bisection step: below `PARAM_EPSILON`).
+/// after a Newton step below `tol · (1 + |t|)` (a bisection step: below `PARAM_EPSILON`), or
+/// when a Newton step towards a minimum no longer changes `t` (it is below `t`'s rounding; the
+/// bracket test would take that for a step out of the bracket and bisect away from the root).
 #[inline]
 pub(crate) fn refine_by<const D: usize>(
     derivs: impl Fn(f64) -> [Vector<D>; 3],
@@ -104,35 +127,54 @@ pub(crate) fn refine_by<const D: usize>(
     mut hi: f64,
     mut t: f64,
     tol: f64,
-) -> (f64, bool) {
+) -> Refined<D> {
+    let mut last = derivs(t);
     for _ in 0..NEWTON_MAX_ITERATIONS {
-        let [c, d1, d2] = derivs(t);
+        let [c, d1, d2] = last;
         let r = c - p;
         let g = d1.dot(&r);
-        if g == 0.0 {
-            return (t, true);
+        let h = d2.dot(&r) + d1.norm_squared();
+        let newton = t - g / h;
+        if g == 0.0 || (h > 0.0 && newton == t) {
+            return Refined {
+                t,
+                converged: true,
+                point: c,
+                tangent: d1,
+            };
         }
         if g > 0.0 {
             hi = t;
         } else {
             lo = t;
         }
-        let h = d2.dot(&r) + d1.norm_squared();
-        let newton = t - g / h;
         let is_newton = h > 0.0 && newton > lo && newton < hi;
         let next = if is_newton { newton } else { 0.5 * (lo + hi) };
         let limit = if is_newton { tol } else { PARAM_EPSILON };
-        let done = (next - t).abs() <= limit * (1.0 + t.abs());
-        t = next;
-        if done {
-            return (t, true);
+        if (next - t).abs() <= limit * (1.0 + t.abs()) {
+            let step = next - t;
+            return Refined {
+                t: next,
+                converged: true,
+                point: c + (d1 + d2 * (0.5 * step)) * step,
+                tangent: d1 + d2 * step,
+            };
         }
+        t = next;
+        last = derivs(t);
     }
-    (t, false)
+    let [c, d1, _] = last;
+    Refined {
+        t,
+        converged: false,
+        point: c,
+        tangent: d1,
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::{PARAM_EPSILON, refine_by};
     use crate::{Curve2, Curve3, Vector};
     use approx::assert_relative_eq;
 
@@ -170,6 +212,52 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             assert!(f.distance <= brute + 1e-12);
         }
+    }
+
+    #[test]
+    fn newton_stops_when_its_step_no_longer_changes_t() {
+        // Points near the wavy curve, Newton started 1e-3 off the foot point, for both
+        // tolerances in use. A converged iterate whose Newton step is below t's rounding used to
+        // fail the bracket test and bisect away from the root, and take 30-odd evaluations to
+        // come back (one start in a few dozen); now every run stops within a few evaluations,
+        // converged, at the exact projection's parameter, with the curve point and derivative
+        // there.
+        let c = wavy();
+        let mut worst = 0;
+        for k in 0..2000 {
+            let ts = 0.01 + 0.98 * k as f64 / 2000.0;
+            let [point, d1, _] = c.derivs(ts);
+            let normal = Vector::<2>::new(-d1.y, d1.x).normalize();
+            let q = point + normal * (0.05 * ((k % 7) as f64 - 3.0) / 3.0);
+            let exact = c.project(&q);
+            for tol in [1e-7, PARAM_EPSILON] {
+                let calls = std::cell::Cell::new(0);
+                let found = refine_by(
+                    |t| {
+                        calls.set(calls.get() + 1);
+                        c.derivs(t)
+                    },
+                    &q,
+                    0.0,
+                    1.0,
+                    exact.t + if k % 2 == 0 { 1e-3 } else { -1e-3 },
+                    tol,
+                );
+                assert!(found.converged);
+                assert!(
+                    (found.t - exact.t).abs() <= 1e-12,
+                    "{q:?}: {} against {}",
+                    found.t,
+                    exact.t
+                );
+                let [p, d, _] = c.derivs(found.t);
+                // Carried over the last step δ (≤ 2e-7 here): ‖C'''‖ δ²/2 relative to ‖C'‖.
+                assert!((found.point - p).norm() <= 1e-13 * p.norm());
+                assert!((found.tangent - d).norm() <= 1e-11 * d.norm(), "{tol}");
+                worst = worst.max(calls.get());
+            }
+        }
+        assert!(worst <= 6, "{worst} evaluations");
     }
 
     #[test]

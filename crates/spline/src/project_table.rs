@@ -36,9 +36,13 @@ pub const MIN_CELLS: usize = 256;
 const WALK: usize = 8;
 
 /// Newton stops after a parameter step below this (relative to `1 + |t|`): convergence is
-/// quadratic from the table's start, so the next step would be of order its square, below
-/// rounding (the exact search confirms each step to `PARAM_EPSILON`, one iteration more).
-const NEWTON_STEP: f64 = 1e-8;
+/// quadratic from the table's start, `e_{k+1} ≈ K e_k²` with `K = f'''/2f''` (of order one on a
+/// timber's directrix, whose speed is its length), so the error left after the step is of order
+/// `K · 10⁻¹⁴`, far below the Newton tolerance of the exact search (`PARAM_EPSILON`, which costs
+/// one iteration more). On the 12 m plank of `scripts/bench_fit_deform.sh` the second step from
+/// the table's start is below `7·10⁻⁸`: two evaluations of the curve per point, none after the
+/// last step ([`crate::project::Refined`]).
+const NEWTON_STEP: f64 = 1e-7;
 
 /// A curve tabulated by its chord coordinate for fast certified projection (module docs).
 #[derive(Debug, Clone)]
@@ -250,17 +254,20 @@ impl<const D: usize> ProjectionTable<D> {
             return None;
         }
         let t0 = self.param_at(ux);
-        let t = if t0 == a && self.slope(p, a) >= 0.0 {
-            a
-        } else if t0 == b && self.slope(p, b) <= 0.0 {
-            b
-        } else {
-            match refine_by(|t| self.derivs(t), p, a, b, t0, NEWTON_STEP) {
-                (t, true) => t,
-                (_, false) => return None,
-            }
+        // A domain end where f increases into the domain is the answer as it stands.
+        let end = (t0 == a || t0 == b)
+            .then(|| {
+                let [c, d1, _] = self.derivs(t0);
+                (t0, c, d1)
+            })
+            .filter(|(t, c, d1)| {
+                let slope = d1.dot(&(c - p));
+                (*t == a && slope >= 0.0) || (*t == b && slope <= 0.0)
+            });
+        let (t, foot, d1) = match end {
+            Some(found) => found,
+            None => self.refine(p, a, b, t0)?,
         };
-        let [foot, d1, _] = self.derivs(t);
         let r = foot - p;
         let g = d1.dot(&r);
         // A domain end counts only where f increases into the domain.
@@ -336,10 +343,20 @@ impl<const D: usize> ProjectionTable<D> {
         u.partition_point(|&x| below(x))
     }
 
-    /// `f'(t) = C'(t)·(C(t) − p)`.
-    fn slope(&self, p: &Vector<D>, t: f64) -> f64 {
-        let [c, d1, _] = self.derivs(t);
-        d1.dot(&(c - p))
+    /// Newton from `t0` on `[a, b]` ([`refine_by`]): `(t, C(t), C'(t))`, or `None` when it does not
+    /// converge.
+    #[inline]
+    fn refine(
+        &self,
+        p: &Vector<D>,
+        a: f64,
+        b: f64,
+        t0: f64,
+    ) -> Option<(f64, Vector<D>, Vector<D>)> {
+        let found = refine_by(|t| self.derivs(t), p, a, b, t0, NEWTON_STEP);
+        found
+            .converged
+            .then_some((found.t, found.point, found.tangent))
     }
 
     /// `[C(t), C'(t), C''(t)]` from the power basis (`t` in the domain).
