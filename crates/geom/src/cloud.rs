@@ -152,14 +152,12 @@ impl PointCloud {
                 message: "the cloud has no points".into(),
             });
         }
-        for (index, p) in self.positions.iter().enumerate() {
-            if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
-                return Err(GeomError::NonFinite {
-                    what: what.into(),
-                    index,
-                    value,
-                });
-            }
+        if let Some((index, value)) = first_non_finite(&self.positions) {
+            return Err(GeomError::NonFinite {
+                what: what.into(),
+                index,
+                value,
+            });
         }
         for prop in &self.properties {
             if prop.values.len() != self.positions.len() {
@@ -197,10 +195,60 @@ pub fn bounds_of<const D: usize>(
     )
 }
 
+/// The first point of `positions` with a non-finite coordinate, and that coordinate. The
+/// coordinates are scanned as one flat slice, a block of them at a time with a branch-free test
+/// (a vectorised loop; the per-point search it replaces called a closure per coordinate), and
+/// only a block that fails is searched point by point.
+pub(crate) fn first_non_finite(positions: &[Vec3]) -> Option<(usize, f64)> {
+    /// Coordinates per block (a multiple of 3: blocks start on a point).
+    const BLOCK: usize = 3 * 1024;
+    let values: &[f64] = bytemuck::cast_slice(positions);
+    values.chunks(BLOCK).enumerate().find_map(|(k, block)| {
+        let finite = block.iter().fold(true, |ok, v| ok & v.is_finite());
+        (!finite).then(|| {
+            let i = block
+                .iter()
+                .position(|v| !v.is_finite())
+                .expect("a block that failed");
+            ((k * BLOCK + i) / 3, block[i])
+        })
+    })
+}
+
 #[cfg(test)]
 mod tests {
-    use super::bounds_of;
+    use super::{bounds_of, first_non_finite};
     use crate::{Vec2, Vec3};
+
+    #[test]
+    fn the_block_scan_finds_the_first_non_finite_coordinate() {
+        // Oracle: the point-by-point search, for bad values at block edges and inside blocks.
+        let naive = |p: &[Vec3]| {
+            p.iter()
+                .enumerate()
+                .find_map(|(i, x)| x.iter().find(|c| !c.is_finite()).map(|&c| (i, c)))
+        };
+        let good: Vec<Vec3> = (0..5000)
+            .map(|i| Vec3::new(i as f64, -0.5 * i as f64, 1e300))
+            .collect();
+        assert_eq!(first_non_finite(&good), None);
+        assert_eq!(first_non_finite(&[]), None);
+        for (at, axis, value) in [
+            (0, 0, f64::NAN),
+            (1023, 2, f64::INFINITY),
+            (1024, 0, f64::NEG_INFINITY),
+            (3333, 1, f64::NAN),
+            (4999, 2, f64::INFINITY),
+        ] {
+            let mut p = good.clone();
+            p[at][axis] = value;
+            p[4999 - at / 2][(axis + 1) % 3] = f64::NAN;
+            let found = first_non_finite(&p).expect("a bad coordinate");
+            let expected = naive(&p).expect("a bad coordinate");
+            assert_eq!(found.0, expected.0, "{at} {axis}");
+            assert!(found.1.to_bits() == expected.1.to_bits(), "{at} {axis}");
+        }
+    }
 
     #[test]
     fn bounds_are_the_coordinate_wise_extremes_in_2d_and_3d() {

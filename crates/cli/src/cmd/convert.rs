@@ -28,11 +28,10 @@ pub(crate) fn warn_read(path: &Path, geometry: &Geometry) {
     }
 }
 
-/// Reads `path`, validates its points (at least one, all finite) and prints what its reader
-/// changed ([`warn_read`]).
+/// Reads `path` (every reader validates its points: at least one, all finite; [`io::read`])
+/// and prints what its reader changed ([`warn_read`]).
 pub(crate) fn read_checked(path: &Path) -> anyhow::Result<Geometry> {
     let geometry = io::read(path)?;
-    geometry.cloud.validate(&path.display().to_string())?;
     warn_read(path, &geometry);
     Ok(geometry)
 }

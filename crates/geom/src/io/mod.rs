@@ -298,7 +298,9 @@ pub enum Encoding {
     Ascii,
 }
 
-/// Reads any supported file: points or vertices with their properties, and triangles.
+/// Reads any supported file: points or vertices with their properties, and triangles, validated
+/// ([`Geometry::validate`]: at least one point, every coordinate finite, every triangle index in
+/// range), the error naming the file.
 pub fn read(path: &Path) -> Result<Geometry, GeomError> {
     match Format::from_path(path)? {
         Format::Ply => ply::read(path),

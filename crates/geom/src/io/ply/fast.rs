@@ -48,7 +48,7 @@ fn packed_layout(header: &Header) -> Option<(Scalar, bool)> {
 
 /// The file at `path` read by the bulk path, or `Ok(None)` when its layout is not the packed
 /// one (or its size does not match the header): the caller then takes the general path.
-/// Non-finite coordinates are the same error [`PointCloud::validate`] gives.
+/// The cloud is validated ([`PointCloud::validate`], one pass over the coordinates).
 pub(super) fn read(path: &Path) -> Result<Option<Geometry>, GeomError> {
     let io = |e| GeomError::io(path, e);
     let mut file = File::open(path).map_err(io)?;
@@ -80,25 +80,11 @@ pub(super) fn read(path: &Path) -> Result<Option<Geometry>, GeomError> {
     let positions = if scalar == Scalar::F64 {
         let mut positions: Vec<Vec3> = bytemuck::zeroed_vec(count);
         read_body(bytemuck::cast_slice_mut(&mut positions))?;
-        let native_big = cfg!(target_endian = "big");
-        let values: &mut [f64] = bytemuck::cast_slice_mut(&mut positions);
-        let mut bad = None;
-        if big == native_big {
-            bad = values.iter().position(|v| !v.is_finite());
-        } else {
-            for (i, v) in values.iter_mut().enumerate() {
-                *v = f64::from_bits(v.to_bits().swap_bytes());
-                if !v.is_finite() && bad.is_none() {
-                    bad = Some(i);
-                }
-            }
-        }
-        if let Some(i) = bad {
-            return Err(GeomError::NonFinite {
-                what: path.display().to_string(),
-                index: i / 3,
-                value: values[i],
-            });
+        if big != cfg!(target_endian = "big") {
+            let values: &mut [f64] = bytemuck::cast_slice_mut(&mut positions);
+            values
+                .iter_mut()
+                .for_each(|v| *v = f64::from_bits(v.to_bits().swap_bytes()));
         }
         positions
     } else {
@@ -111,10 +97,7 @@ pub(super) fn read(path: &Path) -> Result<Option<Geometry>, GeomError> {
         properties: Vec::new(),
         position_scalar: scalar,
     };
-    if scalar != Scalar::F64 || count == 0 {
-        // Finite `double`s were checked above; other floats, and an empty cloud, here.
-        cloud.validate(&path.display().to_string())?;
-    }
+    cloud.validate(&path.display().to_string())?;
     Ok(Some(Geometry::from_cloud(cloud)))
 }
 
