@@ -68,7 +68,7 @@ pub fn read(path: &Path) -> Result<Geometry, GeomError> {
 }
 
 /// The header of a LAS or LAZ file (version, point format, scale/offset, VLRs and EVLRs: the
-/// coordinate system), without its points: what [`write`] keeps when the points it is given
+/// coordinate system), without its points: what [`write()`] keeps when the points it is given
 /// came from that file.
 pub fn read_header(path: &Path) -> Result<Header, GeomError> {
     guard::check(path)?;
