@@ -41,11 +41,18 @@ fn stage_beside(target: &Path) -> anyhow::Result<tempfile::TempDir> {
     let parent = parent_of(target);
     std::fs::create_dir_all(parent)
         .with_context(|| format!("{}: cannot create", parent.display()))?;
+    // Created and registered with a signal held off, so that no signal ends the process
+    // between the two (leaving the folder behind); one that came meanwhile stops the command
+    // here, the folder removed as `tmp` drops.
+    let held = crate::signals::stop_flag();
+    let before = crate::signals::received();
     let tmp = tempfile::Builder::new()
         .prefix(&prefix(target, "new"))
         .tempdir_in(parent)
         .with_context(|| format!("{}: cannot write here", parent.display()))?;
     crate::signals::register_temp(tmp.path());
+    drop(held);
+    crate::signals::check_since(before)?;
     Ok(tmp)
 }
 

@@ -58,15 +58,26 @@ pub(crate) fn install() {
     });
 }
 
+/// How many times the handler tries to remove a temporary folder that is still being written.
+const REMOVE_TRIES: usize = 16;
+
 /// Removes every registered temporary path and the process's open `.ffdkit-*.tmp` files.
 fn remove_temps() {
     let temps = TEMPS.lock().map(|t| t.clone()).unwrap_or_default();
     for path in temps {
-        let _ = if path.is_dir() {
-            std::fs::remove_dir_all(&path)
-        } else {
-            std::fs::remove_file(&path)
-        };
+        // The command goes on writing while the handler runs: a file it creates in a folder
+        // after `remove_dir_all` listed it makes the last `rmdir` fail, so try again (each pass
+        // removes what it listed).
+        for _ in 0..REMOVE_TRIES {
+            let _ = if path.is_dir() {
+                std::fs::remove_dir_all(&path)
+            } else {
+                std::fs::remove_file(&path)
+            };
+            if std::fs::symlink_metadata(&path).is_err() {
+                break;
+            }
+        }
     }
     // The file formats' atomic writes (`write_atomic`) hold their temporary file open: find
     // them among the process's descriptors, so that no other process's files are touched.
