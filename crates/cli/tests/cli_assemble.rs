@@ -656,3 +656,61 @@ fn a_laz_component_is_written_as_laz_with_its_coordinate_system() {
     let out = ffdkit(&["report", s(&run)]);
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// `synth cut` of a LAZ scan writes LAZ pieces with the scan's header (its coordinate system)
+/// and each point's properties, the truth pieces holding the scan's own points and values.
+#[test]
+fn a_laz_scan_is_cut_into_laz_pieces_with_its_properties_and_crs() {
+    use ffdkit_geom::io::{Encoding, Geometry, read_metadata, write_geometry};
+    use ffdkit_geom::{Property, PropertyValues};
+    let tmp = tempfile::tempdir().unwrap();
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut cloud = read_cloud(&fixtures.join("rsffd/tests/data/dragon_res4.ply")).unwrap();
+    let n = cloud.len();
+    // In millimetres, so that the LAS grid (the fixture's scale) keeps every point apart.
+    cloud.positions.iter_mut().for_each(|p| *p *= 1000.0);
+    cloud.properties.push(Property {
+        name: "intensity".into(),
+        values: PropertyValues::U16((0..n).map(|i| (i * 7 % 65_536) as u16).collect()),
+    });
+    let metadata = read_metadata(&fixtures.join("geom/tests/fixtures/las/pf7.las")).unwrap();
+    let scan = tmp.path().join("dragon.laz");
+    let geometry = Geometry {
+        cloud,
+        triangles: Vec::new(),
+        metadata,
+    };
+    write_geometry(&scan, &geometry, Encoding::Binary).unwrap();
+    let cut = tmp.path().join("cut");
+    let out = ffdkit(&["synth", "cut", s(&scan), "--out", s(&cut), "--band", "0.03"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let read = read_cloud(&scan).unwrap();
+    let key = |p: &Vec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    let intensity = |c: &PointCloud, i: usize| c.property("intensity").unwrap().values.get_f64(i);
+    let by_position: std::collections::HashMap<_, _> = read
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (key(p), intensity(&read, i)))
+        .collect();
+    assert_eq!(by_position.len(), n, "every scan point at its own position");
+    let mut points = 0;
+    for k in 1..=3 {
+        for sub in ["components", "truth"] {
+            let piece = cut.join(format!("{sub}/piece{k}.laz"));
+            let header = read_metadata(&piece).unwrap().las.expect("a LAS header");
+            assert!(
+                header.vlrs().iter().any(|v| v.is_wkt_crs()),
+                "{sub}/piece{k}"
+            );
+        }
+        let truth = read_cloud(&cut.join(format!("truth/piece{k}.laz"))).unwrap();
+        for (i, p) in truth.positions.iter().enumerate() {
+            assert_eq!(by_position.get(&key(p)), Some(&intensity(&truth, i)));
+        }
+        points += truth.len();
+    }
+    assert_eq!(points, n);
+    let project = std::fs::read_to_string(cut.join("project.toml")).unwrap();
+    assert!(project.contains("components/piece1.laz"), "{project}");
+}

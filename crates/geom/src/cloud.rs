@@ -138,6 +138,38 @@ impl PointCloud {
         self.positions.is_empty()
     }
 
+    /// The points at `indices` (in that order) with their properties, stored as this cloud's.
+    ///
+    /// # Panics
+    /// If an index is out of range.
+    pub fn select(&self, indices: &[usize]) -> PointCloud {
+        fn pick<T: Copy>(v: &[T], indices: &[usize]) -> Vec<T> {
+            indices.iter().map(|&i| v[i]).collect()
+        }
+        let values = |v: &PropertyValues| match v {
+            PropertyValues::I8(v) => PropertyValues::I8(pick(v, indices)),
+            PropertyValues::U8(v) => PropertyValues::U8(pick(v, indices)),
+            PropertyValues::I16(v) => PropertyValues::I16(pick(v, indices)),
+            PropertyValues::U16(v) => PropertyValues::U16(pick(v, indices)),
+            PropertyValues::I32(v) => PropertyValues::I32(pick(v, indices)),
+            PropertyValues::U32(v) => PropertyValues::U32(pick(v, indices)),
+            PropertyValues::F32(v) => PropertyValues::F32(pick(v, indices)),
+            PropertyValues::F64(v) => PropertyValues::F64(pick(v, indices)),
+        };
+        PointCloud {
+            positions: pick(&self.positions, indices),
+            properties: self
+                .properties
+                .iter()
+                .map(|p| Property {
+                    name: p.name.clone(),
+                    values: values(&p.values),
+                })
+                .collect(),
+            position_scalar: self.position_scalar,
+        }
+    }
+
     /// The property called `name`, if any.
     pub fn property(&self, name: &str) -> Option<&Property> {
         self.properties.iter().find(|p| p.name == name)
@@ -217,8 +249,42 @@ pub(crate) fn first_non_finite(positions: &[Vec3]) -> Option<(usize, f64)> {
 
 #[cfg(test)]
 mod tests {
-    use super::{bounds_of, first_non_finite};
+    use super::{PointCloud, Property, PropertyValues, Scalar, bounds_of, first_non_finite};
     use crate::{Vec2, Vec3};
+
+    #[test]
+    fn select_takes_the_points_and_their_values_in_the_order_given() {
+        let mut cloud =
+            PointCloud::from_positions((0..5).map(|i| Vec3::repeat(i as f64)).collect());
+        cloud.position_scalar = Scalar::F32;
+        cloud.properties = vec![
+            Property {
+                name: "intensity".into(),
+                values: PropertyValues::U16(vec![10, 11, 12, 13, 14]),
+            },
+            Property {
+                name: "t".into(),
+                values: PropertyValues::F64(vec![0.5, 1.5, 2.5, 3.5, 4.5]),
+            },
+        ];
+        let picked = cloud.select(&[4, 1, 1]);
+        assert_eq!(
+            picked.positions,
+            vec![Vec3::repeat(4.0), Vec3::repeat(1.0), Vec3::repeat(1.0)]
+        );
+        assert_eq!(
+            picked.properties[0].values,
+            PropertyValues::U16(vec![14, 11, 11])
+        );
+        assert_eq!(
+            picked.properties[1].values,
+            PropertyValues::F64(vec![4.5, 1.5, 1.5])
+        );
+        assert_eq!(picked.properties[1].name, "t");
+        assert_eq!(picked.position_scalar, Scalar::F32);
+        picked.validate("picked").unwrap();
+        assert!(cloud.select(&[]).is_empty());
+    }
 
     #[test]
     fn the_block_scan_finds_the_first_non_finite_coordinate() {

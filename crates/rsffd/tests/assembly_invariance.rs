@@ -319,7 +319,7 @@ fn dragon(dir: &Path) -> (Project, Vec<Vec<Vec3>>) {
         ..CutOptions::default()
     };
     let cut = cut_scan(&scan.positions, &opts).unwrap();
-    cut.write_project(dir, &cut_parameters(&cut), "dragon")
+    cut.write_project(dir, &cut_parameters(&cut), "dragon", None)
         .unwrap();
     let truth = cut.planks.into_iter().map(|p| p.truth).collect();
     (Project::load(dir.join("project.toml")).unwrap(), truth)

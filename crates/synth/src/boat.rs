@@ -54,7 +54,7 @@
 use std::path::Path;
 
 use ffdkit_geom::io::atomic::write_atomic;
-use ffdkit_geom::io::write_cloud;
+use ffdkit_geom::io::{Encoding, Format, Geometry, write_geometry};
 use ffdkit_geom::{PointCloud, Vec3};
 use nalgebra::{Rotation3, Unit};
 use rand::{RngExt, SeedableRng};
@@ -143,6 +143,9 @@ pub struct BoatPlank {
     pub truth: Vec<Vec3>,
     /// The as-scanned positions, same order, `n`.
     pub scanned: Vec<Vec3>,
+    /// For a piece cut from a scan ([`crate::cut`]), the index in the scan of each point, `n`;
+    /// empty for a synthetic plank.
+    pub source: Vec<usize>,
 }
 
 /// The pairs between two planks.
@@ -423,6 +426,7 @@ pub fn synth_boat(opts: &BoatOptions) -> Result<Boat, SynthError> {
             length: lay.length,
             truth,
             scanned,
+            source: Vec::new(),
         });
         distortions.push(d);
     }
@@ -529,18 +533,27 @@ impl Boat {
             dir,
             &Parameters::default(),
             "Synthetic boat (ffdkit synth boat). Parameters: the defaults [RS-FFD, Table 1].",
+            None,
         )
     }
 
     /// [`Boat::write`] with `parameters` in the project and `title` as its first comment line.
+    /// With the `scan` its pieces were cut from ([`BoatPlank::source`]) and the scan file's
+    /// format, each piece keeps its points' properties, and a LAS/LAZ scan gives LAS/LAZ pieces
+    /// with its header (coordinate system, scale and offset); the clouds are PLY otherwise.
     ///
     /// # Errors
     /// Those of [`Boat::write`].
+    ///
+    /// # Panics
+    /// With a `scan`, if a plank's [`BoatPlank::source`] does not index it (a bug in the
+    /// caller).
     pub fn write_project(
         &self,
         dir: &Path,
         parameters: &Parameters,
         title: &str,
+        scan: Option<(&Geometry, Format)>,
     ) -> Result<(), SynthError> {
         for sub in ["components", "pairs", "truth"] {
             let d = dir.join(sub);
@@ -549,17 +562,31 @@ impl Boat {
                 source: e,
             })?;
         }
+        let format = match scan {
+            Some((_, f @ (Format::Las | Format::Laz))) => f,
+            _ => Format::Ply,
+        };
+        let scan = scan.map(|(g, _)| g);
+        let metadata = scan.map(|g| g.metadata.clone()).unwrap_or_default();
+        let cloud = |p: &BoatPlank, positions: &[Vec3]| match scan {
+            Some(g) => PointCloud {
+                positions: positions.to_vec(),
+                ..g.cloud.select(&p.source)
+            },
+            None => PointCloud::from_positions(positions.to_vec()),
+        };
         let mut components = Vec::with_capacity(self.planks.len());
         for (i, p) in self.planks.iter().enumerate() {
-            write_cloud(
-                &dir.join("components").join(format!("{}.ply", p.name)),
-                &PointCloud::from_positions(p.scanned.clone()),
-            )?;
-            write_cloud(
-                &dir.join("truth").join(format!("{}.ply", p.name)),
-                &PointCloud::from_positions(p.truth.clone()),
-            )?;
-            let entry = ComponentEntry::new(&p.name, format!("components/{}.ply", p.name));
+            let file = format!("{}.{}", p.name, format.extension());
+            for (sub, positions) in [("components", &p.scanned), ("truth", &p.truth)] {
+                let geometry = Geometry {
+                    cloud: cloud(p, positions),
+                    triangles: Vec::new(),
+                    metadata: metadata.clone(),
+                };
+                write_geometry(&dir.join(sub).join(&file), &geometry, Encoding::Binary)?;
+            }
+            let entry = ComponentEntry::new(&p.name, format!("components/{file}"));
             components.push(if i == 0 { entry.fixed() } else { entry });
         }
         let mut correspondences = Vec::with_capacity(self.correspondences.len());

@@ -104,9 +104,9 @@ pub fn cut_scan(scan: &[Vec3], opts: &CutOptions) -> Result<Boat, SynthError> {
         });
     let length = (hi - lo) / n as f64;
     let piece_of = |x: &Vec3| (((along(x) - lo) / length) as usize).min(n - 1);
-    let mut members: Vec<Vec<Vec3>> = vec![Vec::new(); n];
-    for x in scan {
-        members[piece_of(x)].push(*x);
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (i, x) in scan.iter().enumerate() {
+        members[piece_of(x)].push(i);
     }
     let min_points = ffdkit_rsffd::assembly::component::MIN_COMPONENT_POINTS;
     if let Some(k) = members.iter().position(|m| m.len() < min_points) {
@@ -126,7 +126,7 @@ pub fn cut_scan(scan: &[Vec3], opts: &CutOptions) -> Result<Boat, SynthError> {
         .iter()
         .enumerate()
         .map(|(k, m)| {
-            let centre = m.iter().sum::<Vec3>() / m.len() as f64;
+            let centre = m.iter().map(|&i| scan[i]).sum::<Vec3>() / m.len() as f64;
             (k > 0).then(|| {
                 let mut unit =
                     || Unit::new_normalize(Vec3::from_fn(|_, _| rng.sample(StandardNormal)));
@@ -155,8 +155,9 @@ pub fn cut_scan(scan: &[Vec3], opts: &CutOptions) -> Result<Boat, SynthError> {
             strake: 0,
             x0: lo + k as f64 * length,
             length,
-            scanned: m.iter().map(|x| place(k, x)).collect(),
-            truth: m.clone(),
+            scanned: m.iter().map(|&i| place(k, &scan[i])).collect(),
+            truth: m.iter().map(|&i| scan[i]).collect(),
+            source: m.clone(),
         })
         .collect();
     let sigma = opts.pick_noise * length;

@@ -179,7 +179,12 @@ fn cut(a: CutArgs) -> anyhow::Result<()> {
         a.scan.display(),
         a.pieces
     );
-    cut.write_project(folder.path(), &cut_parameters(&cut), &title)?;
+    cut.write_project(
+        folder.path(),
+        &cut_parameters(&cut),
+        &title,
+        Some((&geometry, ffdkit_geom::io::Format::from_path(&a.scan)?)),
+    )?;
     folder.commit()?;
     let pairs: usize = cut.correspondences.iter().map(|c| c.pairs.len()).sum();
     eprintln!(
