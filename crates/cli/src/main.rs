@@ -104,7 +104,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.downcast_ref::<signals::Interrupted>().is_some() => {
+        Err(e) if e.downcast_ref::<signals::Interrupted>().is_some() || signals::interrupted() => {
             eprintln!("ffdkit: interrupted");
             ExitCode::from(signals::EXIT_INTERRUPTED)
         }

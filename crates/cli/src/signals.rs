@@ -143,6 +143,14 @@ pub(crate) fn received() -> usize {
     RECEIVED.load(Ordering::SeqCst)
 }
 
+/// Whether a signal has arrived, once a handler that is removing the temporary files is done
+/// (it then ends the process itself): a command that fails meanwhile (its files removed under
+/// it) is reported as interrupted, not as that failure.
+pub(crate) fn interrupted() -> bool {
+    let _deciding = DECIDING.lock();
+    received() > 0
+}
+
 /// `Err(Interrupted)` when a signal has arrived since [`received`] returned `before`.
 pub(crate) fn check_since(before: usize) -> anyhow::Result<()> {
     if received() > before {
