@@ -397,12 +397,13 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<(Report, Member
     create_dir(&dir.join("components"))?;
     create_dir(&dir.join("ruled"))?;
     create_dir(&dir.join("target"))?;
-    for (name, cloud) in &outputs {
+    for (name, cloud) in &mut outputs {
         let input = &project.components[project
             .component_index(name)
             .expect("members are project components")]
         .points;
-        write_component(&dir.join("components"), name, input, cloud)?;
+        let taken = std::mem::replace(cloud, PointCloud::from_positions(Vec::new()));
+        *cloud = write_component(&dir.join("components"), name, input, taken)?;
     }
     if run.gltf {
         create_dir(&dir.join("gltf"))?;
@@ -449,13 +450,13 @@ pub(crate) fn write_run(dir: &Path, run: &Run) -> anyhow::Result<(Report, Member
 /// format of its input when that is LAS or LAZ (`NAME.las`, `NAME.laz`: the input's header, so
 /// its coordinate system, scale and offset, kept), else as `NAME.ply` (every per-point property
 /// kept). One `warning:` line says what the output cannot keep (e.g. coordinates moved beyond
-/// what the input's LAS scale and offset can store).
+/// what the input's LAS scale and offset can store). Gives the cloud back (not copied).
 fn write_component(
     folder: &Path,
     name: &str,
     input: &Path,
-    cloud: &PointCloud,
-) -> anyhow::Result<()> {
+    cloud: PointCloud,
+) -> anyhow::Result<PointCloud> {
     let format = Format::from_path(input)?;
     let (extension, metadata) = match format {
         Format::Las | Format::Laz => (
@@ -466,7 +467,7 @@ fn write_component(
     };
     let path = folder.join(format!("{name}.{extension}"));
     let geometry = Geometry {
-        cloud: cloud.clone(),
+        cloud,
         triangles: Vec::new(),
         metadata,
     };
@@ -475,7 +476,7 @@ fn write_component(
         eprintln!("warning: {}: {}", path.display(), losses.join("; "));
     }
     write_geometry(&path, &geometry, Encoding::Binary)?;
-    Ok(())
+    Ok(geometry.cloud)
 }
 
 /// Prints a `warning:` line listing what the pairs and constraints leave free
