@@ -153,12 +153,11 @@ fn restore(planks: usize, points: usize) -> Restored {
 }
 
 /// The acceptance test of proposed pairs. NOT MET yet, so ignored: on this boat the proposed
-/// pairs take the mean true-pair distance 0.0462 -> 0.0155 (67 %, not 70 %) and the RMS to the
-/// truth to 0.055 (the true pairs: 0.0028 and 0.021; as scanned: 0.044), measured on this
-/// branch. Carried to the truth state, a proposed pair's ends lie 0.004–0.015 apart across the
-/// seams, but slid along them as scanned by 0.001–0.02 on the long seams and 0.012–0.043 on the
-/// butt joints (README, "Pairs without hand-writing"). Run it with `-- --ignored` when changing
-/// the proposal.
+/// pairs take the mean true-pair distance 0.0462 -> 0.0141 (69.5 %, not 70 %) and the RMS to the
+/// truth to 0.0279, 1.34 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044), measured on
+/// main. What is left: the slide along the long seams, kept as scanned (0.001–0.02), and the edge
+/// estimate across them (README, "Pairs without hand-writing"). Run it with `-- --ignored` when
+/// changing the proposal.
 #[test]
 #[ignore = "proposed pairs do not yet restore the boat as well as the true ones"]
 fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
@@ -178,8 +177,9 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
 }
 
 /// The same on the full-size boat (26 × 30 000 points; minutes): `cargo test --release -p
-/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0209
-/// (58 %) and RMS 0.070, 1.21 × (the true pairs: 0.0029 and 0.058), measured on this branch.
+/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0200
+/// (59.5 %), though the RMS 0.0563 is 0.97 × the true pairs' (0.0029 and 0.0578), measured on
+/// main.
 #[test]
 #[ignore = "minutes; the full-size figures"]
 fn full_size_boat() {

@@ -176,13 +176,16 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         return Ok(());
     }
 
-    println!("pair       seam length  spacing     pairs  rejected  median gap  max gap");
+    println!(
+        "pair       seam length  spacing  ends aligned   pairs  rejected  median gap  max gap"
+    );
     for (a, b, s) in &seams {
         println!(
-            "{:<10} {:>11.4}  {:>9.4}  {:>6}  {:>8}  {:>10.5}  {:>7.5}",
+            "{:<10} {:>11.4}  {:>7.4}  {:>12}  {:>6}  {:>8}  {:>10.5}  {:>7.5}",
             format!("{}-{}", name(*a), name(*b)),
             s.length,
             s.spacing,
+            if s.ends_aligned { "yes" } else { "no" },
             s.pairs.len(),
             s.rejected,
             s.median_gap,

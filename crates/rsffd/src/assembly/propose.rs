@@ -23,9 +23,25 @@
 //! uniform sample's end point). Pairing the samples nearest the other cloud instead would pull
 //! the edges into each other by that shortfall, a few centimetres at a few thousand points a
 //! plank. The second pair of a station, `h` below the surfaces, says that the two surfaces meet
-//! at the same angle as scanned (a row of pairs on one line is a hinge). Pairs along the seam
-//! are taken at the same `t` on both sides, which keeps the slide of the two clouds along their
-//! seam as scanned: nothing in two smooth facing edges tells where along them a point belongs.
+//! at the same angle as scanned (a row of pairs on one line is a hinge).
+//!
+//! **Shared ends.** Nothing in two smooth facing edges tells where along them a point belongs;
+//! only where the timbers end does. An end of the seam is shared when neither cloud has a point
+//! near the band's extreme point there (within `END_REACH · G`) that lies more than `G` past the
+//! band's end: both timbers end there, as at a butt joint's two corners. When both ends are
+//! shared, `b`'s band ends `(l_b, h_b)` (the end point of a uniform sample, as for `e`) are
+//! carried onto `a`'s, `φ(t) = l_a + (t − l_b) (h_a − l_a) / (h_b − l_b)`, and the station at
+//! `t_k` on `a` meets `b`'s at `φ⁻¹(t_k)`; otherwise both sides are taken at the same `t`, which
+//! keeps their slide as scanned. One shared end alone is not used: measured on the synthetic
+//! boat at 3 000 points a plank, the end of a long seam is found only to a few centimetres (one
+//! gap of the few points near a corner, and the end face is not square to the seam's axis),
+//! which is no better than the slide as scanned and made the restoration worse.
+//!
+//! **Smoothing.** Each station's edge comes from a few dozen points; on a seam of at least
+//! `SMOOTH_MIN_STATIONS` stations the four rows of pair ends (`E_a`, `E_b` and the points `h`
+//! below them) are each replaced by their least-squares polynomial in `t_k` of degree
+//! `min(SMOOTH_DEGREE, n / SMOOTH_STATIONS_PER_TERM)` (a timber's edge is smooth: a parabolic
+//! bend and a linear twist on a smooth hull).
 //!
 //! Where the paper is silent: the default gap
 //! `G = max(GAP_SPACINGS · spacing, GAP_WIDTH_FRACTION · width)` (spacing: the larger median
@@ -35,7 +51,7 @@
 //! their points), the window `W = max(S, W₀)`, `W₀ = EDGE_WINDOW_SPACINGS · spacing`,
 //! `K = EDGE_POINTS`, `h = DEPTH_SPACINGS · spacing`; stations whose edge gap `‖E_a − E_b‖`
 //! exceeds `median + OUTLIER_MADS · σ` of the seam's gaps are rejected,
-//! `σ = max(1.4826 · MAD, SIGMA_FLOOR · median)`.
+//! `σ = max(1.4826 · MAD, SIGMA_FLOOR · median)`; smoothing follows the rejection.
 
 use ffdkit_geom::Vec3;
 use nalgebra::{Matrix3, SymmetricEigen};
@@ -68,6 +84,24 @@ pub const MIN_BAND_POINTS: usize = 3;
 /// At most this many points of `a` are tested for the band (every k-th).
 const BAND_SAMPLE: usize = 50_000;
 
+/// An end of a seam is shared when neither cloud has a point within this many gaps `G` of the
+/// band's extreme point there that lies more than `G` past the band's end.
+pub const END_REACH: f64 = 3.0;
+
+/// Largest relative difference of the two clouds' seam lengths that shared ends may align
+/// (more: the ends are not the same corners, and the slide is kept as scanned).
+pub const MAX_END_STRETCH: f64 = 0.1;
+
+/// Fewest stations on a seam for its pair ends to be smoothed.
+pub const SMOOTH_MIN_STATIONS: usize = 8;
+
+/// Highest degree of the smoothing polynomial.
+pub const SMOOTH_DEGREE: usize = 4;
+
+/// Stations per term of the smoothing polynomial at least (the degree is lowered on seams of
+/// fewer).
+pub const SMOOTH_STATIONS_PER_TERM: usize = 4;
+
 /// Points nearest the edge that estimate it at a station (`K`).
 pub const EDGE_POINTS: usize = 10;
 
@@ -75,7 +109,7 @@ pub const EDGE_POINTS: usize = 10;
 pub const EDGE_WINDOW_SPACINGS: f64 = 24.0;
 
 /// Depth of a station's second pair below the surfaces, in median point spacings (`h`).
-pub const DEPTH_SPACINGS: f64 = 2.0;
+pub const DEPTH_SPACINGS: f64 = 1.0;
 
 /// Why no seam could be sampled.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -109,6 +143,9 @@ pub struct Seam {
     pub length: f64,
     /// The interval `S` used.
     pub spacing: f64,
+    /// Whether both clouds end at both ends of the seam (a butt joint's corners), which then
+    /// fix the slide along it; otherwise the slide is kept as scanned.
+    pub ends_aligned: bool,
     /// The proposed pairs `(x_a, x_b)`, two a station (on the edges, then `h` below them).
     pub pairs: Vec<(Vec3, Vec3)>,
     /// Stations rejected as gap outliers.
@@ -163,6 +200,57 @@ fn band(a: &[Vec3], ib: &CloudIndex, max_gap: f64) -> Vec<Vec3> {
         .collect()
 }
 
+/// Where a band ends along the seam, `(low, high)`: its extreme `t` moved out by the mean gap
+/// of the [`EDGE_POINTS`] extreme ones (the end point of a uniform sample, as for the edge).
+fn ends(ts: &[f64]) -> (f64, f64) {
+    let mut v = ts.to_vec();
+    v.sort_by(f64::total_cmp);
+    let k = EDGE_POINTS.min(v.len()) - 1;
+    let n = v.len() - 1;
+    let gap = |d: f64| if k > 0 { d / k as f64 } else { 0.0 };
+    (v[0] - gap(v[k] - v[0]), v[n] + gap(v[n] - v[n - k]))
+}
+
+/// The slide of `b` along the seam: the map `φ(t_b) = scale t_b + offset` from `b`'s positions
+/// along the seam to the positions of `a` they meet (module documentation, "Shared ends").
+#[derive(Debug, Clone, Copy)]
+struct SeamAlong {
+    scale: f64,
+    offset: f64,
+}
+
+impl SeamAlong {
+    /// The map carrying `b`'s band ends `(low, high)` onto `a`'s when both ends are shared and
+    /// that stretches `b` by at most [`MAX_END_STRETCH`]; `None` (as scanned) otherwise.
+    fn from_ends(
+        (la, ha): (f64, f64),
+        (lb, hb): (f64, f64),
+        [low, high]: [bool; 2],
+    ) -> Option<Self> {
+        let scale = (ha - la) / (hb - lb);
+        (low && high && (scale - 1.0).abs() <= MAX_END_STRETCH).then_some(SeamAlong {
+            scale,
+            offset: la - scale * lb,
+        })
+    }
+
+    /// `b` as scanned: `φ(t) = t`.
+    const IDENTITY: SeamAlong = SeamAlong {
+        scale: 1.0,
+        offset: 0.0,
+    };
+
+    /// `φ(t_b)`.
+    fn to_a(self, tb: f64) -> f64 {
+        self.scale * tb + self.offset
+    }
+
+    /// `φ⁻¹(t_a)`.
+    fn to_b(self, ta: f64) -> f64 {
+        (ta - self.offset) / self.scale
+    }
+}
+
 /// One side's edge at a station: the point `E` and the window's normal `n` (module
 /// documentation); `None` with fewer than `EDGE_POINTS + 2` points in the window.
 fn edge_at(
@@ -186,6 +274,54 @@ fn edge_at(
     let e = v[0] + (v[0] - v[EDGE_POINTS - 1]) / (EDGE_POINTS - 1) as f64;
     let slide = (t - (c - mean).dot(&axis)) / along.dot(&axis);
     Some((c + slide * along + e * w, n))
+}
+
+/// One station of a seam: its two pairs (the edges, and the points `h` below them), its edge
+/// gap `‖E_a − E_b‖` and its position `t_k` along the seam.
+struct Station {
+    pairs: [(Vec3, Vec3); 2],
+    gap: f64,
+    t: f64,
+}
+
+/// Replaces each of a seam's four rows of pair ends (a's and b's edge, and the points below
+/// them) by its least-squares polynomial in the station position `t` (module documentation,
+/// "Smoothing"); seams of fewer than [`SMOOTH_MIN_STATIONS`] stations are left as they are.
+fn smooth(stations: &mut [Station]) {
+    let n = stations.len();
+    if n < SMOOTH_MIN_STATIONS {
+        return;
+    }
+    let degree = SMOOTH_DEGREE.min(n / SMOOTH_STATIONS_PER_TERM);
+    let (lo, hi) = stations
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| {
+            (l.min(s.t), h.max(s.t))
+        });
+    let (mid, half) = (0.5 * (lo + hi), (0.5 * (hi - lo)).max(f64::MIN_POSITIVE));
+    let basis = nalgebra::DMatrix::from_fn(n, degree + 1, |i, j| {
+        ((stations[i].t - mid) / half).powi(j as i32)
+    });
+    let svd = basis.clone().svd(true, true);
+    for row in 0..4 {
+        let values = nalgebra::DMatrix::from_fn(n, 3, |i, k| {
+            let pair = &stations[i].pairs[row / 2];
+            (if row % 2 == 0 { pair.0 } else { pair.1 })[k]
+        });
+        let Ok(coef) = svd.solve(&values, 1e-12) else {
+            return;
+        };
+        let fitted = &basis * coef;
+        for (i, s) in stations.iter_mut().enumerate() {
+            let pair = &mut s.pairs[row / 2];
+            let p = if row % 2 == 0 {
+                &mut pair.0
+            } else {
+                &mut pair.1
+            };
+            *p = Vec3::new(fitted[(i, 0)], fitted[(i, 1)], fitted[(i, 2)]);
+        }
+    }
 }
 
 /// Proposes pairs between clouds `a` and `b` (indexed as `ia`, `ib`) within gap `max_gap`, one
@@ -215,14 +351,34 @@ pub fn propose_seam(
     let (mean, eig) = principal(band_a.iter().copied());
     let axis = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
     let t = |p: &Vec3| (p - mean).dot(&axis);
-    let range = |band: &[Vec3]| {
-        band.iter()
-            .map(t)
+    let ta: Vec<f64> = band_a.iter().map(t).collect();
+    let tb: Vec<f64> = band_b.iter().map(t).collect();
+    let (ea, eb) = (ends(&ta), ends(&tb));
+    // Whether a cloud reaches past its band's end (low: −1, high: +1) near that end.
+    let continues = |cloud: &[Vec3], band: &[Vec3], ts: &[f64], end: f64, side: f64| {
+        let extreme = ts
+            .iter()
+            .zip(band)
+            .max_by(|x, y| (side * x.0).total_cmp(&(side * y.0)))
+            .map_or(Vec3::zeros(), |(_, p)| *p);
+        cloud
+            .iter()
+            .step_by(cloud.len().div_ceil(BAND_SAMPLE).max(1))
+            .any(|p| (p - extreme).norm() <= END_REACH * max_gap && side * (t(p) - end) > max_gap)
+    };
+    let shared = [(ea.0, eb.0, -1.0), (ea.1, eb.1, 1.0)].map(|(end_a, end_b, side)| {
+        !continues(a, &band_a, &ta, end_a, side) && !continues(b, &band_b, &tb, end_b, side)
+    });
+    let fixed = SeamAlong::from_ends(ea, eb, shared);
+    let along = fixed.unwrap_or(SeamAlong::IDENTITY);
+    let extent = |ts: &[f64]| {
+        ts.iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
-                (l.min(x), h.max(x))
+                (l.min(*x), h.max(*x))
             })
     };
-    let ((la, ha), (lb, hb)) = (range(&band_a), range(&band_b));
+    let ((la, ha), (lb, hb)) = (extent(&ta), extent(&tb));
+    let (lb, hb) = (along.to_a(lb), along.to_a(hb));
     let (lo, hi) = (la.max(lb), ha.min(hb));
     if hi < lo {
         return Ok(None);
@@ -245,46 +401,59 @@ pub fn propose_seam(
     }
     let half = 0.5 * spacing.max(window);
     let depth = DEPTH_SPACINGS * point_spacing;
-    let window = |band: &[Vec3], tk: f64| -> Vec<Vec3> {
+    let window = |band: &[Vec3], ts: &[f64], to_a: &dyn Fn(f64) -> f64, tk: f64| -> Vec<Vec3> {
         band.iter()
-            .filter(|p| (t(p) - tk).abs() <= half)
-            .copied()
+            .zip(ts)
+            .filter(|(_, s)| (to_a(**s) - tk).abs() <= half)
+            .map(|(p, _)| *p)
             .collect()
     };
     let centre = |q: &[Vec3], band: &[Vec3]| {
         let q = if q.is_empty() { band } else { q };
         q.iter().sum::<Vec3>() / q.len() as f64
     };
-    // Each station's two pairs and its edge gap.
-    let mut stations: Vec<([(Vec3, Vec3); 2], f64)> = Vec::new();
+    let mut stations: Vec<Station> = Vec::new();
+    let mut previous: Option<Vec3> = None;
     for k in 0..count as usize {
         let tk = lo + 0.5 * (length - (count - 1.0) * spacing) + k as f64 * spacing;
-        let (qa, qb) = (window(&band_a, tk), window(&band_b, tk));
+        let (qa, qb) = (
+            window(&band_a, &ta, &|s| s, tk),
+            window(&band_b, &tb, &|s| along.to_a(s), tk),
+        );
         let (ca, cb) = (centre(&qa, &band_a), centre(&qb, &band_b));
         let (Some((ea, na)), Some((eb, nb))) = (
             edge_at(&qa, cb, (mean, axis), tk),
-            edge_at(&qb, ca, (mean, axis), tk),
+            edge_at(&qb, ca, (mean, axis), along.to_b(tk)),
         ) else {
             continue;
         };
+        // One side of the surfaces along the whole seam (the rows are smoothed together).
+        let na = match previous {
+            Some(p) if na.dot(&p) < 0.0 => -na,
+            _ => na,
+        };
+        previous = Some(na);
         let nb = if na.dot(&nb) < 0.0 { -nb } else { nb };
-        stations.push((
-            [(ea, eb), (ea - depth * na, eb - depth * nb)],
-            (ea - eb).norm(),
-        ));
+        stations.push(Station {
+            pairs: [(ea, eb), (ea - depth * na, eb - depth * nb)],
+            gap: (ea - eb).norm(),
+            t: tk,
+        });
     }
-    let mut gaps: Vec<f64> = stations.iter().map(|s| s.1).collect();
+    let mut gaps: Vec<f64> = stations.iter().map(|s| s.gap).collect();
     let med = median(&mut gaps);
     let mut deviations: Vec<f64> = gaps.iter().map(|g| (g - med).abs()).collect();
     let sigma = (1.4826 * median(&mut deviations)).max(SIGMA_FLOOR * med);
     let limit = med + OUTLIER_MADS * sigma;
-    let (kept, rejected): (Vec<_>, Vec<_>) = stations.into_iter().partition(|s| s.1 <= limit);
-    let mut kept_gaps: Vec<f64> = kept.iter().map(|s| s.1).collect();
+    let (mut kept, rejected): (Vec<_>, Vec<_>) = stations.into_iter().partition(|s| s.gap <= limit);
+    smooth(&mut kept);
+    let mut kept_gaps: Vec<f64> = kept.iter().map(|s| s.gap).collect();
     let max_gap = kept_gaps.iter().copied().fold(0.0, f64::max);
     Ok(Some(Seam {
         length,
         spacing,
-        pairs: kept.into_iter().flat_map(|s| s.0).collect(),
+        ends_aligned: fixed.is_some(),
+        pairs: kept.into_iter().flat_map(|s| s.pairs).collect(),
         rejected: rejected.len(),
         median_gap: median(&mut kept_gaps),
         max_gap,
@@ -359,6 +528,45 @@ mod tests {
         ));
     }
 
+    /// A butt joint: two strips end to end across a 2 cm gap, the second slid 3 cm along the
+    /// joint. Both clouds end at both ends of the joint (its corners), so the pairs undo the
+    /// slide; taken at the same place along the joint they would keep it.
+    #[test]
+    fn a_butt_joints_corners_undo_the_slide_along_it() {
+        // Strips along y (0.3 wide): a on x ∈ [0, 1], b on x ∈ [1.02, 2.02], y + 0.03.
+        let grid = |x0: f64, y0: f64| -> Vec<Vec3> {
+            (0..=100)
+                .flat_map(|i| {
+                    (0..=30)
+                        .map(move |j| Vec3::new(x0 + 0.01 * i as f64, y0 + 0.01 * j as f64, 0.0))
+                })
+                .collect()
+        };
+        let (a, b) = (grid(0.0, 0.0), grid(1.02, 0.03));
+        let (ia, ib) = (CloudIndex::new(&a, 0.01), CloudIndex::new(&b, 0.01));
+        let g = default_max_gap(&a, &ia, &b, &ib);
+        let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+        assert!(seam.ends_aligned);
+        assert!(seam.pairs.len() >= 2, "{}", seam.pairs.len());
+        // To a tenth of the point spacing: the slide makes a's band uneven (its corner at y = 0
+        // lies farther from b), which tilts the band's axis slightly off y.
+        for (x, y) in &seam.pairs {
+            assert!((y.y - x.y - 0.03).abs() < 1e-3, "{x} {y}");
+            assert!(
+                (x.x - 1.0).abs() < 1e-3 && (y.x - 1.02).abs() < 1e-3,
+                "{x} {y}"
+            );
+        }
+        // b ending 0.2 short of a's corner: one end shared only, the slide kept as scanned.
+        let b: Vec<Vec3> = b.into_iter().filter(|p| p.y <= 0.13 + 1e-9).collect();
+        let ib = CloudIndex::new(&b, 0.01);
+        let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+        assert!(!seam.ends_aligned);
+        for (x, y) in &seam.pairs {
+            assert!((y.y - x.y).abs() < 1e-3, "{x} {y}");
+        }
+    }
+
     /// `n` points uniform on `[0, 2] × [y0, y0 + w]` (seeded).
     fn random_strip(y0: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
         use rand::{RngExt, SeedableRng};
@@ -400,7 +608,9 @@ mod tests {
                 .flat_map(|(x, y)| [x, y])
                 .map(|p| (p.y - 0.3).abs()),
         );
-        let gap = mean(&mut seam.pairs.iter().map(|(x, y)| (x - y).norm()));
+        // Across the seam (the slide along it, from the strips' shared ends, is below).
+        let gap = mean(&mut seam.pairs.iter().map(|(x, y)| (x.yz() - y.yz()).norm()));
+        let slide = mean(&mut seam.pairs.iter().map(|(x, y)| x.x - y.x));
         // The nearest samples: a's sample nearest b in each station's interval, and b's nearest.
         let near = mean(&mut seam.pairs.iter().step_by(2).map(|(x, _)| {
             a.iter()
@@ -412,5 +622,9 @@ mod tests {
             off < 0.25 * near && gap < 0.4 * near,
             "edge {off}, gap {gap}, nearest {near}"
         );
+        // Both strips end at x = 0 and 2: the ends align them to within half their 2 cm point
+        // spacing (the ends are found to about one gap of the few points near the corners).
+        assert!(seam.ends_aligned);
+        assert!(slide.abs() < 0.5 * 0.02, "slide {slide}");
     }
 }
