@@ -1,7 +1,7 @@
 //! How close a restoration comes to the boat as built, on two differently shaped boats of the
 //! fidelity study (docs/fidelity.md, `ffdkit_synth::fidelity::study_boats`): "round" (8
 //! planks, 3 strakes, round sections) and "punt" (10 planks, 5 strakes, flat bottom, twists ×2).
-//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test fidelity`; 93–138 s on
+//! Run in release mode (`cargo test -p ffdkit-rsffd --release --test fidelity`; 155 s on
 //! the shared 2-core machine while other jobs ran).
 //!
 //! With the constraints on (the defaults, Table 1's thresholds), on each boat: the shape error
@@ -12,20 +12,25 @@
 //! more than 1.08×), barely on "punt" (1.03×, asserted more than 1×; 1.12× before the skeleton's
 //! inputs were thinned by a grid instead of a seeded draw — the contrast there rests on how the
 //! timbers were fitted, docs/fidelity.md); with a 1 cm picking error on the pairs the unconstrained timbers leave the
-//! band (measured 4.0 % and 3.4 %, asserted more than 1 %) while the constrained ones stay in
+//! band (measured 6.4 % and 3.1 %, asserted more than 1 %) while the constrained ones stay in
 //! it (Table 2). And the study's trade-off: a looser bending threshold (0.1) brings precisely
 //! picked pairs (0.5 mm) much closer (measured 1.4× and 1.9× less shape error, asserted more
-//! than 1.2×), but on the round hull with 3 mm pairs it ends far from the boat (measured 2.6×
+//! than 1.2×), but on the round hull with 3 mm pairs it ends far from the boat (measured 3.6×
 //! the defaults' error, asserted more than 1.5×): why the default stays at Table 1's 0.05.
 //!
 //! A 50 % fall of the shape error is not reached at the defaults: "round" 48 %, "punt" 2 %
-//! (docs/fidelity.md says what limits them); the test holds the measured values.
+//! (docs/fidelity.md says what limits them); the test holds the measured values. And it is not
+//! the solver's local minima that stop it: on "round", the objective of Eq. 22 at the boat as
+//! built is far above what the solver finds (measured 142×, asserted more than 20×), nearly all
+//! of it the constraint terms (99.4 %, asserted more than 90 %), and started at the truth the
+//! solver leaves it for the state it reaches from the scan (17.0 against 17.2 mm; cost 2.78e-3
+//! against 2.74e-3, asserted within 10 %).
 
 use std::path::Path;
 
 use ffdkit_rsffd::project::Parameters;
 use ffdkit_synth::boat::{Boat, BoatOptions, synth_boat};
-use ffdkit_synth::fidelity::{Restoration, RunSpec, restore, study_boats};
+use ffdkit_synth::fidelity::{Restoration, RunSpec, Start, restore, study_boats};
 
 /// Margin on the measured fall of the shape error, in fractions (5 points).
 const MARGIN: f64 = 0.05;
@@ -174,4 +179,50 @@ fn the_findings_hold_on_a_round_hull() {
 #[test]
 fn the_findings_hold_on_a_flat_bottomed_hull() {
     findings_hold("punt", 0.02, 1.0, false);
+}
+
+#[test]
+fn started_at_the_truth_the_solver_leaves_it_for_the_state_it_reaches_from_the_scan() {
+    let study = study_boats()
+        .into_iter()
+        .find(|b| b.name == "round")
+        .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let boat = written(tmp.path(), &study.options);
+    let scanned = restore(&boat, tmp.path(), &RunSpec::exp1(Parameters::default())).unwrap();
+    let truth = RunSpec {
+        start: Start::Truth,
+        ..RunSpec::exp1(Parameters::default())
+    };
+    let from_truth = restore(&boat, tmp.path(), &truth).unwrap();
+    show("round", "defaults", &scanned);
+    show("round", "from the truth", &from_truth);
+    // The run from the truth starts at P*_q: its first ε_reg is the truth's own.
+    assert!(
+        (from_truth.eps_initial - from_truth.eps_truth).abs() <= 1e-9 * from_truth.eps_truth,
+        "start {} against the truth's own {}",
+        from_truth.eps_initial,
+        from_truth.eps_truth
+    );
+    // The boat as built is no minimum of the objective: its constraint terms (measured from the
+    // scanned state) charge the distortion's undoing far more than the gaps cost.
+    let (found, at_truth) = (scanned.cost, scanned.cost_truth);
+    assert!(
+        at_truth.total() > 20.0 * found.total(),
+        "cost at the truth {at_truth:?} against the solution's {found:?}"
+    );
+    assert!(at_truth.constraints > 0.9 * at_truth.total());
+    // From the truth the solver goes back to (about) the same cost and no closer shape.
+    assert!(
+        (from_truth.cost.total() - found.total()).abs() <= 0.1 * found.total(),
+        "from the truth {:?}, from the scan {found:?}",
+        from_truth.cost
+    );
+    assert!(
+        from_truth.rms_aligned > 0.9 * scanned.rms_aligned,
+        "from the truth {} m, from the scan {} m",
+        from_truth.rms_aligned,
+        scanned.rms_aligned
+    );
+    assert!(from_truth.rms_aligned > 0.5 * from_truth.rms_scanned_aligned);
 }

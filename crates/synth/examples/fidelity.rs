@@ -9,14 +9,19 @@
 //! else behind: each boat is generated into a temporary folder under DIR and removed. The study
 //! boats are small (3–4 k points a plank, minutes in all); `--full` adds the 26 × 30 k boat of
 //! `ffdkit synth boat` for the defaults and the chosen control points only. `--boat NAME` runs
-//! one boat of the study.
+//! one boat of the study; `--variant TEXT` (repeatable) only the runs whose label contains it;
+//! `--pair-noise X` another picking error.
+//!
+//! Each study boat also gets a "Local minima" table: the defaults from other starts (flat,
+//! perturbed, the truth itself), coarse to fine, and the multi-start that keeps the lowest
+//! cost, with the solver's objective at the end and at the truth (docs/fidelity.md).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use ffdkit_rsffd::project::Parameters;
 use ffdkit_synth::boat::{BoatOptions, synth_boat};
-use ffdkit_synth::fidelity::{Restoration, RunSpec, restore, study_boats};
+use ffdkit_synth::fidelity::{Cost, Restoration, RunSpec, Start, restore, study_boats};
 
 /// A variant of the run: its label and how it differs from the defaults.
 struct Variant {
@@ -62,7 +67,7 @@ fn variants(last_plank: &str) -> Vec<Variant> {
         Variant {
             label: "Exp. 2: from the flat state",
             spec: RunSpec {
-                from_flat: true,
+                start: Start::Flat,
                 ..RunSpec::exp1(d.clone())
             },
         },
@@ -140,9 +145,129 @@ fn variants(last_plank: &str) -> Vec<Variant> {
     v
 }
 
+/// Perturbed starts of the local-minimum runs: seeds and the size of the draw (m).
+const PERTURBED: [u64; 3] = [1, 2, 3];
+const PERTURBATION: f64 = 0.005;
+
+/// The runs that ask whether the solver's local minima limit fidelity: other starts of the
+/// defaults, and continuation from fewer control points.
+fn minima_variants() -> Vec<Variant> {
+    let d = Parameters::default();
+    let from = |start| RunSpec {
+        start,
+        ..RunSpec::exp1(d.clone())
+    };
+    let mut v = vec![
+        Variant {
+            label: "start: as scanned (Exp. 1, defaults)",
+            spec: from(Start::Scanned),
+        },
+        Variant {
+            label: "start: flat (Exp. 2)",
+            spec: from(Start::Flat),
+        },
+    ];
+    for (label, seed) in [
+        "start: scanned + 5 mm, seed 1",
+        "start: scanned + 5 mm, seed 2",
+        "start: scanned + 5 mm, seed 3",
+    ]
+    .into_iter()
+    .zip(PERTURBED)
+    {
+        v.push(Variant {
+            label,
+            spec: from(Start::Perturbed {
+                seed,
+                size: PERTURBATION,
+            }),
+        });
+    }
+    v.extend([
+        Variant {
+            label: "start: the truth (P*_q)",
+            spec: from(Start::Truth),
+        },
+        Variant {
+            label: "coarse to fine: 3 control points (degree 2) → the defaults' 4",
+            spec: from(Start::Coarse {
+                degree: 2,
+                control_points: 3,
+            }),
+        },
+        Variant {
+            label: "no constraints, start: the truth (P*_q)",
+            spec: RunSpec {
+                start: Start::Truth,
+                ..RunSpec::exp1(Parameters {
+                    constraints: false,
+                    ..d.clone()
+                })
+            },
+        },
+        Variant {
+            label: "no constraints, from the scanned state",
+            spec: RunSpec::exp1(Parameters {
+                constraints: false,
+                ..d.clone()
+            }),
+        },
+        Variant {
+            label: "control_points = 8, from the scanned state",
+            spec: RunSpec::exp1(Parameters {
+                control_points: 8,
+                ..d.clone()
+            }),
+        },
+        Variant {
+            label: "coarse to fine: 4 → 8 control points",
+            spec: RunSpec {
+                start: Start::Coarse {
+                    degree: 3,
+                    control_points: 4,
+                },
+                ..RunSpec::exp1(Parameters {
+                    control_points: 8,
+                    ..d.clone()
+                })
+            },
+        },
+    ]);
+    v
+}
+
+const MINIMA_HEADER: &str = "| run | cost at the end: pairs + constraints | the truth's (P*_q) | ε_reg restored (truth's own) | RMS aligned: scanned → restored | largest \\|Δlength\\| | free directions | iterations, rounds, stop | s |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+
+fn minima_row(label: &str, r: &Restoration) -> String {
+    let cost = |c: &Cost| {
+        format!(
+            "{:.3e} = {:.3e} + {:.3e}",
+            c.total(),
+            c.alignment,
+            c.constraints
+        )
+    };
+    format!(
+        "| {label} | {} | {} | {:.4} ({:.4}) | {:.1} → {:.1} mm ({:+.0} %) | {:.2} % | {} | {}, {}, {} | {:.0} |\n",
+        cost(&r.cost),
+        cost(&r.cost_truth),
+        r.eps_final,
+        r.eps_truth,
+        1e3 * r.rms_scanned_aligned,
+        1e3 * r.rms_aligned,
+        -100.0 * r.shape_gain(),
+        r.largest_length_change_pct,
+        r.undetermined.len(),
+        r.iterations,
+        r.rounds,
+        r.stop,
+        r.seconds
+    )
+}
+
 const HEADER: &str = "| run | ε_reg: scanned → restored (truth's own) | RMS aligned: scanned → restored | RMS raw: scanned → restored | largest \\|Δlength\\| | iterations, rounds, stop | s |\n| --- | --- | --- | --- | --- | --- | --- |\n";
 
-fn row(label: &str, r: &Restoration) -> String {
+fn table_row(label: &str, r: &Restoration) -> String {
     format!(
         "| {label} | {:.4} → {:.4} ({:.4}; ×{:.2}) | {:.1} → {:.1} mm ({:+.0} %) | {:.1} → {:.1} mm ({:+.0} %) | {:.2} % | {}, {}, {} | {:.0} |\n",
         r.eps_initial,
@@ -163,12 +288,14 @@ fn row(label: &str, r: &Restoration) -> String {
     )
 }
 
-/// Generates `options` into a fresh folder under `out`, runs `runs`, removes the folder.
+/// Generates `options` into a fresh folder under `out`, runs `runs`, removes the folder; each
+/// run's line is written by `row`.
 fn study(
     out: &Path,
     name: &str,
     options: &BoatOptions,
     runs: &[Variant],
+    row: fn(&str, &Restoration) -> String,
     md: &mut String,
 ) -> anyhow::Result<Vec<(String, Restoration)>> {
     let dir = out.join(format!("boat-{name}"));
@@ -223,14 +350,14 @@ fn main() -> anyhow::Result<()> {
             continue;
         }
         let last = format!("p{:02}", b.options.planks);
-        writeln!(md, "## {}: {}\n\n{HEADER}", b.name, b.what)?;
+        write!(md, "## {}: {}\n\n{HEADER}", b.name, b.what)?;
         let runs: Vec<Variant> = variants(&last).into_iter().filter(&keep).collect();
         let mut options = b.options.clone();
         // `--pair-noise X`: the study boats with another picking error.
         if let Some(x) = value("--pair-noise") {
             options.pair_noise = x.parse()?;
         }
-        let results = study(&out, b.name, &options, &runs, &mut md)?;
+        let results = study(&out, b.name, &options, &runs, table_row, &mut md)?;
         // Multi-start: of Exp. 1 and Exp. 2, the run with the lower ε_reg.
         let of = |label: &str| {
             results
@@ -240,10 +367,39 @@ fn main() -> anyhow::Result<()> {
         };
         if let (Some(e1), Some(e2)) = (of("defaults"), of("Exp. 2")) {
             let best = if e2.eps_final < e1.eps_final { e2 } else { e1 };
-            md.push_str(&row(
+            md.push_str(&table_row(
                 "multi-start: the lower ε_reg of Exp. 1 and Exp. 2",
                 best,
             ));
+        }
+        // Local minima: other starts, continuation, and the multi-start that keeps the lowest
+        // cost (the solver's own measure) of the scanned, flat and perturbed starts.
+        let minima: Vec<Variant> = minima_variants().into_iter().filter(&keep).collect();
+        if !minima.is_empty() {
+            write!(
+                md,
+                "\nLocal minima: other starts of the defaults ({} mm perturbations), and \
+                 continuation (cost: Eq. 22 at overlap weights 1, solver units):\n\n{MINIMA_HEADER}",
+                1e3 * PERTURBATION
+            )?;
+            let results = study(&out, b.name, &options, &minima, minima_row, &mut md)?;
+            if let Some((_, best)) = results
+                .iter()
+                .filter(|(l, _)| l.starts_with("start:") && !l.contains("truth"))
+                .min_by(|a, b| a.1.cost.total().total_cmp(&b.1.cost.total()))
+            {
+                md.push_str(&minima_row(
+                    "multi-start: the lowest cost of the scanned, flat and perturbed starts",
+                    best,
+                ));
+            }
+            for (label, r) in results.iter().filter(|(_, r)| !r.undetermined.is_empty()) {
+                writeln!(
+                    md,
+                    "\nFree directions at the end of \"{label}\" (σ/σ_max: the direction): {}.",
+                    r.undetermined.join("; ")
+                )?;
+            }
         }
         if !picked.is_empty() {
             continue;
@@ -252,7 +408,7 @@ fn main() -> anyhow::Result<()> {
         // the bending threshold's gain at 0.5 mm is weighed against it.
         let d = Parameters::default();
         for noise in [0.003, 0.01] {
-            writeln!(
+            write!(
                 md,
                 "\nWith a {} mm picking error on every pair end (`pair_noise = {noise}`):\n\n{HEADER}",
                 1e3 * noise
@@ -281,10 +437,10 @@ fn main() -> anyhow::Result<()> {
                     }),
                 },
             ];
-            study(&out, b.name, &noisy, &contrast, &mut md)?;
+            study(&out, b.name, &noisy, &contrast, table_row, &mut md)?;
         }
         // What the pairs cannot see: a whole-hull sag keeps every seam closed.
-        writeln!(
+        write!(
             md,
             "\nThe same boat hogged by 5 cm amidships (`sag = 0.05`):\n\n{HEADER}"
         )?;
@@ -300,13 +456,14 @@ fn main() -> anyhow::Result<()> {
                 label: "defaults",
                 spec: RunSpec::exp1(d),
             }],
+            table_row,
             &mut md,
         )?;
         md.push('\n');
         std::fs::write(out.join("fidelity.md"), &md)?;
     }
     if full {
-        writeln!(
+        write!(
             md,
             "## full: `ffdkit synth boat` defaults, 26 planks × 30 k points, 42 m\n\n{HEADER}"
         )?;
@@ -320,7 +477,14 @@ fn main() -> anyhow::Result<()> {
                 }
             })
             .collect();
-        study(&out, "full", &BoatOptions::default(), &runs, &mut md)?;
+        study(
+            &out,
+            "full",
+            &BoatOptions::default(),
+            &runs,
+            table_row,
+            &mut md,
+        )?;
     }
     std::fs::write(out.join("fidelity.md"), &md)?;
     eprintln!("wrote {}", out.join("fidelity.md").display());

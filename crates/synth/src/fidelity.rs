@@ -12,7 +12,13 @@
 //! RMS raw                sqrt(mean_i ‖x_i − y_i‖²) over every point, same index, no alignment
 //! RMS aligned            the same after the best rigid motion (R, t) of all restored points
 //!                        together onto the truth: argmin Σ ‖R x_i + t − y_i‖² (Kabsch)
+//! cost                   the solver's objective Σ r² with every overlap weight 1 (solver
+//!                        units), at the end and at P*_q                        [RS-FFD, Eq. 22]
 //! ```
+//!
+//! A run starts where its [`Start`] says: as scanned (Exp. 1), flattened (Exp. 2), at the truth,
+//! perturbed, or coarse to fine. A start with a lower final cost but a shape no closer to the
+//! truth says the solver's local minima are not what limits fidelity.
 //!
 //! Raw RMS depends on the gauge (which timber is held, and where): a restorer does not know
 //! where the boat stood, only its shape, so the aligned RMS is the headline measure and the raw
@@ -20,14 +26,23 @@
 
 use std::ops::ControlFlow;
 use std::path::Path;
+use std::sync::Mutex;
 use std::time::Instant;
 
 use ffdkit_geom::Vec3;
+use ffdkit_rsffd::assembly::problem::{AssemblyProblem, Evaluation};
 use ffdkit_rsffd::assembly::report::{Report, Seconds};
-use ffdkit_rsffd::assembly::{Assembly, MemberCloud, PairSet, Piece, fit_settings, read_clouds};
+use ffdkit_rsffd::assembly::run::Outcome;
+use ffdkit_rsffd::assembly::{
+    Assembly, MemberCloud, PairSet, Piece, SolveSettings, fit_settings, read_clouds, solve,
+};
 use ffdkit_rsffd::deform::{DeformedModel, Params};
+use ffdkit_rsffd::lm::LeastSquaresProblem;
 use ffdkit_rsffd::project::{Parameters, Project};
 use nalgebra::Matrix3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 
 use crate::SynthError;
 use crate::boat::{Boat, BoatOptions};
@@ -93,13 +108,41 @@ pub fn study_boats() -> Vec<StudyBoat> {
     ]
 }
 
+/// Where a run's solve starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// Every piece as scanned (Exp. 1) [RS-FFD, Sect. 5.4].
+    Scanned,
+    /// Every free piece flattened (Exp. 2) [RS-FFD, Sect. 5.5].
+    Flat,
+    /// The truth's parameters `P*_q`: where the solver goes from the boat as built.
+    Truth,
+    /// As scanned, every free control point moved by a seeded `N(0, size² I)` (input units).
+    Perturbed {
+        /// The seed of the draw.
+        seed: u64,
+        /// The standard deviation of each coordinate's move, input units.
+        size: f64,
+    },
+    /// Continuation: solved first from the scanned state with directrices of `degree` and
+    /// `control_points` control points (all else as the run's parameters), the result carried
+    /// onto the run's own surfaces by a least-squares fit of their parameters to the coarse
+    /// solution's points (as a `rest` cloud is fitted).
+    Coarse {
+        /// Directrix degree of the first, coarse solve.
+        degree: usize,
+        /// Control points of the first, coarse solve (more than `degree`).
+        control_points: usize,
+    },
+}
+
 /// What one run does differently from the written project.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSpec {
     /// The parameters in force (replacing the project's).
     pub parameters: Parameters,
-    /// Start from the flattened state (Exp. 2) instead of the scanned one (Exp. 1).
-    pub from_flat: bool,
+    /// Where the solve starts.
+    pub start: Start,
     /// The component held fixed (the gauge), when not the project's own.
     pub gauge: Option<String>,
     /// Most overlap rounds, when not the solver's default.
@@ -111,15 +154,31 @@ impl RunSpec {
     pub fn exp1(parameters: Parameters) -> RunSpec {
         RunSpec {
             parameters,
-            from_flat: false,
+            start: Start::Scanned,
             gauge: None,
             max_rounds: None,
         }
     }
 }
 
-/// The measures of one run (module documentation), input units.
+/// The solver's objective `Σ r²` (Eq. 22, overlap weights 1, solver units) in its two parts.
 #[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cost {
+    /// `Σ_s Σ_k ‖x̂_a,k − x̂_b,k‖²`: the pairs' part.
+    pub alignment: f64,
+    /// `ε_cons` above its floor (Eq. 18; 0 without constraints).
+    pub constraints: f64,
+}
+
+impl Cost {
+    /// Both parts together: the objective.
+    pub fn total(&self) -> f64 {
+        self.alignment + self.constraints
+    }
+}
+
+/// The measures of one run (module documentation), input units.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Restoration {
     /// `ε_reg` at the start.
     pub eps_initial: f64,
@@ -145,7 +204,15 @@ pub struct Restoration {
     pub stop: &'static str,
     /// Flagged pairs at the end.
     pub overlaps_final: usize,
-    /// Wall-clock seconds of setup and solve.
+    /// The objective at the end.
+    pub cost: Cost,
+    /// The objective at the truth's parameters `P*_q`.
+    pub cost_truth: Cost,
+    /// The directions the data and constraints leave free at the end, smallest singular value
+    /// first ([`ffdkit_rsffd::assembly::determined`]): `σ/σ_max` and the direction in words.
+    pub undetermined: Vec<String>,
+    /// Wall-clock seconds of setup and solve (with a coarse solve first, both; not the fit of
+    /// the truth's parameters).
     pub seconds: f64,
 }
 
@@ -189,23 +256,70 @@ pub fn restore(boat: &Boat, dir: &Path, spec: &RunSpec) -> Result<Restoration, S
     }
     let clouds = read_clouds(&project)?;
     let assembly = Assembly::setup(&project, &clouds)?;
-    let mut settings = assembly.solve_settings(&project.parameters);
+    let parameters = &project.parameters;
+    let mut settings = assembly.solve_settings(parameters);
     if let Some(r) = spec.max_rounds {
         settings.max_rounds = r;
     }
-    let outcome = assembly.run(spec.from_flat, &project.parameters, &settings, |_| {
-        ControlFlow::Continue(())
+    // The truth's parameters are a measure, not part of the run: their fit is not timed.
+    let fitting = Instant::now();
+    let truth_params = carried_params(&assembly, parameters, |name| {
+        boat.planks
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.truth.clone())
     })?;
-    let seconds = started.elapsed().as_secs_f64();
+    let truth_fit = fitting.elapsed();
+    let (start, flat_violations) = match spec.start {
+        Start::Scanned | Start::Flat => assembly.start(spec.start == Start::Flat, parameters)?,
+        Start::Truth => (truth_params.clone(), Vec::new()),
+        Start::Perturbed { seed, size } => (perturbed(&assembly, seed, size)?, Vec::new()),
+        Start::Coarse {
+            degree,
+            control_points,
+        } => {
+            let mut coarse_project = project.clone();
+            coarse_project.parameters.degree = degree;
+            coarse_project.parameters.control_points = control_points;
+            let coarse = Assembly::setup(&coarse_project, &clouds)?;
+            let mut coarse_settings = coarse.solve_settings(&coarse_project.parameters);
+            coarse_settings.max_rounds = settings.max_rounds;
+            let outcome =
+                coarse.run(false, &coarse_project.parameters, &coarse_settings, |_| {
+                    ControlFlow::Continue(())
+                })?;
+            let solved = coarse.deformed_members(&outcome.solution.params)?;
+            let carried = carried_params(&assembly, parameters, |name| {
+                solved
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map(|(_, points)| points.clone())
+            })?;
+            (carried, Vec::new())
+        }
+    };
+    let solution = solve(
+        &assembly.pieces,
+        &assembly.sets,
+        start.clone(),
+        &settings,
+        |_| ControlFlow::Continue(()),
+    )?;
+    let seconds = (started.elapsed() - truth_fit).as_secs_f64();
+    let outcome = Outcome {
+        from_flat: spec.start == Start::Flat,
+        start,
+        flat_violations,
+        solution,
+    };
     let report = Report::new(
         &assembly,
         &outcome,
         &project.path,
-        &project.parameters,
+        parameters,
         Seconds::default(),
     )?;
     let solution = &outcome.solution;
-    let truth_params = truth_params(&assembly, boat, &project.parameters)?;
     let eps_truth =
         mean_distance(&assembly.pieces, &assembly.sets, &truth_params)? * assembly.frame.scale;
     let restored = assembly.deformed_members(&solution.params)?;
@@ -227,16 +341,67 @@ pub fn restore(boat: &Boat, dir: &Path, spec: &RunSpec) -> Result<Restoration, S
         rounds: solution.rounds,
         stop: solution.stop_reason.name(),
         overlaps_final: solution.overlaps_final,
+        cost: objective(&assembly, &settings, &solution.params),
+        cost_truth: objective(&assembly, &settings, &truth_params),
+        undetermined: report
+            .determinacy
+            .undetermined
+            .iter()
+            .map(|d| format!("{:.0e}: {}", d.singular_value_ratio, d.description))
+            .collect(),
         seconds,
     })
 }
 
-/// Per piece, the parameters that carry its scanned points onto their true positions (solver
-/// frame): the rest-cloud fit of [`Piece::new`] with the truth as the rest cloud.
-fn truth_params(
+/// `Σ r²` of the assembly problem (Eq. 22) at `params` with every overlap weight 1 and the
+/// terms of `settings`, in its parts [RS-FFD, Eq. 22].
+fn objective(assembly: &Assembly, settings: &SolveSettings, params: &[Params]) -> Cost {
+    let stats = Mutex::new(Evaluation::default());
+    let mut problem =
+        AssemblyProblem::unweighted(&assembly.pieces, &assembly.sets, settings, &stats);
+    let x = problem.layout(params);
+    let mut r = vec![0.0; problem.num_residuals()];
+    problem.residuals(&x, &mut r);
+    let total: f64 = r.iter().map(|v| v * v).sum();
+    let constraints = stats
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .constraint_cost;
+    Cost {
+        alignment: total - constraints,
+        constraints,
+    }
+}
+
+/// The scanned state with every free piece's control points moved by independent
+/// `N(0, size² I)` draws (`size` in input units), twists zero.
+fn perturbed(assembly: &Assembly, seed: u64, size: f64) -> Result<Vec<Params>, SynthError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let normal = Normal::new(0.0, assembly.frame.length_to_solver(size))
+        .map_err(|e| SynthError::invalid("perturbation size", size, e.to_string()))?;
+    Ok(assembly
+        .pieces
+        .iter()
+        .map(|p| {
+            let mut params = p.ruled.rest_params();
+            if !p.fixed {
+                for q in &mut params.control_points {
+                    *q += Vec3::from_fn(|_, _| normal.sample(&mut rng));
+                }
+            }
+            params
+        })
+        .collect())
+}
+
+/// Per piece, the parameters that carry its scanned points onto `target(member)` (input
+/// units, same order as its scanned points; solver frame out): the rest-cloud fit of
+/// [`Piece::new`] with the target as the rest cloud. With the truth as the target these are
+/// `P*_q`.
+fn carried_params(
     assembly: &Assembly,
-    boat: &Boat,
     parameters: &Parameters,
+    target: impl Fn(&str) -> Option<Vec<Vec3>>,
 ) -> Result<Vec<Params>, SynthError> {
     let settings = fit_settings(parameters);
     let solver = |points: &[Vec3]| -> Vec<Vec3> {
@@ -250,21 +415,17 @@ fn truth_params(
                 .members
                 .iter()
                 .map(|m| {
-                    let plank = boat
-                        .planks
-                        .iter()
-                        .find(|p| p.name == m.name)
-                        .ok_or_else(|| {
-                            SynthError::invalid(
-                                "component",
-                                f64::NAN,
-                                format!("{} is not a plank of the boat", m.name),
-                            )
-                        })?;
+                    let rest = target(&m.name).ok_or_else(|| {
+                        SynthError::invalid(
+                            "component",
+                            f64::NAN,
+                            format!("{} is not a plank of the boat", m.name),
+                        )
+                    })?;
                     Ok(MemberCloud {
                         name: m.name.clone(),
-                        points: solver(&plank.scanned),
-                        rest: Some(solver(&plank.truth)),
+                        points: piece.points[m.range.clone()].to_vec(),
+                        rest: Some(solver(&rest)),
                     })
                 })
                 .collect::<Result<Vec<_>, SynthError>>()?;
