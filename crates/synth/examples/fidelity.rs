@@ -19,6 +19,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use ffdkit_rsffd::constraints::ConstraintWeights;
 use ffdkit_rsffd::project::Parameters;
 use ffdkit_synth::boat::{BoatOptions, synth_boat};
 use ffdkit_synth::fidelity::{Cost, Restoration, RunSpec, Start, restore, study_boats};
@@ -187,6 +188,32 @@ fn minima_variants() -> Vec<Variant> {
         Variant {
             label: "start: the truth (P*_q)",
             spec: from(Start::Truth),
+        },
+        Variant {
+            label: "start: the truth, no bending term (w_bnd = 0)",
+            spec: RunSpec {
+                start: Start::Truth,
+                ..RunSpec::exp1(Parameters {
+                    weights: ConstraintWeights {
+                        bending: 0.0,
+                        ..d.weights
+                    },
+                    ..d.clone()
+                })
+            },
+        },
+        Variant {
+            label: "start: the truth, no uniform term (w_uel = 0)",
+            spec: RunSpec {
+                start: Start::Truth,
+                ..RunSpec::exp1(Parameters {
+                    weights: ConstraintWeights {
+                        uniform: 0.0,
+                        ..d.weights
+                    },
+                    ..d.clone()
+                })
+            },
         },
         Variant {
             label: "coarse to fine: 3 control points (degree 2) → the defaults' 4",
