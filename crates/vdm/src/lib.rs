@@ -29,6 +29,7 @@
 pub mod axis;
 pub mod bridge;
 pub mod cdt_map;
+pub mod cells;
 pub mod certificate;
 pub mod disc;
 pub mod error;

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::axis::AxisMap;
 use crate::cdt_map::CdtMap;
+use crate::cells::cut_along_cells;
 use crate::certificate::Printability;
 use crate::error::VdmError;
 use crate::exact::silhouette;
@@ -395,6 +396,10 @@ pub fn build(
                 opts.resolution,
             );
             seconds.matching = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            // Split the triangles along the map's cells: the output is then the exact image.
+            let base = cut_along_cells(&base, |p| v1.project(p), &map.cells());
+            seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| map.map(p));
             seconds.deform = t.elapsed().as_secs_f64();

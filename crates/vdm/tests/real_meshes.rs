@@ -296,3 +296,38 @@ fn every_part_and_hole_is_mapped_and_thin_targets_stay_inside() {
         }
     }
 }
+
+#[test]
+fn axis_mode_adds_no_self_intersections_on_real_meshes() {
+    // Cut along the axis map's cells, the output is the exact image of the base under an
+    // injective map of space: it intersects itself exactly where the (cut) base does — nowhere
+    // for the bunny (interpolated row maps added 47 faces on bunny → teapot), on the airplane's
+    // own crossings for the airplane. The view from V2 stays exact.
+    use ffdkit_vdm::{Mode, VdmOptions, build};
+    let opts = VdmOptions {
+        mode: Mode::Axis,
+        ..VdmOptions::default()
+    };
+    for (a, b) in [("bunny.obj", "teapot.obj"), ("airplane.ply", "bunny.obj")] {
+        let base = mesh(a);
+        let r = build(&base, &mesh(b), Vec3::z(), Vec3::x(), &opts).unwrap();
+        let m = &r.metrics;
+        assert_eq!(
+            m.output.self_intersecting_faces, m.input.self_intersecting_faces,
+            "{a} → {b}"
+        );
+        assert!(
+            m.iou_view2 > 1.0 - 1e-9,
+            "{a} → {b}: kept view {}",
+            m.iou_view2
+        );
+        assert!(m.iou_view1 > 0.96, "{a} → {b}: {}", m.iou_view1);
+        assert!(!m.folds);
+        let watertight = ffdkit_geom::primitives::is_watertight;
+        assert_eq!(
+            watertight(&r.mesh),
+            watertight(&base),
+            "{a} → {b}: the cut is closed"
+        );
+    }
+}
