@@ -95,20 +95,21 @@ fn sphube_from_builtins_writes_mesh_metrics_and_pictures() {
 
 #[test]
 fn new_self_intersections_are_a_warning_naming_the_option_that_avoids_them() {
-    // The Stanford bunny (npm `bunny`) as the Newell teapot (npm `teapot`) in axis mode: the
-    // piecewise-linear row map makes faces cross; free mode adds none (both measured exactly).
+    // The Stanford bunny (npm `bunny`) as the airplane (pyvista's `airplane.ply`) with the fair
+    // B-spline map: the map folds and faces cross; axis mode, cut along its map's cells, adds none
+    // (both measured exactly).
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../vdm/tests/data");
     let dir = tempfile::tempdir().unwrap();
-    let (bunny, teapot) = (data.join("bunny.obj"), data.join("teapot.obj"));
+    let (bunny, airplane) = (data.join("bunny.obj"), data.join("airplane.ply"));
     let out = ffdkit(
         dir.path(),
         &[
             "--base",
             bunny.to_str().unwrap(),
             "--target",
-            teapot.to_str().unwrap(),
-            "--mode",
-            "axis",
+            airplane.to_str().unwrap(),
+            "--map",
+            "bspline",
             "--out",
             "b.ply",
             "--no-report",
@@ -120,7 +121,7 @@ fn new_self_intersections_are_a_warning_naming_the_option_that_avoids_them() {
     assert_eq!(lines.len(), 1, "{err}");
     assert!(
         lines[0].starts_with("warning: ")
-            && lines[0].ends_with("rerun with --mode free, which adds none"),
+            && lines[0].ends_with("rerun with --mode axis, which adds none"),
         "{err}"
     );
     let m = json(&dir.path().join("b.json"))["metrics"].clone();
@@ -144,7 +145,9 @@ fn new_self_intersections_are_a_warning_naming_the_option_that_avoids_them() {
             "--base",
             bunny.to_str().unwrap(),
             "--target",
-            teapot.to_str().unwrap(),
+            airplane.to_str().unwrap(),
+            "--mode",
+            "axis",
             "--out",
             "f.ply",
             "--no-report",

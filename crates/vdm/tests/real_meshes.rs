@@ -302,13 +302,19 @@ fn axis_mode_adds_no_self_intersections_on_real_meshes() {
     // Cut along the axis map's cells, the output is the exact image of the base under an
     // injective map of space: it intersects itself exactly where the (cut) base does — nowhere
     // for the bunny (interpolated row maps added 47 faces on bunny → teapot), on the airplane's
-    // own crossings for the airplane. The view from V2 stays exact.
+    // own crossings for the airplane; onto an open mesh (the jeep) alike. The view from V2 stays
+    // exact.
     use ffdkit_vdm::{Mode, VdmOptions, build};
     let opts = VdmOptions {
         mode: Mode::Axis,
         ..VdmOptions::default()
     };
-    for (a, b) in [("bunny.obj", "teapot.obj"), ("airplane.ply", "bunny.obj")] {
+    // With the least IoU from V1 each should reach (the jeep's outline is not the bunny's).
+    for (a, b, iou) in [
+        ("bunny.obj", "teapot.obj", 0.97),
+        ("airplane.ply", "bunny.obj", 0.96),
+        ("bunny.obj", "jeep.ply", 0.6),
+    ] {
         let base = mesh(a);
         let r = build(&base, &mesh(b), Vec3::z(), Vec3::x(), &opts).unwrap();
         let m = &r.metrics;
@@ -321,7 +327,7 @@ fn axis_mode_adds_no_self_intersections_on_real_meshes() {
             "{a} → {b}: kept view {}",
             m.iou_view2
         );
-        assert!(m.iou_view1 > 0.96, "{a} → {b}: {}", m.iou_view1);
+        assert!(m.iou_view1 > iou, "{a} → {b}: {}", m.iou_view1);
         assert!(!m.folds);
         let watertight = ffdkit_geom::primitives::is_watertight;
         assert_eq!(
