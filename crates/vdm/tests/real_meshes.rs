@@ -296,3 +296,44 @@ fn every_part_and_hole_is_mapped_and_thin_targets_stay_inside() {
         }
     }
 }
+
+#[test]
+fn axis_mode_adds_no_self_intersections_on_real_meshes() {
+    // Cut along the axis map's cells, the output is the exact image of the base under an
+    // injective map of space: it intersects itself exactly where the (cut) base does — nowhere
+    // for the bunny (interpolated row maps added 47 faces on bunny → teapot), on the airplane's
+    // own crossings for the airplane; onto an open mesh (the jeep) alike. The view from V2 stays
+    // exact.
+    use ffdkit_vdm::{Mode, VdmOptions, build};
+    let opts = VdmOptions {
+        mode: Mode::Axis,
+        ..VdmOptions::default()
+    };
+    // With the least IoU from V1 each should reach (the jeep's outline is not the bunny's).
+    for (a, b, iou) in [
+        ("bunny.obj", "teapot.obj", 0.97),
+        ("airplane.ply", "bunny.obj", 0.96),
+        ("bunny.obj", "jeep.ply", 0.6),
+    ] {
+        let base = mesh(a);
+        let r = build(&base, &mesh(b), Vec3::z(), Vec3::x(), &opts).unwrap();
+        let m = &r.metrics;
+        assert_eq!(
+            m.output.self_intersecting_faces, m.input.self_intersecting_faces,
+            "{a} → {b}"
+        );
+        assert!(
+            m.iou_view2 > 1.0 - 1e-9,
+            "{a} → {b}: kept view {}",
+            m.iou_view2
+        );
+        assert!(m.iou_view1 > iou, "{a} → {b}: {}", m.iou_view1);
+        assert!(!m.folds);
+        let watertight = ffdkit_geom::primitives::is_watertight;
+        assert_eq!(
+            watertight(&r.mesh),
+            watertight(&base),
+            "{a} → {b}: the cut is closed"
+        );
+    }
+}
