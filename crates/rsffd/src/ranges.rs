@@ -215,7 +215,7 @@ pub const SUBDIVIDE: IntRange = int("subdivide", 1, 1000);
 /// Most triangles `vdm --subdivide` may make: a sphere split to 862 208 triangles took 451 MB
 /// and a minute through the pipeline.
 pub const MAX_SUBDIVIDED_TRIANGLES: usize = 1_000_000;
-/// `vdm --max-triangles`: the refinement's triangle budget (0: no refinement), at most
+/// `vdm --max-triangles`: the cut's or the refinement's triangle budget (0: the default), at most
 /// [`MAX_SUBDIVIDED_TRIANGLES`] for the same reason.
 pub const MAX_TRIANGLES: IntRange = int("max_triangles", 0, MAX_SUBDIVIDED_TRIANGLES);
 /// `vdm --samples`: constraint samples along the outlines, at least 8 (the pipeline's

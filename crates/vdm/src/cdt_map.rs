@@ -18,10 +18,12 @@
 //! both regions ([`crate::disc`]): injective by construction, and still boundary-exact. Points
 //! outside the domain follow the nearest triangle.
 
-use ffdkit_geom::Vec2;
 use ffdkit_geom::knn::KdTree2;
+use ffdkit_geom::{TriMesh, Vec2};
+use rayon::prelude::*;
 
 use crate::bridge::bridge;
+use crate::cut::{Cells, cut_along};
 use crate::disc::DiscEmbedding;
 use crate::exact::Shapes;
 use crate::matching::{ArcPolyline, MatchOptions, Normalisation, match_curves};
@@ -33,6 +35,12 @@ const PHI_BLEND: f64 = 0.1;
 /// `ε` steps of the direct untangling before the map goes through the disc instead (the fold-free
 /// direct maps of the real-mesh tests take at most 20).
 const DIRECT_STEPS: usize = 24;
+/// Distance (normalised units) below which cut points merge: above the outline simplification
+/// (`1e-7`), so that a face poking out of the domain by that much is still covered.
+const DOMAIN_CUT_TOLERANCE: f64 = 1e-6;
+/// The same in disc coordinates (rounding only: both embeddings share the boundary polygon; a
+/// larger one, `1e-12` or `1e-10`, left more faces cut on their boundary alone on bunny → ant).
+const DISC_CUT_TOLERANCE: f64 = 1e-14;
 /// Spacing of the boundary sample behind [`CdtMap::boundary_distance`] (normalised units).
 const BOUNDARY_SPACING: f64 = 1.0 / 512.0;
 
@@ -258,6 +266,48 @@ impl CdtMap {
                 How::Direct(_) => 0,
                 How::Composite(c) => c.target.triangles.len(),
             }
+    }
+
+    /// `mesh` (normalised C1 coordinates `uv` per vertex) cut along the map's kinks, so that the
+    /// map is affine on each of its triangles ([`cut_along`]): along the domain's triangulation
+    /// and, through the disc, also along the pre-image of the target's embedded triangulation
+    /// (cut in disc coordinates, where the first cut's pieces are affine images), and the number
+    /// of faces cut on their boundary alone ([`crate::cut::Cut::boundary_only`]). `None` when the
+    /// cut mesh would have more than `max_triangles` triangles.
+    pub fn cut_along_kinks(
+        &self,
+        mesh: &TriMesh,
+        uv: &[Vec2],
+        max_triangles: usize,
+    ) -> Option<(TriMesh, usize)> {
+        let domain = Cells {
+            points: &self.region.points,
+            triangles: &self.region.triangles,
+        };
+        let first = cut_along(mesh, uv, domain, DOMAIN_CUT_TOLERANCE, max_triangles)?;
+        let How::Composite(c) = &self.how else {
+            return Some((first.mesh, first.boundary_only));
+        };
+        let disc: Vec<Vec2> = first
+            .uv
+            .par_iter()
+            .map(|&p| {
+                let (t, q) = self.region.locate(p);
+                c.base_disc.embed(t, self.region.barycentric(t, q))
+            })
+            .collect();
+        let target = Cells {
+            points: &c.target_disc.disc,
+            triangles: &c.target.triangles,
+        };
+        let second = cut_along(
+            &first.mesh,
+            &disc,
+            target,
+            DISC_CUT_TOLERANCE,
+            max_triangles,
+        )?;
+        Some((second.mesh, first.boundary_only + second.boundary_only))
     }
 
     /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates. Outside the

@@ -101,7 +101,7 @@ pub enum VdmError {
     },
     /// Triangle budget outside the supported range.
     #[error(
-        "max-triangles {value} is outside [{min}, {max}]; choose a budget in that range (default 0: no refinement)"
+        "max-triangles {value} is outside [{min}, {max}]; choose a budget in that range (default 0: the default budget)"
     )]
     MaxTriangles {
         /// The budget given.

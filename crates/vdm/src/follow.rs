@@ -1,4 +1,4 @@
-//! Refinement that makes the piecewise-linear output follow the planar map (`docs/design.md`,
+//! Refinement that makes the piecewise-linear output follow a smooth planar map (`docs/design.md`,
 //! "Refinement").
 //!
 //! Free mode moves a point `(x, y, z)` (V1 = z) to `(f(x, y), z)`. For an injective `f` that map
@@ -11,10 +11,11 @@
 //! error exceeds a tolerance, most bent first, anywhere on the mesh — not only near the outline,
 //! so that the front and back sheets meeting at the base's rim are refined alike.
 //!
-//! Measured (README, "Results on real meshes"): within a budget of 20 000 triangles this adds no
-//! self-intersections on bunny → teapot, where splitting only near the outline added 283, but it
-//! still adds some on thin target features, and more at larger budgets; splitting the faces that
-//! intersect further made that worse, so the refinement stays off by default.
+//! It serves the fair B-spline map (`--max-triangles`, off by default). The triangulated map is
+//! cut along its kinks instead ([`crate::cut`]): a midpoint split of a triangle that straddles a
+//! kink gives a smaller triangle with an error and a separation from its neighbours both
+//! proportional to its size, so it never converges to the exact image there (bunny → ant at
+//! 20 000 triangles: 0 → 1 508 self-intersecting faces; README, "Results on real meshes").
 
 use ffdkit_geom::{TriMesh, Vec2, Vec3};
 

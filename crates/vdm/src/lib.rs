@@ -9,8 +9,8 @@
 //! silhouette exactly. The default free-mode map is instead the [`cdt_map`]: a triangulation of
 //! the base's silhouette region ([`region`]; parts and holes joined into one outline by
 //! [`bridge`]) whose boundary lands on the target's outline, made fold-free by [`untangle`] or,
-//! where that leaves folds, composed through the unit disc ([`disc`]); [`refine`] can split the
-//! mesh where that map bends its edges ([`follow`]). Oblique views are sheared to orthogonal ones
+//! where that leaves folds, composed through the unit disc ([`disc`]); the mesh is [`cut`] along
+//! that map's kinks, and [`refine`] can split it where the fair map bends its edges ([`follow`]). Oblique views are sheared to orthogonal ones
 //! ([`view::Shear`]). [`metrics`] measures the result; [`pipeline::build`] runs it all.
 //!
 //! "[VDM 2007, Eq. N]" refers to that paper (The Visual Computer, 2007; docs/design.md).
@@ -30,6 +30,7 @@ pub mod axis;
 pub mod bridge;
 pub mod cdt_map;
 pub mod certificate;
+pub mod cut;
 pub mod disc;
 pub mod error;
 pub mod exact;

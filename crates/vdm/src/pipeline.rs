@@ -89,6 +89,10 @@ impl FromStr for MapKind {
     }
 }
 
+/// Triangle budget of the cut along the direct triangulated map's kinks when
+/// [`VdmOptions::max_triangles`] is 0.
+pub const DEFAULT_CUT_BUDGET: usize = 1_000_000;
+
 /// Accepted range of [`VdmOptions::max_triangles`].
 pub const MAX_TRIANGLES_RANGE: (usize, usize) = (0, 20_000_000);
 
@@ -108,9 +112,10 @@ pub struct VdmOptions {
     pub mode: Mode,
     /// The planar map of free mode (default [`MapKind::Cdt`]).
     pub map: MapKind,
-    /// Triangle budget of the refinement that makes the output follow the triangulated map
-    /// ([`follow_map`]; [`MAX_TRIANGLES_RANGE`]; default 0: none, as it still adds
-    /// self-intersections on thin target features, see the README).
+    /// Triangle budget ([`MAX_TRIANGLES_RANGE`]) of the cut along the triangulated map's kinks
+    /// ([`CdtMap::cut_along_kinks`]; 0, the default: [`DEFAULT_CUT_BUDGET`] for the direct map,
+    /// no cut through the disc, where it still adds self-intersections, see the README), or of
+    /// the fair map's error-driven refinement ([`follow_map`]; 0: none).
     pub max_triangles: usize,
     /// Split edges longer than `1/N` of the base's bounding-box diagonal first.
     pub subdivide: Option<usize>,
@@ -222,7 +227,8 @@ pub struct VdmResult {
 /// Builds the view-dependent model of `base` seen from `view1` looking like `target` seen from
 /// `view2` (while `base` still looks like itself from `view2`): silhouettes, then the planar map —
 /// the triangulated fold-free map or the fair B-spline map (free mode), or the row map (axis mode)
-/// — extruded along V1, with map-driven refinement of the mesh (triangulated map), and metrics.
+/// — extruded along V1, the mesh first cut along the triangulated map's kinks (or refined where
+/// the fair map bends its edges), and metrics.
 /// Oblique views are first sheared to orthogonal ones ([`Shear`]) and the result sheared back.
 pub fn build(
     base: &TriMesh,
@@ -280,8 +286,6 @@ pub fn build(
     let (mesh, base, planar) = match (opts.mode, opts.map) {
         (Mode::Free, MapKind::Cdt) => {
             let t = Instant::now();
-            // Pixel-scale tolerance in normalised units.
-            let tol = 0.5 / opts.resolution as f64;
             let cm = CdtMap::new(
                 &exact(&base, &v1),
                 &n1,
@@ -303,16 +307,31 @@ pub fn build(
             }
             seconds.fair_map = t.elapsed().as_secs_f64();
             let t = Instant::now();
-            // Split edges whose image deviates from the map's by more than half a pixel,
-            // anywhere on the mesh ([`follow_map`]; off at the default budget).
-            let budget = opts.max_triangles.max(base.triangles.len());
-            let base = follow_map(
-                &base,
-                budget,
-                tol,
-                |p| n1.apply(v1.project(p)),
-                |p| cm.map(p),
-            );
+            // Cut the mesh along the map's kinks, so that the output is the exact image: by
+            // default for the direct map; through the disc only within a given budget, as it
+            // still adds self-intersections there (README, "Results on real meshes").
+            let budget = match opts.max_triangles {
+                0 if cm.is_composite() => None,
+                0 => Some(DEFAULT_CUT_BUDGET),
+                n => Some(n),
+            };
+            let uv: Vec<Vec2> = base
+                .vertices
+                .iter()
+                .map(|p| n1.apply(v1.project(p)))
+                .collect();
+            let base = match budget.map(|b| (b, cm.cut_along_kinks(&base, &uv, b))) {
+                Some((_, Some((cut, _)))) => cut,
+                Some((budget, None)) => {
+                    warnings.push(format!(
+                        "warning: cutting the mesh along the map's kinks needs more than {budget} \
+                         triangles, so it was not cut and the output may intersect itself: raise \
+                         --max-triangles"
+                    ));
+                    base
+                }
+                None => base,
+            };
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| out_box.invert(cm.map(n1.apply(p))));
@@ -367,6 +386,18 @@ pub fn build(
                 .map(|(p, q)| (fm.map(*p) - q).norm())
                 .fold(0.0, f64::max);
             seconds.fair_map = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            // Split edges whose image deviates from the map's by more than half a pixel (a
+            // pixel-scale tolerance in normalised units), anywhere on the mesh ([`follow_map`];
+            // none at the default budget).
+            let base = follow_map(
+                &base,
+                opts.max_triangles.max(base.triangles.len()),
+                0.5 / opts.resolution as f64,
+                |p| n1.apply(v1.project(p)),
+                |p| fm.map(p),
+            );
+            seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| out_box.invert(fm.map(n1.apply(p))));
             seconds.deform = t.elapsed().as_secs_f64();

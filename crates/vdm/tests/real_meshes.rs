@@ -151,9 +151,11 @@ fn exact_iou_from_view1(
 #[test]
 fn triangulated_map_carries_a_real_silhouette_without_folds() {
     // The bunny from +z shown as the teapot's side from +x with the default (triangulated) map:
-    // fold-free, IoU ≥ 0.99 by an independent exact evaluation, no new self-intersections. With
-    // the refinement the outline comes closer still, on the same surface, and no self-intersection
-    // is added either (splitting only near the outline added 283 faces at this budget).
+    // fold-free, and the mesh cut along the map's kinks, so the output is the exact image of the
+    // base: IoU ≥ 0.999 by an independent exact evaluation (0.996 uncut), no new
+    // self-intersections, still watertight. Within a budget too small for the cut it is not cut,
+    // with a warning that names the option.
+    use ffdkit_geom::primitives::is_watertight;
     use ffdkit_vdm::{VdmOptions, build};
     let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
     let (da, db) = (Vec3::z(), Vec3::x());
@@ -163,22 +165,43 @@ fn triangulated_map_carries_a_real_silhouette_without_folds() {
     let independent = exact_iou_from_view1(&r, &base, &target, da, db, opts.resolution);
     assert!((m.iou_view1 - independent).abs() < 0.01);
     assert!(!m.folds && m.min_jacobian_det > 0.0);
-    assert!(independent >= 0.99, "{independent}");
-    assert!(m.output.self_intersecting_faces <= m.input.self_intersecting_faces);
-    assert!(r.warnings.is_empty());
-    let refined = VdmOptions {
+    assert!(independent >= 0.999, "{independent}");
+    assert!(r.mesh.triangles.len() > base.triangles.len());
+    assert!(is_watertight(&r.mesh));
+    assert_eq!(m.output.self_intersecting_faces, 0);
+    assert_eq!(m.input.self_intersecting_faces, 0);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    let small = VdmOptions {
         max_triangles: 20_000,
         ..VdmOptions::default()
     };
-    let rr = build(&base, &target, da, db, &refined).unwrap();
-    assert!(rr.mesh.triangles.len() > base.triangles.len() && rr.mesh.triangles.len() <= 20_000);
-    let (before, after) = (
-        rr.metrics.input.self_intersecting_faces,
-        rr.metrics.output.self_intersecting_faces,
+    let rs = build(&base, &target, da, db, &small).unwrap();
+    assert_eq!(rs.mesh.triangles, base.triangles);
+    assert!(
+        rs.warnings
+            .iter()
+            .any(|w| w.starts_with("warning:") && w.contains("--max-triangles")),
+        "{:?}",
+        rs.warnings
     );
-    assert!(after <= before, "{before} -> {after}");
-    let finer = exact_iou_from_view1(&rr, &base, &target, da, db, opts.resolution);
-    assert!(finer > independent, "{finer} vs {independent}");
+}
+
+#[test]
+fn the_cut_along_the_kinks_shows_the_airplane_exactly_without_new_self_intersections() {
+    // The bunny from +z shown as the airplane from +x (a direct, untangled map): cut along the
+    // map's kinks, the output is the exact image of the base, so its outline from V1 is the
+    // target's (IoU 0.9954 uncut, ≥ 0.999 now, by the independent exact evaluation) and it adds
+    // no self-intersection.
+    use ffdkit_vdm::{VdmOptions, build};
+    let (base, target) = (mesh("bunny.obj"), mesh("airplane.ply"));
+    let (da, db) = (Vec3::z(), Vec3::x());
+    let opts = VdmOptions::default();
+    let r = build(&base, &target, da, db, &opts).unwrap();
+    let independent = exact_iou_from_view1(&r, &base, &target, da, db, opts.resolution);
+    assert!((r.metrics.iou_view1 - independent).abs() < 0.01);
+    assert!(independent >= 0.999, "{independent}");
+    assert_eq!(r.metrics.output.self_intersecting_faces, 0);
+    assert!(r.metrics.output.watertight && r.metrics.output.manifold);
 }
 
 #[test]
