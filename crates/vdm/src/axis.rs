@@ -35,9 +35,9 @@ pub enum Fit {
     /// From the leftmost to the rightmost crossing of the outline at the row's height: exact at
     /// the row, a chord of the outline in between (the target's rows, which the map lands on).
     Crossing,
-    /// From the leftmost to the rightmost point of the silhouette within the two strips around
-    /// the row (the base's rows): interpolated between rows, the interval then holds every point
-    /// of the silhouette, so every vertex is mapped by its row's affine map ([`AxisMap::map`]).
+    /// The crossings, widened until the intervals interpolated between rows hold every point of
+    /// the silhouette (the base's rows; a row that crosses no edge takes the silhouette's extent
+    /// over the two strips around it), so that no vertex lies beyond its row's ends.
     Enclosing,
 }
 
@@ -60,10 +60,9 @@ impl RowTable {
     /// left out. Either fit is exact at the polygon's vertices' heights only up to the row
     /// spacing, and linear in between (no pixel staircase).
     ///
-    /// With [`Fit::Enclosing`] row `k` at height `b_k` takes `lo_k = min { a : (a, b) ∈ Ω,
-    /// b_{k−1} ≤ b ≤ b_{k+1} }` (and `hi_k` the max) over the silhouette `Ω`: a point of `Ω`
-    /// between rows `k` and `k + 1` lies right of both `lo_k` and `lo_{k+1}`, so right of the
-    /// interpolated `lo(b)`, and likewise left of `hi(b)`.
+    /// With [`Fit::Enclosing`] a row that crosses no edge takes `lo_k = min { a : (a, b) ∈ Ω,
+    /// b_{k−1} ≤ b ≤ b_{k+1} }` (and `hi_k` the max) over the silhouette `Ω`, and then every row
+    /// is widened by the most its chords miss the outline's vertices by ([`RowTable::enclose`]).
     pub fn of_shapes(shapes: &Shapes, norm: &Normalisation, rows: usize, fit: Fit) -> Self {
         let edges: Vec<(Vec2, Vec2)> = shapes
             .iter()
@@ -124,7 +123,7 @@ impl RowTable {
                     strip_hi[j] = strip_hi[j].max(x0.max(x1));
                 }
             }
-            for k in 0..rows {
+            for k in (0..rows).filter(|&k| crossings[k] < 2) {
                 lo[k] = strip_lo[k].min(strip_lo[k + 1]);
                 hi[k] = strip_hi[k].max(strip_hi[k + 1]);
             }
@@ -147,7 +146,35 @@ impl RowTable {
                 table.split_rows.push(centre(k));
             }
         }
+        if fit == Fit::Enclosing {
+            table.enclose(edges.iter().flat_map(|&(a, b)| [a, b]));
+        }
         table
+    }
+
+    /// Widens rows so that the intervals, interpolated between rows (held beyond the first and
+    /// last), hold every point of `vertices`: a row's chord misses the outline most at one of its
+    /// vertices (the outline is straight in between and the rows are exact at their heights), and
+    /// lowering both ends of a chord by the largest miss in its strip lowers all of it by as much.
+    fn enclose(&mut self, vertices: impl Iterator<Item = Vec2>) {
+        let n = self.b.len();
+        if n == 0 {
+            return;
+        }
+        let (mut dlo, mut dhi) = (vec![0.0f64; n], vec![0.0f64; n]);
+        for v in vertices {
+            let k = self.b.partition_point(|&y| y <= v.y);
+            let (i, j) = (k.max(1) - 1, k.min(n - 1));
+            let (lo, hi) = self.interval(v.y);
+            for r in [i, j] {
+                dlo[r] = dlo[r].max(lo - v.x);
+                dhi[r] = dhi[r].max(v.x - hi);
+            }
+        }
+        for r in 0..n {
+            self.lo[r] -= dlo[r];
+            self.hi[r] += dhi[r];
+        }
     }
 
     /// The interval `(lo, hi)` at normalised height `b`: linear between rows, the nearest row
@@ -371,13 +398,25 @@ mod tests {
         );
         // A point on the disc's rim (the 96-gon) at height b goes to the square's side, x = ±1,
         // from inside: the disc's rows enclose it, by at most the outline's change over two row
-        // spacings (rows 2/1024 apart) plus the widening by half a row, and the polygon's sagitta,
-        // all stretched by the row's slope 1/w.
+        // spacings (rows 2/1024 apart) plus the widening, and the polygon's sagitta, all
+        // stretched by the row's slope 1/w.
+        let rim = |y: f64| {
+            disc.iter()
+                .flatten()
+                .flat_map(|c| (0..c.len()).map(move |k| (c[k], c[(k + 1) % c.len()])))
+                .filter(|(p, q)| (p[1] <= y) != (q[1] <= y))
+                .map(|(p, q)| p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]))
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
         for k in 1..20 {
             let y = -0.9 + 1.8 * k as f64 / 20.0;
             let w = (1.0 - y * y).sqrt();
             let cos = (96.0f64.recip() * std::f64::consts::PI).cos();
-            let x = w * cos;
+            // On the polygon's outline, just inside (the disc is symmetric about a = 0).
+            let x = rim(y) - 1e-12;
+            // Between the polygon's incircle and circumcircle.
+            let inner = (cos * cos - y * y).sqrt();
+            assert!((inner..=w).contains(&(x + 1e-12)), "y {y}: rim at {x}");
             let wn = (1.0 - (y.abs() + 4.0 / 1024.0).powi(2)).sqrt();
             let bound = ((w - wn) + 1.0 / 1024.0 + w * (1.0 - cos)) / w;
             let right = map.map(Vec2::new(x, y));
