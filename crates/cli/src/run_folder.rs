@@ -11,6 +11,15 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
+/// The file that marks a folder as an ffdkit run and names its kind (the only thing that lets a
+/// later run replace it).
+pub(crate) const MARKER: &str = ".ffdkit-run";
+
+/// The contents of [`MARKER`] for a run of `kind`.
+fn marker_text(kind: &str) -> String {
+    format!("ffdkit {kind}\n")
+}
+
 /// A run folder being written (module documentation).
 #[derive(Debug)]
 pub(crate) struct RunFolder {
@@ -70,11 +79,14 @@ fn sync_tree(dir: &Path) -> std::io::Result<()> {
 }
 
 impl RunFolder {
-    /// Starts writing the run folder `target`: creates its parent if needed and the temporary
-    /// sibling, which proves the place writable before any work. An existing `target` is
-    /// replaced at the end only when it is empty or an earlier run of the same kind, one that
-    /// holds the file `marker` (`report.json`, `project.toml`); anything else is refused here.
-    pub(crate) fn create(target: &Path, marker: &str) -> anyhow::Result<RunFolder> {
+    /// Starts writing the run folder `target` of `kind` (`assemble`, `synth`, …): creates its
+    /// parent if needed and the temporary sibling, which proves the place writable before any
+    /// work, and marks the run with the file [`MARKER`] naming its kind. An existing `target` is
+    /// replaced at the end only when it is empty or an earlier run of the same kind (its marker
+    /// names `kind`); anything else — a folder ffdkit did not write, such as a project's own
+    /// `pairs/` of hand-picked pairs, even one holding files of the names a run writes — is
+    /// refused here.
+    pub(crate) fn create(target: &Path, kind: &str) -> anyhow::Result<RunFolder> {
         if target.exists() && !target.is_dir() {
             bail!(
                 "{}: exists and is not a folder; choose another output folder",
@@ -82,14 +94,21 @@ impl RunFolder {
             );
         }
         let empty = std::fs::read_dir(target).map_or(true, |mut d| d.next().is_none());
-        if target.is_dir() && !empty && !target.join(marker).is_file() {
+        let mark = marker_text(kind);
+        if target.is_dir()
+            && !empty
+            && std::fs::read_to_string(target.join(MARKER)).ok().as_deref() != Some(mark.as_str())
+        {
             bail!(
-                "{}: exists and is not an earlier ffdkit run (it has no {marker}), so it is not \
-                 replaced; choose a new or empty folder",
+                "{}: exists and is not an earlier ffdkit {kind} run (it has no {MARKER} naming \
+                 one), so it is not replaced; choose a new or empty folder",
                 target.display()
             );
         }
         let tmp = stage_beside(target)?;
+        let marker = tmp.path().join(MARKER);
+        std::fs::write(&marker, mark)
+            .with_context(|| format!("{}: cannot write", marker.display()))?;
         Ok(RunFolder {
             target: target.to_path_buf(),
             tmp,
@@ -284,8 +303,9 @@ mod tests {
         let target = dir.path().join("run");
         std::fs::create_dir(&target).unwrap();
         std::fs::write(target.join("report.json"), b"old").unwrap();
+        std::fs::write(target.join(MARKER), marker_text("assemble")).unwrap();
         {
-            let run = RunFolder::create(&target, "report.json").unwrap();
+            let run = RunFolder::create(&target, "assemble").unwrap();
             std::fs::write(run.path().join("report.json"), b"new").unwrap();
         }
         assert_eq!(std::fs::read(target.join("report.json")).unwrap(), b"old");
@@ -299,7 +319,8 @@ mod tests {
         std::fs::create_dir_all(target.join("components")).unwrap();
         std::fs::write(target.join("components/stale.ply"), b"old").unwrap();
         std::fs::write(target.join("report.json"), b"old").unwrap();
-        let run = RunFolder::create(&target, "report.json").unwrap();
+        std::fs::write(target.join(MARKER), marker_text("assemble")).unwrap();
+        let run = RunFolder::create(&target, "assemble").unwrap();
         std::fs::create_dir(run.path().join("components")).unwrap();
         std::fs::write(run.path().join("components/a.ply"), b"new").unwrap();
         assert_eq!(run.commit().unwrap(), target);
@@ -316,7 +337,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("run");
         std::fs::write(&target, b"x").unwrap();
-        assert!(RunFolder::create(&target, "report.json").is_err());
+        assert!(RunFolder::create(&target, "assemble").is_err());
     }
 
     #[test]
@@ -325,11 +346,42 @@ mod tests {
         let target = dir.path().join("photos");
         std::fs::create_dir(&target).unwrap();
         std::fs::write(target.join("holiday.jpg"), b"x").unwrap();
-        let e = RunFolder::create(&target, "report.json").unwrap_err();
-        assert!(e.to_string().contains("not an earlier ffdkit run"), "{e}");
+        let e = RunFolder::create(&target, "assemble").unwrap_err();
+        assert!(
+            e.to_string().contains("not an earlier ffdkit assemble run"),
+            "{e}"
+        );
         let empty = dir.path().join("empty");
         std::fs::create_dir(&empty).unwrap();
-        RunFolder::create(&empty, "report.json").unwrap();
+        RunFolder::create(&empty, "assemble").unwrap();
+    }
+
+    #[test]
+    fn only_a_run_of_the_same_kind_is_replaced_whatever_files_it_holds() {
+        let dir = tempfile::tempdir().unwrap();
+        // A folder holding the very files a run writes, but not written by ffdkit.
+        let target = dir.path().join("pairs");
+        std::fs::create_dir(&target).unwrap();
+        std::fs::write(target.join("p01-p02.csv"), b"hand-picked").unwrap();
+        let e = RunFolder::create(&target, "pairs propose").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("not an earlier ffdkit pairs propose run"),
+            "{e}"
+        );
+        // An earlier run, of this kind and of another.
+        let run = RunFolder::create(&dir.path().join("run"), "assemble").unwrap();
+        let run = run.commit().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(run.join(MARKER)).unwrap(),
+            "ffdkit assemble\n"
+        );
+        assert!(RunFolder::create(&run, "synth").is_err());
+        RunFolder::create(&run, "assemble")
+            .unwrap()
+            .commit()
+            .unwrap();
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
     }
 
     /// `dir`'s entries, sorted.

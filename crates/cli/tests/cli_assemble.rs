@@ -287,10 +287,11 @@ fn no_report_skips_it_and_a_rerun_replaces_the_run_folder_whole() {
     small_boat(&boat);
     let project = boat.join("project.toml");
     let run = tmp.path().join("run");
-    std::fs::create_dir_all(run.join("components")).unwrap();
-    std::fs::write(run.join("components/stale.ply"), b"from an earlier run").unwrap();
-    std::fs::write(run.join("report.json"), b"{}").unwrap();
     let args = ["assemble", s(&project), "--out", s(&run), "--quiet"];
+    // An earlier run, with a file it did not write left in it.
+    let out = ffdkit(&[&args[..], &["--max-iterations", "1", "--no-report"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    std::fs::write(run.join("components/stale.ply"), b"from an earlier run").unwrap();
     let out = ffdkit(&[&args[..], &["--max-iterations", "3", "--no-report"]].concat());
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(run.join("report.json").is_file());

@@ -70,7 +70,7 @@ fn synth_replaces_an_earlier_project_whole_and_refuses_other_folders() {
     std::fs::write(photos.join("holiday.jpg"), b"x").unwrap();
     refused(
         &["synth", "boat", "--out", s(&photos), "--planks", "3"],
-        "not an earlier ffdkit run",
+        "not an earlier ffdkit synth run",
     );
     assert_eq!(files_in(&photos), ["holiday.jpg"]);
 }

@@ -366,6 +366,28 @@ fn bad_input_is_refused_and_nothing_is_written() {
     std::fs::remove_file(&new).unwrap();
     std::fs::remove_dir_all(work.join("pairs")).unwrap();
 
+    // Beside the boat's own project: its pairs/ holds the true pairs, under the very names a
+    // proposal writes (p01-p02.csv, …), but no proposal wrote it: refused, nothing touched.
+    let before: Vec<(PathBuf, Vec<u8>)> = std::fs::read_dir(boat.join("pairs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
+        .collect();
+    assert!(before.iter().any(|(p, _)| p.ends_with("p01-p02.csv")));
+    let beside = boat.join("proposed.toml");
+    refused(
+        &["pairs", "propose", s(&bare), "--out", s(&beside)],
+        "not an earlier ffdkit pairs propose run",
+    );
+    assert!(!beside.exists());
+    for (path, bytes) in &before {
+        assert_eq!(&std::fs::read(path).unwrap(), bytes, "{}", path.display());
+    }
+    assert_eq!(
+        std::fs::read_dir(boat.join("pairs")).unwrap().count(),
+        before.len()
+    );
+
     // Two clouds 100 m apart: a warning, exit 0, nothing written.
     let far = work.join("far.ply");
     let moved: Vec<Vec3> = p01

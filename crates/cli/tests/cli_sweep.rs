@@ -41,7 +41,11 @@ fn a_sweep_writes_every_alternative_as_assemble_would_and_shows_them_all() {
         "04-total0.005-notwist",
     ];
     let mut expected: Vec<String> = names.iter().map(|n| n.to_string()).collect();
-    expected.extend(["index.html".into(), "sweep.json".into()]);
+    expected.extend([
+        ".ffdkit-run".into(),
+        "index.html".into(),
+        "sweep.json".into(),
+    ]);
     expected.sort();
     assert_eq!(files_in(&out), expected);
 

@@ -182,7 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         eprintln!("warning: {w}");
     }
     check_outputs(&project.inputs(), &[Output::Dir(&args.out, "--out")])?;
-    let folder = RunFolder::create(&args.out, "report.json")?;
+    let folder = RunFolder::create(&args.out, "assemble")?;
     args.override_parameters(&mut project.parameters);
     let (clouds, far_pairs) = read_checked_clouds(&project, args.allow_far_pairs)?;
     crate::signals::check(&stop)?;

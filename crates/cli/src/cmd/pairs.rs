@@ -117,6 +117,10 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
             Output::Dir(&pairs_dir, "--out"),
         ],
     )?;
+    // pairs/ is written whole (a temporary sibling renamed into place); an existing pairs/ is
+    // replaced only when it is an earlier proposal (its run marker says so), which is known
+    // before any work.
+    let folder = RunFolder::create(&pairs_dir, "pairs propose")?;
 
     let clouds = read_clouds(&project)?;
     for (c, (cloud, _)) in project.components.iter().zip(&clouds) {
@@ -192,15 +196,16 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
             s.max_gap
         );
     }
-    write_project(&args, &project, &out_dir, &seams)
+    write_project(&args, &project, (&out_dir, folder), &seams)
 }
 
 /// Writes the new project (the input's TOML with its correspondences replaced, component paths
-/// rebased onto `out_dir`) and its pairs files, through the TOML serialiser.
+/// rebased onto `out_dir`) and its pairs files (into `folder`, the proposal's `pairs/` being
+/// written), through the TOML serialiser.
 fn write_project(
     args: &ProposeArgs,
     project: &Project,
-    out_dir: &Path,
+    (out_dir, folder): (&Path, RunFolder),
     seams: &[(usize, usize, Seam)],
 ) -> anyhow::Result<()> {
     let text = std::fs::read_to_string(&args.project)
@@ -246,15 +251,10 @@ fn write_project(
     }
     table.insert("correspondence".into(), toml::Value::Array(entries));
     let text = toml::to_string(&table)?;
-    // pairs/ is written whole (a temporary sibling renamed into place); an existing pairs/ is
-    // replaced only when it holds the first seam's file, i.e. is an earlier proposal.
-    let pairs_dir = out_dir.join("pairs");
-    let (a0, b0, _) = &seams[0];
-    let folder = RunFolder::create(&pairs_dir, &file_of(*a0, *b0))?;
     for (a, b, s) in seams {
         write_pairs_csv(&folder.path().join(file_of(*a, *b)), &s.pairs)?;
     }
-    folder.commit()?;
+    let pairs_dir = folder.commit()?;
     if let Err(e) = write_atomic(&args.out, |w| w.write_all(text.as_bytes())) {
         // Nothing half-written: the pairs go with the project that names them.
         let _ = std::fs::remove_dir_all(&pairs_dir);

@@ -270,7 +270,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let alternatives = grid
         .alternatives(&project.parameters)
         .with_context(|| format!("{}: the sweep's grid", args.project.display()))?;
-    let folder = RunFolder::create(&args.out, "sweep.json")?;
+    let folder = RunFolder::create(&args.out, "sweep")?;
     let t_setup = Instant::now();
     let (clouds, far_pairs) = read_checked_clouds(&project, args.allow_far_pairs)?;
     crate::signals::check(&stop)?;

@@ -124,7 +124,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         What::Cut(c) => return cut(c),
     };
     // Before the work: the folder must be new, empty or an earlier synthetic project.
-    let folder = RunFolder::create(&a.out, "project.toml")?;
+    let folder = RunFolder::create(&a.out, "synth")?;
     let boat = synth_boat(&BoatOptions {
         planks: a.planks,
         length: a.length,
@@ -161,7 +161,7 @@ fn cut(a: CutArgs) -> anyhow::Result<()> {
     // The scan may lie in an earlier synthetic project that --out would replace.
     crate::paths::check_outputs(&[&a.scan], &[crate::paths::Output::Dir(&a.out, "--out")])?;
     let geometry = super::convert::read_checked(&a.scan)?;
-    let folder = RunFolder::create(&a.out, "project.toml")?;
+    let folder = RunFolder::create(&a.out, "synth")?;
     let cut = cut_scan(
         &geometry.cloud.positions,
         &CutOptions {
