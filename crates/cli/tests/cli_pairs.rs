@@ -351,9 +351,11 @@ fn bad_input_is_refused_and_nothing_is_written() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(!work.join("pairs").exists(), "{}", stderr(&out));
     assert!(blocked.join("inside").is_dir());
-    // A second proposal to the same place replaces the first whole.
+    // A second proposal to the same place replaces the first whole. Every plank of the boat
+    // has a seam: no warning.
     let out = ffdkit(&["pairs", "propose", s(&bare), "--out", s(&new)]);
     assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("warning:"), "{}", stderr(&out));
     std::fs::write(
         work.join("pairs/stale.csv"),
         "ax,ay,az,bx,by,bz\n0,0,0,0,0,0\n",
@@ -409,6 +411,29 @@ fn bad_input_is_refused_and_nothing_is_written() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(stderr(&out).starts_with("warning:"), "{}", stderr(&out));
     assert!(!new.exists());
+
+    // The boat and a plank 100 m away: the boat's seams are proposed, and one warning names
+    // the plank no seam reaches.
+    let lonely = bare_project(
+        &boat,
+        &work,
+        "lonely.toml",
+        &format!(
+            "[[component]]\nname = \"far\"\npoints = \"{}\"\n",
+            far.display()
+        ),
+    );
+    let out = ffdkit(&["pairs", "propose", s(&lonely), "--out", s(&new)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let warnings: Vec<&str> = std::str::from_utf8(&out.stderr)
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].starts_with("warning: far: "), "{warnings:?}");
+    let proposed = Project::load(&new).unwrap();
+    assert_eq!(proposed.correspondences.len(), 9, "the small boat's seams");
 }
 
 #[test]

@@ -171,6 +171,19 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
             _ => {}
         }
     }
+    if !listed && !seams.is_empty() {
+        // A component no seam reaches would be held by nothing but its constraints.
+        for (i, c) in project.components.iter().enumerate() {
+            if !seams.iter().any(|(a, b, _)| *a == i || *b == i) {
+                eprintln!(
+                    "warning: {}: comes within the gap of no other component; nothing proposed \
+                     for it (give a larger --max-gap, or list its neighbours as \
+                     [[correspondence]] entries without pairs)",
+                    c.name
+                );
+            }
+        }
+    }
     if seams.is_empty() {
         eprintln!(
             "warning: {}: no two components come within the gap of each other; nothing proposed \
