@@ -97,13 +97,15 @@ struct Restored {
     /// RMS to the truth of the two runs.
     rms_proposed: f64,
     rms_true: f64,
+    /// The boat's seams the proposal did not find.
+    missed: Vec<String>,
 }
 
 /// Synthesises a boat, proposes pairs for it without its correspondences, assembles both ways.
-fn restore(planks: usize, points: usize) -> Restored {
+fn restore(planks: usize, points: usize, seed: u64) -> Restored {
     let tmp = tempfile::tempdir().unwrap();
     let boat = tmp.path().join("boat");
-    common::synth_boat(&boat, planks, points, 3);
+    common::synth_boat(&boat, planks, points, seed);
     let work = tmp.path().join("work");
     std::fs::create_dir(&work).unwrap();
     let bare = bare_project(&boat, &work, "bare.toml", "");
@@ -121,14 +123,17 @@ fn restore(planks: usize, points: usize) -> Restored {
         .map(|c| (c.a.min(c.b), c.a.max(c.b)))
         .collect();
     let truth = Project::load(boat.join("project.toml")).unwrap();
-    for c in &truth.correspondences {
-        assert!(
-            found.contains(&(c.a.min(c.b), c.a.max(c.b))),
-            "seam {}-{} not found: {table}",
-            c.a,
-            c.b
-        );
-    }
+    let missed: Vec<String> = truth
+        .correspondences
+        .iter()
+        .filter(|c| !found.contains(&(c.a.min(c.b), c.a.max(c.b))))
+        .map(|c| {
+            format!(
+                "{}-{}",
+                truth.components[c.a].name, truth.components[c.b].name
+            )
+        })
+        .collect();
     // The proposal passes its own check.
     let out = ffdkit(&["pairs", "check", s(&proposed)]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
@@ -143,6 +148,7 @@ fn restore(planks: usize, points: usize) -> Restored {
         after_true: true_pair_distance(&boat, Some(&run_t)),
         rms_proposed: rms_to_truth(&run_p, &boat, &cmp),
         rms_true: rms_to_truth(&run_t, &boat, &cmp),
+        missed,
     };
     eprintln!(
         "true-pair distance {:.5} -> proposed {:.5}, true {:.5}; RMS to truth proposed {:.5}, \
@@ -153,15 +159,16 @@ fn restore(planks: usize, points: usize) -> Restored {
 }
 
 /// The acceptance test of proposed pairs. NOT MET yet, so ignored: on this boat the proposed
-/// pairs take the mean true-pair distance 0.0462 -> 0.0141 (69.5 %, not 70 %) and the RMS to the
-/// truth to 0.0279, 1.34 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044), measured on
+/// pairs take the mean true-pair distance 0.0462 -> 0.0146 (68.5 %, not 70 %) and the RMS to the
+/// truth to 0.0331, 1.58 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044), measured on
 /// main. What is left: the slide along the long seams, kept as scanned (0.001–0.02), and the edge
 /// estimate across them (README, "Pairs without hand-writing"). Run it with `-- --ignored` when
 /// changing the proposal.
 #[test]
 #[ignore = "proposed pairs do not yet restore the boat as well as the true ones"]
 fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
-    let r = restore(6, 3000);
+    let r = restore(6, 3000, 3);
+    assert!(r.missed.is_empty(), "seams not found: {:?}", r.missed);
     assert!(
         r.after_proposed <= 0.3 * r.before,
         "{} -> {}",
@@ -177,13 +184,14 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
 }
 
 /// The same on the full-size boat (26 × 30 000 points; minutes): `cargo test --release -p
-/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0200
-/// (59.5 %), though the RMS 0.0563 is 0.97 × the true pairs' (0.0029 and 0.0578), measured on
+/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0203
+/// (58.9 %), though the RMS 0.0473 is 0.82 × the true pairs' (0.0029 and 0.0578), measured on
 /// main.
 #[test]
 #[ignore = "minutes; the full-size figures"]
 fn full_size_boat() {
-    let r = restore(26, 30000);
+    let r = restore(26, 30000, 3);
+    assert!(r.missed.is_empty(), "seams not found: {:?}", r.missed);
     assert!(
         r.after_proposed <= 0.3 * r.before,
         "{} -> {}",
@@ -196,6 +204,31 @@ fn full_size_boat() {
         r.rms_proposed,
         r.rms_true
     );
+}
+
+/// The acceptance test's boat is one draw: over twelve small boats (seeds 1–12; minutes) the
+/// proposed pairs' RMS to the truth against the true pairs' varies from below 1 to several
+/// times (README, "Pairs without hand-writing"). Prints each boat's ratio; NOT MET: asserts
+/// the median within the acceptance bar, 1.2. `cargo test --release -p ffdkit --test
+/// cli_pairs twelve -- --ignored --nocapture`.
+#[test]
+#[ignore = "minutes; proposed pairs do not yet restore the boats as well as the true ones"]
+fn twelve_boats() {
+    let mut ratios: Vec<f64> = (1..=12)
+        .map(|seed| {
+            let r = restore(6, 3000, seed);
+            eprintln!(
+                "seed {seed}: RMS ratio {:.2}, seams not found {:?}",
+                r.rms_proposed / r.rms_true,
+                r.missed
+            );
+            r.rms_proposed / r.rms_true
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    let median = 0.5 * (ratios[5] + ratios[6]);
+    eprintln!("RMS ratio: median {median:.2}, largest {:.2}", ratios[11]);
+    assert!(median <= 1.2, "{ratios:?}");
 }
 
 #[test]

@@ -439,3 +439,89 @@ fn a_real_scan_written_in_another_order_restores_the_same_points() {
     assert_eq!(sol.iterations, base.iterations);
     assert_eq!(sol.stop_reason, base.stop_reason);
 }
+
+/// Every seam's proposed pairs (`pairs propose`) between the clouds `clouds`: per pair of clouds
+/// (i < j), `None` when they are not adjacent, else the pairs.
+type Proposal = Vec<Option<Vec<(Vec3, Vec3)>>>;
+
+fn proposed(clouds: &[Vec<Vec3>], lambda: f64) -> Proposal {
+    use ffdkit_rsffd::assembly::pair_check::CloudIndex;
+    use ffdkit_rsffd::assembly::propose::{default_max_gap, propose_seam};
+    let index: Vec<CloudIndex> = clouds.iter().map(|c| CloudIndex::new(c, lambda)).collect();
+    let mut out = Vec::new();
+    for i in 0..clouds.len() {
+        for j in i + 1..clouds.len() {
+            let g = default_max_gap(&clouds[i], &index[i], &clouds[j], &index[j]);
+            let seam = propose_seam(&clouds[i], &index[i], &clouds[j], &index[j], g, None).unwrap();
+            out.push(seam.map(|s| s.pairs));
+        }
+    }
+    out
+}
+
+/// Proposed pairs are a property of the clouds, not of their writing: on a small synthetic boat
+/// in millimetres, at a UTM-like origin, rotated, and with every cloud's points shuffled, the
+/// same seams get as many pairs, each the mapped pair to 10⁻⁶ of the boat's size (in either
+/// order along the seam).
+#[test]
+fn proposed_pairs_are_the_same_in_any_units_origin_orientation_and_order() {
+    use rand::seq::SliceRandom;
+    let boat = synth_boat(&BoatOptions {
+        planks: 6,
+        points_per_plank: 2000,
+        seed: 3,
+        ..BoatOptions::default()
+    })
+    .unwrap();
+    let clouds: Vec<Vec<Vec3>> = boat.planks.iter().map(|p| p.scanned.clone()).collect();
+    let lambda = ffdkit_rsffd::project::Parameters::default().lambda;
+    let base = proposed(&clouds, lambda);
+    let seams = base.iter().filter(|s| s.is_some()).count();
+    assert!(seams >= 9, "{seams} seams");
+    let tolerance = 1e-6
+        * size(
+            &clouds
+                .iter()
+                .map(|c| (PointCloud::from_positions(c.clone()), None))
+                .collect::<ProjectClouds>(),
+        );
+    let compare = |name: &str, other: &Proposal, back: &dyn Fn(&Vec3) -> Vec3| {
+        for (k, (x, y)) in base.iter().zip(other).enumerate() {
+            match (x, y) {
+                (None, None) => {}
+                (Some(x), Some(y)) => {
+                    assert_eq!(x.len(), y.len(), "{name}: seam {k}");
+                    // The same pairs, in either order along the seam (its axis has no sign).
+                    for (a0, b0) in x {
+                        let d = y
+                            .iter()
+                            .map(|(a1, b1)| (a0 - back(a1)).norm().max((b0 - back(b1)).norm()))
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(
+                            d <= tolerance,
+                            "{name}: seam {k}: {d:e} (tolerance {tolerance:e})"
+                        );
+                    }
+                }
+                _ => panic!("{name}: seam {k} found in one writing only"),
+            }
+        }
+    };
+    for (name, t) in transforms() {
+        let moved: Vec<Vec<Vec3>> = clouds
+            .iter()
+            .map(|c| c.iter().map(|x| t.apply(x)).collect())
+            .collect();
+        compare(name, &proposed(&moved, lambda * t.scale), &|y| t.invert(y));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let shuffled: Vec<Vec<Vec3>> = clouds
+        .iter()
+        .map(|c| {
+            let mut c = c.clone();
+            c.shuffle(&mut rng);
+            c
+        })
+        .collect();
+    compare("shuffled", &proposed(&shuffled, lambda), &|y| *y);
+}

@@ -17,6 +17,8 @@
 
 use ffdkit_geom::Vec3;
 use ffdkit_geom::knn::KdTree;
+use ffdkit_geom::pca::Pca;
+use ffdkit_geom::thin::PrincipalCloud;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -31,8 +33,12 @@ pub const FAR_SPACINGS: f64 = 10.0;
 /// distance to its own (a margin against seam pairs, which sit about equally near both).
 pub const SWAP_RATIO: f64 = 0.5;
 
-/// At most this many points of a cloud enter its spacing estimate (every k-th).
+/// About this many points of a cloud enter its spacing estimate.
 const SPACING_SAMPLE: usize = 2000;
+
+/// About this many points of a cloud stand for it where a seam is looked for
+/// ([`CloudIndex::sample`]).
+pub const SAMPLE: usize = 50_000;
 
 /// One cloud prepared for the checks: its kd-tree and far-distance threshold.
 pub struct CloudIndex {
@@ -41,17 +47,27 @@ pub struct CloudIndex {
     pub spacing: f64,
     /// `max(λ, FAR_SPACINGS · spacing)`, input units.
     pub threshold: f64,
+    /// Indices of about [`SAMPLE`] points spread over the cloud (every point when it has no
+    /// more), in an order of their own: both drawn by [`ffdkit_geom::thin`], so that neither
+    /// depends on how the cloud is written (its point order, units, origin, orientation).
+    pub sample: Vec<usize>,
 }
 
 impl CloudIndex {
     /// Indexes `points` (at least 2) for pair checks with overlap radius `lambda`.
     pub fn new(points: &[Vec3], lambda: f64) -> CloudIndex {
         let tree = KdTree::new(points);
-        let step = (points.len() / SPACING_SAMPLE).max(1);
-        let mut gaps: Vec<f64> = points
+        let (sample, spacing_sample) = match Pca::of(points) {
+            Ok(pca) => {
+                let local = PrincipalCloud::new(points, &pca);
+                (local.voxel_thin(SAMPLE), local.voxel_thin(SPACING_SAMPLE))
+            }
+            // Fewer than three points, or all on one point.
+            Err(_) => ((0..points.len()).collect(), (0..points.len()).collect()),
+        };
+        let mut gaps: Vec<f64> = spacing_sample
             .iter()
-            .step_by(step)
-            .filter_map(|p| tree.knn(p, 2).get(1).map(|&(_, d)| d))
+            .filter_map(|&i| tree.knn(&points[i], 2).get(1).map(|&(_, d)| d))
             .collect();
         gaps.sort_by(f64::total_cmp);
         let spacing = gaps.get(gaps.len() / 2).copied().unwrap_or(0.0);
@@ -59,6 +75,7 @@ impl CloudIndex {
             tree,
             spacing,
             threshold: lambda.max(FAR_SPACINGS * spacing),
+            sample,
         }
     }
 

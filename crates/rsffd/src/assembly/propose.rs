@@ -81,9 +81,6 @@ pub const SIGMA_FLOOR: f64 = 0.05;
 /// Fewest band points that make a seam (fewer: the clouds only touch at a point).
 pub const MIN_BAND_POINTS: usize = 3;
 
-/// At most this many points of `a` are tested for the band (every k-th).
-const BAND_SAMPLE: usize = 50_000;
-
 /// An end of a seam is shared when neither cloud has a point within this many gaps `G` of the
 /// band's extreme point there that lies more than `G` past the band's end.
 pub const END_REACH: f64 = 3.0;
@@ -189,14 +186,13 @@ fn median(v: &mut [f64]) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
 
-/// The points of `a` (every k-th, at most [`BAND_SAMPLE`]) within `max_gap` of the cloud `ib`
-/// indexes.
-fn band(a: &[Vec3], ib: &CloudIndex, max_gap: f64) -> Vec<Vec3> {
-    let step = a.len().div_ceil(BAND_SAMPLE).max(1);
-    a.iter()
-        .step_by(step)
+/// The points of `a`'s sample (`ia.sample`, about [`super::pair_check::SAMPLE`] points spread
+/// over it) within `max_gap` of the cloud `ib` indexes.
+fn band(a: &[Vec3], ia: &CloudIndex, ib: &CloudIndex, max_gap: f64) -> Vec<Vec3> {
+    ia.sample
+        .iter()
+        .map(|&i| a[i])
         .filter(|p| ib.distance(p) <= max_gap)
-        .copied()
         .collect()
 }
 
@@ -276,10 +272,11 @@ fn edge_at(
     Some((c + slide * along + e * w, n))
 }
 
-/// One station of a seam: its two pairs (the edges, and the points `h` below them), its edge
-/// gap `‖E_a − E_b‖` and its position `t_k` along the seam.
+/// One station of a seam: its two pairs (the edges, and the points `h` below them), `a`'s
+/// normal `n_a` there, its edge gap `‖E_a − E_b‖` and its position `t_k` along the seam.
 struct Station {
     pairs: [(Vec3, Vec3); 2],
+    normal: Vec3,
     gap: f64,
     t: f64,
 }
@@ -344,7 +341,7 @@ pub fn propose_seam(
             return Err(ProposeError::NotPositive { what, value });
         }
     }
-    let (band_a, band_b) = (band(a, ib, max_gap), band(b, ia, max_gap));
+    let (band_a, band_b) = (band(a, ia, ib, max_gap), band(b, ib, ia, max_gap));
     if band_a.len() < MIN_BAND_POINTS || band_b.len() < MIN_BAND_POINTS {
         return Ok(None);
     }
@@ -355,19 +352,20 @@ pub fn propose_seam(
     let tb: Vec<f64> = band_b.iter().map(t).collect();
     let (ea, eb) = (ends(&ta), ends(&tb));
     // Whether a cloud reaches past its band's end (low: −1, high: +1) near that end.
-    let continues = |cloud: &[Vec3], band: &[Vec3], ts: &[f64], end: f64, side: f64| {
-        let extreme = ts
-            .iter()
-            .zip(band)
-            .max_by(|x, y| (side * x.0).total_cmp(&(side * y.0)))
-            .map_or(Vec3::zeros(), |(_, p)| *p);
-        cloud
-            .iter()
-            .step_by(cloud.len().div_ceil(BAND_SAMPLE).max(1))
-            .any(|p| (p - extreme).norm() <= END_REACH * max_gap && side * (t(p) - end) > max_gap)
-    };
+    let continues =
+        |(cloud, index): (&[Vec3], &CloudIndex), band: &[Vec3], ts: &[f64], end: f64, side: f64| {
+            let extreme = ts
+                .iter()
+                .zip(band)
+                .max_by(|x, y| (side * x.0).total_cmp(&(side * y.0)))
+                .map_or(Vec3::zeros(), |(_, p)| *p);
+            index.sample.iter().map(|&i| cloud[i]).any(|p| {
+                (p - extreme).norm() <= END_REACH * max_gap && side * (t(&p) - end) > max_gap
+            })
+        };
     let shared = [(ea.0, eb.0, -1.0), (ea.1, eb.1, 1.0)].map(|(end_a, end_b, side)| {
-        !continues(a, &band_a, &ta, end_a, side) && !continues(b, &band_b, &tb, end_b, side)
+        !continues((a, ia), &band_a, &ta, end_a, side)
+            && !continues((b, ib), &band_b, &tb, end_b, side)
     });
     let fixed = SeamAlong::from_ends(ea, eb, shared);
     let along = fixed.unwrap_or(SeamAlong::IDENTITY);
@@ -436,9 +434,31 @@ pub fn propose_seam(
         let nb = if na.dot(&nb) < 0.0 { -nb } else { nb };
         stations.push(Station {
             pairs: [(ea, eb), (ea - depth * na, eb - depth * nb)],
+            normal: na,
             gap: (ea - eb).norm(),
             t: tk,
         });
+    }
+    // Which side of the surfaces is "below" (the normals' sign, chained along the seam from an
+    // eigenvector's arbitrary one): the side the two clouds' mass lies on, as seen from the
+    // seam — the inside of a hull's bend, whatever the clouds' writing.
+    let mass = {
+        let all = ia
+            .sample
+            .iter()
+            .map(|&i| a[i])
+            .chain(ib.sample.iter().map(|&i| b[i]));
+        all.clone().sum::<Vec3>() / all.count().max(1) as f64
+    };
+    let side: f64 = stations
+        .iter()
+        .map(|s| s.normal.dot(&(mass - s.pairs[0].0)))
+        .sum();
+    if side > 0.0 {
+        for s in &mut stations {
+            let ((ea, eb), (da, db)) = (s.pairs[0], s.pairs[1]);
+            s.pairs[1] = (2.0 * ea - da, 2.0 * eb - db);
+        }
     }
     let mut gaps: Vec<f64> = stations.iter().map(|s| s.gap).collect();
     let med = median(&mut gaps);
@@ -580,6 +600,37 @@ mod tests {
                 )
             })
             .collect()
+    }
+
+    /// Clouds larger than the band's sample ([`super::super::pair_check::SAMPLE`]) are
+    /// thinned by their geometry, not their point order: the same strips with their points
+    /// reversed and interleaved get the same pairs.
+    #[test]
+    fn large_clouds_get_the_same_pairs_in_any_point_order() {
+        let (a, b) = (
+            random_strip(0.0, 0.3, 60_000, 3),
+            random_strip(0.31, 0.3, 60_000, 4),
+        );
+        let seam = |a: &[Vec3], b: &[Vec3]| {
+            let (ia, ib) = (CloudIndex::new(a, 0.01), CloudIndex::new(b, 0.01));
+            assert!(ia.sample.len() < a.len() && ib.sample.len() < b.len());
+            let g = default_max_gap(a, &ia, b, &ib);
+            propose_seam(a, &ia, b, &ib, g, None).unwrap().unwrap()
+        };
+        let reorder = |c: &[Vec3]| -> Vec<Vec3> {
+            let (even, odd): (Vec<_>, Vec<_>) =
+                c.iter().rev().enumerate().partition(|(i, _)| i % 2 == 0);
+            odd.into_iter().chain(even).map(|(_, p)| *p).collect()
+        };
+        let (x, y) = (seam(&a, &b), seam(&reorder(&a), &reorder(&b)));
+        assert_eq!(x.pairs.len(), y.pairs.len());
+        assert!(x.pairs.len() >= 20, "{}", x.pairs.len());
+        for ((a0, b0), (a1, b1)) in x.pairs.iter().zip(&y.pairs) {
+            assert!(
+                (a0 - a1).norm() < 1e-9 && (b0 - b1).norm() < 1e-9,
+                "{a0} {a1}, {b0} {b1}"
+            );
+        }
     }
 
     /// On sparse random samples the edge estimate lands on the edges, where the samples nearest
