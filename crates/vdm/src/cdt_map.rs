@@ -23,7 +23,7 @@ use ffdkit_geom::{TriMesh, Vec2};
 use rayon::prelude::*;
 
 use crate::bridge::bridge;
-use crate::cut::{Cells, cut_along};
+use crate::cut::{Cells, Cut, cut_along};
 use crate::disc::DiscEmbedding;
 use crate::exact::Shapes;
 use crate::matching::{ArcPolyline, MatchOptions, Normalisation, match_curves};
@@ -35,8 +35,10 @@ const PHI_BLEND: f64 = 0.1;
 /// `ε` steps of the direct untangling before the map goes through the disc instead (the fold-free
 /// direct maps of the real-mesh tests take at most 20).
 const DIRECT_STEPS: usize = 24;
-/// Distance (normalised units) below which cut points merge: above the outline simplification
-/// (`1e-7`), so that a face poking out of the domain by that much is still covered.
+/// Distance (normalised units) within which a point is taken as on a vertex or edge of the
+/// domain's triangulation in the cut: above the outline simplification (`1e-7`), so that a face
+/// poking out of the domain by that much is still covered (with `1e-9`, 8 faces of bunny → ant
+/// are cut on their boundary alone, with `1e-12` 413).
 const DOMAIN_CUT_TOLERANCE: f64 = 1e-6;
 /// The same in disc coordinates (rounding only: both embeddings share the boundary polygon; a
 /// larger one, `1e-12` or `1e-10`, left more faces cut on their boundary alone on bunny → ant).
@@ -271,22 +273,23 @@ impl CdtMap {
     /// `mesh` (normalised C1 coordinates `uv` per vertex) cut along the map's kinks, so that the
     /// map is affine on each of its triangles ([`cut_along`]): along the domain's triangulation
     /// and, through the disc, also along the pre-image of the target's embedded triangulation
-    /// (cut in disc coordinates, where the first cut's pieces are affine images), and the number
-    /// of faces cut on their boundary alone ([`crate::cut::Cut::boundary_only`]). `None` when the
+    /// (cut in disc coordinates, where the first cut's pieces are affine images). The cut's
+    /// `faces` name `mesh`'s faces, its `boundary_only` counts both cuts' faces cut on their
+    /// boundary alone, and its `uv` are the plane coordinates of the last cut. `None` when the
     /// cut mesh would have more than `max_triangles` triangles.
     pub fn cut_along_kinks(
         &self,
         mesh: &TriMesh,
         uv: &[Vec2],
         max_triangles: usize,
-    ) -> Option<(TriMesh, usize)> {
+    ) -> Option<Cut> {
         let domain = Cells {
             points: &self.region.points,
             triangles: &self.region.triangles,
         };
         let first = cut_along(mesh, uv, domain, DOMAIN_CUT_TOLERANCE, max_triangles)?;
         let How::Composite(c) = &self.how else {
-            return Some((first.mesh, first.boundary_only));
+            return Some(first);
         };
         let disc: Vec<Vec2> = first
             .uv
@@ -307,7 +310,15 @@ impl CdtMap {
             DISC_CUT_TOLERANCE,
             max_triangles,
         )?;
-        Some((second.mesh, first.boundary_only + second.boundary_only))
+        Some(Cut {
+            faces: second
+                .faces
+                .iter()
+                .map(|&f| first.faces[f as usize])
+                .collect(),
+            boundary_only: first.boundary_only + second.boundary_only,
+            ..second
+        })
     }
 
     /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates. Outside the

@@ -6,15 +6,21 @@
 //! piecewise-linear `f` that map of space is injective and affine on every prism over a triangle
 //! of `f`'s triangulation, so on every piece of a base triangle inside one such prism the
 //! vertex-mapped output is the exact image. Each mesh vertex has plane coordinates `uv` (its
-//! projection); every mesh edge `a b` is split where it crosses an edge of the triangulation or
-//! passes through one of its vertices (split points closer than `tol` merged, so both faces of an
-//! edge share them and a watertight mesh stays watertight), and every face `T` is cut into the
-//! convex polygons `T ∩ M` for the triangulation's triangles `M` (the face's boundary points and
-//! the triangulation's vertices inside it that lie in `M`), each fanned into triangles. The new
-//! points lie on the face (barycentric in it), so the surface is kept. A face whose projection
-//! is thinner than `tol` (seen edge-on), or whose pieces do not tile it (outside the
-//! triangulation, or a near-degenerate meeting), is triangulated on its split boundary alone,
-//! monotone along its longest projected edge: still watertight, no longer exactly affine inside.
+//! projection) and a location among the triangulation's cells, to within `tol`: at a vertex, on
+//! an edge, inside a cell or outside. Every mesh edge `a b` is split where it crosses an edge of
+//! the triangulation or passes through one of its vertices, each split point located on what it
+//! crossed (one per edge, vertex and crossing, none at what its ends are located on, so both
+//! faces of an edge share them and a watertight mesh stays watertight), and every face `T` is cut
+//! into the convex polygons `T ∩ M` for the triangulation's triangles `M`: the face's boundary
+//! points located in (closed) `M` and the triangulation's vertices strictly inside the face,
+//! each polygon fanned into triangles. Membership is decided by the locations, not by testing
+//! points against `M`'s edges, so a thin piece is kept rather than dropped and the pieces tile
+//! the face by construction (`1e-6`-thin pieces dropped as slivers left holes next to the
+//! outline, and those faces straddled the kinks). The new points lie on the face (barycentric in
+//! it), so the surface is kept. A face seen exactly edge-on, or whose pieces do not tile it
+//! (outside the triangulation, or a near-degenerate meeting), is triangulated on its split
+//! boundary alone, monotone along its longest projected edge: still watertight, no longer exactly
+//! affine inside.
 
 use std::collections::HashMap;
 
@@ -38,6 +44,8 @@ pub struct Cut {
     pub mesh: TriMesh,
     /// Plane coordinates of every vertex.
     pub uv: Vec<Vec2>,
+    /// The input face each triangle is a piece of (a face's pieces consecutive).
+    pub faces: Vec<u32>,
     /// Faces triangulated on their split boundary alone (see the module doc).
     pub boundary_only: usize,
 }
@@ -123,37 +131,140 @@ fn side(a: Vec2, b: Vec2, p: Vec2) -> f64 {
     cross(a, b, p) / (b - a).norm()
 }
 
-/// Parameters `t ∈ (0, 1)` along `a → b` where the segment crosses an edge of `cells` or passes
-/// within `tol` of one of its vertices, sorted, closer than `tol` merged, none within `tol` of
-/// either end.
-fn edge_splits(a: Vec2, b: Vec2, cells: Cells, grid: &Grid, tol: f64) -> Vec<f64> {
+/// Where a point lies among the cells, to within a tolerance: at a vertex, on an edge (its ends,
+/// smaller id first), inside a cell, or outside them all. A point belongs to the closed cells
+/// its location is part of, so two faces that share a point agree on its cells, and the pieces
+/// of a face tile it by construction (no test of points against cells near their edges).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Loc {
+    Vertex(u32),
+    Edge(u32, u32),
+    Cell(u32),
+    Outside,
+}
+
+impl Loc {
+    fn edge(p: u32, q: u32) -> Loc {
+        Loc::Edge(p.min(q), p.max(q))
+    }
+
+    /// Whether the closed cell `m` (vertex ids `tri`) holds the point.
+    fn in_cell(self, m: u32, tri: &[u32; 3]) -> bool {
+        match self {
+            Loc::Vertex(v) => tri.contains(&v),
+            Loc::Edge(p, q) => tri.contains(&p) && tri.contains(&q),
+            Loc::Cell(c) => c == m,
+            Loc::Outside => false,
+        }
+    }
+
+    /// Whether a split point at `other` on a mesh edge from this point is this point itself: a
+    /// line through it meets the cell edges through its vertex, or its edge, only there.
+    fn absorbs(self, other: Loc) -> bool {
+        match (self, other) {
+            (Loc::Vertex(v), Loc::Vertex(w)) => v == w,
+            (Loc::Vertex(v), Loc::Edge(p, q)) => v == p || v == q,
+            (Loc::Edge(..), Loc::Edge(..)) => self == other,
+            _ => false,
+        }
+    }
+}
+
+/// Whether `d` is less than the best distance so far.
+fn better<T>(best: &Option<(f64, T)>, d: f64) -> bool {
+    best.as_ref().is_none_or(|b| d < b.0)
+}
+
+/// Distance from `p` to the segment `a b`.
+fn segment_distance(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+    let e = b - a;
+    let s = ((p - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
+    (p - a - s * e).norm()
+}
+
+/// The location of `p`: the nearest cell vertex within `2 tol` (the split rule below treats a
+/// vertex within `tol` of an edge's line and within `tol` along it from the end as the end), else
+/// the nearest cell edge within `tol` (also from outside every cell, so that a face poking out of
+/// them by that much is still covered), else the cell holding it, else outside.
+fn locate(p: Vec2, cells: Cells, grid: &Grid, tol: f64) -> Loc {
+    let mut vertex: Option<(f64, u32)> = None;
+    let mut edge: Option<(f64, Loc)> = None;
+    let mut cell: Option<(f64, u32)> = None;
+    for m in grid.near(&[p], 2.0 * tol) {
+        let tri = cells.triangles[m as usize];
+        let c = tri.map(|i| cells.points[i as usize]);
+        let cm = cross(c[0], c[1], c[2]);
+        if cm == 0.0 {
+            continue;
+        }
+        for k in 0..3 {
+            let d = (c[k] - p).norm();
+            if d <= 2.0 * tol && better(&vertex, d) {
+                vertex = Some((d, tri[k]));
+            }
+            let d = segment_distance(c[k], c[(k + 1) % 3], p);
+            if d <= tol && better(&edge, d) {
+                edge = Some((d, Loc::edge(tri[k], tri[(k + 1) % 3])));
+            }
+        }
+        let depth = (0..3)
+            .map(|k| cm.signum() * side(c[k], c[(k + 1) % 3], p))
+            .fold(f64::INFINITY, f64::min);
+        if depth >= 0.0 && better(&cell, -depth) {
+            cell = Some((-depth, m));
+        }
+    }
+    match (vertex, edge, cell) {
+        (Some((_, v)), _, _) => Loc::Vertex(v),
+        (None, Some((_, e)), _) => e,
+        (None, None, Some((_, m))) => Loc::Cell(m),
+        _ => Loc::Outside,
+    }
+}
+
+/// Split points along `a → b` (locations `la`, `lb`): parameters `t ∈ (0, 1)` where the segment
+/// crosses an edge of `cells` (both its ends farther than `tol` from the segment's line) or passes
+/// within `tol` of one of its vertices, with their locations, sorted, each location once, none
+/// that either end absorbs ([`Loc::absorbs`]).
+fn edge_splits(
+    (a, la): (Vec2, Loc),
+    (b, lb): (Vec2, Loc),
+    cells: Cells,
+    grid: &Grid,
+    tol: f64,
+) -> Vec<(f64, Loc)> {
     let len = (b - a).norm();
-    let gap = tol / len;
-    if len <= 2.0 * tol {
+    if len == 0.0 {
         return Vec::new();
     }
     let dir = (b - a) / len;
     let mut ts = Vec::new();
     for t in grid.near(&[a, b], tol) {
-        let tri = cells.triangles[t as usize].map(|i| cells.points[i as usize]);
+        let ids = cells.triangles[t as usize];
+        let tri = ids.map(|i| cells.points[i as usize]);
         for k in 0..3 {
             let (p, q) = (tri[k], tri[(k + 1) % 3]);
             let (dp, dq) = (side(a, b, p), side(a, b, q));
             if dp.abs() <= tol {
-                ts.push((p - a).dot(&dir) / len);
+                ts.push(((p - a).dot(&dir) / len, Loc::Vertex(ids[k])));
             }
             if (dp > tol && dq < -tol) || (dp < -tol && dq > tol) {
                 let (da, db) = (side(p, q, a), side(p, q, b));
                 if (da > 0.0) != (db > 0.0) && da != 0.0 && db != 0.0 {
-                    ts.push(da / (da - db));
+                    ts.push((da / (da - db), Loc::edge(ids[k], ids[(k + 1) % 3])));
                 }
             }
         }
     }
-    ts.retain(|&s| s > gap && s < 1.0 - gap);
-    ts.sort_by(f64::total_cmp);
-    ts.dedup_by(|x, y| *x - *y <= gap);
-    ts
+    ts.retain(|&(s, l)| s > 0.0 && s < 1.0 && !la.absorbs(l) && !lb.absorbs(l));
+    ts.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out: Vec<(f64, Loc)> = Vec::with_capacity(ts.len());
+    for x in ts {
+        if out.iter().all(|y| y.1 != x.1) {
+            out.push(x);
+        }
+    }
+    out
 }
 
 /// A point of the cut mesh: an input vertex or a new one (position and plane coordinates).
@@ -163,8 +274,9 @@ enum Point {
     New(Vec3, Vec2),
 }
 
-/// Cuts `mesh` (plane coordinates `uv` per vertex) along the edges of `cells`; `None` when the
-/// cut mesh would have more than `max_triangles` triangles.
+/// Cuts `mesh` (plane coordinates `uv` per vertex) along the edges of `cells`, points within
+/// `tol` of a cell vertex or edge taken as on it; `None` when the cut mesh would have more than
+/// `max_triangles` triangles.
 pub fn cut_along(
     mesh: &TriMesh,
     uv: &[Vec2],
@@ -180,9 +292,14 @@ pub fn cut_along(
         .collect();
     edges.sort_unstable();
     edges.dedup();
-    let splits: Vec<Vec<f64>> = edges
+    let mut locs: Vec<Loc> = uv
         .par_iter()
-        .map(|&(a, b)| edge_splits(uv[a as usize], uv[b as usize], cells, &grid, tol))
+        .map(|&p| locate(p, cells, &grid, tol))
+        .collect();
+    let end = |i: u32| (uv[i as usize], locs[i as usize]);
+    let splits: Vec<Vec<(f64, Loc)>> = edges
+        .par_iter()
+        .map(|&(a, b)| edge_splits(end(a), end(b), cells, &grid, tol))
         .collect();
     // New vertices on edges, numbered after the input's.
     let mut vertices = mesh.vertices.clone();
@@ -195,9 +312,10 @@ pub fn cut_along(
         first.insert((a, b), (vertices.len() as u32, ts.len()));
         let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
         let (qa, qb) = (uv[a as usize], uv[b as usize]);
-        for &t in ts {
+        for &(t, l) in ts {
             vertices.push(pa + t * (pb - pa));
             coords.push(qa + t * (qb - qa));
+            locs.push(l);
         }
     }
     // The boundary of a face, in its order: corners and the split points of each edge.
@@ -225,7 +343,16 @@ pub fn cut_along(
         .par_iter()
         .map(|t| {
             let (ring, on) = boundary(t);
-            face_pieces(t, &ring, &on, &coords, &vertices, cells, &grid, tol)
+            face_pieces(
+                t,
+                &ring,
+                &on,
+                (&coords, &locs),
+                &vertices,
+                cells,
+                &grid,
+                tol,
+            )
         })
         .collect();
     let total: usize = pieces.iter().map(|p| p.0.len()).sum();
@@ -233,9 +360,11 @@ pub fn cut_along(
         return None;
     }
     let mut triangles = Vec::with_capacity(total);
+    let mut faces = Vec::with_capacity(total);
     let mut boundary_only = 0;
-    for (tris, fallback) in pieces {
+    for (face, (tris, fallback)) in pieces.into_iter().enumerate() {
         boundary_only += usize::from(fallback);
+        faces.resize(faces.len() + tris.len(), face as u32);
         let mut local: Vec<(Vec3, u32)> = Vec::new();
         for tri in tris {
             triangles.push(tri.map(|p| match p {
@@ -255,18 +384,19 @@ pub fn cut_along(
     Some(Cut {
         mesh: TriMesh::new(vertices, triangles),
         uv: coords,
+        faces,
         boundary_only,
     })
 }
 
-/// The triangles face `t` (boundary `ring`: vertex ids into `vertices` / `uv`, on its edges `on`)
-/// is cut into, and whether it was triangulated on its boundary alone.
+/// The triangles face `t` (boundary `ring`: vertex ids into `vertices` / `uv` and `locs`, on its
+/// edges `on`) is cut into, and whether it was triangulated on its boundary alone.
 #[allow(clippy::too_many_arguments)]
 fn face_pieces(
     t: &[u32; 3],
     ring: &[u32],
     on: &[u8],
-    uv: &[Vec2],
+    (uv, locs): (&[Vec2], &[Loc]),
     vertices: &[Vec3],
     cells: Cells,
     grid: &Grid,
@@ -289,10 +419,10 @@ fn face_pieces(
             return (vec![t.map(Point::Old)], false);
         }
     }
-    if area.abs() <= tol * longest {
-        return (monotone(ring, on, uv, vertices), true);
-    }
-    match overlay(t, ring, uv, vertices, cells, grid, tol) {
+    let pieces = (area != 0.0)
+        .then(|| overlay(t, ring, (uv, locs), vertices, cells, grid, tol))
+        .flatten();
+    match pieces {
         Some(tris) => (tris, false),
         None => (monotone(ring, on, uv, vertices), true),
     }
@@ -303,12 +433,13 @@ fn strictly_inside(c: [Vec2; 3], area: f64, p: Vec2, tol: f64) -> bool {
     (0..3).all(|k| area.signum() * side(c[k], c[(k + 1) % 3], p) > tol)
 }
 
-/// The face cut into `T ∩ M` for the cells `M`, each fanned; `None` if the pieces do not tile
-/// the face (relative area `1e-6`).
+/// The face cut into `T ∩ M` for the cells `M`, each fanned: the points of `M` are the boundary
+/// points whose location `M` holds and the cell vertices strictly inside the face; `None` if the
+/// pieces do not tile the face (relative area `1e-6`, or not as a manifold patch).
 fn overlay(
     t: &[u32; 3],
     ring: &[u32],
-    uv: &[Vec2],
+    (uv, locs): (&[Vec2], &[Loc]),
     vertices: &[Vec3],
     cells: Cells,
     grid: &Grid,
@@ -319,9 +450,12 @@ fn overlay(
     let area = cross(corners[0], corners[1], corners[2]);
     let near = grid.near(&corners, tol);
     // Candidate points: the boundary, then the cell vertices strictly inside.
-    let mut points: Vec<(Point, Vec2, Vec3)> = ring
+    let mut points: Vec<(Point, Vec2, Vec3, Loc)> = ring
         .iter()
-        .map(|&i| (Point::Old(i), uv[i as usize], vertices[i as usize]))
+        .map(|&i| {
+            let i = i as usize;
+            (Point::Old(i as u32), uv[i], vertices[i], locs[i])
+        })
         .collect();
     let mut inner: Vec<u32> = near
         .iter()
@@ -335,22 +469,16 @@ fn overlay(
         let l1 = cross(corners[0], q, corners[2]) / area;
         let l2 = cross(corners[0], corners[1], q) / area;
         let x = p0 + l1 * (p1 - p0) + l2 * (p2 - p0);
-        points.push((Point::New(x, q), q, x));
+        points.push((Point::New(x, q), q, x, Loc::Vertex(i)));
     }
     let mut out = Vec::new();
     let mut covered = 0.0;
     for m in near {
-        let c = cells.triangles[m as usize].map(|i| cells.points[i as usize]);
-        let cm = cross(c[0], c[1], c[2]);
-        if cm == 0.0 {
-            continue;
-        }
+        let tri = &cells.triangles[m as usize];
         let mut piece: Vec<(Point, Vec2, Vec3)> = points
             .iter()
-            .filter(|(_, q, _)| {
-                (0..3).all(|k| cm.signum() * side(c[k], c[(k + 1) % 3], *q) >= -tol)
-            })
-            .copied()
+            .filter(|p| p.3.in_cell(m, tri))
+            .map(|p| (p.0, p.1, p.2))
             .collect();
         if piece.len() < 3 {
             continue;
@@ -361,14 +489,11 @@ fn overlay(
         if area < 0.0 {
             piece.reverse();
         }
-        let diameter = piece
-            .iter()
-            .map(|p| (p.1 - piece[0].1).norm())
-            .fold(0.0, f64::max);
         let a: f64 = (1..piece.len() - 1)
             .map(|k| cross(piece[0].1, piece[k].1, piece[k + 1].1))
             .sum();
-        if a.abs() <= 2.0 * tol * diameter {
+        // A cell that only touches the face (its points on one line): no piece.
+        if a * area.signum() <= 0.0 {
             continue;
         }
         covered += a;

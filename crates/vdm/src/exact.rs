@@ -15,6 +15,7 @@ use ffdkit_geom::Vec2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::float::overlay::FloatOverlay;
+use rayon::prelude::*;
 
 /// A polygon set as i_overlay returns it: shapes, each an outer contour (CCW) then holes (CW).
 pub type Shapes = Vec<Vec<Vec<[f64; 2]>>>;
@@ -45,26 +46,80 @@ pub struct ExactComparison {
 /// and near-collinear edges by the thousand make i_overlay's segment splitting run away.
 const SLIVER: f64 = 1e-10;
 
-/// The projected triangles `points[t]`, each as a counter-clockwise contour; slivers ([`SLIVER`],
-/// edge-on faces included) are left out, as they cover (next to) nothing.
-fn ccw_triangles(points: &[Vec2], triangles: &[[u32; 3]]) -> Vec<Vec<[f64; 2]>> {
+/// A projected mesh: plane points and triangles, and, for a mesh cut into pieces, the face of the
+/// uncut mesh each triangle is a piece of (a face's pieces consecutive).
+#[derive(Debug, Clone, Copy)]
+pub struct Projected<'a> {
+    /// Plane position of every vertex.
+    pub points: &'a [Vec2],
+    /// Triangles (either orientation).
+    pub triangles: &'a [[u32; 3]],
+    /// Per triangle, the face it is a piece of, or `None` for an uncut mesh.
+    pub faces: Option<&'a [u32]>,
+}
+
+impl<'a> Projected<'a> {
+    /// An uncut projected mesh.
+    pub fn new(points: &'a [Vec2], triangles: &'a [[u32; 3]]) -> Self {
+        Projected {
+            points,
+            triangles,
+            faces: None,
+        }
+    }
+}
+
+/// The projected triangles `points[t]`, each as a counter-clockwise contour with its index;
+/// slivers ([`SLIVER`], edge-on faces included) are left out, as they cover (next to) nothing.
+fn ccw_triangles(points: &[Vec2], triangles: &[[u32; 3]]) -> Vec<(usize, Vec<[f64; 2]>)> {
     let Some((lo, hi)) = ffdkit_geom::cloud::bounds_of(points) else {
         return Vec::new();
     };
     let min_cross = SLIVER * (hi - lo).norm_squared();
     triangles
         .iter()
-        .filter_map(|t| {
+        .enumerate()
+        .filter_map(|(k, t)| {
             let [a, b, c] = t.map(|i| points[i as usize]);
             let cross = (b - a).perp(&(c - a));
             let q = |p: Vec2| [p.x, p.y];
             if cross > min_cross {
-                Some(vec![q(a), q(b), q(c)])
+                Some((k, vec![q(a), q(b), q(c)]))
             } else if cross < -min_cross {
-                Some(vec![q(a), q(c), q(b)])
+                Some((k, vec![q(a), q(c), q(b)]))
             } else {
                 None
             }
+        })
+        .collect()
+}
+
+/// Contours whose union (non-zero rule) is the union of the mesh's projected triangles: the
+/// triangles, or for a cut mesh each face's pieces united first (i_overlay, in parallel), so
+/// that the union of all meets a few polygons per face instead of its many pieces (outer
+/// contours counter-clockwise and holes clockwise: every point's winding number is the number of
+/// faces covering it).
+fn contours(mesh: Projected) -> Vec<Vec<[f64; 2]>> {
+    let triangles = ccw_triangles(mesh.points, mesh.triangles);
+    let Some(faces) = mesh.faces else {
+        return triangles.into_iter().map(|t| t.1).collect();
+    };
+    let groups: Vec<_> = triangles
+        .chunk_by(|x, y| faces[x.0] == faces[y.0])
+        .collect();
+    groups
+        .par_iter()
+        .flat_map_iter(|g| -> Vec<Vec<[f64; 2]>> {
+            if g.len() == 1 {
+                return vec![g[0].1.clone()];
+            }
+            let subj: Vec<&[[f64; 2]]> = g.iter().map(|t| t.1.as_slice()).collect();
+            let clip: Vec<&[[f64; 2]]> = Vec::new();
+            FloatOverlay::with_subj_and_clip(&subj, &clip)
+                .overlay(OverlayRule::Subject, FillRule::NonZero)
+                .into_iter()
+                .flatten()
+                .collect()
         })
         .collect()
 }
@@ -102,7 +157,7 @@ fn boundary_points(shapes: &Shapes, h: f64) -> Vec<Vec2> {
 
 /// The exact silhouette of the projected mesh `(points, triangles)`: the union of its triangles.
 pub fn silhouette(points: &[Vec2], triangles: &[[u32; 3]]) -> Shapes {
-    let subj = ccw_triangles(points, triangles);
+    let subj = contours(Projected::new(points, triangles));
     let clip: Vec<Vec<[f64; 2]>> = Vec::new();
     FloatOverlay::with_subj_and_clip(&subj, &clip).overlay(OverlayRule::Subject, FillRule::NonZero)
 }
@@ -115,10 +170,16 @@ pub fn compare_exact(
     b_points: &[Vec2],
     b_triangles: &[[u32; 3]],
 ) -> Option<ExactComparison> {
-    let (a, b) = (
-        ccw_triangles(a_points, a_triangles),
-        ccw_triangles(b_points, b_triangles),
-    );
+    compare_projected(
+        Projected::new(a_points, a_triangles),
+        Projected::new(b_points, b_triangles),
+    )
+}
+
+/// Compares the silhouettes of the projected meshes A and B exactly (a cut mesh's pieces united
+/// per face first, [`Projected::faces`]). `None` if either covers no area.
+pub fn compare_projected(a: Projected, b: Projected) -> Option<ExactComparison> {
+    let (a, b) = (contours(a), contours(b));
     let mut overlay = FloatOverlay::with_subj_and_clip(&a, &b);
     let graph = overlay.build_graph_view(FillRule::NonZero)?;
     let mut buffer = Default::default();
@@ -234,6 +295,66 @@ mod tests {
             "{} vs {want}",
             c.hausdorff
         );
+    }
+
+    #[test]
+    fn a_cut_mesh_united_per_face_first_has_the_same_silhouette() {
+        // The sphere cut along a grid of cells, seen from +z (every face's pieces one way round)
+        // and from +x (pieces of faces seen edge-on both ways round), its points moved by a
+        // smooth map (so the pieces of a face are no longer one plane): the union of the pieces
+        // united per face first is the union of all the triangles at once.
+        use crate::cut::{Cells, cut_along};
+        let sphere = Primitive::Sphere.mesh(16).unwrap();
+        let uv: Vec<Vec2> = sphere.vertices.iter().map(Vec3::xy).collect();
+        let n = 7;
+        let points: Vec<Vec2> = (0..=n)
+            .flat_map(|j| {
+                (0..=n).map(move |i| {
+                    Vec2::new(
+                        -1.3 + 2.6 * i as f64 / n as f64,
+                        -1.2 + 2.5 * j as f64 / n as f64,
+                    )
+                })
+            })
+            .collect();
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let triangles: Vec<[u32; 3]> = (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .flat_map(|(i, j)| {
+                [
+                    [id(i, j), id(i + 1, j), id(i + 1, j + 1)],
+                    [id(i, j), id(i + 1, j + 1), id(i, j + 1)],
+                ]
+            })
+            .collect();
+        let cells = Cells {
+            points: &points,
+            triangles: &triangles,
+        };
+        let cut = cut_along(&sphere, &uv, cells, 1e-9, usize::MAX).unwrap();
+        assert!(cut.mesh.triangles.len() > 3 * sphere.triangles.len());
+        let bent = |p: &Vec3| Vec3::new(p.x + 0.2 * (2.0 * p.y).sin(), p.y, p.z + 0.3 * p.x * p.y);
+        for view in [Vec3::xy, Vec3::yz] {
+            let seen: Vec<Vec2> = cut.mesh.vertices.iter().map(|p| view(&bent(p))).collect();
+            let other: Vec<Vec2> = sphere.vertices.iter().map(|p| view(&(0.9 * p))).collect();
+            let b = Projected::new(&other, &sphere.triangles);
+            let whole = compare_projected(Projected::new(&seen, &cut.mesh.triangles), b).unwrap();
+            let per_face = compare_projected(
+                Projected {
+                    faces: Some(&cut.faces),
+                    ..Projected::new(&seen, &cut.mesh.triangles)
+                },
+                b,
+            )
+            .unwrap();
+            assert!((per_face.area_a - whole.area_a).abs() < 1e-9 * whole.area_a);
+            assert!((per_face.area_ab - whole.area_ab).abs() < 1e-9 * whole.area_ab);
+            assert!(
+                (per_face.iou - whole.iou).abs() < 1e-9,
+                "{per_face:?} {whole:?}"
+            );
+            assert!(whole.iou > 0.5 && whole.iou < 1.0, "{}", whole.iou);
+        }
     }
 
     #[test]

@@ -10,7 +10,7 @@ use ffdkit_geom::raster::Mask;
 use serde::{Deserialize, Serialize};
 
 use crate::certificate::Printability;
-use crate::exact::compare_exact;
+use crate::exact::{Projected, compare_projected};
 use crate::pipeline::{MapKind, Mode};
 use crate::silhouette::Framing;
 
@@ -31,25 +31,19 @@ pub struct Comparison {
     pub b: Mask,
 }
 
-/// Compares the projected meshes A (`a_points`, `a_triangles`) and B exactly and rasterises both
-/// on one `resolution²` grid framing both. `None` if either covers no area.
-pub fn compare(
-    a_points: &[Vec2],
-    a_triangles: &[[u32; 3]],
-    b_points: &[Vec2],
-    b_triangles: &[[u32; 3]],
-    resolution: usize,
-) -> Option<Comparison> {
-    let exact = compare_exact(a_points, a_triangles, b_points, b_triangles)?;
-    let (alo, ahi) = bounds_of(a_points)?;
-    let (blo, bhi) = bounds_of(b_points)?;
+/// Compares the projected meshes A and B exactly ([`compare_projected`]) and rasterises both on
+/// one `resolution²` grid framing both. `None` if either covers no area.
+pub fn compare(a: Projected, b: Projected, resolution: usize) -> Option<Comparison> {
+    let exact = compare_projected(a, b)?;
+    let (alo, ahi) = bounds_of(a.points)?;
+    let (blo, bhi) = bounds_of(b.points)?;
     let framing = Framing::around(alo.inf(&blo), ahi.sup(&bhi), resolution);
     Some(Comparison {
         iou: exact.iou,
         hausdorff: exact.hausdorff,
         framing,
-        a: framing.rasterize(a_points, a_triangles),
-        b: framing.rasterize(b_points, b_triangles),
+        a: framing.rasterize(a.points, a.triangles),
+        b: framing.rasterize(b.points, b.triangles),
     })
 }
 
@@ -181,10 +175,10 @@ mod tests {
         // Raster IoU of the pictures, a second method, within a few pixels' worth of the exact.
         let (a, ta) = square(Vec2::new(0.0, 0.0), 1.0);
         let (b, tb) = square(Vec2::new(0.5, 0.0), 1.0);
-        let c = compare(&a, &ta, &b, &tb, 1024).unwrap();
+        let c = compare(Projected::new(&a, &ta), Projected::new(&b, &tb), 1024).unwrap();
         assert!((c.iou - 1.0 / 3.0).abs() < 1e-9, "{}", c.iou);
         assert!((c.a.iou(&c.b) - c.iou).abs() < 0.005, "{}", c.a.iou(&c.b));
-        let same = compare(&a, &ta, &a, &ta, 256).unwrap();
+        let same = compare(Projected::new(&a, &ta), Projected::new(&a, &ta), 256).unwrap();
         assert!((same.iou - 1.0).abs() < 1e-12 && same.hausdorff < 1e-12);
     }
 

@@ -16,7 +16,7 @@ use crate::cdt_map::CdtMap;
 use crate::cells::cut_along_cells;
 use crate::certificate::Printability;
 use crate::error::VdmError;
-use crate::exact::silhouette;
+use crate::exact::{Projected, silhouette};
 use crate::extrude::{extrude, output_box, subdivide_long_edges};
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
 use crate::follow::follow_map;
@@ -284,7 +284,8 @@ pub fn build(
         silhouette(&points, &m.triangles)
     };
 
-    let (mesh, base, planar) = match (opts.mode, opts.map) {
+    // The cut base's pieces' faces, for the metrics' unions.
+    let (mesh, base, planar, pieces) = match (opts.mode, opts.map) {
         (Mode::Free, MapKind::Cdt) => {
             let t = Instant::now();
             let cm = CdtMap::new(
@@ -321,17 +322,17 @@ pub fn build(
                 .iter()
                 .map(|p| n1.apply(v1.project(p)))
                 .collect();
-            let base = match budget.map(|b| (b, cm.cut_along_kinks(&base, &uv, b))) {
-                Some((_, Some((cut, _)))) => cut,
+            let (base, pieces) = match budget.map(|b| (b, cm.cut_along_kinks(&base, &uv, b))) {
+                Some((_, Some(cut))) => (cut.mesh, Some(cut.faces)),
                 Some((budget, None)) => {
                     warnings.push(format!(
                         "warning: cutting the mesh along the map's kinks needs more than {budget} \
                          triangles, so it was not cut and the output may intersect itself: raise \
                          --max-triangles"
                     ));
-                    base
+                    (base, None)
                 }
-                None => base,
+                None => (base, None),
             };
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
@@ -361,7 +362,7 @@ pub fn build(
                 capacity: cm.boundary.len(),
                 split_rows: Vec::new(),
             };
-            (mesh, base, planar)
+            (mesh, base, planar, pieces)
         }
         (Mode::Free, MapKind::Bspline) => {
             let t = Instant::now();
@@ -416,7 +417,7 @@ pub fn build(
                 capacity,
                 split_rows: Vec::new(),
             };
-            (mesh, base, planar)
+            (mesh, base, planar, None)
         }
         (Mode::Axis, _) => {
             let t = Instant::now();
@@ -445,7 +446,7 @@ pub fn build(
                 capacity: 0,
                 split_rows: map.split_rows(),
             };
-            (mesh, base, planar)
+            (mesh, base, planar, None)
         }
     };
     // Back from the orthogonal work views to the given ones.
@@ -464,22 +465,25 @@ pub fn build(
         what: what.to_string(),
         view: v.to_string(),
     };
+    // The output and the cut base share their triangles.
+    let cut = |points| Projected {
+        points,
+        triangles: &mesh.triangles,
+        faces: pieces.as_deref(),
+    };
+    let (out1, out2, base2) = (
+        project(&mesh, &v1),
+        project(&mesh, &v2),
+        project(&base, &v2),
+    );
     let cmp1 = compare(
-        &project(&mesh, &v1),
-        &mesh.triangles,
-        &target_in_out,
-        &target.triangles,
+        cut(&out1),
+        Projected::new(&target_in_out, &target.triangles),
         opts.resolution,
     )
     .ok_or_else(|| zero("output mesh", &v1))?;
-    let cmp2 = compare(
-        &project(&mesh, &v2),
-        &mesh.triangles,
-        &project(&base, &v2),
-        &base.triangles,
-        opts.resolution,
-    )
-    .ok_or_else(|| zero("output mesh", &v2))?;
+    let cmp2 = compare(cut(&out2), cut(&base2), opts.resolution)
+        .ok_or_else(|| zero("output mesh", &v2))?;
     let input = Printability::of(&base);
     let metrics = Metrics {
         mode: opts.mode,
@@ -544,7 +548,7 @@ struct Planar {
 /// Simplification tolerance of the outlines for the triangulated map (normalised units): drops
 /// (nearly) collinear vertices only, so that every mesh vertex seen from V1 lies in the map's
 /// domain — outside it the nearest triangle's affine map extrapolates, which need not be injective.
-const OUTLINE_TOLERANCE: f64 = 1e-7;
+pub const OUTLINE_TOLERANCE: f64 = 1e-7;
 
 /// Pixels per side of the interior sample for the fold-over check.
 const FOLD_CHECK_PIXELS: usize = 192;

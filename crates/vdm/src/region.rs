@@ -131,11 +131,28 @@ impl Region {
     /// The triangle containing `p` and `p` itself, or, for `p` outside the region, the nearest
     /// triangle and the nearest point of it.
     pub fn locate(&self, p: Vec2) -> (usize, Vec2) {
-        if let PositionInTriangulation::OnFace(f) = self.cdt.locate(Point2::new(p.x, p.y)) {
+        let inner = |f: spade::handles::FixedFaceHandle<spade::handles::InnerTag>| {
             let t = self.face_to_triangle[f.index()];
-            if t != u32::MAX {
-                return (t as usize, p);
+            (t != u32::MAX).then_some(t as usize)
+        };
+        let found = match self.cdt.locate(Point2::new(p.x, p.y)) {
+            PositionInTriangulation::OnFace(f) => inner(f),
+            // On an edge or a vertex: any triangle of the region next to it.
+            PositionInTriangulation::OnEdge(e) => {
+                let e = self.cdt.directed_edge(e);
+                [e, e.rev()]
+                    .into_iter()
+                    .find_map(|d| d.face().as_inner().and_then(|f| inner(f.fix())))
             }
+            PositionInTriangulation::OnVertex(v) => self
+                .cdt
+                .vertex(v)
+                .out_edges()
+                .find_map(|d| d.face().as_inner().and_then(|f| inner(f.fix()))),
+            _ => None,
+        };
+        if let Some(t) = found {
+            return (t, p);
         }
         self.centroids
             .knn(&p, NEAREST_CANDIDATES)

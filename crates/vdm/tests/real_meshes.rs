@@ -360,3 +360,59 @@ fn axis_mode_adds_no_self_intersections_on_real_meshes() {
         );
     }
 }
+
+#[test]
+fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() {
+    // The triangulated map cut along its kinks: on every triangle of the cut bunny the map is
+    // affine, so the map at its centroid is the mean of its corners' images. Through the disc
+    // (bunny → ant, g⁻¹ ∘ f) pieces straddled a kink before the pieces were made by the points'
+    // locations (26 faces cut on their boundary alone, centroids off by up to 1.1e-2); now none
+    // is, and the worst is 6.4e-7, at the outline (points taken onto the domain's boundary from
+    // up to 1e-6 away). The direct map (bunny → teapot) alike, to 1.5e-9.
+    use ffdkit_vdm::ViewPair;
+    use ffdkit_vdm::cdt_map::CdtMap;
+    use ffdkit_vdm::matching::{MatchOptions, Normalisation};
+    use ffdkit_vdm::pipeline::{DEFAULT_CUT_BUDGET, OUTLINE_TOLERANCE};
+    use ffdkit_vdm::silhouette::extract;
+    let pair = ViewPair::new(Vec3::z(), Vec3::x(), false).unwrap();
+    let seen =
+        |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
+    for (b, t, composite, bound) in [
+        ("bunny.obj", "ant.ply", true, 1e-6),
+        ("bunny.obj", "teapot.obj", false, 1e-8),
+    ] {
+        let (base, target) = (mesh(b), mesh(t));
+        let s1 = extract(&base, &pair.v1, 1024, "base").unwrap();
+        let s2 = extract(&target, &pair.v2, 1024, "target").unwrap();
+        let n1 = Normalisation::of_box(s1.bounds.0, s1.bounds.1);
+        let n2 = Normalisation::of_box(s2.bounds.0, s2.bounds.1);
+        let cm = CdtMap::new(
+            &ffdkit_vdm::exact::silhouette(&seen(&base, &pair.v1), &base.triangles),
+            &n1,
+            &ffdkit_vdm::exact::silhouette(&seen(&target, &pair.v2), &target.triangles),
+            &n2,
+            OUTLINE_TOLERANCE,
+            &MatchOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(cm.is_composite(), composite, "{b} → {t}");
+        let uv: Vec<Vec2> = seen(&base, &pair.v1).iter().map(|&p| n1.apply(p)).collect();
+        let cut = cm.cut_along_kinks(&base, &uv, DEFAULT_CUT_BUDGET).unwrap();
+        assert_eq!(cut.boundary_only, 0, "{b} → {t}");
+        let cut = cut.mesh;
+        assert!(cut.triangles.len() > 10 * base.triangles.len(), "{b} → {t}");
+        // Plane coordinates from the cut mesh's own vertices: the new points lie on the base.
+        let q: Vec<Vec2> = seen(&cut, &pair.v1).iter().map(|&p| n1.apply(p)).collect();
+        let image: Vec<Vec2> = q.iter().map(|&p| cm.map(p)).collect();
+        let worst = cut
+            .triangles
+            .iter()
+            .map(|tr| {
+                let centre = tr.iter().map(|&i| q[i as usize]).sum::<Vec2>() / 3.0;
+                let mean = tr.iter().map(|&i| image[i as usize]).sum::<Vec2>() / 3.0;
+                (cm.map(centre) - mean).norm()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < bound, "{b} → {t}: {worst:e}");
+    }
+}
