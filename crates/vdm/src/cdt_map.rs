@@ -38,7 +38,7 @@ const DIRECT_STEPS: usize = 24;
 /// Distance (normalised units) within which a point is taken as on a vertex or edge of the
 /// domain's triangulation in the cut: above the outline simplification (`1e-7`), so that a face
 /// poking out of the domain by that much is still covered (with `1e-9`, 8 faces of bunny → ant
-/// are cut on their boundary alone, with `1e-12` 413).
+/// are cut on their boundary alone, none with this).
 const DOMAIN_CUT_TOLERANCE: f64 = 1e-6;
 /// The same in disc coordinates (rounding only: both embeddings share the boundary polygon; a
 /// larger one, `1e-12` or `1e-10`, left more faces cut on their boundary alone on bunny → ant).
