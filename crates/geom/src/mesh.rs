@@ -22,6 +22,18 @@ impl TriMesh {
         }
     }
 
+    /// Every edge once, as `(lower, higher)` vertex index, sorted.
+    pub fn unique_edges(&self) -> Vec<(u32, u32)> {
+        let mut edges: Vec<(u32, u32)> = self
+            .triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        edges
+    }
+
     /// Checks: at least one triangle, finite vertices, indices in range. `what` names the data.
     pub fn validate(&self, what: &str) -> Result<(), GeomError> {
         if self.triangles.is_empty() {
@@ -64,5 +76,16 @@ impl TriMesh {
     /// Axis-aligned bounding box `(min, max)`, or `None` for a mesh with no vertices.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         bounds_of(&self.vertices)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_triangles_sharing_an_edge_have_five_edges_each_once() {
+        let m = TriMesh::new(vec![Vec3::zeros(); 4], vec![[0, 1, 2], [2, 1, 3]]);
+        assert_eq!(m.unique_edges(), [(0, 1), (0, 2), (1, 2), (1, 3), (2, 3)]);
     }
 }

@@ -285,13 +285,7 @@ pub fn cut_along(
     max_triangles: usize,
 ) -> Option<Cut> {
     let grid = Grid::new(cells);
-    let mut edges: Vec<(u32, u32)> = mesh
-        .triangles
-        .iter()
-        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
-        .collect();
-    edges.sort_unstable();
-    edges.dedup();
+    let edges = mesh.unique_edges();
     let mut locs: Vec<Loc> = uv
         .par_iter()
         .map(|&p| locate(p, cells, &grid, tol))

@@ -25,13 +25,7 @@ pub fn split_edges(
 ) -> TriMesh {
     let mut out = mesh.clone();
     for _ in 0..MAX_ROUNDS {
-        let mut edges: Vec<(u32, u32)> = out
-            .triangles
-            .iter()
-            .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
-            .collect();
-        edges.sort_unstable();
-        edges.dedup();
+        let edges = out.unique_edges();
         let wanted: Vec<((u32, u32), f64)> = edges
             .par_iter()
             .filter_map(|&(a, b)| {
