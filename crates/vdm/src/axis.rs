@@ -62,7 +62,7 @@ impl RowTable {
     ///
     /// With [`Fit::Enclosing`] a row that crosses no edge takes `lo_k = min { a : (a, b) ∈ Ω,
     /// b_{k−1} ≤ b ≤ b_{k+1} }` (and `hi_k` the max) over the silhouette `Ω`, and then every row
-    /// is widened by the most its chords miss the outline's vertices by ([`RowTable::enclose`]).
+    /// is widened by the most its chords miss the outline's vertices by (`RowTable::enclose`).
     pub fn of_shapes(shapes: &Shapes, norm: &Normalisation, rows: usize, fit: Fit) -> Self {
         let edges: Vec<(Vec2, Vec2)> = shapes
             .iter()
@@ -210,7 +210,7 @@ pub struct AxisMap {
 impl AxisMap {
     /// The map taking the rows of the exact silhouette `base` (normalised by `base_norm`) onto
     /// those of `target` (normalised by `target_norm`), `rows` rows each, the target denormalised
-    /// into `out`. The base's rows are thinned ([`thinned`], tolerance `tol` = [`ROW_TOLERANCE`]
+    /// into `out`. The base's rows are thinned (`thinned`, tolerance `tol` = [`ROW_TOLERANCE`]
     /// row spacings) and the kept ones widened by `tol` on both sides: a dropped row's ends lay
     /// within `tol` of the chords, so the kept rows still enclose the silhouette.
     pub fn new(
@@ -333,7 +333,7 @@ impl AxisMap {
 }
 
 /// How far a dropped row's ends may lie from the chords through the kept rows, in row spacings
-/// ([`thinned`]): half a pixel at the default `--resolution`, where the rows are a pixel apart.
+/// (`thinned`): half a pixel at the default `--resolution`, where the rows are a pixel apart.
 pub const ROW_TOLERANCE: f64 = 0.5;
 
 /// The rows of `base` (with the target's intervals `onto` at their heights) that are kept when a
