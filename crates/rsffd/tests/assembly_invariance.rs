@@ -100,10 +100,10 @@ fn restore(project: &Project, clouds: &ProjectClouds) -> (Solution, Vec<(String,
     (solution, members)
 }
 
-/// The diagonal of the bounding box of every cloud.
-fn size(clouds: &ProjectClouds) -> f64 {
+/// The diagonal of the bounding box of `points`.
+fn size<'a>(points: impl Iterator<Item = &'a Vec3>) -> f64 {
     let (mut lo, mut hi) = (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY));
-    for p in clouds.iter().flat_map(|(c, _)| &c.positions) {
+    for p in points {
         lo = lo.inf(p);
         hi = hi.sup(p);
     }
@@ -114,7 +114,7 @@ fn size(clouds: &ProjectClouds) -> f64 {
 /// of ε_reg.
 fn assert_invariant(project: &Project, clouds: &ProjectClouds) -> f64 {
     let (base, base_points) = restore(project, clouds);
-    let tolerance = 1e-6 * size(clouds);
+    let tolerance = 1e-6 * size(clouds.iter().flat_map(|(c, _)| &c.positions));
     for (name, t) in transforms() {
         let (p, c) = mapped(project, clouds, &t);
         let (sol, points) = restore(&p, &c);
@@ -424,7 +424,7 @@ fn a_real_scan_written_in_another_order_restores_the_same_points() {
     let (base, base_points) = restore(&project, &clouds);
     let (p, c, perms) = reordered(&project, &clouds);
     let (sol, points) = restore(&p, &c);
-    let tolerance = 1e-6 * size(&clouds);
+    let tolerance = 1e-6 * size(clouds.iter().flat_map(|(c, _)| &c.positions));
     let mut worst: f64 = 0.0;
     for (k, (name, old)) in base_points.iter().enumerate() {
         let new = &points.iter().find(|(n, _)| n == name).unwrap().1;
@@ -459,39 +459,23 @@ fn proposed(clouds: &[Vec<Vec3>], lambda: f64) -> Proposal {
     out
 }
 
-/// Proposed pairs are a property of the clouds, not of their writing: on a small synthetic boat
-/// in millimetres, at a UTM-like origin, rotated, and with every cloud's points shuffled, the
-/// same seams get as many pairs, each the mapped pair to 10⁻⁶ of the boat's size (in either
-/// order along the seam).
-#[test]
-fn proposed_pairs_are_the_same_in_any_units_origin_orientation_and_order() {
+/// The proposal on `clouds` against the same clouds in every writing of [`transforms`] and with
+/// every cloud's points shuffled: the same seams (at least `seams` of them) get as many pairs,
+/// each the mapped pair to 10⁻⁶ of the clouds' size, in either order along the seam (its axis
+/// has no sign).
+fn assert_proposal_invariant(clouds: &[Vec<Vec3>], seams: usize) {
     use rand::seq::SliceRandom;
-    let boat = synth_boat(&BoatOptions {
-        planks: 6,
-        points_per_plank: 2000,
-        seed: 3,
-        ..BoatOptions::default()
-    })
-    .unwrap();
-    let clouds: Vec<Vec<Vec3>> = boat.planks.iter().map(|p| p.scanned.clone()).collect();
     let lambda = ffdkit_rsffd::project::Parameters::default().lambda;
-    let base = proposed(&clouds, lambda);
-    let seams = base.iter().filter(|s| s.is_some()).count();
-    assert!(seams >= 9, "{seams} seams");
-    let tolerance = 1e-6
-        * size(
-            &clouds
-                .iter()
-                .map(|c| (PointCloud::from_positions(c.clone()), None))
-                .collect::<ProjectClouds>(),
-        );
+    let base = proposed(clouds, lambda);
+    let found = base.iter().filter(|s| s.is_some()).count();
+    assert!(found >= seams, "{found} seams");
+    let tolerance = 1e-6 * size(clouds.iter().flatten());
     let compare = |name: &str, other: &Proposal, back: &dyn Fn(&Vec3) -> Vec3| {
         for (k, (x, y)) in base.iter().zip(other).enumerate() {
             match (x, y) {
                 (None, None) => {}
                 (Some(x), Some(y)) => {
                     assert_eq!(x.len(), y.len(), "{name}: seam {k}");
-                    // The same pairs, in either order along the seam (its axis has no sign).
                     for (a0, b0) in x {
                         let d = y
                             .iter()
@@ -524,4 +508,32 @@ fn proposed_pairs_are_the_same_in_any_units_origin_orientation_and_order() {
         })
         .collect();
     compare("shuffled", &proposed(&shuffled, lambda), &|y| *y);
+}
+
+/// Proposed pairs are a property of the clouds, not of their writing (a small synthetic boat).
+#[test]
+fn proposed_pairs_are_the_same_in_any_units_origin_orientation_and_order() {
+    let boat = synth_boat(&BoatOptions {
+        planks: 6,
+        points_per_plank: 2000,
+        seed: 3,
+        ..BoatOptions::default()
+    })
+    .unwrap();
+    let clouds: Vec<Vec<Vec3>> = boat.planks.iter().map(|p| p.scanned.clone()).collect();
+    assert_proposal_invariant(&clouds, 9);
+}
+
+/// The same on a real scan: the Stanford dragon cut into three pieces as for the restoration
+/// above (two seams, each crossed by the body in several places).
+#[test]
+fn proposed_pairs_on_a_real_scan_are_the_same_in_any_writing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (project, _) = dragon(tmp.path());
+    let clouds: Vec<Vec<Vec3>> = read_clouds(&project)
+        .unwrap()
+        .into_iter()
+        .map(|(c, _)| c.positions)
+        .collect();
+    assert_proposal_invariant(&clouds, 2);
 }

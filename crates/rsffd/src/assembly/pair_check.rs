@@ -18,7 +18,9 @@
 use ffdkit_geom::Vec3;
 use ffdkit_geom::knn::KdTree;
 use ffdkit_geom::pca::Pca;
-use ffdkit_geom::thin::PrincipalCloud;
+use ffdkit_geom::thin::voxel_thin;
+use std::sync::OnceLock;
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +42,15 @@ const SPACING_SAMPLE: usize = 2000;
 /// ([`CloudIndex::sample`]).
 pub const SAMPLE: usize = 50_000;
 
+/// About `target` points of `points` spread over them ([`ffdkit_geom::thin::voxel_thin`]), or
+/// all of them when they have no principal frame (fewer than three, or all on one point).
+fn thinned(points: &[Vec3], target: usize) -> Vec<usize> {
+    match Pca::of(points) {
+        Ok(pca) => voxel_thin(points, &pca, target),
+        Err(_) => (0..points.len()).collect(),
+    }
+}
+
 /// One cloud prepared for the checks: its kd-tree and far-distance threshold.
 pub struct CloudIndex {
     tree: KdTree<3>,
@@ -47,25 +58,15 @@ pub struct CloudIndex {
     pub spacing: f64,
     /// `max(λ, FAR_SPACINGS · spacing)`, input units.
     pub threshold: f64,
-    /// Indices of about [`SAMPLE`] points spread over the cloud (every point when it has no
-    /// more), in an order of their own: both drawn by [`ffdkit_geom::thin`], so that neither
-    /// depends on how the cloud is written (its point order, units, origin, orientation).
-    pub sample: Vec<usize>,
+    /// [`CloudIndex::sample`], drawn when first asked for (the pair checks do not need it).
+    sample: OnceLock<Vec<usize>>,
 }
 
 impl CloudIndex {
     /// Indexes `points` (at least 2) for pair checks with overlap radius `lambda`.
     pub fn new(points: &[Vec3], lambda: f64) -> CloudIndex {
         let tree = KdTree::new(points);
-        let (sample, spacing_sample) = match Pca::of(points) {
-            Ok(pca) => {
-                let local = PrincipalCloud::new(points, &pca);
-                (local.voxel_thin(SAMPLE), local.voxel_thin(SPACING_SAMPLE))
-            }
-            // Fewer than three points, or all on one point.
-            Err(_) => ((0..points.len()).collect(), (0..points.len()).collect()),
-        };
-        let mut gaps: Vec<f64> = spacing_sample
+        let mut gaps: Vec<f64> = thinned(points, SPACING_SAMPLE)
             .iter()
             .filter_map(|&i| tree.knn(&points[i], 2).get(1).map(|&(_, d)| d))
             .collect();
@@ -75,8 +76,16 @@ impl CloudIndex {
             tree,
             spacing,
             threshold: lambda.max(FAR_SPACINGS * spacing),
-            sample,
+            sample: OnceLock::new(),
         }
+    }
+
+    /// Indices of about [`SAMPLE`] points spread over the cloud (every point when it has no
+    /// more), in an order of their own, drawn by [`ffdkit_geom::thin`] so that the sample does
+    /// not depend on how the cloud is written (its point order, units, origin, orientation).
+    /// `points` must be the points the index was made of; the sample is drawn on the first call.
+    pub fn sample(&self, points: &[Vec3]) -> &[usize] {
+        self.sample.get_or_init(|| thinned(points, SAMPLE))
     }
 
     /// Index of and distance to the nearest point of the cloud (`(0, ∞)` for an empty cloud).

@@ -186,10 +186,10 @@ fn median(v: &mut [f64]) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
 
-/// The points of `a`'s sample (`ia.sample`, about [`super::pair_check::SAMPLE`] points spread
+/// The points of `a`'s sample ([`CloudIndex::sample`], about [`super::pair_check::SAMPLE`] points spread
 /// over it) within `max_gap` of the cloud `ib` indexes.
 fn band(a: &[Vec3], ia: &CloudIndex, ib: &CloudIndex, max_gap: f64) -> Vec<Vec3> {
-    ia.sample
+    ia.sample(a)
         .iter()
         .map(|&i| a[i])
         .filter(|p| ib.distance(p) <= max_gap)
@@ -359,7 +359,7 @@ pub fn propose_seam(
                 .zip(band)
                 .max_by(|x, y| (side * x.0).total_cmp(&(side * y.0)))
                 .map_or(Vec3::zeros(), |(_, p)| *p);
-            index.sample.iter().map(|&i| cloud[i]).any(|p| {
+            index.sample(cloud).iter().map(|&i| cloud[i]).any(|p| {
                 (p - extreme).norm() <= END_REACH * max_gap && side * (t(&p) - end) > max_gap
             })
         };
@@ -444,10 +444,10 @@ pub fn propose_seam(
     // seam — the inside of a hull's bend, whatever the clouds' writing.
     let mass = {
         let all = ia
-            .sample
+            .sample(a)
             .iter()
             .map(|&i| a[i])
-            .chain(ib.sample.iter().map(|&i| b[i]));
+            .chain(ib.sample(b).iter().map(|&i| b[i]));
         all.clone().sum::<Vec3>() / all.count().max(1) as f64
     };
     let side: f64 = stations
@@ -613,7 +613,7 @@ mod tests {
         );
         let seam = |a: &[Vec3], b: &[Vec3]| {
             let (ia, ib) = (CloudIndex::new(a, 0.01), CloudIndex::new(b, 0.01));
-            assert!(ia.sample.len() < a.len() && ib.sample.len() < b.len());
+            assert!(ia.sample(a).len() < a.len() && ib.sample(b).len() < b.len());
             let g = default_max_gap(a, &ia, b, &ib);
             propose_seam(a, &ia, b, &ib, g, None).unwrap().unwrap()
         };
