@@ -214,7 +214,9 @@ fn face_box(mesh: &TriMesh, t: usize) -> (Vec3, Vec3) {
 
 /// A binary tree of axis-aligned boxes, split at the median of the longest axis of the box
 /// centres.
-struct Bvh {
+struct Bvh<'a> {
+    /// The items' boxes.
+    boxes: &'a [(Vec3, Vec3)],
     /// Nodes; node 0 is the root.
     nodes: Vec<Node>,
     /// Item indices, each leaf a contiguous range.
@@ -230,20 +232,22 @@ struct Node {
     leaf: bool,
 }
 
-impl Bvh {
-    fn new(boxes: &[(Vec3, Vec3)]) -> Self {
+impl<'a> Bvh<'a> {
+    fn new(boxes: &'a [(Vec3, Vec3)]) -> Self {
         let mut bvh = Bvh {
+            boxes,
             nodes: Vec::with_capacity(2 * boxes.len() / LEAF + 1),
             items: (0..boxes.len()).collect(),
         };
         if !boxes.is_empty() {
-            bvh.build(boxes, 0, boxes.len());
+            bvh.build(0, boxes.len());
         }
         bvh
     }
 
     /// Builds the node over `items[start..end]` and returns its index.
-    fn build(&mut self, boxes: &[(Vec3, Vec3)], start: usize, end: usize) -> usize {
+    fn build(&mut self, start: usize, end: usize) -> usize {
+        let boxes = self.boxes;
         let slice = &self.items[start..end];
         let (lo, hi) = slice.iter().fold(
             (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
@@ -265,14 +269,17 @@ impl Bvh {
         let centre = |i: &usize| boxes[*i].0[axis] + boxes[*i].1[axis];
         self.items[start..end]
             .select_nth_unstable_by(mid - start, |a, b| centre(a).total_cmp(&centre(b)));
-        let left = self.build(boxes, start, mid);
-        let right = self.build(boxes, mid, end);
+        let left = self.build(start, mid);
+        let right = self.build(mid, end);
         let node = &mut self.nodes[index];
         (node.start, node.end, node.leaf) = (left, right, false);
         index
     }
 
-    /// Calls `hit` with every item whose box overlaps `b` (closed boxes).
+    /// Calls `hit` with every item whose box overlaps `b` (closed boxes): a leaf's items are
+    /// tested one by one, as the exact tests behind `hit` cost far more than a box test (passing
+    /// every item of an overlapping leaf took 32.6 s instead of 13.2 s on a 309 k-triangle mesh,
+    /// the dragon scan deformed in axis mode, and 2.7 s instead of 1.3 s before the map).
     fn query(&self, b: &(Vec3, Vec3), mut hit: impl FnMut(usize)) {
         if self.nodes.is_empty() {
             return;
@@ -287,6 +294,7 @@ impl Bvh {
             if node.leaf {
                 self.items[node.start..node.end]
                     .iter()
+                    .filter(|&&i| overlaps(&self.boxes[i].0, &self.boxes[i].1))
                     .for_each(|&i| hit(i));
             } else {
                 stack.extend([node.start, node.end]);

@@ -6,26 +6,29 @@
 //! move only along `a`, i.e. along V2's line of sight, so the silhouette seen from V2 is unchanged
 //! by construction. The outlines are matched row by row (same normalised `b`): in row `k` the
 //! base silhouette is enclosed by `[lo₁ₖ, hi₁ₖ]` ([`Fit::Enclosing`]) and the target covers
-//! `[lo₂ₖ, hi₂ₖ]` (normalised `a`), and
+//! `[lo₂ₖ, hi₂ₖ]` (normalised `a`). Where a row of either silhouette has gaps (the bunny's ears,
+//! the teapot's handle), the row map `s_a(·, b_k)` is piecewise linear: each base gap kept open
+//! goes affinely onto a target gap, and between them the base's intervals share the target's
+//! span in proportion to their widths (`row_knots`). A row of the base with more gaps than the
+//! target's closes the narrowest ones (squeezed by [`SQUEEZE`]; no silhouette lies in a gap at its
+//! row); a target row with more gaps than the base's keeps its widest ones open, which is what
+//! covers least of the target's gaps (a continuous map of one interval is one interval, so the
+//! others cannot be shown). Each piece is increasing in `a`, so no row folds.
 //!
-//! ```text
-//! s_a(a, b_k) = lo₂ₖ + (a − lo₁ₖ) · (hi₂ₖ − lo₂ₖ) / (hi₁ₖ − lo₁ₖ)
-//! ```
-//!
-//! is increasing in `a` (no fold). Between rows the map is affine on the two triangles of each
-//! strip ([`AxisMap::map`]), so the mesh can be cut along these cells ([`crate::cells`]) and the
-//! output is then the exact image of the base under an injective map of space: it adds no
-//! self-intersections. (Interpolating the row maps instead, linear in `b` but not affine, let
-//! the output's triangles cross where the base's outline is nearly level — a row's interval
-//! jumps there and triangles spanning it were sheared past their neighbours — and squeezing
-//! vertices outside the interpolated interval with a small slope did the same at the rim.) The
-//! rows are cut from the exact silhouettes ([`crate::exact`]), not the raster, and thinned where
-//! the outlines are straight ([`ROW_TOLERANCE`]). Rows where either silhouette is not a single
-//! interval use its outer extent and are reported.
+//! Between rows the map is affine on the triangles of each strip, which join the two rows'
+//! breakpoints (knots) in order ([`AxisMap::map`]), so the mesh can be cut along these cells
+//! ([`crate::cells`]) and the output is then the exact image of the base under an injective map
+//! of space: it adds no self-intersections. (Interpolating the row maps instead, linear in `b`
+//! but not affine, let the output's triangles cross where the base's outline is nearly level — a
+//! row's interval jumps there and triangles spanning it were sheared past their neighbours — and
+//! squeezing vertices outside the interpolated interval with a small slope did the same at the
+//! rim.) The rows are cut from the exact silhouettes ([`crate::exact`]), not the raster, and
+//! thinned where the outlines are straight and have no gaps ([`ROW_TOLERANCE`]). Rows where
+//! either silhouette is not a single interval are reported.
 
 use ffdkit_geom::Vec2;
 
-use crate::cells::Cells;
+use crate::cells::{Cells, Segment};
 use crate::exact::Shapes;
 use crate::matching::Normalisation;
 
@@ -50,9 +53,77 @@ pub struct RowTable {
     pub lo: Vec<f64>,
     /// Normalised `a` of the row interval's right end.
     pub hi: Vec<f64>,
+    /// The gaps `(left, right)` inside each row's interval, left to right: where the row's
+    /// crossings of the outline leave the silhouette and enter it again (narrowed by
+    /// [`GAP_MARGIN`] with [`Fit::Enclosing`]).
+    pub gaps: Vec<Vec<(f64, f64)>>,
     /// Normalised `b` of the rows covered by more than one interval.
     pub split_rows: Vec<f64>,
 }
+
+/// The outline's edges of `shapes`, normalised by `norm`, each from its lower end.
+fn edges(shapes: &Shapes, norm: &Normalisation) -> Vec<(Vec2, Vec2)> {
+    shapes
+        .iter()
+        .flatten()
+        .flat_map(|c| {
+            (0..c.len()).map(move |k| {
+                let (p, q) = (c[k], c[(k + 1) % c.len()]);
+                (Vec2::new(p[0], p[1]), Vec2::new(q[0], q[1]))
+            })
+        })
+        .map(|(p, q)| (norm.apply(p), norm.apply(q)))
+        .map(|(p, q)| if p.y <= q.y { (p, q) } else { (q, p) })
+        .collect()
+}
+
+/// The sorted crossings of the outline `edges` with the lines `b = heights[k]` (`heights`
+/// increasing): an edge crosses the heights in `[lower end, upper end)`, so each closed loop
+/// crosses a line an even number of times.
+fn crossings(edges: &[(Vec2, Vec2)], heights: &[f64]) -> Vec<Vec<f64>> {
+    let mut xs = vec![Vec::new(); heights.len()];
+    for (a, b) in edges.iter().filter(|(a, b)| a.y < b.y) {
+        let first = heights.partition_point(|&y| y < a.y);
+        for (k, &y) in heights.iter().enumerate().skip(first) {
+            if y >= b.y {
+                break;
+            }
+            xs[k].push(a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x));
+        }
+    }
+    for x in &mut xs {
+        x.sort_by(f64::total_cmp);
+    }
+    xs
+}
+
+/// The gaps of a row with the sorted crossings `xs`, each narrowed by `margin` at both ends,
+/// strictly inside `(lo, hi)` and wider than [`MIN_GAP`] (crossings of parts that touch, or an
+/// odd count from a degenerate outline, leave no gap).
+fn gaps_of(xs: &[f64], (lo, hi): (f64, f64), margin: f64) -> Vec<(f64, f64)> {
+    if xs.len() < 4 || !xs.len().is_multiple_of(2) {
+        return Vec::new();
+    }
+    let mut gaps = Vec::new();
+    let mut last = lo;
+    for g in xs[1..xs.len() - 1].chunks_exact(2) {
+        let (g0, g1) = (g[0] + margin, g[1] - margin);
+        if g0 > last + MIN_GAP && g1 > g0 + MIN_GAP && g1 < hi - MIN_GAP {
+            gaps.push((g0, g1));
+            last = g1;
+        }
+    }
+    gaps
+}
+
+/// Narrowest gap (and nearest crossings) taken as a gap, in normalised units.
+pub const MIN_GAP: f64 = 1e-9;
+
+/// How far inside its crossings a base gap's knots lie, in normalised units: a thousand times
+/// the exact silhouette's rounding (`i_overlay`'s grid, ~10⁻¹⁰), so that no point of the mesh
+/// lies in a squeezed gap at its row, where a face's corner rounded across the knot would be
+/// moved [`SQUEEZE`] times less than its neighbours' and its face sheared across them.
+pub const GAP_MARGIN: f64 = 1e-7;
 
 impl RowTable {
     /// `rows` equally spaced rows across the exact silhouette `shapes` ([`crate::exact`]),
@@ -64,18 +135,7 @@ impl RowTable {
     /// b_{k−1} ≤ b ≤ b_{k+1} }` (and `hi_k` the max) over the silhouette `Ω`, and then every row
     /// is widened by the most its chords miss the outline's vertices by (`RowTable::enclose`).
     pub fn of_shapes(shapes: &Shapes, norm: &Normalisation, rows: usize, fit: Fit) -> Self {
-        let edges: Vec<(Vec2, Vec2)> = shapes
-            .iter()
-            .flatten()
-            .flat_map(|c| {
-                (0..c.len()).map(move |k| {
-                    let (p, q) = (c[k], c[(k + 1) % c.len()]);
-                    (Vec2::new(p[0], p[1]), Vec2::new(q[0], q[1]))
-                })
-            })
-            .map(|(p, q)| (norm.apply(p), norm.apply(q)))
-            .map(|(p, q)| if p.y <= q.y { (p, q) } else { (q, p) })
-            .collect();
+        let edges = edges(shapes, norm);
         let (ylo, yhi) = edges
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
@@ -83,26 +143,16 @@ impl RowTable {
             });
         let step = (yhi - ylo) / rows as f64;
         let centre = |k: usize| ylo + (k as f64 + 0.5) * step;
-        let mut lo = vec![f64::INFINITY; rows];
-        let mut hi = vec![f64::NEG_INFINITY; rows];
-        let mut crossings = vec![0usize; rows];
-        for (a, b) in edges.iter().filter(|(a, b)| a.y < b.y) {
-            // Rows whose height lies in [a.y, b.y).
-            let first = ((a.y - ylo) / step - 0.5).ceil().max(0.0) as usize;
-            for k in first..rows {
-                let y = centre(k);
-                if y >= b.y {
-                    break;
-                }
-                if y < a.y {
-                    continue;
-                }
-                let x = a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x);
-                lo[k] = lo[k].min(x);
-                hi[k] = hi[k].max(x);
-                crossings[k] += 1;
-            }
-        }
+        let centres: Vec<f64> = (0..rows).map(centre).collect();
+        let xs = crossings(&edges, &centres);
+        let mut lo: Vec<f64> = xs
+            .iter()
+            .map(|x| x.first().map_or(f64::INFINITY, |&v| v))
+            .collect();
+        let mut hi: Vec<f64> = xs
+            .iter()
+            .map(|x| x.last().map_or(f64::NEG_INFINITY, |&v| v))
+            .collect();
         if fit == Fit::Enclosing {
             // Strip j runs from row j − 1's centre to row j's (strip 0 from the bottom, strip
             // `rows` to the top); each edge's part in it widens the strip's extent.
@@ -123,7 +173,7 @@ impl RowTable {
                     strip_hi[j] = strip_hi[j].max(x0.max(x1));
                 }
             }
-            for k in (0..rows).filter(|&k| crossings[k] < 2) {
+            for k in (0..rows).filter(|&k| xs[k].len() < 2) {
                 lo[k] = strip_lo[k].min(strip_lo[k + 1]);
                 hi[k] = strip_hi[k].max(strip_hi[k + 1]);
             }
@@ -132,17 +182,24 @@ impl RowTable {
             b: Vec::new(),
             lo: Vec::new(),
             hi: Vec::new(),
+            gaps: Vec::new(),
             split_rows: Vec::new(),
         };
         let keep = |k: usize| match fit {
-            Fit::Crossing => crossings[k] >= 2 && hi[k] > lo[k],
+            Fit::Crossing => xs[k].len() >= 2 && hi[k] > lo[k],
             Fit::Enclosing => hi[k] > lo[k],
         };
         for k in (0..rows).filter(|&k| keep(k)) {
             table.b.push(centre(k));
             table.lo.push(lo[k]);
             table.hi.push(hi[k]);
-            if crossings[k] > 2 {
+            let margin = if fit == Fit::Enclosing {
+                GAP_MARGIN
+            } else {
+                0.0
+            };
+            table.gaps.push(gaps_of(&xs[k], (lo[k], hi[k]), margin));
+            if xs[k].len() > 2 {
                 table.split_rows.push(centre(k));
             }
         }
@@ -192,6 +249,92 @@ impl RowTable {
     }
 }
 
+/// How much narrower than its own width a closed gap of the base is mapped, relative to the
+/// intervals around it (`row_knots`): small enough that the hole it leaves is far below a pixel,
+/// large enough that the map stays well inside floating point's range of slopes.
+pub const SQUEEZE: f64 = 1e-3;
+
+/// The knots `(a, s_a(a))` of one row's map, increasing in both: the base row `[lo, hi]` with
+/// `gaps` onto the target row `[lo2, hi2]` with `target_gaps` (module documentation). With `m`
+/// = min(#gaps, #target gaps), the `m` widest gaps of the side that has more are kept open and
+/// matched in order with all of the other side's; a matched base gap `(g₀, g₁)` goes onto its
+/// target gap `(h₀, h₁)`, `s_a(g₀) = h₀`, `s_a(g₁) = h₁`. Between two matched gaps (or a row
+/// end) a run of the base `[u, v]` goes onto the target's `[u₂, v₂]` with slope
+/// `σ = (v₂ − u₂) / (Σ intervals' widths + SQUEEZE · Σ closed gaps' widths)` on its intervals
+/// and `SQUEEZE · σ` across its closed gaps; `σ > 0` because every run of the target has width.
+fn row_knots(
+    (lo, hi, gaps): (f64, f64, &[(f64, f64)]),
+    (lo2, hi2, target_gaps): (f64, f64, &[(f64, f64)]),
+) -> Vec<(f64, f64)> {
+    let widest = |g: &[(f64, f64)], m: usize| {
+        let mut order: Vec<usize> = (0..g.len()).collect();
+        order.sort_by(|&i, &j| {
+            (g[j].1 - g[j].0)
+                .total_cmp(&(g[i].1 - g[i].0))
+                .then(i.cmp(&j))
+        });
+        order.truncate(m);
+        order.sort_unstable();
+        order
+    };
+    let m = gaps.len().min(target_gaps.len());
+    let (open, onto): (Vec<usize>, Vec<usize>) = if gaps.len() <= target_gaps.len() {
+        ((0..m).collect(), widest(target_gaps, m))
+    } else {
+        (widest(gaps, m), (0..m).collect())
+    };
+    let mut knots = vec![(lo, lo2)];
+    // Run r: from the end of open gap r − 1 (or the row's start) to the start of open gap r (or
+    // the row's end), with the closed gaps inside it.
+    for r in 0..=m {
+        let (u, u2) = *knots.last().expect("starts with the row's left end");
+        let (v, v2) = if r < m {
+            (gaps[open[r]].0, target_gaps[onto[r]].0)
+        } else {
+            (hi, hi2)
+        };
+        let first = if r == 0 { 0 } else { open[r - 1] + 1 };
+        let last = if r < m { open[r] } else { gaps.len() };
+        let closed = &gaps[first..last];
+        let shut: f64 = closed.iter().map(|g| g.1 - g.0).sum();
+        let sigma = (v2 - u2) / ((v - u) - shut + SQUEEZE * shut);
+        let mut x = u2;
+        let mut at = u;
+        for g in closed {
+            x += sigma * (g.0 - at);
+            knots.push((g.0, x));
+            x += SQUEEZE * sigma * (g.1 - g.0);
+            knots.push((g.1, x));
+            at = g.1;
+        }
+        knots.push((v, v2));
+        if r < m {
+            knots.push((gaps[open[r]].1, target_gaps[onto[r]].1));
+        }
+    }
+    knots
+}
+
+/// The zipper triangulation of a strip between rows whose knots' `a` are `lower` and `upper`
+/// (each increasing): the segments `(i, j)` joining lower knot `i` to upper knot `j`, from
+/// `(0, 0)` to the two last knots, each step advancing the side whose next knot lies further
+/// left relative to its row's extent. Consecutive segments bound one triangle; segments do not
+/// cross.
+pub(crate) fn zipper(lower: &[f64], upper: &[f64]) -> Vec<(usize, usize)> {
+    let rel = |v: &[f64], i: usize| (v[i] - v[0]) / (v[v.len() - 1] - v[0]);
+    let (mut i, mut j) = (0, 0);
+    let mut segments = vec![(0, 0)];
+    while i + 1 < lower.len() || j + 1 < upper.len() {
+        if j + 1 == upper.len() || (i + 1 < lower.len() && rel(lower, i + 1) < rel(upper, j + 1)) {
+            i += 1;
+        } else {
+            j += 1;
+        }
+        segments.push((i, j));
+    }
+    segments
+}
+
 /// The axis-restricted map from V1's image plane to itself.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxisMap {
@@ -205,6 +348,11 @@ pub struct AxisMap {
     pub out: Normalisation,
     /// The target's interval `(lo₂, hi₂)` at each base row's height.
     pub onto: Vec<(f64, f64)>,
+    /// Each base row's map: its knots `(a, s_a(a))` in normalised units (`row_knots`), the
+    /// first and last at the row's ends.
+    pub knots: Vec<Vec<(f64, f64)>>,
+    /// Each strip's triangulation (`zipper`), between rows `k` and `k + 1`.
+    strips: Vec<Vec<(usize, usize)>>,
 }
 
 impl AxisMap {
@@ -212,7 +360,9 @@ impl AxisMap {
     /// those of `target` (normalised by `target_norm`), `rows` rows each, the target denormalised
     /// into `out`. The base's rows are thinned (`thinned`, tolerance `tol` = [`ROW_TOLERANCE`]
     /// row spacings) and the kept ones widened by `tol` on both sides: a dropped row's ends lay
-    /// within `tol` of the chords, so the kept rows still enclose the silhouette.
+    /// within `tol` of the chords, so the kept rows still enclose the silhouette. Each kept row's
+    /// map matches its gaps with the target's gaps at the same height (`row_knots`); the first
+    /// and last rows, beyond which their maps hold, are affine.
     pub fn new(
         (base, base_norm): (&Shapes, Normalisation),
         (target, target_norm): (&Shapes, Normalisation),
@@ -220,96 +370,181 @@ impl AxisMap {
         rows: usize,
     ) -> Self {
         let mut base = RowTable::of_shapes(base, &base_norm, rows, Fit::Enclosing);
-        let target = RowTable::of_shapes(target, &target_norm, rows, Fit::Crossing);
-        let onto: Vec<(f64, f64)> = base.b.iter().map(|&b| target.interval(b)).collect();
+        let target_table = RowTable::of_shapes(target, &target_norm, rows, Fit::Crossing);
+        let onto: Vec<(f64, f64)> = base.b.iter().map(|&b| target_table.interval(b)).collect();
+        let target_xs = crossings(&edges(target, &target_norm), &base.b);
         let tol = ROW_TOLERANCE / rows as f64;
-        let kept = thinned(&base, &onto, tol);
+        let n = base.b.len();
+        let target_gaps: Vec<Vec<(f64, f64)>> = (0..n)
+            .map(|k| match k {
+                0 => Vec::new(),
+                k if k + 1 == n => Vec::new(),
+                k => gaps_of(&target_xs[k], onto[k], 0.0),
+            })
+            .collect();
+        if let Some(g) = base.gaps.first_mut() {
+            g.clear();
+        }
+        if let Some(g) = base.gaps.last_mut() {
+            g.clear();
+        }
+        let all: Vec<Vec<(f64, f64)>> = (0..n)
+            .map(|k| {
+                row_knots(
+                    (base.lo[k], base.hi[k], &base.gaps[k]),
+                    (onto[k].0, onto[k].1, &target_gaps[k]),
+                )
+            })
+            .collect();
+        let kept = thinned(&base.b, &all, tol);
         let pick = |v: &[f64]| kept.iter().map(|&k| v[k]).collect();
         base.b = pick(&base.b);
         base.lo = pick(&base.lo).into_iter().map(|v: f64| v - tol).collect();
         base.hi = pick(&base.hi).into_iter().map(|v: f64| v + tol).collect();
-        let onto = kept.iter().map(|&k| onto[k]).collect();
+        base.gaps = kept
+            .iter()
+            .map(|&k| std::mem::take(&mut base.gaps[k]))
+            .collect();
+        let onto: Vec<(f64, f64)> = kept.iter().map(|&k| onto[k]).collect();
+        // The kept rows' ends widened by `tol`, their images kept.
+        let knots: Vec<Vec<(f64, f64)>> = kept
+            .iter()
+            .map(|&k| {
+                let mut row = all[k].clone();
+                let last = row.len() - 1;
+                row[0].0 -= tol;
+                row[last].0 += tol;
+                row
+            })
+            .collect();
+        let along = |k: usize| knots[k].iter().map(|q| q.0).collect::<Vec<f64>>();
+        let strips = (1..knots.len())
+            .map(|k| zipper(&along(k - 1), &along(k)))
+            .collect();
         AxisMap {
             base,
-            target,
+            target: target_table,
             base_norm,
             out,
             onto,
+            knots,
+            strips,
         }
     }
 
-    /// `(s_a(a, b), b)`: only `a` changes, piecewise affinely. Row `k`'s interval
-    /// `[L_k, R_k]` goes affinely onto the target's, `s_a = lo₂ + σ_k (a − lo₁)` with slope
-    /// `σ_k = (hi₂ − lo₂) / (hi₁ − lo₁) > 0`; beyond the first and last rows that row's map holds.
-    /// The strip between rows `k` and `k + 1` is split by its diagonal `L_k R_{k+1}` into the
-    /// triangles `L_k R_k R_{k+1}` (slope `σ_k`) and `L_k R_{k+1} L_{k+1}` (slope `σ_{k+1}`), each
-    /// mapped affinely onto its image, with `t = (b − b_k) / (b_{k+1} − b_k)`:
+    /// `s_a` in normalised units at the normalised point `q` on row `k`, beyond the rows
+    /// included: the row's knots interpolated, the end pieces extended.
+    fn on_row(&self, k: usize, a: f64) -> f64 {
+        let knots = &self.knots[k];
+        let i = knots
+            .partition_point(|q| q.0 <= a)
+            .clamp(1, knots.len() - 1);
+        let ((a0, x0), (a1, x1)) = (knots[i - 1], knots[i]);
+        x0 + (a - a0) * (x1 - x0) / (a1 - a0)
+    }
+
+    /// `(s_a(a, b), b)`: only `a` changes, piecewise affinely. On each row `k` the map is the
+    /// row's knots interpolated (`row_knots`, increasing); beyond the first and last rows that
+    /// row's (affine) map holds. The strip between rows `k` and `k + 1` is cut into triangles by
+    /// the segments joining their knots (`zipper`); on each triangle, with two corners on one row
+    /// and one on the other, `s_a` is the affine function through its corners' images, extended
+    /// beyond the strip's first and last segments:
     ///
     /// ```text
-    /// below the diagonal: s_a = lo₂ₖ + σ_k (a − lo₁ₖ) + t (hi₂ₖ₊₁ − lo₂ₖ − σ_k (hi₁ₖ₊₁ − lo₁ₖ))
-    /// above it:           s_a = lo₂ₖ₊₁ + σ_{k+1} (a − lo₁ₖ₊₁)
-    ///                           + (1 − t) (lo₂ₖ − lo₂ₖ₊₁ − σ_{k+1} (lo₁ₖ − lo₁ₖ₊₁))
+    /// s_a(q) = Σᵢ λᵢ(q) xᵢ      (λ the barycentric coordinates of q in the triangle)
     /// ```
     ///
-    /// Continuous, increasing in `a` (no fold), `b` unchanged: the map of space
+    /// Continuous, and increasing in `a` on every triangle: its slope is that of the row piece
+    /// between its two corners on one row, `b` unchanged, so the map of space
     /// `(a, b, w) ↦ (s_a(a, b), b, w)` is injective. Every point of the base's silhouette lies in
     /// its row's (enclosing, [`Fit::Enclosing`]) interval, so no vertex is extrapolated and each
     /// lands within the target's extent; [`AxisMap::cells`] are where the map is affine.
     pub fn map(&self, p: Vec2) -> Vec2 {
         let q = self.base_norm.apply(p);
-        let (b, lo1, hi1) = (&self.base.b, &self.base.lo, &self.base.hi);
-        let row = |k: usize, a: f64| {
-            let (lo2, hi2) = self.onto[k];
-            lo2 + (a - lo1[k]) * (hi2 - lo2) / (hi1[k] - lo1[k])
-        };
+        let b = &self.base.b;
         let k = b.partition_point(|&y| y <= q.y);
         let x = if k == 0 || k == b.len() {
-            row(k.min(b.len() - 1), q.x)
+            self.on_row(k.min(b.len() - 1), q.x)
         } else {
-            let (i, j) = (k - 1, k);
-            let t = (q.y - b[i]) / (b[j] - b[i]);
-            let d = Vec2::new(hi1[j] - lo1[i], b[j] - b[i]);
-            let above = d.x * (q.y - b[i]) - d.y * (q.x - lo1[i]) > 0.0;
-            if above {
-                row(j, q.x) + (1.0 - t) * (self.onto[i].0 - row(j, lo1[i]))
-            } else {
-                row(i, q.x) + t * (self.onto[j].1 - row(i, hi1[j]))
-            }
+            let (lower, upper) = (&self.knots[k - 1], &self.knots[k]);
+            let at = |(i, j): (usize, usize)| {
+                (Vec2::new(lower[i].0, b[k - 1]), Vec2::new(upper[j].0, b[k]))
+            };
+            let segments = &self.strips[k - 1];
+            let right_of = |s: (usize, usize)| {
+                let (p0, p1) = at(s);
+                let d = p1 - p0;
+                d.x * (q.y - p0.y) - d.y * (q.x - p0.x) <= 0.0
+            };
+            let c = segments.partition_point(|&s| right_of(s));
+            let t = c.clamp(1, segments.len() - 1) - 1;
+            let ((i0, j0), (i1, j1)) = (segments[t], segments[t + 1]);
+            // The triangle's corners: both ends of segment t and the knot segment t + 1 adds.
+            let corners = [
+                (Vec2::new(lower[i0].0, b[k - 1]), lower[i0].1),
+                (Vec2::new(upper[j0].0, b[k]), upper[j0].1),
+                if i1 > i0 {
+                    (Vec2::new(lower[i1].0, b[k - 1]), lower[i1].1)
+                } else {
+                    (Vec2::new(upper[j1].0, b[k]), upper[j1].1)
+                },
+            ];
+            affine_through(corners, q)
         };
         Vec2::new(self.out.lo.x + x * self.out.size.x, p.y)
     }
 
     /// The cells where [`AxisMap::map`] is affine, in V1's image plane: the base rows' lines and
-    /// each strip's diagonal ([`crate::cells`]).
+    /// each strip's inner segments (its first and last bound the triangles extended beyond
+    /// them, [`crate::cells`]).
     pub fn cells(&self) -> Cells {
         let at = |a: f64, b: f64| self.base_norm.invert(Vec2::new(a, b));
         let b = &self.base.b;
+        // Knot ids: row k's knots numbered after those of the rows below.
+        let mut first = vec![0usize; self.knots.len() + 1];
+        for (k, row) in self.knots.iter().enumerate() {
+            first[k + 1] = first[k] + row.len();
+        }
         Cells {
             rows: b.iter().map(|&y| at(0.0, y).y).collect(),
-            diagonals: (1..b.len())
-                .map(|k| (at(self.base.lo[k - 1], b[k - 1]), at(self.base.hi[k], b[k])))
+            strips: self
+                .strips
+                .iter()
+                .enumerate()
+                .map(|(k, segments)| {
+                    segments[1..segments.len() - 1]
+                        .iter()
+                        .map(|&(i, j)| Segment {
+                            from: at(self.knots[k][i].0, b[k]),
+                            to: at(self.knots[k + 1][j].0, b[k + 1]),
+                            knots: (first[k] + i, first[k + 1] + j),
+                        })
+                        .collect()
+                })
                 .collect(),
         }
     }
 
-    /// `∂s_a/∂a` at each base row: the Jacobian determinant of `S` there (positive: no fold).
+    /// `∂s_a/∂a` at each base row, its least over the row's pieces: the Jacobian determinant of
+    /// `S` there (positive: no fold; every triangle's slope is one of its rows' pieces').
     pub fn slopes(&self) -> Vec<f64> {
         let scale = self.out.size.x / self.base_norm.size.x;
-        (0..self.base.b.len())
-            .map(|k| {
-                let (lo2, hi2) = self.onto[k];
-                scale * (hi2 - lo2) / (self.base.hi[k] - self.base.lo[k])
+        self.knots
+            .iter()
+            .map(|row| {
+                row.windows(2)
+                    .map(|w| scale * (w[1].1 - w[0].1) / (w[1].0 - w[0].0))
+                    .fold(f64::INFINITY, f64::min)
             })
             .collect()
     }
 
-    /// `max ‖S(end) − target end‖` over the base rows' two ends, in normalised units: how well the
-    /// row ends land on the target's.
+    /// `max ‖S(knot) − its image‖` over every base row's knots (its ends among them), in
+    /// normalised units: how well the rows land on the target's ends and gaps.
     pub fn max_residual(&self) -> f64 {
         let mut worst = 0.0f64;
-        for k in 0..self.base.b.len() {
-            let (lo2, hi2) = self.onto[k];
-            for (a, want) in [(self.base.lo[k], lo2), (self.base.hi[k], hi2)] {
+        for (k, row) in self.knots.iter().enumerate() {
+            for &(a, want) in row {
                 let p = self.base_norm.invert(Vec2::new(a, self.base.b[k]));
                 let got = (self.map(p).x - self.out.lo.x) / self.out.size.x;
                 worst = worst.max((got - want).abs());
@@ -332,28 +567,42 @@ impl AxisMap {
     }
 }
 
+/// The affine function through `corners` (`(point, value)`, a non-degenerate triangle) at `q`.
+fn affine_through(corners: [(Vec2, f64); 3], q: Vec2) -> f64 {
+    let [(p0, x0), (p1, x1), (p2, x2)] = corners;
+    let (e1, e2, d) = (p1 - p0, p2 - p0, q - p0);
+    let det = e1.x * e2.y - e1.y * e2.x;
+    let l1 = (d.x * e2.y - d.y * e2.x) / det;
+    let l2 = (e1.x * d.y - e1.y * d.x) / det;
+    x0 + l1 * (x1 - x0) + l2 * (x2 - x0)
+}
+
 /// How far a dropped row's ends may lie from the chords through the kept rows, in row spacings
 /// (`thinned`): half a pixel at the default `--resolution`, where the rows are a pixel apart.
 pub const ROW_TOLERANCE: f64 = 0.5;
 
-/// The rows of `base` (with the target's intervals `onto` at their heights) that are kept when a
-/// row is dropped wherever its four ends lie within `tol` of the chords through the kept rows
-/// around it. Greedy from the bottom: each kept row is followed by the farthest row that the
-/// chords from it reach; the first and last rows are kept. Fewer rows are fewer cells to cut the
-/// mesh along ([`crate::cells`]).
-fn thinned(base: &RowTable, onto: &[(f64, f64)], tol: f64) -> Vec<usize> {
-    let n = base.b.len();
+/// The rows (at heights `b`, with their maps' knots `knots`) that are kept when a row is dropped
+/// wherever each of its knots, `a` and image alike, lies within `tol` of the chord through the
+/// same knot of the kept rows around it; rows with a different number of knots are not dropped
+/// between each other, so a strip's triangles join two rows' gaps only where the gaps' course
+/// between them is straight. Greedy from the bottom: each kept row is followed by the farthest
+/// row that the chords from it reach; the first and last rows are kept. Fewer rows are fewer
+/// cells to cut the mesh along ([`crate::cells`]).
+fn thinned(b: &[f64], knots: &[Vec<(f64, f64)>], tol: f64) -> Vec<usize> {
+    let n = b.len();
     let fits = |i: usize, e: usize| {
-        (i + 1..e).all(|k| {
-            let t = (base.b[k] - base.b[i]) / (base.b[e] - base.b[i]);
-            let chord = |v: &dyn Fn(usize) -> f64| v(i) + t * (v(e) - v(i));
-            let inside_lo = base.lo[k] - chord(&|m| base.lo[m]);
-            let inside_hi = chord(&|m| base.hi[m]) - base.hi[k];
-            inside_lo.abs() <= tol
-                && inside_hi.abs() <= tol
-                && (onto[k].0 - chord(&|m| onto[m].0)).abs() <= tol
-                && (onto[k].1 - chord(&|m| onto[m].1)).abs() <= tol
-        })
+        (i..=e).all(|k| knots[k].len() == knots[i].len())
+            && (i + 1..e).all(|k| {
+                let t = (b[k] - b[i]) / (b[e] - b[i]);
+                knots[k]
+                    .iter()
+                    .zip(&knots[i])
+                    .zip(&knots[e])
+                    .all(|((q, p), r)| {
+                        (q.0 - (p.0 + t * (r.0 - p.0))).abs() <= tol
+                            && (q.1 - (p.1 + t * (r.1 - p.1))).abs() <= tol
+                    })
+            })
     };
     let mut kept = vec![0];
     let mut i = 0;
@@ -432,7 +681,7 @@ mod tests {
             );
         }
         // Continuous and increasing along every row, also between the base's rows and across
-        // each strip's diagonal.
+        // each strip's segments.
         for k in 0..400 {
             let y = -0.99 + 1.98 * k as f64 / 400.0;
             let xs: Vec<f64> = (0..=200)
@@ -445,6 +694,143 @@ mod tests {
         assert!(map.slopes().iter().all(|&s| s > 0.0));
         assert!(map.max_residual() < 1e-12);
         assert!(map.split_rows().is_empty());
+    }
+
+    #[test]
+    fn row_maps_carry_gaps_onto_gaps_and_close_the_rest() {
+        let close = |got: &[(f64, f64)], want: &[(f64, f64)]| {
+            got.len() == want.len()
+                && got
+                    .iter()
+                    .zip(want)
+                    .all(|(g, w)| (g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12)
+        };
+        // As many gaps on both sides: each onto its own, the intervals affinely between them.
+        let k = row_knots((0.0, 1.0, &[(0.4, 0.5)]), (0.0, 2.0, &[(1.0, 1.5)]));
+        assert!(
+            close(&k, &[(0.0, 0.0), (0.4, 1.0), (0.5, 1.5), (1.0, 2.0)]),
+            "{k:?}"
+        );
+        // More target gaps: the widest is kept open.
+        let k = row_knots(
+            (0.0, 1.0, &[(0.4, 0.5)]),
+            (0.0, 2.0, &[(0.5, 0.6), (1.2, 1.5)]),
+        );
+        assert!(
+            close(&k, &[(0.0, 0.0), (0.4, 1.2), (0.5, 1.5), (1.0, 2.0)]),
+            "{k:?}"
+        );
+        // More base gaps: all closed onto a gap-free target, squeezed SQUEEZE times, the
+        // intervals sharing the target in proportion to their widths.
+        let k = row_knots((0.0, 1.0, &[(0.2, 0.3), (0.6, 0.7)]), (0.0, 2.0, &[]));
+        let sigma = 2.0 / (0.8 + SQUEEZE * 0.2);
+        let (g1, g2) = (0.2 * sigma, 0.1 * SQUEEZE * sigma);
+        let want = [
+            (0.0, 0.0),
+            (0.2, g1),
+            (0.3, g1 + g2),
+            (0.6, 0.5 * sigma + g2),
+            (0.7, 0.5 * sigma + 2.0 * g2),
+            (1.0, 2.0),
+        ];
+        assert!(close(&k, &want), "{k:?}");
+        // Two base gaps, one target gap: the wider base gap is the one kept open.
+        let k = row_knots(
+            (0.0, 1.0, &[(0.2, 0.25), (0.6, 0.8)]),
+            (0.0, 1.0, &[(0.5, 0.7)]),
+        );
+        assert_eq!(k.len(), 6);
+        assert!(close(&k[3..5], &[(0.6, 0.5), (0.8, 0.7)]), "{k:?}");
+        assert!(k.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1));
+    }
+
+    #[test]
+    fn zipper_joins_every_knot_without_crossing() {
+        let (lower, upper) = ([0.0, 0.1, 0.5, 0.55, 1.0], [-0.2, 0.9, 1.2]);
+        let z = zipper(&lower, &upper);
+        assert_eq!(z.first(), Some(&(0, 0)));
+        assert_eq!(z.last(), Some(&(4, 2)));
+        assert_eq!(z.len(), lower.len() + upper.len() - 1);
+        // One knot further at each step (so consecutive segments bound a triangle and no two
+        // cross), the side whose next knot lies further left relative to its row: the lower
+        // row's up to 0.55 before the upper row's at (0.9 + 0.2) / 1.4 = 0.79.
+        assert!(
+            z.windows(2)
+                .all(|w| (w[1].0 - w[0].0) + (w[1].1 - w[0].1) == 1)
+        );
+        assert_eq!(z, [(0, 0), (1, 0), (2, 0), (3, 0), (3, 1), (3, 2), (4, 2)]);
+    }
+
+    /// A square of side 2 with a square hole of side `h` in the middle, as exact shapes.
+    fn frame(h: f64) -> Shapes {
+        let sq = |r: f64| vec![[-r, -r], [r, -r], [r, r], [-r, r]];
+        let mut hole = sq(0.5 * h);
+        hole.reverse();
+        vec![vec![sq(1.0), hole]]
+    }
+
+    #[test]
+    fn a_ring_onto_a_frame_carries_the_hole_onto_the_hole() {
+        // The torus from +z (an annulus, the hole |r| < 0.4 of its 1.0 radius, a 48-gon) onto a
+        // square frame whose hole is a square of side 1: rows through both holes are mapped gap
+        // onto gap, so the ring's inner rim lands on the frame's hole, not inside its material.
+        let (ring, nr) = exact_from_z(&Primitive::Torus.mesh(48).unwrap());
+        let target = frame(1.0);
+        let nt = Normalisation::of_box(Vec2::new(-1.0, -1.0), Vec2::new(1.0, 1.0));
+        let box_of = |n: &Normalisation| (n.lo, n.lo + n.size);
+        let map = AxisMap::new(
+            (&ring, nr),
+            (&target, nt),
+            output_box(box_of(&nr), box_of(&nt)),
+            512,
+        );
+        assert!(map.max_residual() < 1e-12, "{}", map.max_residual());
+        assert!(map.slopes().iter().all(|&s| s > 0.0));
+        assert!(
+            map.knots.iter().any(|k| k.len() == 4),
+            "rows with the holes' gaps"
+        );
+        let inner = |y: f64| {
+            ring.iter()
+                .flatten()
+                .flat_map(|c| (0..c.len()).map(move |k| (c[k], c[(k + 1) % c.len()])))
+                .filter(|(p, q)| (p[1] <= y) != (q[1] <= y))
+                .map(|(p, q)| p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]))
+                .filter(|x| x.abs() < 0.45)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let out = |p: Vec2| map.map(p).x;
+        for k in 0..9 {
+            // Heights well inside both holes (the frame's spans |y| < 0.5 of its normalised
+            // box, the ring's |y| < 0.4 of its radius 1.4).
+            let y = -0.12 + 0.03 * k as f64;
+            let x = inner(y);
+            // The hole's right rim (exact at the rows, within the chord between rows) onto the
+            // frame's hole's right side, x = 0.5 of the output box, the hole itself inside.
+            let (lo, size) = (map.out.lo.x, map.out.size.x);
+            let rim = (out(Vec2::new(x, y)) - lo) / size;
+            assert!((rim - 0.75).abs() < 2e-3, "y {y}: rim at {rim}");
+            let centre = (out(Vec2::new(0.0, y)) - lo) / size;
+            assert!(
+                centre > 0.25 && centre < 0.75,
+                "y {y}: hole centre at {centre}"
+            );
+            let material = (out(Vec2::new(x + 0.05, y)) - lo) / size;
+            assert!(material > 0.75, "y {y}: {material}");
+        }
+        // Continuous and increasing along every row, between rows and across every segment.
+        for k in 0..300 {
+            let y = -1.35 + 2.7 * k as f64 / 300.0;
+            let xs: Vec<f64> = (0..=400)
+                .map(|i| out(Vec2::new(-1.5 + i as f64 / 133.0, y)))
+                .collect();
+            assert!(xs.windows(2).all(|w| w[1] > w[0]), "row {y}");
+            for i in 0..=40 {
+                let p = Vec2::new(-1.5 + 3.0 * i as f64 / 40.0, y);
+                let step = out(p + Vec2::new(0.0, 1e-9)) - out(p);
+                assert!(step.abs() < 1e-5, "at {p:?}: {step}");
+            }
+        }
     }
 
     #[test]

@@ -3,11 +3,12 @@
 //!
 //! The output of the extruded FFD [VDM 2007, Sect. 4.4] maps the vertices only; each triangle is
 //! the linear interpolant of the exact image. The axis map is affine on each cell of the image
-//! plane — the horizontal strips between consecutive rows, each split in two by a diagonal — so a
+//! plane — the horizontal strips between consecutive rows, each cut into triangles by segments
+//! joining the rows' knots — so a
 //! triangle lying in one cell is mapped exactly, and when every triangle does, the output is the
 //! exact image of the base under the injective map of space `(a, b, w) ↦ (s_a(a, b), b, w)`: it
 //! intersects itself exactly where the base does. [`cut_along_cells`] splits every triangle along
-//! the row lines it crosses and each strip's part along the strip's diagonal (convex pieces,
+//! the row lines it crosses and each strip's part along the strip's segments (convex pieces,
 //! fanned into triangles of the same orientation). New vertices lie on the base's edges, where
 //! both faces of an edge create the same one: a watertight mesh stays watertight, and its surface
 //! (so its silhouettes, from any view) is unchanged.
@@ -16,29 +17,50 @@ use std::collections::HashMap;
 
 use ffdkit_geom::{TriMesh, Vec2, Vec3};
 
+/// A cut line inside one strip, from a point on its lower row to one on its upper row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// The end on the strip's lower row.
+    pub from: Vec2,
+    /// The end on the strip's upper row.
+    pub to: Vec2,
+    /// Ids of the two ends (knots), shared by every segment that meets one: an edge lying on a
+    /// row line is split at a knot once, whichever strip's segment reaches it.
+    pub knots: (usize, usize),
+}
+
 /// The cells: rows at heights `rows` (increasing, image-plane `b`) and, for the strip between rows
-/// `k` and `k + 1`, its diagonal `diagonals[k]` from row `k` to row `k + 1`, each end beyond the
-/// mesh's projection on its row (left below, right above, as the axis map's are): a piece lying
-/// on a row line is then crossed by neither strip's diagonal, and the cut stays watertight.
+/// `k` and `k + 1`, its segments `strips[k]` from row `k` to row `k + 1`, left to right and not
+/// crossing inside the strip (as the axis map's are). The strip is cut along each. A segment
+/// meets a row inside the mesh's projection only at a knot that segments of the strips on both
+/// sides of the row reach, so the first and last rows' knots lie beyond the mesh (as do both
+/// ends of every row): the cut stays watertight.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cells {
     /// Heights of the row lines, increasing.
     pub rows: Vec<f64>,
-    /// Each strip's diagonal.
-    pub diagonals: Vec<(Vec2, Vec2)>,
+    /// Each strip's segments.
+    pub strips: Vec<Vec<Segment>>,
 }
 
 /// Relative distance below which a vertex counts as lying on a cut line.
 const ON_LINE: f64 = 1e-12;
 
+/// A cut line: a row (by index) or segment `j` of strip `k`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Line {
+    Row(usize),
+    Segment(usize, usize),
+}
+
 impl Cells {
-    /// Signed distance-like value of `p` from line `l` (rows first, then diagonals): positive
-    /// above a row, left of a diagonal (looking from its lower end).
-    fn side(&self, l: usize, p: Vec2) -> f64 {
-        match l.checked_sub(self.rows.len()) {
-            None => p.y - self.rows[l],
-            Some(k) => {
-                let (s, e) = self.diagonals[k];
+    /// Signed distance of `p` from `line`: positive above a row, left of a segment (looking from
+    /// its lower end).
+    fn side(&self, line: Line, p: Vec2) -> f64 {
+        match line {
+            Line::Row(l) => p.y - self.rows[l],
+            Line::Segment(k, j) => {
+                let Segment { from: s, to: e, .. } = self.strips[k][j];
                 let d = e - s;
                 (d.x * (p.y - s.y) - d.y * (p.x - s.x)) / d.norm()
             }
@@ -46,13 +68,30 @@ impl Cells {
     }
 }
 
-/// Splits the triangles of `mesh`, seen through `project`, along `cells` (module doc).
-pub fn cut_along_cells(mesh: &TriMesh, project: impl Fn(&Vec3) -> Vec2, cells: &Cells) -> TriMesh {
+/// What a vertex made on an edge is keyed by: the line that crossed the edge, or, for an edge
+/// lying on a row line, the knot where a segment reached it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Crossing {
+    Line(Line),
+    Knot(usize),
+}
+
+/// Splits the triangles of `mesh`, seen through `project`, along `cells` (module doc): the cut
+/// mesh (the input's vertices first, in order) and, per triangle, the face of `mesh` it is a
+/// piece of (a face's pieces consecutive, as the exact silhouettes unite them,
+/// [`crate::exact::Projected`]).
+pub fn cut_along_cells(
+    mesh: &TriMesh,
+    project: impl Fn(&Vec3) -> Vec2,
+    cells: &Cells,
+) -> (TriMesh, Vec<u32>) {
     let mut cut = Cutter {
         vertices: mesh.vertices.clone(),
         points: mesh.vertices.iter().map(&project).collect(),
         made: HashMap::new(),
         triangles: Vec::with_capacity(mesh.triangles.len()),
+        faces: Vec::with_capacity(mesh.triangles.len()),
+        face: 0,
         eps: 0.0,
     };
     let (lo, hi) = cut
@@ -64,38 +103,43 @@ pub fn cut_along_cells(mesh: &TriMesh, project: impl Fn(&Vec3) -> Vec2, cells: &
     let eps = ON_LINE * (hi - lo).max(f64::MIN_POSITIVE);
     cut.eps = eps;
     let rows = &cells.rows;
-    for t in &mesh.triangles {
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        cut.face = f as u32;
         let ys = t.map(|i| cut.points[i as usize].y);
         let (ylo, yhi) = (ys[0].min(ys[1]).min(ys[2]), ys[0].max(ys[1]).max(ys[2]));
         let mut rest = t.to_vec();
         let first = rows.partition_point(|&r| r <= ylo + eps);
         for l in (first..rows.len()).take_while(|&l| rows[l] < yhi - eps) {
-            let (below, above) = cut.split(&rest, l, cells, &project);
-            cut.diagonal_cut(below, cells, &project);
+            let (below, above) = cut.split(&rest, Line::Row(l), cells, &project);
+            cut.strip_cut(below, cells, &project);
             rest = above;
         }
-        cut.diagonal_cut(rest, cells, &project);
+        cut.strip_cut(rest, cells, &project);
     }
-    TriMesh::new(cut.vertices, cut.triangles)
+    (TriMesh::new(cut.vertices, cut.triangles), cut.faces)
 }
 
 /// The growing output of [`cut_along_cells`].
 struct Cutter {
     vertices: Vec<Vec3>,
     points: Vec<Vec2>,
-    /// The vertex made on edge `(i, j)`, `i < j`, by line `l`.
-    made: HashMap<(u32, u32, usize), u32>,
+    /// The vertex made on edge `(i, j)`, `i < j`, by a crossing.
+    made: HashMap<(u32, u32, Crossing), u32>,
     triangles: Vec<[u32; 3]>,
+    /// Per triangle, the input face it is a piece of.
+    faces: Vec<u32>,
+    /// The input face being cut.
+    face: u32,
     eps: f64,
 }
 
 impl Cutter {
-    /// The convex polygon `poly` split by line `l` into its parts on the negative and the positive
+    /// The convex polygon `poly` split by `line` into its parts on the negative and the positive
     /// side (vertices on the line in both; a part without a vertex strictly on its side is empty).
     fn split(
         &mut self,
         poly: &[u32],
-        l: usize,
+        l: Line,
         cells: &Cells,
         project: &impl Fn(&Vec3) -> Vec2,
     ) -> (Vec<u32>, Vec<u32>) {
@@ -128,17 +172,37 @@ impl Cutter {
         )
     }
 
-    /// The vertex where line `l` crosses edge `(i, j)`, made once for both faces of the edge.
+    /// The vertex where line `l` crosses edge `(i, j)`, made once for both faces of the edge (an
+    /// edge on a row line is crossed by segments of the strips on both sides of it, which meet
+    /// the row at shared knots).
     fn vertex_on(
         &mut self,
         i: u32,
         j: u32,
-        l: usize,
+        l: Line,
         cells: &Cells,
         project: &impl Fn(&Vec3) -> Vec2,
     ) -> u32 {
         let (i, j) = (i.min(j), i.max(j));
-        if let Some(&v) = self.made.get(&(i, j, l)) {
+        let key = match l {
+            Line::Segment(k, s) => {
+                let on = |r: usize| {
+                    [i, j].iter().all(|&v| {
+                        cells.side(Line::Row(r), self.points[v as usize]).abs() <= self.eps
+                    })
+                };
+                let knots = cells.strips[k][s].knots;
+                if on(k) {
+                    Crossing::Knot(knots.0)
+                } else if on(k + 1) {
+                    Crossing::Knot(knots.1)
+                } else {
+                    Crossing::Line(l)
+                }
+            }
+            Line::Row(_) => Crossing::Line(l),
+        };
+        if let Some(&v) = self.made.get(&(i, j, key)) {
             return v;
         }
         let (si, sj) = (
@@ -151,30 +215,37 @@ impl Cutter {
         let v = self.vertices.len() as u32;
         self.vertices.push(p);
         self.points.push(project(&p));
-        self.made.insert((i, j, l), v);
+        self.made.insert((i, j, key), v);
         v
     }
 
-    /// Emits the part `poly` of one strip (or beyond the rows), split by the strip's diagonal.
-    fn diagonal_cut(&mut self, poly: Vec<u32>, cells: &Cells, project: &impl Fn(&Vec3) -> Vec2) {
+    /// Emits the part `poly` of one strip (or beyond the rows), split along the strip's segments
+    /// left to right.
+    fn strip_cut(&mut self, poly: Vec<u32>, cells: &Cells, project: &impl Fn(&Vec3) -> Vec2) {
         if poly.len() < 3 {
             return;
         }
         let y = poly.iter().map(|&i| self.points[i as usize].y).sum::<f64>() / poly.len() as f64;
         let k = cells.rows.partition_point(|&r| r <= y);
-        if k == 0 || k == cells.rows.len() {
-            self.fan(&poly);
-            return;
+        let mut rest = poly;
+        if k > 0 && k < cells.rows.len() {
+            for s in 0..cells.strips[k - 1].len() {
+                let (right, left) = self.split(&rest, Line::Segment(k - 1, s), cells, project);
+                self.fan(&left);
+                rest = right;
+                if rest.is_empty() {
+                    return;
+                }
+            }
         }
-        let (left, right) = self.split(&poly, cells.rows.len() + k - 1, cells, project);
-        self.fan(&left);
-        self.fan(&right);
+        self.fan(&rest);
     }
 
     /// Fans the convex polygon `poly` (at least three vertices, or none) into triangles.
     fn fan(&mut self, poly: &[u32]) {
         for k in 1..poly.len().saturating_sub(1) {
             self.triangles.push([poly[0], poly[k], poly[k + 1]]);
+            self.faces.push(self.face);
         }
     }
 }
@@ -184,34 +255,78 @@ mod tests {
     use super::*;
     use ffdkit_geom::primitives::{Primitive, is_watertight, signed_volume};
 
-    #[test]
-    fn every_piece_lies_in_one_cell_and_the_surface_is_kept() {
-        let sphere = Primitive::Sphere.mesh(12).unwrap();
-        let project = |p: &Vec3| Vec2::new(p.x, p.y);
-        let rows: Vec<f64> = (0..9).map(|k| -0.8 + 0.2 * k as f64).collect();
-        let diagonals = rows
-            .windows(2)
-            .map(|w| (Vec2::new(-1.5, w[0]), Vec2::new(1.5, w[1])))
+    /// Cells as the axis map makes them: knots beyond the mesh at both ends of every row, two
+    /// inner knots on every row but the first and last, each strip cut by the inner segments of
+    /// its zipper triangulation (fans where a row has more knots than the next).
+    fn zipped(rows: Vec<f64>) -> Cells {
+        let n = rows.len();
+        let knots = |r: usize| -> Vec<f64> {
+            if r == 0 || r + 1 == n {
+                vec![-1.5, 1.5]
+            } else {
+                vec![-1.5, -0.3, 0.4 - 0.05 * r as f64, 1.5]
+            }
+        };
+        let strips = (1..n)
+            .map(|k| {
+                let (lower, upper) = (knots(k - 1), knots(k));
+                let z = crate::axis::zipper(&lower, &upper);
+                z[1..z.len() - 1]
+                    .iter()
+                    .map(|&(i, j)| Segment {
+                        from: Vec2::new(lower[i], rows[k - 1]),
+                        to: Vec2::new(upper[j], rows[k]),
+                        knots: (10 * (k - 1) + i, 10 * k + j),
+                    })
+                    .collect()
+            })
             .collect();
-        let cells = Cells { rows, diagonals };
-        let cut = cut_along_cells(&sphere, project, &cells);
-        assert!(cut.triangles.len() > 2 * sphere.triangles.len());
+        Cells { rows, strips }
+    }
+
+    /// The cut of `mesh` along `cells` keeps its surface, stays watertight, and no cut line
+    /// passes through any of its triangles.
+    fn assert_cut(mesh: &TriMesh, cells: &Cells) {
+        let project = |p: &Vec3| Vec2::new(p.x, p.y);
+        let (cut, faces) = cut_along_cells(mesh, project, cells);
+        assert!(cut.triangles.len() > 2 * mesh.triangles.len());
+        assert_eq!(faces.len(), cut.triangles.len());
+        assert!(faces.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1));
+        assert_eq!(cut.vertices[..mesh.vertices.len()], mesh.vertices[..]);
         assert!(is_watertight(&cut), "both faces of an edge split it alike");
-        assert!((signed_volume(&cut) - signed_volume(&sphere)).abs() < 1e-12);
+        assert!((signed_volume(&cut) - signed_volume(mesh)).abs() < 1e-12);
         let n = cells.rows.len();
+        let apart = |s: [f64; 3]| s.iter().all(|&v| v >= -1e-12) || s.iter().all(|&v| v <= 1e-12);
         for t in 0..cut.triangles.len() {
             let c = cut.corners(t).map(|p| project(&p));
-            // No row line and no diagonal of its strip passes through the triangle.
             let mid = (c[0] + c[1] + c[2]) / 3.0;
             for l in 0..n {
-                let s = c.map(|p| cells.side(l, p));
-                assert!(s.iter().all(|&v| v >= -1e-12) || s.iter().all(|&v| v <= 1e-12));
+                assert!(apart(c.map(|p| cells.side(Line::Row(l), p))));
             }
             let k = cells.rows.partition_point(|&r| r <= mid.y);
             if k > 0 && k < n {
-                let s = c.map(|p| cells.side(n + k - 1, p));
-                assert!(s.iter().all(|&v| v >= -1e-12) || s.iter().all(|&v| v <= 1e-12));
+                for s in 0..cells.strips[k - 1].len() {
+                    assert!(apart(c.map(|p| cells.side(Line::Segment(k - 1, s), p))));
+                }
             }
         }
+    }
+
+    #[test]
+    fn every_piece_lies_in_one_cell_and_the_surface_is_kept() {
+        let sphere = Primitive::Sphere.mesh(12).unwrap();
+        assert_cut(
+            &sphere,
+            &zipped((0..9).map(|k| -0.8 + 0.2 * k as f64).collect()),
+        );
+    }
+
+    #[test]
+    fn edges_on_a_row_line_are_split_once_at_its_knots() {
+        // The cube's edges at y = -0.5, 0 and 0.5 lie on the row lines, which segments of the
+        // strips below and above reach at the same inner knots.
+        let cube = Primitive::Cube.mesh(4).unwrap();
+        assert!(cube.vertices.iter().any(|p| p.y == 0.0));
+        assert_cut(&cube, &zipped(vec![-0.75, -0.5, 0.0, 0.5, 0.75]));
     }
 }

@@ -56,6 +56,10 @@ pub struct Projected<'a> {
     pub triangles: &'a [[u32; 3]],
     /// Per triangle, the face it is a piece of, or `None` for an uncut mesh.
     pub faces: Option<&'a [u32]>,
+    /// Whether each face's pieces tile its projection (the images of a subdivision of the face
+    /// under a map that is injective as seen): its outline is then the loop of the edges its
+    /// pieces do not share (`face_loop`), taken as is; otherwise the pieces are united.
+    pub tile: bool,
 }
 
 impl<'a> Projected<'a> {
@@ -65,28 +69,30 @@ impl<'a> Projected<'a> {
             points,
             triangles,
             faces: None,
+            tile: false,
         }
     }
 }
 
-/// The projected triangles `points[t]`, each as a counter-clockwise contour with its index;
-/// slivers ([`SLIVER`], edge-on faces included) are left out, as they cover (next to) nothing.
-fn ccw_triangles(points: &[Vec2], triangles: &[[u32; 3]]) -> Vec<(usize, Vec<[f64; 2]>)> {
-    let Some((lo, hi)) = ffdkit_geom::cloud::bounds_of(points) else {
-        return Vec::new();
-    };
-    let min_cross = SLIVER * (hi - lo).norm_squared();
+/// Twice the least area of a projected triangle kept, [`SLIVER`] of the points' squared extent.
+fn sliver_area(points: &[Vec2]) -> f64 {
+    ffdkit_geom::cloud::bounds_of(points).map_or(0.0, |(lo, hi)| SLIVER * (hi - lo).norm_squared())
+}
+
+/// The projected triangles `points[t]` as counter-clockwise contours; slivers (twice the area at
+/// most `min_cross`, [`sliver_area`], edge-on faces included) are left out, as they cover (next
+/// to) nothing.
+fn ccw_triangles(points: &[Vec2], triangles: &[[u32; 3]], min_cross: f64) -> Vec<Vec<[f64; 2]>> {
     triangles
         .iter()
-        .enumerate()
-        .filter_map(|(k, t)| {
+        .filter_map(|t| {
             let [a, b, c] = t.map(|i| points[i as usize]);
             let cross = (b - a).perp(&(c - a));
             let q = |p: Vec2| [p.x, p.y];
             if cross > min_cross {
-                Some((k, vec![q(a), q(b), q(c)]))
+                Some(vec![q(a), q(b), q(c)])
             } else if cross < -min_cross {
-                Some((k, vec![q(a), q(c), q(b)]))
+                Some(vec![q(a), q(c), q(b)])
             } else {
                 None
             }
@@ -95,25 +101,46 @@ fn ccw_triangles(points: &[Vec2], triangles: &[[u32; 3]]) -> Vec<(usize, Vec<[f6
 }
 
 /// Contours whose union (non-zero rule) is the union of the mesh's projected triangles: the
-/// triangles, or for a cut mesh each face's pieces united first (i_overlay, in parallel), so
-/// that the union of all meets a few polygons per face instead of its many pieces (outer
-/// contours counter-clockwise and holes clockwise: every point's winding number is the number of
-/// faces covering it).
+/// triangles, or for a cut mesh each face's outline ([`Projected::tile`], [`face_loop`]) or its
+/// pieces united (i_overlay, in parallel), so that the union of all meets a few polygons per
+/// face instead of its many pieces (outer contours counter-clockwise and holes clockwise: every
+/// point's winding number is the number of faces covering it).
 fn contours(mesh: Projected) -> Vec<Vec<[f64; 2]>> {
-    let triangles = ccw_triangles(mesh.points, mesh.triangles);
+    let min_cross = sliver_area(mesh.points);
     let Some(faces) = mesh.faces else {
-        return triangles.into_iter().map(|t| t.1).collect();
+        return ccw_triangles(mesh.points, mesh.triangles, min_cross);
     };
-    let groups: Vec<_> = triangles
-        .chunk_by(|x, y| faces[x.0] == faces[y.0])
+    let groups: Vec<_> = (0..mesh.triangles.len())
+        .collect::<Vec<usize>>()
+        .chunk_by(|&x, &y| faces[x] == faces[y])
+        .map(<[usize]>::to_vec)
         .collect();
     groups
         .par_iter()
         .flat_map_iter(|g| -> Vec<Vec<[f64; 2]>> {
-            if g.len() == 1 {
-                return vec![g[0].1.clone()];
+            let pieces: Vec<[u32; 3]> = g.iter().map(|&t| mesh.triangles[t]).collect();
+            if mesh.tile
+                && let Some(outline) = face_loop(&pieces)
+            {
+                let c: Vec<Vec2> = outline.iter().map(|&v| mesh.points[v as usize]).collect();
+                let twice = (0..c.len())
+                    .map(|k| c[k].perp(&c[(k + 1) % c.len()]))
+                    .sum::<f64>();
+                let mut c: Vec<[f64; 2]> = c.iter().map(|p| [p.x, p.y]).collect();
+                if twice < 0.0 {
+                    c.reverse();
+                }
+                return if twice.abs() > min_cross {
+                    vec![c]
+                } else {
+                    Vec::new()
+                };
             }
-            let subj: Vec<&[[f64; 2]]> = g.iter().map(|t| t.1.as_slice()).collect();
+            let triangles = ccw_triangles(mesh.points, &pieces, min_cross);
+            if triangles.len() <= 1 {
+                return triangles;
+            }
+            let subj: Vec<&[[f64; 2]]> = triangles.iter().map(Vec::as_slice).collect();
             let clip: Vec<&[[f64; 2]]> = Vec::new();
             FloatOverlay::with_subj_and_clip(&subj, &clip)
                 .overlay(OverlayRule::Subject, FillRule::NonZero)
@@ -122,6 +149,37 @@ fn contours(mesh: Projected) -> Vec<Vec<[f64; 2]>> {
                 .collect()
         })
         .collect()
+}
+
+/// The outline of a face cut into `pieces` (triangles of the face's orientation whose edges
+/// meet edge to edge): the loop of the directed edges whose reverse no other piece has, in order.
+/// `None` when they do not make one closed loop (a piece missing, a vertex inside an edge).
+fn face_loop(pieces: &[[u32; 3]]) -> Option<Vec<u32>> {
+    let mut edges: Vec<(u32, u32)> = pieces
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+        .collect();
+    edges.sort_unstable();
+    let outer: Vec<(u32, u32)> = edges
+        .iter()
+        .filter(|&&(a, b)| edges.binary_search(&(b, a)).is_err())
+        .copied()
+        .collect();
+    if outer.len() < 3 || outer.windows(2).any(|w| w[0].0 == w[1].0) {
+        return None;
+    }
+    let start = outer[0].0;
+    let mut outline = Vec::with_capacity(outer.len());
+    let mut at = start;
+    for step in 1..=outer.len() {
+        outline.push(at);
+        let k = outer.binary_search_by_key(&at, |e| e.0).ok()?;
+        at = outer[k].1;
+        if (at == start) != (step == outer.len()) {
+            return None;
+        }
+    }
+    Some(outline)
 }
 
 /// Area of a polygon set: outer contours count positive, holes (clockwise) negative.
@@ -354,6 +412,78 @@ mod tests {
                 "{per_face:?} {whole:?}"
             );
             assert!(whole.iou > 0.5 && whole.iou < 1.0, "{}", whole.iou);
+        }
+    }
+
+    #[test]
+    fn a_face_loop_is_the_outline_of_its_pieces_or_none() {
+        // A quadrilateral face 0-1-2-3 cut at 4 (on edge 1-2) and 5 (inside): fans of the same
+        // orientation.
+        let pieces = [[0, 1, 5], [1, 4, 5], [4, 2, 5], [2, 3, 5], [3, 0, 5]];
+        let outline = face_loop(&pieces).unwrap();
+        let start = outline.iter().position(|&v| v == 0).unwrap();
+        let turned: Vec<u32> = (0..outline.len())
+            .map(|k| outline[(start + k) % outline.len()])
+            .collect();
+        assert_eq!(turned, [0, 1, 4, 2, 3]);
+        // Without a piece the rest is still one polygon, notched: its loop passes the centre.
+        let notched = face_loop(&pieces[..4]).unwrap();
+        assert_eq!(notched.len(), 6);
+        // Without two, the rest meet at the centre only: no single loop.
+        assert_eq!(face_loop(&[pieces[0], pieces[2], pieces[4]]), None);
+        // A vertex inside an edge (6 on 4-5, split on one side only) is no tiling either.
+        assert_eq!(
+            face_loop(&[[0, 1, 5], [1, 4, 6], [1, 6, 5], [4, 2, 5]]),
+            None
+        );
+        // Two faces' pieces given as one: two loops, not one.
+        assert_eq!(face_loop(&[[0, 1, 2], [3, 4, 5]]), None);
+    }
+
+    #[test]
+    fn tiled_faces_give_the_union_of_their_pieces() {
+        // The sphere cut along rows and fans (the axis map's cells), its points moved along x
+        // only by an increasing map: from +z and from +x each face's loop is its pieces' union,
+        // so the silhouettes agree with all the triangles united at once, boundary included.
+        use crate::cells::{Cells, Segment, cut_along_cells};
+        let sphere = Primitive::Sphere.mesh(16).unwrap();
+        let rows: Vec<f64> = (0..13).map(|k| -0.9 + 0.15 * k as f64).collect();
+        let strips = (1..rows.len())
+            .map(|k| {
+                vec![Segment {
+                    from: Vec2::new(-1.5, rows[k - 1]),
+                    to: Vec2::new(1.5, rows[k]),
+                    knots: (2 * k - 2, 2 * k + 1),
+                }]
+            })
+            .collect();
+        let (cut, faces) = cut_along_cells(&sphere, |p| p.xy(), &Cells { rows, strips });
+        let moved = |p: &Vec3| {
+            Vec3::new(
+                1.5 * p.x + 0.2 * p.x.powi(3) + 0.3 * (3.0 * p.y).sin(),
+                p.y,
+                p.z,
+            )
+        };
+        for view in [Vec3::xy, Vec3::yz] {
+            let seen: Vec<Vec2> = cut.vertices.iter().map(|p| view(&moved(p))).collect();
+            let other: Vec<Vec2> = sphere.vertices.iter().map(|p| view(&(0.9 * p))).collect();
+            let b = Projected::new(&other, &sphere.triangles);
+            let whole = compare_projected(Projected::new(&seen, &cut.triangles), b).unwrap();
+            let tiled = Projected {
+                faces: Some(&faces),
+                tile: true,
+                ..Projected::new(&seen, &cut.triangles)
+            };
+            assert!(contours(tiled).len() <= sphere.triangles.len());
+            let tiled = compare_projected(tiled, b).unwrap();
+            assert!((tiled.area_a - whole.area_a).abs() < 1e-9 * whole.area_a);
+            assert!((tiled.iou - whole.iou).abs() < 1e-9, "{tiled:?} {whole:?}");
+            assert!(
+                (tiled.hausdorff - whole.hausdorff).abs() < 1e-6,
+                "{tiled:?} {whole:?}"
+            );
+            assert!(whole.iou > 0.3 && whole.iou < 1.0, "{}", whole.iou);
         }
     }
 

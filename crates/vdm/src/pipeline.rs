@@ -430,7 +430,7 @@ pub fn build(
             seconds.matching = t.elapsed().as_secs_f64();
             let t = Instant::now();
             // Split the triangles along the map's cells: the output is then the exact image.
-            let base = cut_along_cells(&base, |p| v1.project(p), &map.cells());
+            let (base, faces) = cut_along_cells(&base, |p| v1.project(p), &map.cells());
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| map.map(p));
@@ -446,7 +446,7 @@ pub fn build(
                 capacity: 0,
                 split_rows: map.split_rows(),
             };
-            (mesh, base, planar, None)
+            (mesh, base, planar, Some(faces))
         }
     };
     // Back from the orthogonal work views to the given ones.
@@ -465,11 +465,14 @@ pub fn build(
         what: what.to_string(),
         view: v.to_string(),
     };
-    // The output and the cut base share their triangles.
+    // The output and the cut base share their triangles. In axis mode every view used sees each
+    // face's pieces tile its image (the map is injective in V1's image plane and moves points
+    // along V2's line of sight); free mode's map moves them across V2's.
     let cut = |points| Projected {
         points,
         triangles: &mesh.triangles,
         faces: pieces.as_deref(),
+        tile: opts.mode == Mode::Axis,
     };
     let (out1, out2, base2) = (
         project(&mesh, &v1),

@@ -325,18 +325,23 @@ fn axis_mode_adds_no_self_intersections_on_real_meshes() {
     // Cut along the axis map's cells, the output is the exact image of the base under an
     // injective map of space: it intersects itself exactly where the (cut) base does — nowhere
     // for the bunny (interpolated row maps added 47 faces on bunny → teapot), on the airplane's
-    // own crossings for the airplane; onto an open mesh (the jeep) alike. The view from V2 stays
-    // exact.
+    // and the ant's own crossings for them; onto an open mesh (the jeep) alike. The view from V2
+    // stays exact. Rows with gaps (the bunny's ears, the airplane's wings and tail, the ant's
+    // legs) are mapped gap onto gap: IoU from V1 with one affine map per row was 0.979, 0.975,
+    // 0.953, 0.428, 0.700; the reported IoU agrees with an independent exact evaluation.
     use ffdkit_vdm::{Mode, VdmOptions, build};
     let opts = VdmOptions {
         mode: Mode::Axis,
         ..VdmOptions::default()
     };
-    // With the least IoU from V1 each should reach (the jeep's outline is not the bunny's).
+    // With the least IoU from V1 each should reach (the jeep's gaps between its wheels cannot be
+    // shown by a bunny's rows, each one interval there).
     for (a, b, iou) in [
-        ("bunny.obj", "teapot.obj", 0.97),
-        ("airplane.ply", "bunny.obj", 0.96),
-        ("bunny.obj", "jeep.ply", 0.6),
+        ("bunny.obj", "teapot.obj", 0.99),
+        ("airplane.ply", "bunny.obj", 0.985),
+        ("bunny.obj", "airplane.ply", 0.99),
+        ("ant.ply", "airplane.ply", 0.975),
+        ("bunny.obj", "jeep.ply", 0.72),
     ] {
         let base = mesh(a);
         let r = build(&base, &mesh(b), Vec3::z(), Vec3::x(), &opts).unwrap();
@@ -351,6 +356,13 @@ fn axis_mode_adds_no_self_intersections_on_real_meshes() {
             m.iou_view2
         );
         assert!(m.iou_view1 > iou, "{a} → {b}: {}", m.iou_view1);
+        let (z, x) = (Vec3::z(), Vec3::x());
+        let independent = exact_iou_from_view1(&r, &base, &mesh(b), z, x, opts.resolution);
+        assert!(
+            (m.iou_view1 - independent).abs() < 1e-6,
+            "{a} → {b}: reported {} independent {independent}",
+            m.iou_view1
+        );
         assert!(!m.folds);
         let watertight = ffdkit_geom::primitives::is_watertight;
         assert_eq!(

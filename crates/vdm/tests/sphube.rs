@@ -66,7 +66,11 @@ fn triangulated_map_sphube_shows_the_square_exactly() {
 fn axis_mode_sphube_keeps_the_side_view() {
     let r = sphube(Mode::Axis);
     let m = &r.metrics;
-    assert!(m.iou_view1 >= 0.97, "IoU from V1 {}", m.iou_view1);
+    assert!(m.iou_view1 >= 0.99, "IoU from V1 {}", m.iou_view1);
+    // The cube's outline is the square's, to within the rows' widening: no hole in the output's
+    // silhouette either (uniting the cut's pieces per face on their own grids left sliver holes
+    // between faces, Hausdorff 0.35).
+    assert!(m.hausdorff_view1 < 0.01, "Hausdorff {}", m.hausdorff_view1);
     assert!(
         m.iou_view2 >= 0.99,
         "IoU from V2 against the original {}",
