@@ -196,15 +196,40 @@ fn band(a: &[Vec3], ia: &CloudIndex, ib: &CloudIndex, max_gap: f64) -> Vec<Vec3>
         .collect()
 }
 
-/// Where a band ends along the seam, `(low, high)`: its extreme `t` moved out by the mean gap
-/// of the [`EDGE_POINTS`] extreme ones (the end point of a uniform sample, as for the edge).
+/// A band's points and their positions `t` along the seam, sorted by `t` (stably: ties keep
+/// the sample's order, itself independent of how the cloud is written), so that a station's
+/// window `|t − t_k| ≤ W/2` is one contiguous run, found by bisection.
+fn sorted_along(band: Vec<Vec3>, t: impl Fn(&Vec3) -> f64) -> (Vec<Vec3>, Vec<f64>) {
+    let mut along: Vec<(f64, Vec3)> = band.into_iter().map(|p| (t(&p), p)).collect();
+    along.sort_by(|x, y| x.0.total_cmp(&y.0));
+    along.into_iter().map(|(s, p)| (p, s)).unzip()
+}
+
+/// A station's window: the points of `band` (sorted along the seam, [`sorted_along`], at
+/// positions `ts`) with `|φ(t) − t_k| ≤ half`, `φ = to_a` the band's positions on `a`'s scale.
+/// `φ` is non-decreasing (the identity, or [`SeamAlong::to_a`], whose scale is within
+/// [`MAX_END_STRETCH`] of 1), and so is its rounding, so they are the run between two
+/// bisections: `O(log n)` a station instead of a scan of the band.
+fn window<'a>(
+    band: &'a [Vec3],
+    ts: &[f64],
+    to_a: impl Fn(f64) -> f64,
+    tk: f64,
+    half: f64,
+) -> &'a [Vec3] {
+    let start = ts.partition_point(|&s| to_a(s) - tk < -half);
+    let end = ts.partition_point(|&s| to_a(s) - tk <= half);
+    &band[start..end]
+}
+
+/// Where a band ends along the seam, `(low, high)`, from its positions `ts` sorted ascending
+/// (at least one): its extreme `t` moved out by the mean gap of the [`EDGE_POINTS`] extreme
+/// ones (the end point of a uniform sample, as for the edge).
 fn ends(ts: &[f64]) -> (f64, f64) {
-    let mut v = ts.to_vec();
-    v.sort_by(f64::total_cmp);
-    let k = EDGE_POINTS.min(v.len()) - 1;
-    let n = v.len() - 1;
+    let k = EDGE_POINTS.min(ts.len()) - 1;
+    let n = ts.len() - 1;
     let gap = |d: f64| if k > 0 { d / k as f64 } else { 0.0 };
-    (v[0] - gap(v[k] - v[0]), v[n] + gap(v[n] - v[n - k]))
+    (ts[0] - gap(ts[k] - ts[0]), ts[n] + gap(ts[n] - ts[n - k]))
 }
 
 /// The slide of `b` along the seam: the map `φ(t_b) = scale t_b + offset` from `b`'s positions
@@ -348,8 +373,8 @@ pub fn propose_seam(
     let (mean, eig) = principal(band_a.iter().copied());
     let axis = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
     let t = |p: &Vec3| (p - mean).dot(&axis);
-    let ta: Vec<f64> = band_a.iter().map(t).collect();
-    let tb: Vec<f64> = band_b.iter().map(t).collect();
+    let (band_a, ta) = sorted_along(band_a, t);
+    let (band_b, tb) = sorted_along(band_b, t);
     let (ea, eb) = (ends(&ta), ends(&tb));
     // Whether a cloud reaches past its band's end (low: −1, high: +1) near that end.
     let continues =
@@ -369,12 +394,7 @@ pub fn propose_seam(
     });
     let fixed = SeamAlong::from_ends(ea, eb, shared);
     let along = fixed.unwrap_or(SeamAlong::IDENTITY);
-    let extent = |ts: &[f64]| {
-        ts.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
-                (l.min(*x), h.max(*x))
-            })
-    };
+    let extent = |ts: &[f64]| (ts[0], ts[ts.len() - 1]);
     let ((la, ha), (lb, hb)) = (extent(&ta), extent(&tb));
     let (lb, hb) = (along.to_a(lb), along.to_a(hb));
     let (lo, hi) = (la.max(lb), ha.min(hb));
@@ -383,8 +403,8 @@ pub fn propose_seam(
     }
     let length = hi - lo;
     let point_spacing = ia.spacing.max(ib.spacing);
-    let window = EDGE_WINDOW_SPACINGS * point_spacing;
-    let spacing = spacing.unwrap_or((length / PAIRS_PER_SEAM).max(0.5 * window));
+    let min_window = EDGE_WINDOW_SPACINGS * point_spacing;
+    let spacing = spacing.unwrap_or((length / PAIRS_PER_SEAM).max(0.5 * min_window));
     let count = if length > 0.0 {
         (length / spacing).floor() + 1.0
     } else {
@@ -397,15 +417,8 @@ pub fn propose_seam(
             count: 2.0 * count,
         });
     }
-    let half = 0.5 * spacing.max(window);
+    let half = 0.5 * spacing.max(min_window);
     let depth = DEPTH_SPACINGS * point_spacing;
-    let window = |band: &[Vec3], ts: &[f64], to_a: &dyn Fn(f64) -> f64, tk: f64| -> Vec<Vec3> {
-        band.iter()
-            .zip(ts)
-            .filter(|(_, s)| (to_a(**s) - tk).abs() <= half)
-            .map(|(p, _)| *p)
-            .collect()
-    };
     let centre = |q: &[Vec3], band: &[Vec3]| {
         let q = if q.is_empty() { band } else { q };
         q.iter().sum::<Vec3>() / q.len() as f64
@@ -415,13 +428,13 @@ pub fn propose_seam(
     for k in 0..count as usize {
         let tk = lo + 0.5 * (length - (count - 1.0) * spacing) + k as f64 * spacing;
         let (qa, qb) = (
-            window(&band_a, &ta, &|s| s, tk),
-            window(&band_b, &tb, &|s| along.to_a(s), tk),
+            window(&band_a, &ta, |s| s, tk, half),
+            window(&band_b, &tb, |s| along.to_a(s), tk, half),
         );
-        let (ca, cb) = (centre(&qa, &band_a), centre(&qb, &band_b));
+        let (ca, cb) = (centre(qa, &band_a), centre(qb, &band_b));
         let (Some((ea, na)), Some((eb, nb))) = (
-            edge_at(&qa, cb, (mean, axis), tk),
-            edge_at(&qb, ca, (mean, axis), along.to_b(tk)),
+            edge_at(qa, cb, (mean, axis), tk),
+            edge_at(qb, ca, (mean, axis), along.to_b(tk)),
         ) else {
             continue;
         };
@@ -584,6 +597,44 @@ mod tests {
         assert!(!seam.ends_aligned);
         for (x, y) in &seam.pairs {
             assert!((y.y - x.y).abs() < 1e-3, "{x} {y}");
+        }
+    }
+
+    /// A station's window found by bisection on the sorted band holds exactly the points a
+    /// scan of the band finds, `|φ(t) − t_k| ≤ W/2`, points on the window's bounds included,
+    /// as scanned and through a stretched slide.
+    #[test]
+    fn a_window_by_bisection_is_the_scan_of_the_band() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        // Positions on a grid of 1/64 (ties, and points exactly W/2 from a station: binary
+        // fractions are exact) and random.
+        let band: Vec<Vec3> = (0..300)
+            .map(|i| Vec3::new((i / 2) as f64 / 64.0, 0.0, 0.0))
+            .chain((0..400).map(|_| Vec3::new(rng.random_range(-0.1..2.1), 0.0, 0.0)))
+            .collect();
+        let (band, ts) = sorted_along(band, |p| p.x);
+        assert!(ts.windows(2).all(|w| w[0] <= w[1]));
+        let stretch = SeamAlong {
+            scale: 1.0 + MAX_END_STRETCH,
+            offset: -0.03,
+        };
+        for to_a in [SeamAlong::IDENTITY, stretch] {
+            for k in 0..=16 {
+                let (tk, half) = (k as f64 / 8.0, 0.125);
+                let got = window(&band, &ts, |s| to_a.to_a(s), tk, half);
+                if to_a.scale == 1.0 {
+                    assert!(got.first().is_some_and(|p| tk - p.x == half) || k == 0);
+                }
+                let scanned: Vec<Vec3> = band
+                    .iter()
+                    .zip(&ts)
+                    .filter(|(_, s)| (to_a.to_a(**s) - tk).abs() <= half)
+                    .map(|(p, _)| *p)
+                    .collect();
+                assert_eq!(got, &scanned[..], "station {k}");
+                assert!(!got.is_empty());
+            }
         }
     }
 
