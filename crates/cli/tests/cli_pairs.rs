@@ -160,8 +160,8 @@ fn restore(planks: usize, points: usize, seed: u64) -> Restored {
 
 /// The acceptance test of proposed pairs. NOT MET yet, so ignored: on this boat the proposed
 /// pairs take the mean true-pair distance 0.0462 -> 0.0146 (68.5 %, not 70 %) and the RMS to the
-/// truth to 0.0331, 1.58 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044), measured on
-/// main. What is left: the slide along the long seams, kept as scanned (0.001–0.02), and the edge
+/// truth to 0.0308, 1.47 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044), measured on
+/// branch s8-pairs. What is left: the slide along the long seams, kept as scanned (0.001–0.02), and the edge
 /// estimate across them (README, "Pairs without hand-writing"). Run it with `-- --ignored` when
 /// changing the proposal.
 #[test]
@@ -184,9 +184,9 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
 }
 
 /// The same on the full-size boat (26 × 30 000 points; minutes): `cargo test --release -p
-/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0203
-/// (58.9 %), though the RMS 0.0473 is 0.82 × the true pairs' (0.0029 and 0.0578), measured on
-/// main.
+/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0204
+/// (58.6 %), though the RMS 0.0547 is 0.95 × the true pairs' (0.0029 and 0.0578), measured on
+/// branch s8-pairs.
 #[test]
 #[ignore = "minutes; the full-size figures"]
 fn full_size_boat() {
@@ -208,11 +208,12 @@ fn full_size_boat() {
 
 /// The acceptance test's boat is one draw: over twelve small boats (seeds 1–12; minutes) the
 /// proposed pairs' RMS to the truth against the true pairs' varies from below 1 to several
-/// times (README, "Pairs without hand-writing"). Prints each boat's ratio; NOT MET: asserts
-/// the median within the acceptance bar, 1.2. `cargo test --release -p ffdkit --test
+/// times (README, "Pairs without hand-writing"). Prints each boat's ratio; asserts the median
+/// within the acceptance bar, 1.2, which it meets just (1.20, measured on branch s8-pairs) while
+/// single boats stay up to 4 × off. `cargo test --release -p ffdkit --test
 /// cli_pairs twelve -- --ignored --nocapture`.
 #[test]
-#[ignore = "minutes; proposed pairs do not yet restore the boats as well as the true ones"]
+#[ignore = "minutes; the median is at the bar, single boats far from it"]
 fn twelve_boats() {
     let mut ratios: Vec<f64> = (1..=12)
         .map(|seed| {

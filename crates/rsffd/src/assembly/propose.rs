@@ -32,7 +32,14 @@
 //! shared, `b`'s band ends `(l_b, h_b)` (the end point of a uniform sample, as for `e`) are
 //! carried onto `a`'s, `φ(t) = l_a + (t − l_b) (h_a − l_a) / (h_b − l_b)`, and the station at
 //! `t_k` on `a` meets `b`'s at `φ⁻¹(t_k)`; otherwise both sides are taken at the same `t`, which
-//! keeps their slide as scanned. One shared end alone is not used: measured on the synthetic
+//! keeps their slide as scanned. At such a butt joint `t` is then measured across the two
+//! timbers instead, along `u = normalise(ν_a + ν_b)`, `ν = n × p` of each cloud's points within
+//! `BUTT_AXIS_WIDTHS` widths of the other (`p` their principal axis, `n` their least one, `ν`
+//! oriented as the band's axis; only where those points are elongated and both `ν` within
+//! `BUTT_AXIS_MAX_TURN_DEGREES` of that axis: timbers end to end), and the ends, windows
+//! and stations follow it: a joint opened as a wedge has a trapezoidal band, whose principal
+//! axis is off the joint (by up to 11° on the synthetic boats), which set the ends and the
+//! edges centimetres off. One shared end alone is not used: measured on the synthetic
 //! boat at 3 000 points a plank, the end of a long seam is found only to a few centimetres (one
 //! gap of the few points near a corner, and the end face is not square to the seam's axis),
 //! which is no better than the slide as scanned and made the restoration worse.
@@ -88,6 +95,17 @@ pub const END_REACH: f64 = 3.0;
 /// Largest relative difference of the two clouds' seam lengths that shared ends may align
 /// (more: the ends are not the same corners, and the slide is kept as scanned).
 pub const MAX_END_STRETCH: f64 = 0.1;
+
+/// A butt joint's seam axis runs across both timbers' long axes, each taken from the cloud's
+/// points within this many widths (the narrower cloud's, [`width`]) of the other cloud.
+pub const BUTT_AXIS_WIDTHS: f64 = 4.0;
+
+/// Least elongation `√(λ₁/λ₂)` of those points for their long axis to be used.
+pub const BUTT_AXIS_ELONGATION: f64 = 2.0;
+
+/// Largest angle, in degrees, between the band's axis and the direction across a timber for the
+/// seam to be taken across the timbers (more: the timbers lie side by side, not end to end).
+pub const BUTT_AXIS_MAX_TURN_DEGREES: f64 = 30.0;
 
 /// Fewest stations on a seam for its pair ends to be smoothed.
 pub const SMOOTH_MIN_STATIONS: usize = 8;
@@ -272,6 +290,34 @@ impl SeamAlong {
     }
 }
 
+/// The direction across a timber near its end at a butt joint: `n × p` of the cloud's sample
+/// points within `reach` of the other cloud (indexed as `other`), `p` their principal axis and
+/// `n` their least one (the strip's normal); `None` unless the strip is elongated,
+/// `λ₁ ≥ BUTT_AXIS_ELONGATION² λ₂` (a strip no longer than wide has no long axis).
+fn across_timber(
+    (cloud, index): (&[Vec3], &CloudIndex),
+    other: &CloudIndex,
+    reach: f64,
+) -> Option<Vec3> {
+    let strip: Vec<Vec3> = index
+        .sample(cloud)
+        .iter()
+        .map(|&i| cloud[i])
+        .filter(|p| other.distance(p) <= reach)
+        .collect();
+    let (_, eig) = principal(strip.iter().copied());
+    let mut order = [0, 1, 2];
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let [least, middle, largest] = order;
+    if strip.len() < 3
+        || eig.eigenvalues[largest] < BUTT_AXIS_ELONGATION.powi(2) * eig.eigenvalues[middle]
+    {
+        return None;
+    }
+    let column = |k: usize| eig.eigenvectors.column(k).into_owned();
+    column(least).cross(&column(largest)).try_normalize(1e-12)
+}
+
 /// One side's edge at a station: the point `E` and the window's normal `n` (module
 /// documentation); `None` with fewer than `EDGE_POINTS + 2` points in the window.
 fn edge_at(
@@ -392,7 +438,26 @@ pub fn propose_seam(
         !continues((a, ia), &band_a, &ta, end_a, side)
             && !continues((b, ib), &band_b, &tb, end_b, side)
     });
-    let fixed = SeamAlong::from_ends(ea, eb, shared);
+    let mut fixed = SeamAlong::from_ends(ea, eb, shared);
+    // At a butt joint, t is measured across the two timbers (module documentation).
+    let across = fixed.and_then(|_| {
+        let reach = BUTT_AXIS_WIDTHS * width(a).min(width(b));
+        let oriented = |c: (&[Vec3], &CloudIndex), other: &CloudIndex| {
+            let v = across_timber(c, other, reach)?;
+            let v = if v.dot(&axis) < 0.0 { -v } else { v };
+            (v.dot(&axis) >= BUTT_AXIS_MAX_TURN_DEGREES.to_radians().cos()).then_some(v)
+        };
+        (oriented((a, ia), ib)? + oriented((b, ib), ia)?).try_normalize(1e-12)
+    });
+    let (axis, band_a, ta, band_b, tb) = match across {
+        Some(u) => {
+            let t = |p: &Vec3| (p - mean).dot(&u);
+            let ((band_a, ta), (band_b, tb)) = (sorted_along(band_a, t), sorted_along(band_b, t));
+            fixed = SeamAlong::from_ends(ends(&ta), ends(&tb), shared);
+            (u, band_a, ta, band_b, tb)
+        }
+        None => (axis, band_a, ta, band_b, tb),
+    };
     let along = fixed.unwrap_or(SeamAlong::IDENTITY);
     let extent = |ts: &[f64]| (ts[0], ts[ts.len() - 1]);
     let ((la, ha), (lb, hb)) = (extent(&ta), extent(&tb));
@@ -496,6 +561,7 @@ pub fn propose_seam(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Rotation3;
 
     /// A `w` wide, 2 m long grid of points 1 cm apart at `y0 ≤ y ≤ y0 + w`.
     fn strip(y0: f64, w: f64) -> Vec<Vec3> {
@@ -638,18 +704,48 @@ mod tests {
         }
     }
 
-    /// `n` points uniform on `[0, 2] × [y0, y0 + w]` (seeded).
-    fn random_strip(y0: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
+    /// A wedge-opened butt joint on sparse samples: b turned 6° in the plane about its corner,
+    /// so that the gap opens from 3 to 8 cm across the joint, and slid 2 cm along it. Its band
+    /// is a trapezoid whose principal axis is off the joint; the pairs are placed along the
+    /// direction across the two strips' long axes, and their ends meet where the strips meet.
+    #[test]
+    fn a_wedge_opened_butt_joint_gets_its_pairs_along_the_joint() {
+        let turn = Rotation3::from_axis_angle(&Vec3::z_axis(), -6f64.to_radians());
+        let origin = Vec3::new(2.03, 0.02, 0.0);
+        let mut worst: f64 = 0.0;
+        for seed in 0..4 {
+            let a = random_rect(2.0, 0.5, 2000, 10 + seed);
+            let b: Vec<Vec3> = random_rect(2.0, 0.5, 2000, 20 + seed)
+                .iter()
+                .map(|p| origin + turn * p)
+                .collect();
+            let (ia, ib) = (CloudIndex::new(&a, 0.01), CloudIndex::new(&b, 0.01));
+            let g = default_max_gap(&a, &ia, &b, &ib);
+            let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+            assert!(seam.ends_aligned && !seam.pairs.is_empty());
+            for (x, y) in &seam.pairs {
+                // Where along the joint each end lies, in its own strip's frame.
+                let along_b = (turn.inverse() * (y - origin)).y;
+                worst = worst.max((along_b - x.y).abs());
+            }
+        }
+        assert!(worst < 0.015, "{worst}");
+    }
+
+    /// `n` points uniform on `[0, l] × [0, w]` (seeded).
+    fn random_rect(l: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
         use rand::{RngExt, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         (0..n)
-            .map(|_| {
-                Vec3::new(
-                    rng.random_range(0.0..2.0),
-                    y0 + rng.random_range(0.0..w),
-                    0.0,
-                )
-            })
+            .map(|_| Vec3::new(rng.random_range(0.0..l), rng.random_range(0.0..w), 0.0))
+            .collect()
+    }
+
+    /// `n` points uniform on `[0, 2] × [y0, y0 + w]` (seeded).
+    fn random_strip(y0: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
+        random_rect(2.0, w, n, seed)
+            .into_iter()
+            .map(|p| Vec3::new(p.x, y0 + p.y, 0.0))
             .collect()
     }
 
