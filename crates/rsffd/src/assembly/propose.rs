@@ -32,7 +32,14 @@
 //! shared, `b`'s band ends `(l_b, h_b)` (the end point of a uniform sample, as for `e`) are
 //! carried onto `a`'s, `φ(t) = l_a + (t − l_b) (h_a − l_a) / (h_b − l_b)`, and the station at
 //! `t_k` on `a` meets `b`'s at `φ⁻¹(t_k)`; otherwise both sides are taken at the same `t`, which
-//! keeps their slide as scanned. One shared end alone is not used: measured on the synthetic
+//! keeps their slide as scanned. At such a butt joint `t` is then measured across the two
+//! timbers instead, along `u = normalise(ν_a + ν_b)`, `ν = n × p` of each cloud's points within
+//! `BUTT_AXIS_WIDTHS` widths of the other (`p` their principal axis, `n` their least one, `ν`
+//! oriented as the band's axis; only where those points are elongated and both `ν` within
+//! `BUTT_AXIS_MAX_TURN_DEGREES` of that axis: timbers end to end), and the ends, windows
+//! and stations follow it: a joint opened as a wedge has a trapezoidal band, whose principal
+//! axis is off the joint (by up to 11° on the synthetic boats), which set the ends and the
+//! edges centimetres off. One shared end alone is not used: measured on the synthetic
 //! boat at 3 000 points a plank, the end of a long seam is found only to a few centimetres (one
 //! gap of the few points near a corner, and the end face is not square to the seam's axis),
 //! which is no better than the slide as scanned and made the restoration worse.
@@ -88,6 +95,17 @@ pub const END_REACH: f64 = 3.0;
 /// Largest relative difference of the two clouds' seam lengths that shared ends may align
 /// (more: the ends are not the same corners, and the slide is kept as scanned).
 pub const MAX_END_STRETCH: f64 = 0.1;
+
+/// A butt joint's seam axis runs across both timbers' long axes, each taken from the cloud's
+/// points within this many widths (the narrower cloud's, [`width`]) of the other cloud.
+pub const BUTT_AXIS_WIDTHS: f64 = 4.0;
+
+/// Least elongation `√(λ₁/λ₂)` of those points for their long axis to be used.
+pub const BUTT_AXIS_ELONGATION: f64 = 2.0;
+
+/// Largest angle, in degrees, between the band's axis and the direction across a timber for the
+/// seam to be taken across the timbers (more: the timbers lie side by side, not end to end).
+pub const BUTT_AXIS_MAX_TURN_DEGREES: f64 = 30.0;
 
 /// Fewest stations on a seam for its pair ends to be smoothed.
 pub const SMOOTH_MIN_STATIONS: usize = 8;
@@ -196,15 +214,40 @@ fn band(a: &[Vec3], ia: &CloudIndex, ib: &CloudIndex, max_gap: f64) -> Vec<Vec3>
         .collect()
 }
 
-/// Where a band ends along the seam, `(low, high)`: its extreme `t` moved out by the mean gap
-/// of the [`EDGE_POINTS`] extreme ones (the end point of a uniform sample, as for the edge).
+/// A band's points and their positions `t` along the seam, sorted by `t` (stably: ties keep
+/// the sample's order, itself independent of how the cloud is written), so that a station's
+/// window `|t − t_k| ≤ W/2` is one contiguous run, found by bisection.
+fn sorted_along(band: Vec<Vec3>, t: impl Fn(&Vec3) -> f64) -> (Vec<Vec3>, Vec<f64>) {
+    let mut along: Vec<(f64, Vec3)> = band.into_iter().map(|p| (t(&p), p)).collect();
+    along.sort_by(|x, y| x.0.total_cmp(&y.0));
+    along.into_iter().map(|(s, p)| (p, s)).unzip()
+}
+
+/// A station's window: the points of `band` (sorted along the seam, [`sorted_along`], at
+/// positions `ts`) with `|φ(t) − t_k| ≤ half`, `φ = to_a` the band's positions on `a`'s scale.
+/// `φ` is non-decreasing (the identity, or [`SeamAlong::to_a`], whose scale is within
+/// [`MAX_END_STRETCH`] of 1), and so is its rounding, so they are the run between two
+/// bisections: `O(log n)` a station instead of a scan of the band.
+fn window<'a>(
+    band: &'a [Vec3],
+    ts: &[f64],
+    to_a: impl Fn(f64) -> f64,
+    tk: f64,
+    half: f64,
+) -> &'a [Vec3] {
+    let start = ts.partition_point(|&s| to_a(s) - tk < -half);
+    let end = ts.partition_point(|&s| to_a(s) - tk <= half);
+    &band[start..end]
+}
+
+/// Where a band ends along the seam, `(low, high)`, from its positions `ts` sorted ascending
+/// (at least one): its extreme `t` moved out by the mean gap of the [`EDGE_POINTS`] extreme
+/// ones (the end point of a uniform sample, as for the edge).
 fn ends(ts: &[f64]) -> (f64, f64) {
-    let mut v = ts.to_vec();
-    v.sort_by(f64::total_cmp);
-    let k = EDGE_POINTS.min(v.len()) - 1;
-    let n = v.len() - 1;
+    let k = EDGE_POINTS.min(ts.len()) - 1;
+    let n = ts.len() - 1;
     let gap = |d: f64| if k > 0 { d / k as f64 } else { 0.0 };
-    (v[0] - gap(v[k] - v[0]), v[n] + gap(v[n] - v[n - k]))
+    (ts[0] - gap(ts[k] - ts[0]), ts[n] + gap(ts[n] - ts[n - k]))
 }
 
 /// The slide of `b` along the seam: the map `φ(t_b) = scale t_b + offset` from `b`'s positions
@@ -245,6 +288,34 @@ impl SeamAlong {
     fn to_b(self, ta: f64) -> f64 {
         (ta - self.offset) / self.scale
     }
+}
+
+/// The direction across a timber near its end at a butt joint: `n × p` of the cloud's sample
+/// points within `reach` of the other cloud (indexed as `other`), `p` their principal axis and
+/// `n` their least one (the strip's normal); `None` unless the strip is elongated,
+/// `λ₁ ≥ BUTT_AXIS_ELONGATION² λ₂` (a strip no longer than wide has no long axis).
+fn across_timber(
+    (cloud, index): (&[Vec3], &CloudIndex),
+    other: &CloudIndex,
+    reach: f64,
+) -> Option<Vec3> {
+    let strip: Vec<Vec3> = index
+        .sample(cloud)
+        .iter()
+        .map(|&i| cloud[i])
+        .filter(|p| other.distance(p) <= reach)
+        .collect();
+    let (_, eig) = principal(strip.iter().copied());
+    let mut order = [0, 1, 2];
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let [least, middle, largest] = order;
+    if strip.len() < 3
+        || eig.eigenvalues[largest] < BUTT_AXIS_ELONGATION.powi(2) * eig.eigenvalues[middle]
+    {
+        return None;
+    }
+    let column = |k: usize| eig.eigenvectors.column(k).into_owned();
+    column(least).cross(&column(largest)).try_normalize(1e-12)
 }
 
 /// One side's edge at a station: the point `E` and the window's normal `n` (module
@@ -348,8 +419,8 @@ pub fn propose_seam(
     let (mean, eig) = principal(band_a.iter().copied());
     let axis = eig.eigenvectors.column(eig.eigenvalues.imax()).into_owned();
     let t = |p: &Vec3| (p - mean).dot(&axis);
-    let ta: Vec<f64> = band_a.iter().map(t).collect();
-    let tb: Vec<f64> = band_b.iter().map(t).collect();
+    let (band_a, ta) = sorted_along(band_a, t);
+    let (band_b, tb) = sorted_along(band_b, t);
     let (ea, eb) = (ends(&ta), ends(&tb));
     // Whether a cloud reaches past its band's end (low: −1, high: +1) near that end.
     let continues =
@@ -367,14 +438,28 @@ pub fn propose_seam(
         !continues((a, ia), &band_a, &ta, end_a, side)
             && !continues((b, ib), &band_b, &tb, end_b, side)
     });
-    let fixed = SeamAlong::from_ends(ea, eb, shared);
-    let along = fixed.unwrap_or(SeamAlong::IDENTITY);
-    let extent = |ts: &[f64]| {
-        ts.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
-                (l.min(*x), h.max(*x))
-            })
+    let mut fixed = SeamAlong::from_ends(ea, eb, shared);
+    // At a butt joint, t is measured across the two timbers (module documentation).
+    let across = fixed.and_then(|_| {
+        let reach = BUTT_AXIS_WIDTHS * width(a).min(width(b));
+        let oriented = |c: (&[Vec3], &CloudIndex), other: &CloudIndex| {
+            let v = across_timber(c, other, reach)?;
+            let v = if v.dot(&axis) < 0.0 { -v } else { v };
+            (v.dot(&axis) >= BUTT_AXIS_MAX_TURN_DEGREES.to_radians().cos()).then_some(v)
+        };
+        (oriented((a, ia), ib)? + oriented((b, ib), ia)?).try_normalize(1e-12)
+    });
+    let (axis, band_a, ta, band_b, tb) = match across {
+        Some(u) => {
+            let t = |p: &Vec3| (p - mean).dot(&u);
+            let ((band_a, ta), (band_b, tb)) = (sorted_along(band_a, t), sorted_along(band_b, t));
+            fixed = SeamAlong::from_ends(ends(&ta), ends(&tb), shared);
+            (u, band_a, ta, band_b, tb)
+        }
+        None => (axis, band_a, ta, band_b, tb),
     };
+    let along = fixed.unwrap_or(SeamAlong::IDENTITY);
+    let extent = |ts: &[f64]| (ts[0], ts[ts.len() - 1]);
     let ((la, ha), (lb, hb)) = (extent(&ta), extent(&tb));
     let (lb, hb) = (along.to_a(lb), along.to_a(hb));
     let (lo, hi) = (la.max(lb), ha.min(hb));
@@ -383,8 +468,8 @@ pub fn propose_seam(
     }
     let length = hi - lo;
     let point_spacing = ia.spacing.max(ib.spacing);
-    let window = EDGE_WINDOW_SPACINGS * point_spacing;
-    let spacing = spacing.unwrap_or((length / PAIRS_PER_SEAM).max(0.5 * window));
+    let min_window = EDGE_WINDOW_SPACINGS * point_spacing;
+    let spacing = spacing.unwrap_or((length / PAIRS_PER_SEAM).max(0.5 * min_window));
     let count = if length > 0.0 {
         (length / spacing).floor() + 1.0
     } else {
@@ -397,15 +482,8 @@ pub fn propose_seam(
             count: 2.0 * count,
         });
     }
-    let half = 0.5 * spacing.max(window);
+    let half = 0.5 * spacing.max(min_window);
     let depth = DEPTH_SPACINGS * point_spacing;
-    let window = |band: &[Vec3], ts: &[f64], to_a: &dyn Fn(f64) -> f64, tk: f64| -> Vec<Vec3> {
-        band.iter()
-            .zip(ts)
-            .filter(|(_, s)| (to_a(**s) - tk).abs() <= half)
-            .map(|(p, _)| *p)
-            .collect()
-    };
     let centre = |q: &[Vec3], band: &[Vec3]| {
         let q = if q.is_empty() { band } else { q };
         q.iter().sum::<Vec3>() / q.len() as f64
@@ -415,13 +493,13 @@ pub fn propose_seam(
     for k in 0..count as usize {
         let tk = lo + 0.5 * (length - (count - 1.0) * spacing) + k as f64 * spacing;
         let (qa, qb) = (
-            window(&band_a, &ta, &|s| s, tk),
-            window(&band_b, &tb, &|s| along.to_a(s), tk),
+            window(&band_a, &ta, |s| s, tk, half),
+            window(&band_b, &tb, |s| along.to_a(s), tk, half),
         );
-        let (ca, cb) = (centre(&qa, &band_a), centre(&qb, &band_b));
+        let (ca, cb) = (centre(qa, &band_a), centre(qb, &band_b));
         let (Some((ea, na)), Some((eb, nb))) = (
-            edge_at(&qa, cb, (mean, axis), tk),
-            edge_at(&qb, ca, (mean, axis), along.to_b(tk)),
+            edge_at(qa, cb, (mean, axis), tk),
+            edge_at(qb, ca, (mean, axis), along.to_b(tk)),
         ) else {
             continue;
         };
@@ -483,6 +561,7 @@ pub fn propose_seam(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Rotation3;
 
     /// A `w` wide, 2 m long grid of points 1 cm apart at `y0 ≤ y ≤ y0 + w`.
     fn strip(y0: f64, w: f64) -> Vec<Vec3> {
@@ -587,18 +666,86 @@ mod tests {
         }
     }
 
-    /// `n` points uniform on `[0, 2] × [y0, y0 + w]` (seeded).
-    fn random_strip(y0: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
+    /// A station's window found by bisection on the sorted band holds exactly the points a
+    /// scan of the band finds, `|φ(t) − t_k| ≤ W/2`, points on the window's bounds included,
+    /// as scanned and through a stretched slide.
+    #[test]
+    fn a_window_by_bisection_is_the_scan_of_the_band() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        // Positions on a grid of 1/64 (ties, and points exactly W/2 from a station: binary
+        // fractions are exact) and random.
+        let band: Vec<Vec3> = (0..300)
+            .map(|i| Vec3::new((i / 2) as f64 / 64.0, 0.0, 0.0))
+            .chain((0..400).map(|_| Vec3::new(rng.random_range(-0.1..2.1), 0.0, 0.0)))
+            .collect();
+        let (band, ts) = sorted_along(band, |p| p.x);
+        assert!(ts.windows(2).all(|w| w[0] <= w[1]));
+        let stretch = SeamAlong {
+            scale: 1.0 + MAX_END_STRETCH,
+            offset: -0.03,
+        };
+        for to_a in [SeamAlong::IDENTITY, stretch] {
+            for k in 0..=16 {
+                let (tk, half) = (k as f64 / 8.0, 0.125);
+                let got = window(&band, &ts, |s| to_a.to_a(s), tk, half);
+                if to_a.scale == 1.0 {
+                    assert!(got.first().is_some_and(|p| tk - p.x == half) || k == 0);
+                }
+                let scanned: Vec<Vec3> = band
+                    .iter()
+                    .zip(&ts)
+                    .filter(|(_, s)| (to_a.to_a(**s) - tk).abs() <= half)
+                    .map(|(p, _)| *p)
+                    .collect();
+                assert_eq!(got, &scanned[..], "station {k}");
+                assert!(!got.is_empty());
+            }
+        }
+    }
+
+    /// A wedge-opened butt joint on sparse samples: b turned 6° in the plane about its corner,
+    /// so that the gap opens from 3 to 8 cm across the joint, and slid 2 cm along it. Its band
+    /// is a trapezoid whose principal axis is off the joint; the pairs are placed along the
+    /// direction across the two strips' long axes, and their ends meet where the strips meet.
+    #[test]
+    fn a_wedge_opened_butt_joint_gets_its_pairs_along_the_joint() {
+        let turn = Rotation3::from_axis_angle(&Vec3::z_axis(), -6f64.to_radians());
+        let origin = Vec3::new(2.03, 0.02, 0.0);
+        let mut worst: f64 = 0.0;
+        for seed in 0..4 {
+            let a = random_rect(2.0, 0.5, 2000, 10 + seed);
+            let b: Vec<Vec3> = random_rect(2.0, 0.5, 2000, 20 + seed)
+                .iter()
+                .map(|p| origin + turn * p)
+                .collect();
+            let (ia, ib) = (CloudIndex::new(&a, 0.01), CloudIndex::new(&b, 0.01));
+            let g = default_max_gap(&a, &ia, &b, &ib);
+            let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+            assert!(seam.ends_aligned && !seam.pairs.is_empty());
+            for (x, y) in &seam.pairs {
+                // Where along the joint each end lies, in its own strip's frame.
+                let along_b = (turn.inverse() * (y - origin)).y;
+                worst = worst.max((along_b - x.y).abs());
+            }
+        }
+        assert!(worst < 0.015, "{worst}");
+    }
+
+    /// `n` points uniform on `[0, l] × [0, w]` (seeded).
+    fn random_rect(l: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
         use rand::{RngExt, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         (0..n)
-            .map(|_| {
-                Vec3::new(
-                    rng.random_range(0.0..2.0),
-                    y0 + rng.random_range(0.0..w),
-                    0.0,
-                )
-            })
+            .map(|_| Vec3::new(rng.random_range(0.0..l), rng.random_range(0.0..w), 0.0))
+            .collect()
+    }
+
+    /// `n` points uniform on `[0, 2] × [y0, y0 + w]` (seeded).
+    fn random_strip(y0: f64, w: f64, n: usize, seed: u64) -> Vec<Vec3> {
+        random_rect(2.0, w, n, seed)
+            .into_iter()
+            .map(|p| Vec3::new(p.x, y0 + p.y, 0.0))
             .collect()
     }
 
