@@ -284,7 +284,7 @@ pub fn build(
         silhouette(&points, &m.triangles)
     };
 
-    // The cut base's pieces' faces, for the metrics' unions.
+    // The cut base's pieces' faces, and whether the map was exact on them from V1, for the metrics' unions.
     let (mesh, base, planar, pieces) = match (opts.mode, opts.map) {
         (Mode::Free, MapKind::Cdt) => {
             let t = Instant::now();
@@ -362,7 +362,10 @@ pub fn build(
                 capacity: cm.boundary.len(),
                 split_rows: Vec::new(),
             };
-            (mesh, base, planar, pieces)
+            // The direct map is exact on the pieces and injective: their images tile each face's
+            // image from V1. Through the disc the map at the outline is not (README).
+            let exact_v1 = cm.fold_free() && !cm.is_composite();
+            (mesh, base, planar, pieces.map(|f| (f, exact_v1)))
         }
         (Mode::Free, MapKind::Bspline) => {
             let t = Instant::now();
@@ -446,7 +449,7 @@ pub fn build(
                 capacity: 0,
                 split_rows: map.split_rows(),
             };
-            (mesh, base, planar, Some(faces))
+            (mesh, base, planar, Some((faces, true)))
         }
     };
     // Back from the orthogonal work views to the given ones.
@@ -465,14 +468,21 @@ pub fn build(
         what: what.to_string(),
         view: v.to_string(),
     };
-    // The output and the cut base share their triangles. In axis mode every view used sees each
-    // face's pieces tile its image (the map is injective in V1's image plane and moves points
-    // along V2's line of sight); free mode's map moves them across V2's.
-    let cut = |points| Projected {
+    // The output and the cut base share their triangles. A face's pieces tile its image where
+    // the map carried them exactly and injectively as seen (`tile`, exact::Projected): the cut
+    // base's planar faces in any view; the output from V1 where the map was exact on the pieces
+    // (axis mode, the direct triangulated map); the output from V2 in axis mode with orthogonal
+    // views, whose map moves points along V2's line of sight (free mode's moves them across it).
+    let (exact_v1, faces) = match &pieces {
+        Some((faces, exact)) => (*exact, Some(faces.as_slice())),
+        None => (false, None),
+    };
+    let exact_v2 = opts.mode == Mode::Axis && pair.is_orthogonal();
+    let cut = |points, tile| Projected {
         points,
         triangles: &mesh.triangles,
-        faces: pieces.as_deref(),
-        tile: opts.mode == Mode::Axis,
+        faces,
+        tile,
     };
     let (out1, out2, base2) = (
         project(&mesh, &v1),
@@ -480,12 +490,12 @@ pub fn build(
         project(&base, &v2),
     );
     let cmp1 = compare(
-        cut(&out1),
+        cut(&out1, exact_v1),
         Projected::new(&target_in_out, &target.triangles),
         opts.resolution,
     )
     .ok_or_else(|| zero("output mesh", &v1))?;
-    let cmp2 = compare(cut(&out2), cut(&base2), opts.resolution)
+    let cmp2 = compare(cut(&out2, exact_v2), cut(&base2, true), opts.resolution)
         .ok_or_else(|| zero("output mesh", &v2))?;
     let input = Printability::of(&base);
     let metrics = Metrics {

@@ -50,6 +50,10 @@ fn triangulated_map_sphube_shows_the_square_exactly() {
     let r = sphube_with(Mode::Free, MapKind::Cdt);
     let m = &r.metrics;
     assert!(m.iou_view1 >= 0.99, "IoU from V1 {}", m.iou_view1);
+    // The outline is the square's, and the silhouette has no hole: the pieces of the mesh cut
+    // along the map's kinks united per face on their own snap grids left sliver holes between
+    // faces (Hausdorff 0.35).
+    assert!(m.hausdorff_view1 < 0.005, "Hausdorff {}", m.hausdorff_view1);
     assert!(!m.folds && m.min_jacobian_det > 0.0);
     assert!(m.solver.starts_with("cdt"), "{}", m.solver);
     assert!(
