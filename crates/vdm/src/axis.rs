@@ -634,27 +634,35 @@ mod tests {
         )
     }
 
+    /// The axis map of `rows` rows from `base` onto `target`, into the output box of both.
+    fn map_onto(
+        (base, nb): (&Shapes, Normalisation),
+        (target, nt): (&Shapes, Normalisation),
+        rows: usize,
+    ) -> AxisMap {
+        let box_of = |n: &Normalisation| (n.lo, n.lo + n.size);
+        let out = output_box(box_of(&nb), box_of(&nt));
+        AxisMap::new((base, nb), (target, nt), out, rows)
+    }
+
+    /// Where the outline of `shapes` crosses the height `y` (unnormalised), sorted.
+    fn crossings_at(shapes: &Shapes, y: f64) -> Vec<f64> {
+        let unit = Normalisation::of_box(Vec2::zeros(), Vec2::new(1.0, 1.0));
+        crossings(&edges(shapes, &unit), &[y]).remove(0)
+    }
+
     #[test]
     fn disc_rows_map_onto_square_rows() {
         let (disc, nd) = exact_from_z(&Primitive::Cylinder.mesh(96).unwrap());
         let (square, ns) = exact_from_z(&Primitive::Cube.mesh(4).unwrap());
-        let box_of = |n: &Normalisation| (n.lo, n.lo + n.size);
-        let map = AxisMap::new(
-            (&disc, nd),
-            (&square, ns),
-            output_box(box_of(&nd), box_of(&ns)),
-            1024,
-        );
+        let map = map_onto((&disc, nd), (&square, ns), 1024);
         // A point on the disc's rim (the 96-gon) at height b goes to the square's side, x = ±1,
         // from inside: the disc's rows enclose it, by at most the outline's change over two row
         // spacings (rows 2/1024 apart) plus the widening, and the polygon's sagitta, all
         // stretched by the row's slope 1/w.
         let rim = |y: f64| {
-            disc.iter()
-                .flatten()
-                .flat_map(|c| (0..c.len()).map(move |k| (c[k], c[(k + 1) % c.len()])))
-                .filter(|(p, q)| (p[1] <= y) != (q[1] <= y))
-                .map(|(p, q)| p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]))
+            crossings_at(&disc, y)
+                .into_iter()
                 .fold(f64::NEG_INFINITY, f64::max)
         };
         for k in 1..20 {
@@ -777,13 +785,7 @@ mod tests {
         let (ring, nr) = exact_from_z(&Primitive::Torus.mesh(48).unwrap());
         let target = frame(1.0);
         let nt = Normalisation::of_box(Vec2::new(-1.0, -1.0), Vec2::new(1.0, 1.0));
-        let box_of = |n: &Normalisation| (n.lo, n.lo + n.size);
-        let map = AxisMap::new(
-            (&ring, nr),
-            (&target, nt),
-            output_box(box_of(&nr), box_of(&nt)),
-            512,
-        );
+        let map = map_onto((&ring, nr), (&target, nt), 512);
         assert!(map.max_residual() < 1e-12, "{}", map.max_residual());
         assert!(map.slopes().iter().all(|&s| s > 0.0));
         assert!(
@@ -791,11 +793,8 @@ mod tests {
             "rows with the holes' gaps"
         );
         let inner = |y: f64| {
-            ring.iter()
-                .flatten()
-                .flat_map(|c| (0..c.len()).map(move |k| (c[k], c[(k + 1) % c.len()])))
-                .filter(|(p, q)| (p[1] <= y) != (q[1] <= y))
-                .map(|(p, q)| p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]))
+            crossings_at(&ring, y)
+                .into_iter()
                 .filter(|x| x.abs() < 0.45)
                 .fold(f64::NEG_INFINITY, f64::max)
         };
