@@ -246,7 +246,7 @@ fn vdm_report_shows_silhouettes_metrics_and_viewer() {
     let record = vdm_record(&dir);
     let html = run_report(&dir);
     let iou = record["metrics"]["iou_view1"].as_f64().unwrap();
-    assert!((0.9..1.0).contains(&iou), "{iou}");
+    assert!((0.9..=1.0).contains(&iou), "{iou}");
     for needle in [
         "silhouette base view1".to_string(),
         "silhouette output view2".to_string(),

@@ -182,27 +182,33 @@ fn face_loop(pieces: &[[u32; 3]]) -> Option<Vec<u32>> {
     Some(outline)
 }
 
-/// Area of a polygon set: outer contours count positive, holes (clockwise) negative.
-fn area(shapes: &Shapes) -> f64 {
-    shapes
-        .iter()
-        .flatten()
-        .map(|c| {
-            let n = c.len();
-            0.5 * (0..n)
-                .map(|k| {
-                    let (p, q) = (c[k], c[(k + 1) % n]);
-                    p[0] * q[1] - q[0] * p[1]
-                })
-                .sum::<f64>()
+/// Signed area of one contour (counter-clockwise positive).
+fn contour_area(c: &[[f64; 2]]) -> f64 {
+    let n = c.len();
+    0.5 * (0..n)
+        .map(|k| {
+            let (p, q) = (c[k], c[(k + 1) % n]);
+            p[0] * q[1] - q[0] * p[1]
         })
-        .sum()
+        .sum::<f64>()
 }
 
-/// Every boundary edge of `shapes` sampled at spacing at most `h` (vertices included).
-fn boundary_points(shapes: &Shapes, h: f64) -> Vec<Vec2> {
+/// Area of a polygon set: outer contours count positive, holes (clockwise) negative.
+fn area(shapes: &Shapes) -> f64 {
+    shapes.iter().flatten().map(|c| contour_area(c)).sum()
+}
+
+/// Every boundary edge of `shapes` sampled at spacing at most `h` (vertices included), but of
+/// contours (parts or holes) smaller than `least` in area: a pinhole the boolean operations leave
+/// where pieces of faces meet (a few snap-grid units across) is no boundary of the silhouette,
+/// and its points, inside the silhouette, would set the Hausdorff distance.
+fn boundary_points(shapes: &Shapes, h: f64, least: f64) -> Vec<Vec2> {
     let mut out = Vec::new();
-    for c in shapes.iter().flatten() {
+    for c in shapes
+        .iter()
+        .flatten()
+        .filter(|c| contour_area(c).abs() >= least)
+    {
         for k in 0..c.len() {
             let (p, q) = (c[k], c[(k + 1) % c.len()]);
             let (p, q) = (Vec2::new(p[0], p[1]), Vec2::new(q[0], q[1]));
@@ -258,7 +264,12 @@ pub fn compare_projected(a: Projected, b: Projected) -> Option<ExactComparison> 
     );
     let diag = (hi - lo).norm();
     let h = diag / HAUSDORFF_SAMPLES_PER_DIAGONAL;
-    let (pa, pb) = (boundary_points(&sa, h), boundary_points(&sb, h));
+    // Contours below a sliver triangle's area ([`SLIVER`]) are pinholes, not outline.
+    let least = 0.5 * SLIVER * diag * diag;
+    let (pa, pb) = (
+        boundary_points(&sa, h, least),
+        boundary_points(&sb, h, least),
+    );
     Some(ExactComparison {
         iou: area_ab / (area_a + area_b - area_ab),
         hausdorff: crate::metrics::hausdorff(&pa, &pb) / diag,
@@ -484,6 +495,39 @@ mod tests {
                 "{tiled:?} {whole:?}"
             );
             assert!(whole.iou > 0.3 && whole.iou < 1.0, "{}", whole.iou);
+        }
+    }
+
+    #[test]
+    fn a_pinhole_is_no_boundary() {
+        // A unit square whose two triangles leave a pinhole (a square 10⁻⁶ across, below a
+        // sliver's area) against the plain square: the same silhouette to the Hausdorff
+        // distance, the pinhole's points (0.5 from the outline) left out; a hole 10⁻² across is
+        // kept.
+        let (b, tb) = square(Vec2::zeros(), 1.0);
+        for (side, kept) in [(1e-6, false), (1e-2, true)] {
+            let (lo, hi) = (0.5 - 0.5 * side, 0.5 + 0.5 * side);
+            let mut a = b.clone();
+            a.extend([
+                Vec2::new(lo, lo),
+                Vec2::new(hi, lo),
+                Vec2::new(hi, hi),
+                Vec2::new(lo, hi),
+            ]);
+            // The square around the hole: eight triangles between the outline and the hole.
+            let ta: Vec<[u32; 3]> = (0..4u32)
+                .flat_map(|k| {
+                    let (o0, o1, i0, i1) = (k, (k + 1) % 4, 4 + k, 4 + (k + 1) % 4);
+                    [[o0, o1, i1], [o0, i1, i0]]
+                })
+                .collect();
+            let c = compare_exact(&a, &ta, &b, &tb).unwrap();
+            assert!((c.iou - (1.0 - side * side)).abs() < 1e-6, "{}", c.iou);
+            if kept {
+                assert!((c.hausdorff - (0.5 - 0.5 * side) / 2f64.sqrt()).abs() < 1e-3);
+            } else {
+                assert!(c.hausdorff < 1e-6, "{}", c.hausdorff);
+            }
         }
     }
 

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use ffdkit_geom::primitives::signed_volume;
 use ffdkit_geom::raster::Mask;
+use ffdkit_geom::self_intersection::self_intersecting_faces;
 use ffdkit_geom::{TriMesh, Vec2, Vec3};
 use ffdkit_spline::SolvePath;
 use serde::{Deserialize, Serialize};
@@ -94,6 +95,11 @@ impl FromStr for MapKind {
 /// [`VdmOptions::max_triangles`] is 0.
 pub const DEFAULT_CUT_BUDGET: usize = 1_000_000;
 
+/// Most triangles the cut through the disc is tried with by default ([`VdmOptions::max_triangles`]):
+/// its trial counts the self-intersections of the cut base and of its image, a few seconds each
+/// at this size on the 2-core machine (the dragon's cut, 436 k triangles, took 16 s in all).
+pub const DISC_TRIAL_BUDGET: usize = 250_000;
+
 /// Accepted range of [`VdmOptions::max_triangles`].
 pub const MAX_TRIANGLES_RANGE: (usize, usize) = (0, 20_000_000);
 
@@ -114,9 +120,9 @@ pub struct VdmOptions {
     /// The planar map of free mode (default [`MapKind::Cdt`]).
     pub map: MapKind,
     /// Triangle budget ([`MAX_TRIANGLES_RANGE`]) of the cut along the triangulated map's kinks
-    /// ([`CdtMap::cut_along_kinks`]; 0, the default: [`DEFAULT_CUT_BUDGET`] for the direct map,
-    /// no cut through the disc, where it still adds self-intersections, see the README), or of
-    /// the fair map's error-driven refinement ([`follow_map`]; 0: none).
+    /// ([`CdtMap::cut_along_kinks`]; 0, the default: [`DEFAULT_CUT_BUDGET`], and through the
+    /// disc the cut kept only where it adds no self-intersections, see the README), or of the
+    /// fair map's error-driven refinement ([`follow_map`]; 0: none).
     pub max_triangles: usize,
     /// Split edges longer than `1/N` of the base's bounding-box diagonal first.
     pub subdivide: Option<usize>,
@@ -310,21 +316,29 @@ pub fn build(
             seconds.fair_map = t.elapsed().as_secs_f64();
             let t = Instant::now();
             // Cut the mesh along the map's kinks, so that the output is the exact image: by
-            // default for the direct map; through the disc only within a given budget, as it
-            // still adds self-intersections there (README, "Results on real meshes").
+            // default for the direct map. Through the disc the cut still adds self-intersections
+            // on some meshes (README, "Results on real meshes"), so by default it is kept only
+            // where its output intersects itself in no more faces than the cut base does;
+            // `--max-triangles` keeps it in any case.
+            let on_trial = opts.max_triangles == 0 && cm.is_composite();
             let budget = match opts.max_triangles {
-                0 if cm.is_composite() => None,
-                0 => Some(DEFAULT_CUT_BUDGET),
-                n => Some(n),
+                0 if on_trial => DISC_TRIAL_BUDGET,
+                0 => DEFAULT_CUT_BUDGET,
+                n => n,
             };
             let uv: Vec<Vec2> = base
                 .vertices
                 .iter()
                 .map(|p| n1.apply(v1.project(p)))
                 .collect();
-            let (base, pieces) = match budget.map(|b| (b, cm.cut_along_kinks(&base, &uv, b))) {
-                Some((_, Some(cut))) => (cut.mesh, Some(cut.faces)),
-                Some((budget, None)) => {
+            let map_out = |p: Vec2| out_box.invert(cm.map(n1.apply(p)));
+            let kept = |cut: &crate::cut::Cut| {
+                let moved = extrude(&cut.mesh, &v1, map_out);
+                self_intersecting_faces(&moved).len() <= self_intersecting_faces(&cut.mesh).len()
+            };
+            let (base, pieces) = match cm.cut_along_kinks(&base, &uv, budget) {
+                Some(cut) if !on_trial || kept(&cut) => (cut.mesh, Some(cut.faces)),
+                None if !on_trial => {
                     warnings.push(format!(
                         "warning: cutting the mesh along the map's kinks needs more than {budget} \
                          triangles, so it was not cut and the output may intersect itself: raise \
@@ -332,12 +346,13 @@ pub fn build(
                     ));
                     (base, None)
                 }
-                None => (base, None),
+                _ => (base, None),
             };
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let mesh = extrude(&base, &v1, |p| out_box.invert(cm.map(n1.apply(p))));
+            let mesh = extrude(&base, &v1, map_out);
             seconds.deform = t.elapsed().as_secs_f64();
+
             let residual = cm
                 .boundary
                 .iter()

@@ -428,3 +428,34 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
         assert!(worst < bound, "{b} → {t}: {worst:e}");
     }
 }
+
+#[test]
+fn through_the_disc_the_cut_is_kept_where_it_adds_no_self_intersections() {
+    // Nut → bunny goes through the disc (its hole); cut along the map's kinks its output adds no
+    // self-intersection, so the cut is kept by default and the bunny is shown exactly (uncut
+    // 0.944). Bunny → ant's cut adds some (0 → 197), so the mesh is left uncut, as before.
+    use ffdkit_vdm::{VdmOptions, build};
+    let opts = VdmOptions::default();
+    let (z, x) = (Vec3::z(), Vec3::x());
+    let (nut, bunny) = (mesh("nut.ply"), mesh("bunny.obj"));
+    let r = build(&nut, &bunny, z, x, &opts).unwrap();
+    let m = &r.metrics;
+    assert!(m.solver.contains("through the disc"), "{}", m.solver);
+    assert!(
+        m.triangles > 10 * nut.triangles.len(),
+        "{} triangles",
+        m.triangles
+    );
+    assert!(m.iou_view1 >= 0.99, "{}", m.iou_view1);
+    let independent = exact_iou_from_view1(&r, &nut, &bunny, z, x, opts.resolution);
+    assert!(
+        (m.iou_view1 - independent).abs() < 1e-6,
+        "{} {independent}",
+        m.iou_view1
+    );
+    assert!(m.output.self_intersecting_faces <= m.input.self_intersecting_faces);
+    assert!(!m.folds);
+    let r = build(&bunny, &mesh("ant.ply"), z, x, &opts).unwrap();
+    assert!(r.metrics.solver.contains("through the disc"));
+    assert_eq!(r.metrics.triangles, bunny.triangles.len(), "left uncut");
+}
