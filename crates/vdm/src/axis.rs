@@ -77,37 +77,76 @@ fn edges(shapes: &Shapes, norm: &Normalisation) -> Vec<(Vec2, Vec2)> {
         .collect()
 }
 
-/// The sorted crossings of the outline `edges` with the lines `b = heights[k]` (`heights`
-/// increasing): an edge crosses the heights in `[lower end, upper end)`, so each closed loop
-/// crosses a line an even number of times.
-fn crossings(edges: &[(Vec2, Vec2)], heights: &[f64]) -> Vec<Vec<f64>> {
-    let mut xs = vec![Vec::new(); heights.len()];
-    for (a, b) in edges.iter().filter(|(a, b)| a.y < b.y) {
-        let first = heights.partition_point(|&y| y < a.y);
-        for (k, &y) in heights.iter().enumerate().skip(first) {
-            if y >= b.y {
-                break;
-            }
-            xs[k].push(a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x));
-        }
-    }
-    for x in &mut xs {
-        x.sort_by(f64::total_cmp);
-    }
-    xs
+/// Where a row crosses the outline: how often, its first and last crossings (infinite when
+/// none), and the gaps between them, each from where the row leaves the silhouette to where it
+/// enters it again (the widest [`MAX_ROW_GAPS`], left to right; none with an odd count, from a
+/// degenerate outline).
+#[derive(Debug, Clone, PartialEq)]
+struct Row {
+    count: usize,
+    lo: f64,
+    hi: f64,
+    gaps: Vec<(f64, f64)>,
 }
 
-/// The gaps of a row with the sorted crossings `xs`, each narrowed by `margin` at both ends,
-/// strictly inside `(lo, hi)` and wider than [`MIN_GAP`] (crossings of parts that touch, or an
-/// odd count from a degenerate outline, leave no gap).
-fn gaps_of(xs: &[f64], (lo, hi): (f64, f64), margin: f64) -> Vec<(f64, f64)> {
-    if xs.len() < 4 || !xs.len().is_multiple_of(2) {
-        return Vec::new();
-    }
+/// Most gaps of a row that its map carries, the widest: bounds the knots of a row, and so the
+/// segments its strips are cut along, on a silhouette like a comb's.
+pub const MAX_ROW_GAPS: usize = 64;
+
+/// The crossings of the outline `edges` with the lines `b = heights[k]` (`heights` increasing),
+/// row by row ([`Row`]): an edge crosses the heights in `[lower end, upper end)`, so each closed
+/// loop crosses a line an even number of times. A sweep over the edges sorted by their lower
+/// ends, so that memory stays `O(edges + rows · MAX_ROW_GAPS)` however many crossings there are.
+fn crossings(edges: &[(Vec2, Vec2)], heights: &[f64]) -> Vec<Row> {
+    let mut order: Vec<usize> = (0..edges.len())
+        .filter(|&e| edges[e].0.y < edges[e].1.y)
+        .collect();
+    order.sort_by(|&i, &j| edges[i].0.y.total_cmp(&edges[j].0.y));
+    let (mut next, mut active, mut xs) = (0, Vec::new(), Vec::new());
+    heights
+        .iter()
+        .map(|&y| {
+            while next < order.len() && edges[order[next]].0.y <= y {
+                active.push(order[next]);
+                next += 1;
+            }
+            active.retain(|&e| edges[e].1.y > y);
+            xs.clear();
+            xs.extend(active.iter().map(|&e| {
+                let (a, b) = edges[e];
+                a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x)
+            }));
+            xs.sort_by(f64::total_cmp);
+            let mut gaps: Vec<(f64, f64)> = if xs.len() >= 4 && xs.len().is_multiple_of(2) {
+                xs[1..xs.len() - 1]
+                    .chunks_exact(2)
+                    .map(|g| (g[0], g[1]))
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            if gaps.len() > MAX_ROW_GAPS {
+                gaps.sort_by(|g, h| (h.1 - h.0).total_cmp(&(g.1 - g.0)));
+                gaps.truncate(MAX_ROW_GAPS);
+                gaps.sort_by(|g, h| g.0.total_cmp(&h.0));
+            }
+            Row {
+                count: xs.len(),
+                lo: xs.first().copied().unwrap_or(f64::INFINITY),
+                hi: xs.last().copied().unwrap_or(f64::NEG_INFINITY),
+                gaps,
+            }
+        })
+        .collect()
+}
+
+/// The gaps of `row`, each narrowed by `margin` at both ends, strictly inside `(lo, hi)` and
+/// wider than [`MIN_GAP`] (crossings of parts that touch leave no gap).
+fn gaps_of(row: &Row, (lo, hi): (f64, f64), margin: f64) -> Vec<(f64, f64)> {
     let mut gaps = Vec::new();
     let mut last = lo;
-    for g in xs[1..xs.len() - 1].chunks_exact(2) {
-        let (g0, g1) = (g[0] + margin, g[1] - margin);
+    for &(g0, g1) in &row.gaps {
+        let (g0, g1) = (g0 + margin, g1 - margin);
         if g0 > last + MIN_GAP && g1 > g0 + MIN_GAP && g1 < hi - MIN_GAP {
             gaps.push((g0, g1));
             last = g1;
@@ -145,14 +184,8 @@ impl RowTable {
         let centre = |k: usize| ylo + (k as f64 + 0.5) * step;
         let centres: Vec<f64> = (0..rows).map(centre).collect();
         let xs = crossings(&edges, &centres);
-        let mut lo: Vec<f64> = xs
-            .iter()
-            .map(|x| x.first().map_or(f64::INFINITY, |&v| v))
-            .collect();
-        let mut hi: Vec<f64> = xs
-            .iter()
-            .map(|x| x.last().map_or(f64::NEG_INFINITY, |&v| v))
-            .collect();
+        let mut lo: Vec<f64> = xs.iter().map(|r| r.lo).collect();
+        let mut hi: Vec<f64> = xs.iter().map(|r| r.hi).collect();
         if fit == Fit::Enclosing {
             // Strip j runs from row j − 1's centre to row j's (strip 0 from the bottom, strip
             // `rows` to the top); each edge's part in it widens the strip's extent.
@@ -173,7 +206,7 @@ impl RowTable {
                     strip_hi[j] = strip_hi[j].max(x0.max(x1));
                 }
             }
-            for k in (0..rows).filter(|&k| xs[k].len() < 2) {
+            for k in (0..rows).filter(|&k| xs[k].count < 2) {
                 lo[k] = strip_lo[k].min(strip_lo[k + 1]);
                 hi[k] = strip_hi[k].max(strip_hi[k + 1]);
             }
@@ -186,7 +219,7 @@ impl RowTable {
             split_rows: Vec::new(),
         };
         let keep = |k: usize| match fit {
-            Fit::Crossing => xs[k].len() >= 2 && hi[k] > lo[k],
+            Fit::Crossing => xs[k].count >= 2 && hi[k] > lo[k],
             Fit::Enclosing => hi[k] > lo[k],
         };
         for k in (0..rows).filter(|&k| keep(k)) {
@@ -199,7 +232,7 @@ impl RowTable {
                 0.0
             };
             table.gaps.push(gaps_of(&xs[k], (lo[k], hi[k]), margin));
-            if xs[k].len() > 2 {
+            if xs[k].count > 2 {
                 table.split_rows.push(centre(k));
             }
         }
@@ -645,8 +678,8 @@ mod tests {
         AxisMap::new((base, nb), (target, nt), out, rows)
     }
 
-    /// Where the outline of `shapes` crosses the height `y` (unnormalised), sorted.
-    fn crossings_at(shapes: &Shapes, y: f64) -> Vec<f64> {
+    /// Where the outline of `shapes` crosses the height `y` (unnormalised).
+    fn crossings_at(shapes: &Shapes, y: f64) -> Row {
         let unit = Normalisation::of_box(Vec2::zeros(), Vec2::new(1.0, 1.0));
         crossings(&edges(shapes, &unit), &[y]).remove(0)
     }
@@ -660,11 +693,7 @@ mod tests {
         // from inside: the disc's rows enclose it, by at most the outline's change over two row
         // spacings (rows 2/1024 apart) plus the widening, and the polygon's sagitta, all
         // stretched by the row's slope 1/w.
-        let rim = |y: f64| {
-            crossings_at(&disc, y)
-                .into_iter()
-                .fold(f64::NEG_INFINITY, f64::max)
-        };
+        let rim = |y: f64| crossings_at(&disc, y).hi;
         for k in 1..20 {
             let y = -0.9 + 1.8 * k as f64 / 20.0;
             let w = (1.0 - y * y).sqrt();
@@ -792,11 +821,11 @@ mod tests {
             map.knots.iter().any(|k| k.len() == 4),
             "rows with the holes' gaps"
         );
+        // The right end of the ring's hole at height y: its one gap's.
         let inner = |y: f64| {
-            crossings_at(&ring, y)
-                .into_iter()
-                .filter(|x| x.abs() < 0.45)
-                .fold(f64::NEG_INFINITY, f64::max)
+            let row = crossings_at(&ring, y);
+            assert_eq!((row.count, row.gaps.len()), (4, 1), "y {y}");
+            row.gaps[0].1
         };
         let out = |p: Vec2| map.map(p).x;
         for k in 0..9 {
@@ -830,6 +859,43 @@ mod tests {
                 assert!(step.abs() < 1e-5, "at {p:?}: {step}");
             }
         }
+    }
+
+    #[test]
+    fn a_combs_rows_keep_their_widest_gaps() {
+        // 200 teeth on a bar, the gap after tooth i as wide as (i mod 7) + 1 units: a row through
+        // the teeth crosses the outline 400 times; its map carries the 64 widest gaps, in order.
+        let (mut x, mut outline) = (0.0, vec![[0.0, 0.0]]);
+        let mut widths = Vec::new();
+        for i in 0..200 {
+            outline.extend([[x, 1.0], [x, 2.0], [x + 1.0, 2.0], [x + 1.0, 1.0]]);
+            let w = if i < 199 { (i % 7) as f64 + 1.0 } else { 0.0 };
+            widths.push(w);
+            x += 1.0 + w;
+        }
+        outline.push([x, 0.0]);
+        // Counter-clockwise: along the bottom, then back over the teeth.
+        outline.reverse();
+        let comb: Shapes = vec![vec![outline]];
+        let row = crossings_at(&comb, 1.5);
+        assert_eq!(row.count, 400);
+        assert_eq!(row.gaps.len(), MAX_ROW_GAPS);
+        assert!(
+            row.gaps.windows(2).all(|w| w[0].1 < w[1].0),
+            "left to right"
+        );
+        // 199 gaps of widths 1..7 (28 or 29 of each): the 64 widest are the 7s (28), the 6s
+        // (28) and 8 of the 5s.
+        let count = |w: f64| {
+            row.gaps
+                .iter()
+                .filter(|g| (g.1 - g.0 - w).abs() < 1e-9)
+                .count()
+        };
+        assert_eq!((count(7.0), count(6.0), count(5.0)), (28, 28, 8));
+        // Below the teeth the bar is one interval.
+        let bar = crossings_at(&comb, 0.5);
+        assert_eq!((bar.count, bar.gaps.len()), (2, 0));
     }
 
     #[test]

@@ -79,12 +79,13 @@ enum Crossing {
 /// Splits the triangles of `mesh`, seen through `project`, along `cells` (module doc): the cut
 /// mesh (the input's vertices first, in order) and, per triangle, the face of `mesh` it is a
 /// piece of (a face's pieces consecutive, as the exact silhouettes unite them,
-/// [`crate::exact::Projected`]).
+/// [`crate::exact::Projected`]); `None` once it would have more than `budget` triangles.
 pub fn cut_along_cells(
     mesh: &TriMesh,
     project: impl Fn(&Vec3) -> Vec2,
     cells: &Cells,
-) -> (TriMesh, Vec<u32>) {
+    budget: usize,
+) -> Option<(TriMesh, Vec<u32>)> {
     let mut cut = Cutter {
         vertices: mesh.vertices.clone(),
         points: mesh.vertices.iter().map(&project).collect(),
@@ -113,10 +114,16 @@ pub fn cut_along_cells(
             let (below, above) = cut.split(&rest, Line::Row(l), cells, &project);
             cut.strip_cut(below, cells, &project);
             rest = above;
+            if cut.triangles.len() > budget {
+                return None;
+            }
         }
         cut.strip_cut(rest, cells, &project);
+        if cut.triangles.len() > budget {
+            return None;
+        }
     }
-    (TriMesh::new(cut.vertices, cut.triangles), cut.faces)
+    Some((TriMesh::new(cut.vertices, cut.triangles), cut.faces))
 }
 
 /// The growing output of [`cut_along_cells`].
@@ -229,7 +236,21 @@ impl Cutter {
         let k = cells.rows.partition_point(|&r| r <= y);
         let mut rest = poly;
         if k > 0 && k < cells.rows.len() {
-            for s in 0..cells.strips[k - 1].len() {
+            // Segments left of the piece leave it whole, and so do all before them; the first
+            // right of it, all after it (the segments do not cross in the strip): only those
+            // meeting the piece's extent are tried.
+            let (lo, hi) = rest
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
+                    let x = self.points[i as usize].x;
+                    (lo.min(x), hi.max(x))
+                });
+            let strip = &cells.strips[k - 1];
+            let first = strip.partition_point(|g| g.from.x.max(g.to.x) < lo - self.eps);
+            for (s, g) in strip.iter().enumerate().skip(first) {
+                if g.from.x.min(g.to.x) > hi + self.eps {
+                    break;
+                }
                 let (right, left) = self.split(&rest, Line::Segment(k - 1, s), cells, project);
                 self.fan(&left);
                 rest = right;
@@ -288,7 +309,7 @@ mod tests {
     /// passes through any of its triangles.
     fn assert_cut(mesh: &TriMesh, cells: &Cells) {
         let project = |p: &Vec3| Vec2::new(p.x, p.y);
-        let (cut, faces) = cut_along_cells(mesh, project, cells);
+        let (cut, faces) = cut_along_cells(mesh, project, cells, usize::MAX).unwrap();
         assert!(cut.triangles.len() > 2 * mesh.triangles.len());
         assert_eq!(faces.len(), cut.triangles.len());
         assert!(faces.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1));

@@ -468,7 +468,8 @@ mod tests {
                 }]
             })
             .collect();
-        let (cut, faces) = cut_along_cells(&sphere, |p| p.xy(), &Cells { rows, strips });
+        let cells = Cells { rows, strips };
+        let (cut, faces) = cut_along_cells(&sphere, |p| p.xy(), &cells, usize::MAX).unwrap();
         let moved = |p: &Vec3| {
             Vec3::new(
                 1.5 * p.x + 0.2 * p.x.powi(3) + 0.3 * (3.0 * p.y).sin(),

@@ -91,8 +91,8 @@ impl FromStr for MapKind {
     }
 }
 
-/// Triangle budget of the cut along the direct triangulated map's kinks when
-/// [`VdmOptions::max_triangles`] is 0.
+/// Triangle budget of the cut along the direct triangulated map's kinks, or the axis map's
+/// cells, when [`VdmOptions::max_triangles`] is 0.
 pub const DEFAULT_CUT_BUDGET: usize = 1_000_000;
 
 /// Most triangles the cut through the disc is tried with by default ([`VdmOptions::max_triangles`]):
@@ -121,8 +121,9 @@ pub struct VdmOptions {
     pub map: MapKind,
     /// Triangle budget ([`MAX_TRIANGLES_RANGE`]) of the cut along the triangulated map's kinks
     /// ([`CdtMap::cut_along_kinks`]; 0, the default: [`DEFAULT_CUT_BUDGET`], and through the
-    /// disc the cut kept only where it adds no self-intersections, see the README), or of the
-    /// fair map's error-driven refinement ([`follow_map`]; 0: none).
+    /// disc the cut kept only where it adds no self-intersections, see the README) or along the
+    /// axis map's cells ([`cut_along_cells`]; 0: [`DEFAULT_CUT_BUDGET`]), or of the fair map's
+    /// error-driven refinement ([`follow_map`]; 0: none).
     pub max_triangles: usize,
     /// Split edges longer than `1/N` of the base's bounding-box diagonal first.
     pub subdivide: Option<usize>,
@@ -448,7 +449,22 @@ pub fn build(
             seconds.matching = t.elapsed().as_secs_f64();
             let t = Instant::now();
             // Split the triangles along the map's cells: the output is then the exact image.
-            let (base, faces) = cut_along_cells(&base, |p| v1.project(p), &map.cells());
+            let budget = match opts.max_triangles {
+                0 => DEFAULT_CUT_BUDGET,
+                n => n,
+            };
+            let (base, pieces) =
+                match cut_along_cells(&base, |p| v1.project(p), &map.cells(), budget) {
+                    Some((cut, faces)) => (cut, Some((faces, true))),
+                    None => {
+                        warnings.push(format!(
+                            "warning: cutting the mesh along the axis map's cells needs more than \
+                         {budget} triangles, so it was not cut and the output may intersect \
+                         itself: raise --max-triangles"
+                        ));
+                        (base, None)
+                    }
+                };
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mesh = extrude(&base, &v1, |p| map.map(p));
@@ -464,7 +480,7 @@ pub fn build(
                 capacity: 0,
                 split_rows: map.split_rows(),
             };
-            (mesh, base, planar, Some((faces, true)))
+            (mesh, base, planar, pieces)
         }
     };
     // Back from the orthogonal work views to the given ones.

@@ -105,3 +105,37 @@ fn same_inputs_give_identical_outputs() {
         assert_eq!(a.metrics, mb, "{mode}: metrics other than timings");
     }
 }
+
+#[test]
+fn an_axis_cut_over_its_budget_is_left_out_with_a_warning() {
+    // The cut along the axis map's cells makes several times the sphere's triangles; a budget of
+    // one more than the sphere has leaves the mesh uncut (the map is still applied, and still
+    // fold-free) and says so; a budget of 1 000 000 cuts it, silently.
+    let base = Primitive::Sphere.mesh(16).unwrap();
+    let target = Primitive::Cube.mesh(4).unwrap();
+    let budget = base.triangles.len() + 1;
+    let opts = VdmOptions {
+        mode: Mode::Axis,
+        max_triangles: budget,
+        ..VdmOptions::default()
+    };
+    let r = build(&base, &target, Vec3::z(), Vec3::x(), &opts).unwrap();
+    assert!(r.mesh.triangles == base.triangles, "uncut");
+    assert!(!r.metrics.folds);
+    let said = |w: &String| {
+        w.starts_with("warning: cutting the mesh along the axis map's cells")
+            && w.contains("--max-triangles")
+    };
+    assert!(r.warnings.iter().any(said), "{:?}", r.warnings);
+    let opts = VdmOptions {
+        max_triangles: 1_000_000,
+        ..opts
+    };
+    let r = build(&base, &target, Vec3::z(), Vec3::x(), &opts).unwrap();
+    assert!(
+        r.mesh.triangles.len() > budget,
+        "{}",
+        r.mesh.triangles.len()
+    );
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+}
