@@ -199,16 +199,24 @@ fn area(shapes: &Shapes) -> f64 {
 }
 
 /// Every boundary edge of `shapes` sampled at spacing at most `h` (vertices included), but of
-/// contours (parts or holes) smaller than `least` in area: a pinhole the boolean operations leave
-/// where pieces of faces meet (a few snap-grid units across) is no boundary of the silhouette,
-/// and its points, inside the silhouette, would set the Hausdorff distance.
-fn boundary_points(shapes: &Shapes, h: f64, least: f64) -> Vec<Vec2> {
+/// contours (parts or holes) thinner than `least` (mean width `2 |area| / perimeter`) or smaller
+/// than `least_area`: a pinhole or a crack the boolean operations leave where pieces of faces
+/// meet (a few snap-grid units across) is no boundary of the silhouette, and its points, inside
+/// the silhouette, would set the Hausdorff distance.
+fn boundary_points(shapes: &Shapes, h: f64, (least, least_area): (f64, f64)) -> Vec<Vec2> {
+    let perimeter = |c: &[[f64; 2]]| {
+        (0..c.len())
+            .map(|k| {
+                let (p, q) = (c[k], c[(k + 1) % c.len()]);
+                (q[0] - p[0]).hypot(q[1] - p[1])
+            })
+            .sum::<f64>()
+    };
     let mut out = Vec::new();
-    for c in shapes
-        .iter()
-        .flatten()
-        .filter(|c| contour_area(c).abs() >= least)
-    {
+    for c in shapes.iter().flatten().filter(|c| {
+        let area = contour_area(c).abs();
+        area >= least_area && 2.0 * area >= least * perimeter(c)
+    }) {
         for k in 0..c.len() {
             let (p, q) = (c[k], c[(k + 1) % c.len()]);
             let (p, q) = (Vec2::new(p[0], p[1]), Vec2::new(q[0], q[1]));
@@ -218,6 +226,12 @@ fn boundary_points(shapes: &Shapes, h: f64, least: f64) -> Vec<Vec2> {
     }
     out
 }
+
+/// Mean width, relative to the diagonal of B's box, below which a contour is a crack and not
+/// outline ([`compare_projected`]'s Hausdorff distance): the cracks between faces united one at
+/// a time are ~10⁻⁹ wide, a pixel at the largest `--resolution` 6·10⁻⁵. Contours smaller than a
+/// sliver triangle ([`SLIVER`], relative to the squared diagonal) are pinholes alike.
+const CRACK: f64 = 1e-6;
 
 /// The exact silhouette of the projected mesh `(points, triangles)`: the union of its triangles.
 pub fn silhouette(points: &[Vec2], triangles: &[[u32; 3]]) -> Shapes {
@@ -264,8 +278,7 @@ pub fn compare_projected(a: Projected, b: Projected) -> Option<ExactComparison> 
     );
     let diag = (hi - lo).norm();
     let h = diag / HAUSDORFF_SAMPLES_PER_DIAGONAL;
-    // Contours below a sliver triangle's area ([`SLIVER`]) are pinholes, not outline.
-    let least = 0.5 * SLIVER * diag * diag;
+    let least = (CRACK * diag, 0.5 * SLIVER * diag * diag);
     let (pa, pb) = (
         boundary_points(&sa, h, least),
         boundary_points(&sb, h, least),
@@ -366,6 +379,18 @@ mod tests {
         );
     }
 
+    /// `got` measures the same silhouette against the same B as `whole`: areas and IoU to
+    /// 10⁻⁹, the boundary's Hausdorff distance to 10⁻⁶.
+    fn assert_same(got: &ExactComparison, whole: &ExactComparison) {
+        assert!((got.area_a - whole.area_a).abs() < 1e-9 * whole.area_a);
+        assert!((got.area_ab - whole.area_ab).abs() < 1e-9 * whole.area_ab);
+        assert!((got.iou - whole.iou).abs() < 1e-9, "{got:?} {whole:?}");
+        assert!(
+            (got.hausdorff - whole.hausdorff).abs() < 1e-6,
+            "{got:?} {whole:?}"
+        );
+    }
+
     #[test]
     fn a_cut_mesh_united_per_face_first_has_the_same_silhouette() {
         // The sphere cut along a grid of cells, seen from +z (every face's pieces one way round)
@@ -416,12 +441,7 @@ mod tests {
                 b,
             )
             .unwrap();
-            assert!((per_face.area_a - whole.area_a).abs() < 1e-9 * whole.area_a);
-            assert!((per_face.area_ab - whole.area_ab).abs() < 1e-9 * whole.area_ab);
-            assert!(
-                (per_face.iou - whole.iou).abs() < 1e-9,
-                "{per_face:?} {whole:?}"
-            );
+            assert_same(&per_face, &whole);
             assert!(whole.iou > 0.5 && whole.iou < 1.0, "{}", whole.iou);
         }
     }
@@ -488,21 +508,15 @@ mod tests {
                 ..Projected::new(&seen, &cut.triangles)
             };
             assert!(contours(tiled).len() <= sphere.triangles.len());
-            let tiled = compare_projected(tiled, b).unwrap();
-            assert!((tiled.area_a - whole.area_a).abs() < 1e-9 * whole.area_a);
-            assert!((tiled.iou - whole.iou).abs() < 1e-9, "{tiled:?} {whole:?}");
-            assert!(
-                (tiled.hausdorff - whole.hausdorff).abs() < 1e-6,
-                "{tiled:?} {whole:?}"
-            );
+            assert_same(&compare_projected(tiled, b).unwrap(), &whole);
             assert!(whole.iou > 0.3 && whole.iou < 1.0, "{}", whole.iou);
         }
     }
 
     #[test]
     fn a_pinhole_is_no_boundary() {
-        // A unit square whose two triangles leave a pinhole (a square 10⁻⁶ across, below a
-        // sliver's area) against the plain square: the same silhouette to the Hausdorff
+        // A unit square whose triangles leave a pinhole (a square 10⁻⁶ across, thinner than
+        // CRACK) against the plain square: the same silhouette to the Hausdorff
         // distance, the pinhole's points (0.5 from the outline) left out; a hole 10⁻² across is
         // kept.
         let (b, tb) = square(Vec2::zeros(), 1.0);
