@@ -300,10 +300,12 @@ mod tests {
     #[test]
     fn a_dropped_run_leaves_the_old_one_and_nothing_else() {
         let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join("run");
-        std::fs::create_dir(&target).unwrap();
-        std::fs::write(target.join("report.json"), b"old").unwrap();
-        std::fs::write(target.join(MARKER), marker_text("assemble")).unwrap();
+        let marker = marker_text("assemble");
+        let target = folder_with(
+            dir.path(),
+            "run",
+            &[("report.json", b"old"), (MARKER, marker.as_bytes())],
+        );
         {
             let run = RunFolder::create(&target, "assemble").unwrap();
             std::fs::write(run.path().join("report.json"), b"new").unwrap();
@@ -315,11 +317,16 @@ mod tests {
     #[test]
     fn a_committed_run_replaces_the_old_one_whole() {
         let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join("run");
-        std::fs::create_dir_all(target.join("components")).unwrap();
-        std::fs::write(target.join("components/stale.ply"), b"old").unwrap();
-        std::fs::write(target.join("report.json"), b"old").unwrap();
-        std::fs::write(target.join(MARKER), marker_text("assemble")).unwrap();
+        let marker = marker_text("assemble");
+        let target = folder_with(
+            dir.path(),
+            "run",
+            &[
+                ("components/stale.ply", b"old"),
+                ("report.json", b"old"),
+                (MARKER, marker.as_bytes()),
+            ],
+        );
         let run = RunFolder::create(&target, "assemble").unwrap();
         std::fs::create_dir(run.path().join("components")).unwrap();
         std::fs::write(run.path().join("components/a.ply"), b"new").unwrap();
@@ -343,9 +350,7 @@ mod tests {
     #[test]
     fn a_folder_that_is_not_an_earlier_run_is_not_replaced() {
         let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join("photos");
-        std::fs::create_dir(&target).unwrap();
-        std::fs::write(target.join("holiday.jpg"), b"x").unwrap();
+        let target = folder_with(dir.path(), "photos", &[("holiday.jpg", b"x")]);
         let e = RunFolder::create(&target, "assemble").unwrap_err();
         assert!(
             e.to_string().contains("not an earlier ffdkit assemble run"),
@@ -360,9 +365,7 @@ mod tests {
     fn only_a_run_of_the_same_kind_is_replaced_whatever_files_it_holds() {
         let dir = tempfile::tempdir().unwrap();
         // A folder holding the very files a run writes, but not written by ffdkit.
-        let target = dir.path().join("pairs");
-        std::fs::create_dir(&target).unwrap();
-        std::fs::write(target.join("p01-p02.csv"), b"hand-picked").unwrap();
+        let target = folder_with(dir.path(), "pairs", &[("p01-p02.csv", b"hand-picked")]);
         let e = RunFolder::create(&target, "pairs propose").unwrap_err();
         assert!(
             e.to_string()
@@ -382,6 +385,18 @@ mod tests {
             .commit()
             .unwrap();
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+
+    /// The folder `root/name` holding `files` (paths within it, contents).
+    fn folder_with(root: &Path, name: &str, files: &[(&str, &[u8])]) -> PathBuf {
+        let folder = root.join(name);
+        for (path, bytes) in files {
+            let file = folder.join(path);
+            std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+            std::fs::write(file, bytes).unwrap();
+        }
+        std::fs::create_dir_all(&folder).unwrap();
+        folder
     }
 
     /// `dir`'s entries, sorted.

@@ -27,8 +27,13 @@ pub struct Printability {
 impl Printability {
     /// Measures `mesh`.
     pub fn of(mesh: &TriMesh) -> Self {
+        Self::counted(mesh, self_intersecting_faces(mesh).len())
+    }
+
+    /// Measures `mesh`, whose self-intersecting faces were already counted.
+    pub fn counted(mesh: &TriMesh, self_intersecting_faces: usize) -> Self {
         Printability {
-            self_intersecting_faces: self_intersecting_faces(mesh).len(),
+            self_intersecting_faces,
             watertight: is_watertight(mesh),
             manifold: is_manifold(mesh),
         }

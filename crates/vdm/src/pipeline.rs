@@ -245,6 +245,36 @@ pub fn build(
     view2: Vec3,
     opts: &VdmOptions,
 ) -> Result<VdmResult, VdmError> {
+    // Both meshes about their boxes' centres, the output moved back: at a georeferenced origin
+    // (5·10⁸ mm) a view not along an axis rounds projected coordinates by ~10⁻⁹ of the model, the
+    // cut's tolerance, and the result drifted (bunny → teapot rotated 30°: Hausdorff 10⁻⁴ → 0.013).
+    let centre = |m: &TriMesh| m.bounds().map_or(Vec3::zeros(), |(lo, hi)| 0.5 * (lo + hi));
+    let about = |m: &TriMesh, c: Vec3| {
+        TriMesh::new(
+            m.vertices.iter().map(|p| p - c).collect(),
+            m.triangles.clone(),
+        )
+    };
+    let c = centre(base);
+    let mut result = build_centred(
+        &about(base, c),
+        &about(target, centre(target)),
+        view1,
+        view2,
+        opts,
+    )?;
+    result.mesh.vertices.iter_mut().for_each(|p| *p += c);
+    Ok(result)
+}
+
+/// [`build`] of meshes near the origin.
+fn build_centred(
+    base: &TriMesh,
+    target: &TriMesh,
+    view1: Vec3,
+    view2: Vec3,
+    opts: &VdmOptions,
+) -> Result<VdmResult, VdmError> {
     let start = Instant::now();
     let mut seconds = Seconds::default();
     opts.validate()?;
@@ -292,6 +322,8 @@ pub fn build(
     };
 
     // The cut base's pieces' faces, and whether the map was exact on them from V1, for the metrics' unions.
+    // Self-intersecting faces of the cut base and the output where the cut's trial counted them.
+    let mut counted: Option<(usize, usize)> = None;
     let (mesh, base, planar, pieces) = match (opts.mode, opts.map) {
         (Mode::Free, MapKind::Cdt) => {
             let t = Instant::now();
@@ -333,12 +365,25 @@ pub fn build(
                 .map(|p| n1.apply(v1.project(p)))
                 .collect();
             let map_out = |p: Vec2| out_box.invert(cm.map(n1.apply(p)));
-            let kept = |cut: &crate::cut::Cut| {
+            // The trial's output and both counts, where the cut passes it.
+            let trial = |cut: &crate::cut::Cut| {
                 let moved = extrude(&cut.mesh, &v1, map_out);
-                self_intersecting_faces(&moved).len() <= self_intersecting_faces(&cut.mesh).len()
+                let (before, after) = (
+                    self_intersecting_faces(&cut.mesh).len(),
+                    self_intersecting_faces(&moved).len(),
+                );
+                (after <= before).then_some((moved, (before, after)))
             };
+            let mut moved = None;
             let (base, pieces) = match cm.cut_along_kinks(&base, &uv, budget) {
-                Some(cut) if !on_trial || kept(&cut) => (cut.mesh, Some(cut.faces)),
+                Some(cut) if !on_trial => (cut.mesh, Some(cut.faces)),
+                Some(cut) => match trial(&cut) {
+                    Some((mesh, counts)) => {
+                        (moved, counted) = (Some(mesh), Some(counts));
+                        (cut.mesh, Some(cut.faces))
+                    }
+                    None => (base, None),
+                },
                 None if !on_trial => {
                     warnings.push(format!(
                         "warning: cutting the mesh along the map's kinks needs more than {budget} \
@@ -351,7 +396,7 @@ pub fn build(
             };
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let mesh = extrude(&base, &v1, map_out);
+            let mesh = moved.unwrap_or_else(|| extrude(&base, &v1, map_out));
             seconds.deform = t.elapsed().as_secs_f64();
 
             let residual = cm
@@ -528,7 +573,21 @@ pub fn build(
     .ok_or_else(|| zero("output mesh", &v1))?;
     let cmp2 = compare(cut(&out2, exact_v2), cut(&base2, true), opts.resolution)
         .ok_or_else(|| zero("output mesh", &v2))?;
-    let input = Printability::of(&base);
+    // The trial counted the meshes as they are here unless a shear has moved them since.
+    let (input, output) = match counted.filter(|_| pair.is_orthogonal()) {
+        Some((before, after)) => {
+            let input = Printability::counted(&base, before);
+            let output = Printability {
+                self_intersecting_faces: after,
+                ..input
+            };
+            (input, output)
+        }
+        None => {
+            let input = Printability::of(&base);
+            (input, input.of_moved(&mesh))
+        }
+    };
     let metrics = Metrics {
         mode: opts.mode,
         map: opts.map,
@@ -554,7 +613,7 @@ pub fn build(
         base_components: s1.components,
         target_components: s2.components,
         volume_ratio: signed_volume(&mesh) / signed_volume(&base),
-        output: input.of_moved(&mesh),
+        output,
         input,
         vertices: mesh.vertices.len(),
         triangles: mesh.triangles.len(),

@@ -459,3 +459,55 @@ fn through_the_disc_the_cut_is_kept_where_it_adds_no_self_intersections() {
     assert!(r.metrics.solver.contains("through the disc"));
     assert_eq!(r.metrics.triangles, bunny.triangles.len(), "left uncut");
 }
+
+#[test]
+fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_result() {
+    // Bunny → teapot, both in millimetres at (5.1e8, 4.2e9, 3e5) mm and turned 30° about z, the
+    // second view turned with them: both modes measure as on the meshes as shipped (at that
+    // origin the projections onto a turned view were rounded by ~1e-9 of the model, the cuts'
+    // tolerance, before the meshes were centred: Hausdorff 1e-4 → 0.013).
+    use ffdkit_vdm::{Mode, VdmOptions, build};
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let placed = |m: &TriMesh| {
+        let mut m = m.clone();
+        for p in &mut m.vertices {
+            let (x, y) = (c * p.x - s * p.y, s * p.x + c * p.y);
+            *p = 1000.0 * Vec3::new(x, y, p.z) + Vec3::new(5.1e8, 4.2e9, 3e5);
+        }
+        m
+    };
+    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
+    let (far_base, far_target) = (placed(&base), placed(&target));
+    for mode in [Mode::Free, Mode::Axis] {
+        let opts = VdmOptions {
+            mode,
+            ..VdmOptions::default()
+        };
+        let near = build(&base, &target, Vec3::z(), Vec3::x(), &opts)
+            .unwrap()
+            .metrics;
+        let far = build(
+            &far_base,
+            &far_target,
+            Vec3::z(),
+            Vec3::new(c, s, 0.0),
+            &opts,
+        )
+        .unwrap()
+        .metrics;
+        assert!(
+            (near.iou_view1 - far.iou_view1).abs() < 1e-6,
+            "{mode:?}: {near:?} {far:?}"
+        );
+        assert!((near.iou_view2 - far.iou_view2).abs() < 1e-4, "{mode:?}");
+        assert!(
+            (near.hausdorff_view1 - far.hausdorff_view1).abs() < 1e-4,
+            "{mode:?}"
+        );
+        assert_eq!(
+            near.output.self_intersecting_faces,
+            far.output.self_intersecting_faces
+        );
+        assert!(!far.folds);
+    }
+}
