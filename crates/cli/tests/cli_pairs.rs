@@ -31,30 +31,52 @@ fn bare_project(boat: &Path, dir: &Path, name: &str, extra: &str) -> PathBuf {
     path
 }
 
+/// Carries points of the boat's scanned clouds to another state of them (same points, same
+/// order): each point follows the scanned point nearest it, its offset kept.
+struct Carry {
+    scanned: Vec<Vec<Vec3>>,
+    moved: Vec<Vec<Vec3>>,
+    trees: Vec<KdTree3>,
+}
+
+impl Carry {
+    /// From the boat's scanned components to the clouds `dir/NAME.ply` (`None`: as scanned).
+    fn new(boat: &Path, names: &[&str], dir: Option<&Path>) -> Self {
+        let load =
+            |dir: &Path, n: &str| read_cloud(&dir.join(format!("{n}.ply"))).unwrap().positions;
+        let scanned: Vec<Vec<Vec3>> = names
+            .iter()
+            .map(|n| load(&boat.join("components"), n))
+            .collect();
+        let moved = match dir {
+            Some(d) => names.iter().map(|n| load(d, n)).collect(),
+            None => scanned.clone(),
+        };
+        let trees = scanned.iter().map(|c| KdTree3::new(c)).collect();
+        Carry {
+            scanned,
+            moved,
+            trees,
+        }
+    }
+
+    /// `x` on component `c`, carried.
+    fn to(&self, c: usize, x: &Vec3) -> Vec3 {
+        let (i, _) = self.trees[c].nearest(x);
+        self.moved[c][i] + (x - self.scanned[c][i])
+    }
+}
+
 /// Mean over the boat's TRUE pairs of the distance between their ends carried by a run: each end
 /// follows the scanned point nearest it (its offset kept) to that point's place in `run`.
 fn true_pair_distance(boat: &Path, run: Option<&Path>) -> f64 {
     let truth = Project::load(boat.join("project.toml")).unwrap();
     let names: Vec<&str> = truth.components.iter().map(|c| c.name.as_str()).collect();
-    let load = |dir: &Path, n: &str| {
-        read_cloud(&dir.join("components").join(format!("{n}.ply")))
-            .unwrap()
-            .positions
-    };
-    let scanned: Vec<Vec<Vec3>> = names.iter().map(|n| load(boat, n)).collect();
-    let moved: Vec<Vec<Vec3>> = match run {
-        Some(r) => names.iter().map(|n| load(r, n)).collect(),
-        None => scanned.clone(),
-    };
-    let trees: Vec<KdTree3> = scanned.iter().map(|c| KdTree3::new(c)).collect();
-    let carry = |c: usize, x: &Vec3| {
-        let (i, _) = trees[c].nearest(x);
-        moved[c][i] + (x - scanned[c][i])
-    };
+    let carry = Carry::new(boat, &names, run.map(|r| r.join("components")).as_deref());
     let (mut sum, mut n) = (0.0, 0);
     for c in &truth.correspondences {
         for (xa, xb) in &c.pairs {
-            sum += (carry(c.a, xa) - carry(c.b, xb)).norm();
+            sum += (carry.to(c.a, xa) - carry.to(c.b, xb)).norm();
             n += 1;
         }
     }
@@ -159,11 +181,12 @@ fn restore(planks: usize, points: usize, seed: u64) -> Restored {
 }
 
 /// The acceptance test of proposed pairs. NOT MET yet, so ignored: on this boat the proposed
-/// pairs take the mean true-pair distance 0.0462 -> 0.0146 (68.5 %, not 70 %) and the RMS to the
-/// truth to 0.0308, 1.47 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044), measured on
-/// branch s8-pairs. What is left: the slide along the long seams, kept as scanned (0.001–0.02), and the edge
-/// estimate across them (README, "Pairs without hand-writing"). Run it with `-- --ignored` when
-/// changing the proposal.
+/// pairs take the mean true-pair distance 0.0462 -> 0.0168 (63.6 %, not 70 %) and the RMS to the
+/// truth to 0.0322, 1.54 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044); with
+/// `--keep-slide` 68.5 % and 1.47 ×. What is left: the slide along the long seams (each strake's
+/// mean slide is measured only by the ends the strakes share) and the edge estimate across them
+/// (README, "Pairs without hand-writing"). Run it with `-- --ignored` when changing the proposal
+/// (seconds).
 #[test]
 #[ignore = "proposed pairs do not yet restore the boat as well as the true ones"]
 fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
@@ -183,12 +206,12 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
     );
 }
 
-/// The same on the full-size boat (26 × 30 000 points; minutes): `cargo test --release -p
-/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0204
-/// (58.6 %), though the RMS 0.0547 is 0.95 × the true pairs' (0.0029 and 0.0578), measured on
-/// branch s8-pairs.
+/// The same on the full-size boat (26 × 30 000 points; half a minute): `cargo test --release -p
+/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0154
+/// (68.9 %), though the RMS 0.0450 is 0.78 × the true pairs' (0.0029 and 0.0578); with
+/// `--keep-slide` 58.6 % and 0.95 ×.
 #[test]
-#[ignore = "minutes; the full-size figures"]
+#[ignore = "half a minute; the full-size figures"]
 fn full_size_boat() {
     let r = restore(26, 30000, 3);
     assert!(r.missed.is_empty(), "seams not found: {:?}", r.missed);
@@ -206,14 +229,15 @@ fn full_size_boat() {
     );
 }
 
-/// The acceptance test's boat is one draw: over twelve small boats (seeds 1–12; minutes) the
+/// The acceptance test's boat is one draw: over twelve small boats (seeds 1–12; seconds) the
 /// proposed pairs' RMS to the truth against the true pairs' varies from below 1 to several
 /// times (README, "Pairs without hand-writing"). Prints each boat's ratio; asserts the median
-/// within the acceptance bar, 1.2, which it meets just (1.20, measured on branch s8-pairs) while
-/// single boats stay up to 4 × off. `cargo test --release -p ffdkit --test
+/// within the acceptance bar, 1.2, which it meets (1.16; with `--keep-slide` 1.20) while single
+/// boats stay up to 3 × off — and the next twelve seeds (13–24) have the median 1.91 (with
+/// `--keep-slide` 2.19): the bar is not met in general. `cargo test --release -p ffdkit --test
 /// cli_pairs twelve -- --ignored --nocapture`.
 #[test]
-#[ignore = "minutes; the median is at the bar, single boats far from it"]
+#[ignore = "the median of seeds 1-12 is under the bar, of seeds 13-24 far above it"]
 fn twelve_boats() {
     let mut ratios: Vec<f64> = (1..=12)
         .map(|seed| {
@@ -230,6 +254,76 @@ fn twelve_boats() {
     let median = 0.5 * (ratios[5] + ratios[6]);
     eprintln!("RMS ratio: median {median:.2}, largest {:.2}", ratios[11]);
     assert!(median <= 1.2, "{ratios:?}");
+}
+
+/// The slide of the proposed pairs along the seams of three or more stations, carried to the
+/// truth: per pair `(B − A)·τ` with `A`, `B` its ends in the truth state and `τ` the seam's
+/// direction (its first to its last station); the sum of squares and the count.
+fn slides_in_truth(boat: &Path, proposed: &Path) -> (f64, usize) {
+    let project = Project::load(proposed).unwrap();
+    let names: Vec<&str> = project.components.iter().map(|c| c.name.as_str()).collect();
+    let carry = Carry::new(boat, &names, Some(&boat.join("truth")));
+    let (mut sum, mut n) = (0.0, 0);
+    for c in &project.correspondences {
+        if c.pairs.len() < 6 {
+            continue;
+        }
+        let tau = (c.pairs[c.pairs.len() - 2].0 - c.pairs[0].0).normalize();
+        for (xa, xb) in &c.pairs {
+            sum += (carry.to(c.b, xb) - carry.to(c.a, xa)).dot(&tau).powi(2);
+            n += 1;
+        }
+    }
+    (sum, n)
+}
+
+/// The butt joints and the ends two timbers share measure how far the timbers slid along the
+/// long seams as scanned (`assembly/slide.rs`): on the first four small boats, undoing that
+/// slide brings the proposed pairs' ends nearer each other in the truth state along the seams
+/// (26.9 -> 20.6 mm RMS when measured), and `--keep-slide` pairs the edges as scanned.
+#[test]
+fn undoing_the_measured_slide_brings_the_pairs_nearer_the_truth() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (mut kept, mut undone) = ((0.0, 0), (0.0, 0));
+    for seed in 1..=4 {
+        let boat = tmp.path().join(format!("boat{seed}"));
+        common::synth_boat(&boat, 6, 3000, seed);
+        let bare = bare_project(&boat, tmp.path(), &format!("bare{seed}.toml"), "");
+        for (flag, total) in [(true, &mut kept), (false, &mut undone)] {
+            let dir = tmp.path().join(format!("p{seed}{flag}"));
+            std::fs::create_dir(&dir).unwrap();
+            let proposed = dir.join("proposed.toml");
+            let mut args = vec!["pairs", "propose", s(&bare), "--out", s(&proposed)];
+            if flag {
+                args.push("--keep-slide");
+            }
+            let out = ffdkit(&args);
+            assert!(out.status.success(), "{}", stderr(&out));
+            let table = String::from_utf8_lossy(&out.stdout).into_owned();
+            // The slide column: all 0 when kept, not all when undone.
+            let slides: Vec<f64> = table
+                .lines()
+                .skip(1)
+                .map(|l| l.split_whitespace().nth(4).unwrap().parse().unwrap())
+                .collect();
+            assert_eq!(slides.iter().all(|d| *d == 0.0), flag, "{table}");
+            let (sum, n) = slides_in_truth(&boat, &proposed);
+            total.0 += sum;
+            total.1 += n;
+        }
+    }
+    let rms = |(sum, n): (f64, usize)| (sum / n as f64).sqrt();
+    eprintln!(
+        "slide along the seams in the truth: kept {:.4}, undone {:.4}",
+        rms(kept),
+        rms(undone)
+    );
+    assert!(
+        rms(undone) <= 0.8 * rms(kept),
+        "{} vs {}",
+        rms(undone),
+        rms(kept)
+    );
 }
 
 #[test]

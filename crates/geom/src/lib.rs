@@ -18,6 +18,7 @@
 //!   draw through the same depth buffer).
 //! - [`self_intersection`]: the exact self-intersection test of a mesh;
 //!   [`primitives`]: built-in shapes.
+//! - [`cg`]: conjugate gradients for the sparse solves built on these (graph Laplacians).
 //! - [`error`]: the crate's error type [`GeomError`].
 //!
 //! ```
@@ -45,6 +46,7 @@
 //! ```
 
 pub mod alpha_shape;
+pub mod cg;
 pub mod cloud;
 pub mod contour;
 pub mod error;

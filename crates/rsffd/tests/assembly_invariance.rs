@@ -440,23 +440,35 @@ fn a_real_scan_written_in_another_order_restores_the_same_points() {
     assert_eq!(sol.stop_reason, base.stop_reason);
 }
 
-/// Every seam's proposed pairs (`pairs propose`) between the clouds `clouds`: per pair of clouds
-/// (i < j), `None` when they are not adjacent, else the pairs.
+/// Every seam's proposed pairs (`pairs propose`, the slides undone with the first cloud fixed)
+/// between the clouds `clouds`: per pair of clouds (i < j), `None` when they are not adjacent,
+/// else the pairs.
 type Proposal = Vec<Option<Vec<(Vec3, Vec3)>>>;
 
 fn proposed(clouds: &[Vec<Vec3>], lambda: f64) -> Proposal {
     use ffdkit_rsffd::assembly::pair_check::CloudIndex;
     use ffdkit_rsffd::assembly::propose::{default_max_gap, propose_seam};
+    use ffdkit_rsffd::assembly::slide::{Stretch, align_slides};
     let index: Vec<CloudIndex> = clouds.iter().map(|c| CloudIndex::new(c, lambda)).collect();
-    let mut out = Vec::new();
+    let mut found = Vec::new();
+    let mut slots = Vec::new();
     for i in 0..clouds.len() {
         for j in i + 1..clouds.len() {
             let g = default_max_gap(&clouds[i], &index[i], &clouds[j], &index[j]);
             let seam = propose_seam(&clouds[i], &index[i], &clouds[j], &index[j], g, None).unwrap();
-            out.push(seam.map(|s| s.pairs));
+            slots.push(seam.map(|s| {
+                found.push((i, j, s));
+                found.len() - 1
+            }));
         }
     }
-    out
+    let frames: Vec<Stretch> = clouds.iter().map(|c| Stretch::of(c)).collect();
+    let fixed: Vec<bool> = (0..clouds.len()).map(|i| i == 0).collect();
+    align_slides(&mut found, &frames, &fixed);
+    slots
+        .into_iter()
+        .map(|k| k.map(|k| found[k].2.pairs.clone()))
+        .collect()
 }
 
 /// The proposal on `clouds` against the same clouds in every writing of [`transforms`] and with

@@ -21,10 +21,11 @@
 //! `ε ← 2√(μ(μ − D_min))` while `D_min < μ`), until every triangle has positive area and the
 //! energy stops decreasing.
 //!
-//! No crate offers these on a plain triangle list (nalgebra has no iterative sparse solver, and
-//! the untangling energy is specific), hence the few lines here.
+//! No crate offers these on a plain triangle list (the untangling energy is specific), hence the
+//! few lines here; the conjugate gradients are `ffdkit_geom::cg`'s.
 
 use ffdkit_geom::Vec2;
+use ffdkit_geom::cg::conjugate_gradients;
 use nalgebra::{Matrix2, Matrix3x2};
 
 /// Conjugate-gradient iterations at most, per coordinate.
@@ -98,46 +99,9 @@ pub fn tutte(points: &mut [Vec2], triangles: &[[u32; 3]], fixed: &[bool]) {
             .collect();
         let diag: Vec<f64> = free.iter().map(|&i| nbrs[i].len() as f64).collect();
         let mut x: Vec<f64> = free.iter().map(|&i| points[i][c]).collect();
-        conjugate_gradients(&apply, &b, &diag, &mut x);
+        conjugate_gradients(&apply, &b, &diag, &mut x, CG_ITERATIONS);
         for (k, &i) in free.iter().enumerate() {
             points[i][c] = x[k];
-        }
-    }
-}
-
-/// Jacobi-preconditioned conjugate gradients for the SPD `apply`, from `x`, to a relative residual
-/// of `1e-12` or [`CG_ITERATIONS`].
-fn conjugate_gradients(
-    apply: &impl Fn(&[f64], &mut [f64]),
-    b: &[f64],
-    diag: &[f64],
-    x: &mut [f64],
-) {
-    let n = b.len();
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>();
-    let mut ax = vec![0.0; n];
-    apply(x, &mut ax);
-    let mut r: Vec<f64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
-    let mut z: Vec<f64> = r.iter().zip(diag).map(|(r, d)| r / d).collect();
-    let mut p = z.clone();
-    let mut rz = dot(&r, &z);
-    let stop = 1e-24 * dot(b, b).max(1e-300);
-    for _ in 0..CG_ITERATIONS {
-        if dot(&r, &r) <= stop {
-            break;
-        }
-        apply(&p, &mut ax);
-        let alpha = rz / dot(&p, &ax);
-        for k in 0..n {
-            x[k] += alpha * p[k];
-            r[k] -= alpha * ax[k];
-        }
-        z = r.iter().zip(diag).map(|(r, d)| r / d).collect();
-        let rz_new = dot(&r, &z);
-        let beta = rz_new / rz;
-        rz = rz_new;
-        for k in 0..n {
-            p[k] = z[k] + beta * p[k];
         }
     }
 }

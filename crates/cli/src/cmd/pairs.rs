@@ -11,6 +11,7 @@ use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_project};
 use ffdkit_rsffd::assembly::propose::{Seam, default_max_gap, propose_seam};
 use ffdkit_rsffd::assembly::read_clouds;
+use ffdkit_rsffd::assembly::slide::{Stretch, align_slides};
 use ffdkit_rsffd::project::{Project, write_pairs_csv};
 
 use crate::paths::{Output, check_outputs};
@@ -45,8 +46,8 @@ pub struct ProposeArgs {
     /// The new project file; its pairs go to pairs/A-B.csv beside it (never over an input).
     #[arg(long)]
     pub out: PathBuf,
-    /// Interval between stations along a seam, two pairs each: on the two edges, and 2 point
-    /// spacings below them (input units, > 0; default: the larger of the seam length / 20 and
+    /// Interval between stations along a seam, two pairs each: on the two edges, and 1 point
+    /// spacing below them (input units, > 0; default: the larger of the seam length / 20 and
     /// 12 point spacings; a seam asking for more than 100 000 pairs is refused).
     #[arg(long, value_parser = |s: &str| ffdkit_rsffd::ranges::SPACING.parse(s))]
     pub spacing: Option<f64>,
@@ -54,6 +55,11 @@ pub struct ProposeArgs {
     /// median point spacings and a third of the narrower cloud's width; > 0).
     #[arg(long, value_parser = |s: &str| ffdkit_rsffd::ranges::MAX_GAP.parse(s))]
     pub max_gap: Option<f64>,
+    /// Pair each long seam's edges at the same place along it as scanned, instead of undoing
+    /// the slide that the butt joints and the ends shared by two timbers measure (the `slide`
+    /// column of the table).
+    #[arg(long)]
+    pub keep_slide: bool,
 }
 
 /// Arguments of `ffdkit pairs check`.
@@ -193,16 +199,25 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         return Ok(());
     }
 
+    if !args.keep_slide {
+        let fixed: Vec<bool> = project.components.iter().map(|c| c.fixed).collect();
+        let frames: Vec<Stretch> = clouds
+            .iter()
+            .map(|(c, _)| Stretch::of(&c.positions))
+            .collect();
+        align_slides(&mut seams, &frames, &fixed);
+    }
     println!(
-        "pair       seam length  spacing  ends aligned   pairs  rejected  median gap  max gap"
+        "pair       seam length  spacing  ends aligned     slide   pairs  rejected  median gap  max gap"
     );
     for (a, b, s) in &seams {
         println!(
-            "{:<10} {:>11.4}  {:>7.4}  {:>12}  {:>6}  {:>8}  {:>10.5}  {:>7.5}",
+            "{:<10} {:>11.4}  {:>7.4}  {:>12}  {:>8.5}  {:>6}  {:>8}  {:>10.5}  {:>7.5}",
             format!("{}-{}", name(*a), name(*b)),
             s.length,
             s.spacing,
             if s.ends_aligned { "yes" } else { "no" },
+            s.slide,
             s.pairs.len(),
             s.rejected,
             s.median_gap,

@@ -99,6 +99,7 @@ pub mod problem;
 pub mod propose;
 pub mod report;
 pub mod run;
+pub mod slide;
 pub mod solve;
 
 use ffdkit_geom::{PointCloud, Vec3};

@@ -39,10 +39,12 @@
 //! `BUTT_AXIS_MAX_TURN_DEGREES` of that axis: timbers end to end), and the ends, windows
 //! and stations follow it: a joint opened as a wedge has a trapezoidal band, whose principal
 //! axis is off the joint (by up to 11° on the synthetic boats), which set the ends and the
-//! edges centimetres off. One shared end alone is not used: measured on the synthetic
-//! boat at 3 000 points a plank, the end of a long seam is found only to a few centimetres (one
-//! gap of the few points near a corner, and the end face is not square to the seam's axis),
-//! which is no better than the slide as scanned and made the restoration worse.
+//! edges centimetres off. One shared end alone does not set a seam's slide here: measured on the
+//! synthetic boat at 3 000 points a plank, the end of a long seam is found only to a few
+//! centimetres (one gap of the few points near a corner, and the end face is not square to the
+//! seam's axis), which is no better than the slide as scanned and made the restoration worse. It
+//! is kept ([`Seam::shared_ends`]) as one weak measurement among all the seams' of how far the
+//! timbers slid ([`super::slide`]), which then moves the long seams' `b` ends.
 //!
 //! **Smoothing.** Each station's edge comes from a few dozen points; on a seam of at least
 //! `SMOOTH_MIN_STATIONS` stations the four rows of pair ends (`E_a`, `E_b` and the points `h`
@@ -159,8 +161,16 @@ pub struct Seam {
     /// The interval `S` used.
     pub spacing: f64,
     /// Whether both clouds end at both ends of the seam (a butt joint's corners), which then
-    /// fix the slide along it; otherwise the slide is kept as scanned.
+    /// fix the slide along it; otherwise the stations pair the edges at the same place as
+    /// scanned, until [`super::slide::align_slides`] moves the `b` ends.
     pub ends_aligned: bool,
+    /// The seam's axis (unit): the direction of `t` along which its stations lie.
+    pub axis: Vec3,
+    /// How far the `b` ends were moved along the seam to undo its slide as scanned
+    /// ([`super::slide::align_slides`]; 0 until then, and where the ends are aligned).
+    pub slide: f64,
+    /// The seam's ends where both clouds end (a long seam's shared corner), when not both are.
+    pub shared_ends: Vec<SharedEnd>,
     /// The proposed pairs `(x_a, x_b)`, two a station (on the edges, then `h` below them).
     pub pairs: Vec<(Vec3, Vec3)>,
     /// Stations rejected as gap outliers.
@@ -169,6 +179,15 @@ pub struct Seam {
     pub median_gap: f64,
     /// Largest edge gap of the kept stations.
     pub max_gap: f64,
+}
+
+/// An end of a seam where both clouds end, as scanned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SharedEnd {
+    /// `a`'s end on the seam's axis.
+    pub point: Vec3,
+    /// How far past `a`'s end `b`'s lies along the seam's axis, `e_b − e_a`.
+    pub offset: f64,
 }
 
 /// Mean and covariance eigen-decomposition of `points` (at least one).
@@ -199,7 +218,7 @@ pub fn default_max_gap(a: &[Vec3], ia: &CloudIndex, b: &[Vec3], ib: &CloudIndex)
 }
 
 /// The median of `v` (sorted in place; 0 when empty).
-fn median(v: &mut [f64]) -> f64 {
+pub(super) fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
@@ -439,6 +458,16 @@ pub fn propose_seam(
             && !continues((b, ib), &band_b, &tb, end_b, side)
     });
     let mut fixed = SeamAlong::from_ends(ea, eb, shared);
+    // One shared end: where both timbers end together (module documentation, "Shared ends").
+    let shared_ends: Vec<SharedEnd> = [(ea.0, eb.0), (ea.1, eb.1)]
+        .into_iter()
+        .zip(shared)
+        .filter(|&(_, s)| s && fixed.is_none())
+        .map(|((end_a, end_b), _)| SharedEnd {
+            point: mean + axis * end_a,
+            offset: end_b - end_a,
+        })
+        .collect();
     // At a butt joint, t is measured across the two timbers (module documentation).
     let across = fixed.and_then(|_| {
         let reach = BUTT_AXIS_WIDTHS * width(a).min(width(b));
@@ -551,6 +580,9 @@ pub fn propose_seam(
         length,
         spacing,
         ends_aligned: fixed.is_some(),
+        axis,
+        slide: 0.0,
+        shared_ends,
         pairs: kept.into_iter().flat_map(|s| s.pairs).collect(),
         rejected: rejected.len(),
         median_gap: median(&mut kept_gaps),
