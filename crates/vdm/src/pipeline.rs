@@ -1,6 +1,7 @@
 //! The whole view-dependent-model construction [VDM 2007, Sect. 4] with its options, checks and
 //! metrics.
 
+use std::collections::BTreeSet;
 use std::fmt;
 use std::str::FromStr;
 use std::time::Instant;
@@ -96,8 +97,9 @@ impl FromStr for MapKind {
 pub const DEFAULT_CUT_BUDGET: usize = 1_000_000;
 
 /// Most triangles the cut through the disc is tried with by default ([`VdmOptions::max_triangles`]):
-/// its trial counts the self-intersections of the cut base and of its image, a few seconds each
-/// at this size on the 2-core machine (the dragon's cut, 436 k triangles, took 16 s in all).
+/// its trial counts the self-intersections of the cut base and of its image (and of the uncut
+/// base and its image), a few seconds each at this size on the 2-core machine (the dragon's cut,
+/// 436 k triangles, took 16 s in all).
 pub const DISC_TRIAL_BUDGET: usize = 250_000;
 
 /// Accepted range of [`VdmOptions::max_triangles`].
@@ -351,8 +353,8 @@ fn build_centred(
             // Cut the mesh along the map's kinks, so that the output is the exact image: by
             // default for the direct map. Through the disc the cut still adds self-intersections
             // on some meshes (README, "Results on real meshes"), so by default it is kept only
-            // where its output intersects itself in no more faces than the cut base does;
-            // `--max-triangles` keeps it in any case.
+            // where it leaves no more of the base's faces intersecting than the uncut output
+            // does; `--max-triangles` keeps it in any case.
             let on_trial = opts.max_triangles == 0 && cm.is_composite();
             let budget = match opts.max_triangles {
                 0 if on_trial => DISC_TRIAL_BUDGET,
@@ -365,24 +367,44 @@ fn build_centred(
                 .map(|p| n1.apply(v1.project(p)))
                 .collect();
             let map_out = |p: Vec2| out_box.invert(cm.map(n1.apply(p)));
-            // The trial's output and both counts, where the cut passes it.
+            // The trial: the base's faces that intersect only after the map, cut (a face counts
+            // when one of its pieces does) and uncut; the output kept and both meshes' counts.
             let trial = |cut: &crate::cut::Cut| {
-                let moved = extrude(&cut.mesh, &v1, map_out);
-                let (before, after) = (
-                    self_intersecting_faces(&cut.mesh).len(),
-                    self_intersecting_faces(&moved).len(),
+                let added = |before: &[usize], after: &[usize], face: &dyn Fn(usize) -> u32| {
+                    let before: BTreeSet<u32> = before.iter().map(|&t| face(t)).collect();
+                    let after: BTreeSet<u32> = after.iter().map(|&t| face(t)).collect();
+                    after.difference(&before).count()
+                };
+                let cut_moved = extrude(&cut.mesh, &v1, map_out);
+                let (cut_before, cut_after) = (
+                    self_intersecting_faces(&cut.mesh),
+                    self_intersecting_faces(&cut_moved),
                 );
-                (after <= before).then_some((moved, (before, after)))
+                let uncut_moved = extrude(&base, &v1, map_out);
+                let (before, after) = (
+                    self_intersecting_faces(&base),
+                    self_intersecting_faces(&uncut_moved),
+                );
+                let piece_of = |t: usize| cut.faces[t];
+                let itself = |t: usize| t as u32;
+                if added(&cut_before, &cut_after, &piece_of) <= added(&before, &after, &itself) {
+                    Ok((cut_moved, (cut_before.len(), cut_after.len())))
+                } else {
+                    Err((uncut_moved, (before.len(), after.len())))
+                }
             };
             let mut moved = None;
             let (base, pieces) = match cm.cut_along_kinks(&base, &uv, budget) {
                 Some(cut) if !on_trial => (cut.mesh, Some(cut.faces)),
                 Some(cut) => match trial(&cut) {
-                    Some((mesh, counts)) => {
+                    Ok((mesh, counts)) => {
                         (moved, counted) = (Some(mesh), Some(counts));
                         (cut.mesh, Some(cut.faces))
                     }
-                    None => (base, None),
+                    Err((mesh, counts)) => {
+                        (moved, counted) = (Some(mesh), Some(counts));
+                        (base, None)
+                    }
                 },
                 None if !on_trial => {
                     warnings.push(format!(
@@ -423,9 +445,10 @@ fn build_centred(
                 capacity: cm.boundary.len(),
                 split_rows: Vec::new(),
             };
-            // The direct map is exact on the pieces and injective: their images tile each face's
-            // image from V1. Through the disc the map at the outline is not (README).
-            let exact_v1 = cm.fold_free() && !cm.is_composite();
+            // The map is affine on the pieces and injective, directly or through the disc (both
+            // embeddings' triangles positive): their images tile each face's image from V1, and
+            // a face whose pieces' outer edges make no single loop is united instead (README).
+            let exact_v1 = cm.fold_free();
             (mesh, base, planar, pieces.map(|f| (f, exact_v1)))
         }
         (Mode::Free, MapKind::Bspline) => {

@@ -430,14 +430,15 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
 }
 
 #[test]
-fn through_the_disc_the_cut_is_kept_where_it_adds_no_self_intersections() {
+fn through_the_disc_the_cut_is_kept_where_it_leaves_fewer_faces_intersecting() {
     // Nut → bunny goes through the disc (its hole); cut along the map's kinks its output adds no
     // self-intersection, so the cut is kept by default and the bunny is shown exactly (uncut
-    // 0.944). Bunny → ant's cut adds some (0 → 197), so the mesh is left uncut, as before.
+    // 0.944). Bunny → ant's cut adds some (0 → 202 pieces), but fewer than the uncut output
+    // does (273 faces), so it is kept too: IoU 0.797 → 1.000.
     use ffdkit_vdm::{VdmOptions, build};
     let opts = VdmOptions::default();
     let (z, x) = (Vec3::z(), Vec3::x());
-    let (nut, bunny) = (mesh("nut.ply"), mesh("bunny.obj"));
+    let (nut, bunny, ant) = (mesh("nut.ply"), mesh("bunny.obj"), mesh("ant.ply"));
     let r = build(&nut, &bunny, z, x, &opts).unwrap();
     let m = &r.metrics;
     assert!(m.solver.contains("through the disc"), "{}", m.solver);
@@ -455,9 +456,36 @@ fn through_the_disc_the_cut_is_kept_where_it_adds_no_self_intersections() {
     );
     assert!(m.output.self_intersecting_faces <= m.input.self_intersecting_faces);
     assert!(!m.folds);
-    let r = build(&bunny, &mesh("ant.ply"), z, x, &opts).unwrap();
-    assert!(r.metrics.solver.contains("through the disc"));
-    assert_eq!(r.metrics.triangles, bunny.triangles.len(), "left uncut");
+    // Bunny → ant, cut and (a budget of one triangle) uncut.
+    let cut = build(&bunny, &ant, z, x, &opts).unwrap();
+    let uncut = build(
+        &bunny,
+        &ant,
+        z,
+        x,
+        &VdmOptions {
+            max_triangles: 1,
+            ..opts.clone()
+        },
+    )
+    .unwrap();
+    for r in [&cut, &uncut] {
+        assert!(r.metrics.solver.contains("through the disc"));
+    }
+    assert_eq!(uncut.metrics.triangles, bunny.triangles.len());
+    assert!(cut.metrics.triangles > 10 * bunny.triangles.len());
+    let independent = exact_iou_from_view1(&cut, &bunny, &ant, z, x, opts.resolution);
+    assert!(
+        independent >= 0.99 && (cut.metrics.iou_view1 - independent).abs() < 1e-6,
+        "{} {independent}",
+        cut.metrics.iou_view1
+    );
+    assert!(uncut.metrics.iou_view1 < 0.9, "{}", uncut.metrics.iou_view1);
+    // Pieces count at least as often as the faces they belong to.
+    let added = |r: &ffdkit_vdm::VdmResult| {
+        r.metrics.output.self_intersecting_faces - r.metrics.input.self_intersecting_faces
+    };
+    assert!(added(&cut) <= added(&uncut), "{} {}", added(&cut), added(&uncut));
 }
 
 #[test]
