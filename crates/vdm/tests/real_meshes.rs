@@ -485,7 +485,12 @@ fn through_the_disc_the_cut_is_kept_where_it_leaves_fewer_faces_intersecting() {
     let added = |r: &ffdkit_vdm::VdmResult| {
         r.metrics.output.self_intersecting_faces - r.metrics.input.self_intersecting_faces
     };
-    assert!(added(&cut) <= added(&uncut), "{} {}", added(&cut), added(&uncut));
+    assert!(
+        added(&cut) <= added(&uncut),
+        "{} {}",
+        added(&cut),
+        added(&uncut)
+    );
 }
 
 #[test]
