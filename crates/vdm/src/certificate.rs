@@ -17,6 +17,11 @@ pub struct Printability {
     /// Faces that meet another face away from their shared vertices and edges (exact test,
     /// [`self_intersecting_faces`]).
     pub self_intersecting_faces: usize,
+    /// For a base cut into pieces (and its image): the base's faces of which some piece is
+    /// among [`Printability::self_intersecting_faces`], comparable with an uncut mesh's count;
+    /// absent for a mesh not cut.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub self_intersecting_base_faces: Option<usize>,
     /// Closed and consistently oriented ([`is_watertight`]).
     pub watertight: bool,
     /// Every edge in one or two faces (two with opposite directions), and the faces around every
@@ -34,18 +39,20 @@ impl Printability {
     pub fn counted(mesh: &TriMesh, self_intersecting_faces: usize) -> Self {
         Printability {
             self_intersecting_faces,
+            self_intersecting_base_faces: None,
             watertight: is_watertight(mesh),
             manifold: is_manifold(mesh),
         }
     }
 
-    /// Measures `moved`, a mesh with the same triangles as the one `self` was measured on:
-    /// watertightness and manifoldness depend on the triangles only and are carried over, the
-    /// self-intersections are counted anew.
-    pub fn of_moved(&self, moved: &TriMesh) -> Self {
+    /// The same, with its self-intersecting triangles `intersecting` (indices) counted as the
+    /// faces `faces[t]` of the base they are pieces of.
+    pub fn with_pieces(self, intersecting: &[usize], faces: &[u32]) -> Self {
+        let base: std::collections::BTreeSet<u32> =
+            intersecting.iter().map(|&t| faces[t]).collect();
         Printability {
-            self_intersecting_faces: self_intersecting_faces(moved).len(),
-            ..*self
+            self_intersecting_base_faces: Some(base.len()),
+            ..self
         }
     }
 }
@@ -116,17 +123,56 @@ mod tests {
         for p in Primitive::ALL {
             let m = p.mesh(16).unwrap();
             let c = Printability::of(&m);
-            assert_eq!(c.of_moved(&m), c);
             assert_eq!(
                 c,
                 Printability {
                     self_intersecting_faces: 0,
+                    self_intersecting_base_faces: None,
                     watertight: true,
                     manifold: true
                 },
                 "{p:?}"
             );
         }
+    }
+
+    #[test]
+    fn pieces_count_as_the_faces_they_belong_to() {
+        // Two crossing triangles, the first cut into three pieces and the second into two: all
+        // five pieces' count is 5 triangles but 2 faces of the base.
+        let v = Vec3::new;
+        let crossing = TriMesh::new(
+            vec![
+                v(0.0, 0.0, 0.0),
+                v(2.0, 0.0, 0.0),
+                v(1.0, 2.0, 0.0),
+                v(1.0, 1.0, -1.0),
+                v(1.0, 1.0, 1.0),
+                v(1.0, -1.0, 0.0),
+            ],
+            vec![[0, 1, 2], [3, 4, 5]],
+        );
+        let faces = [0, 0, 0, 1, 1];
+        let c = Printability::of(&crossing);
+        assert_eq!(c.self_intersecting_faces, 2);
+        let cut = Printability {
+            self_intersecting_faces: 5,
+            ..c
+        }
+        .with_pieces(&[0, 1, 2, 3, 4], &faces);
+        assert_eq!(cut.self_intersecting_base_faces, Some(2));
+        assert_eq!(
+            c.with_pieces(&[3], &faces).self_intersecting_base_faces,
+            Some(1)
+        );
+        // Serialised only where counted.
+        let json = serde_json::to_string(&c).unwrap();
+        assert!(!json.contains("base_faces"), "{json}");
+        assert!(
+            serde_json::to_string(&cut)
+                .unwrap()
+                .contains("\"self_intersecting_base_faces\":2")
+        );
     }
 
     #[test]

@@ -324,8 +324,8 @@ fn build_centred(
     };
 
     // The cut base's pieces' faces, and whether the map was exact on them from V1, for the metrics' unions.
-    // Self-intersecting faces of the cut base and the output where the cut's trial counted them.
-    let mut counted: Option<(usize, usize)> = None;
+    // Self-intersecting faces of the (cut) base and the output where the cut's trial found them.
+    let mut counted: Option<(Vec<usize>, Vec<usize>)> = None;
     let (mesh, base, planar, pieces) = match (opts.mode, opts.map) {
         (Mode::Free, MapKind::Cdt) => {
             let t = Instant::now();
@@ -388,9 +388,9 @@ fn build_centred(
                 let piece_of = |t: usize| cut.faces[t];
                 let itself = |t: usize| t as u32;
                 if added(&cut_before, &cut_after, &piece_of) <= added(&before, &after, &itself) {
-                    Ok((cut_moved, (cut_before.len(), cut_after.len())))
+                    Ok((cut_moved, (cut_before, cut_after)))
                 } else {
-                    Err((uncut_moved, (before.len(), after.len())))
+                    Err((uncut_moved, (before, after)))
                 }
             };
             let mut moved = None;
@@ -570,7 +570,7 @@ fn build_centred(
     // The output and the cut base share their triangles. A face's pieces tile its image where
     // the map carried them exactly and injectively as seen (`tile`, exact::Projected): the cut
     // base's planar faces in any view; the output from V1 where the map was exact on the pieces
-    // (axis mode, the direct triangulated map); the output from V2 in axis mode with orthogonal
+    // (axis mode, the triangulated map directly or through the disc); the output from V2 in axis mode with orthogonal
     // views, whose map moves points along V2's line of sight (free mode's moves them across it).
     let (exact_v1, faces) = match &pieces {
         Some((faces, exact)) => (*exact, Some(faces.as_slice())),
@@ -596,20 +596,22 @@ fn build_centred(
     .ok_or_else(|| zero("output mesh", &v1))?;
     let cmp2 = compare(cut(&out2, exact_v2), cut(&base2, true), opts.resolution)
         .ok_or_else(|| zero("output mesh", &v2))?;
-    // The trial counted the meshes as they are here unless a shear has moved them since.
-    let (input, output) = match counted.filter(|_| pair.is_orthogonal()) {
-        Some((before, after)) => {
-            let input = Printability::counted(&base, before);
-            let output = Printability {
-                self_intersecting_faces: after,
-                ..input
-            };
-            (input, output)
-        }
-        None => {
-            let input = Printability::of(&base);
-            (input, input.of_moved(&mesh))
-        }
+    // The trial found the meshes' self-intersecting faces as they are here unless a shear has
+    // moved them since.
+    let (before, after) = counted.filter(|_| pair.is_orthogonal()).unwrap_or_else(|| {
+        (
+            self_intersecting_faces(&base),
+            self_intersecting_faces(&mesh),
+        )
+    });
+    let input = Printability::counted(&base, before.len());
+    let output = Printability {
+        self_intersecting_faces: after.len(),
+        ..input
+    };
+    let (input, output) = match faces {
+        Some(f) => (input.with_pieces(&before, f), output.with_pieces(&after, f)),
+        None => (input, output),
     };
     let metrics = Metrics {
         mode: opts.mode,

@@ -433,8 +433,8 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
 fn through_the_disc_the_cut_is_kept_where_it_leaves_fewer_faces_intersecting() {
     // Nut → bunny goes through the disc (its hole); cut along the map's kinks its output adds no
     // self-intersection, so the cut is kept by default and the bunny is shown exactly (uncut
-    // 0.944). Bunny → ant's cut adds some (0 → 202 pieces), but fewer than the uncut output
-    // does (273 faces), so it is kept too: IoU 0.797 → 1.000.
+    // 0.944). Bunny → ant's cut adds some (0 → 202 pieces, pieces of 44 faces), but fewer than
+    // the uncut output does (273 faces), so it is kept too: IoU 0.797 → 1.000.
     use ffdkit_vdm::{VdmOptions, build};
     let opts = VdmOptions::default();
     let (z, x) = (Vec3::z(), Vec3::x());
@@ -481,16 +481,18 @@ fn through_the_disc_the_cut_is_kept_where_it_leaves_fewer_faces_intersecting() {
         cut.metrics.iou_view1
     );
     assert!(uncut.metrics.iou_view1 < 0.9, "{}", uncut.metrics.iou_view1);
-    // Pieces count at least as often as the faces they belong to.
-    let added = |r: &ffdkit_vdm::VdmResult| {
-        r.metrics.output.self_intersecting_faces - r.metrics.input.self_intersecting_faces
-    };
-    assert!(
-        added(&cut) <= added(&uncut),
-        "{} {}",
-        added(&cut),
-        added(&uncut)
+    // Counted as the base's faces (a face when one of its pieces intersects): fewer than the
+    // uncut output's, and no more than the pieces.
+    let (i, o) = (&cut.metrics.input, &cut.metrics.output);
+    let (bi, bo) = (
+        i.self_intersecting_base_faces.unwrap(),
+        o.self_intersecting_base_faces.unwrap(),
     );
+    assert!(bi <= i.self_intersecting_faces && bo <= o.self_intersecting_faces);
+    assert_eq!(uncut.metrics.output.self_intersecting_base_faces, None);
+    let added_uncut =
+        uncut.metrics.output.self_intersecting_faces - uncut.metrics.input.self_intersecting_faces;
+    assert!(bo - bi < added_uncut, "{bi} → {bo} against {added_uncut}");
 }
 
 #[test]

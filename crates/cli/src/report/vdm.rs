@@ -376,6 +376,13 @@ fn outcome_sections(m: &Metrics) -> Vec<Section> {
         ));
     }
     let faces = |i: usize, o: usize| format!("{i} → {o}");
+    let base_faces = match (
+        m.input.self_intersecting_base_faces,
+        m.output.self_intersecting_base_faces,
+    ) {
+        (Some(i), Some(o)) => format!(" (pieces of {} → {} of the base's faces)", i, o),
+        _ => String::new(),
+    };
     let printability = Section {
         title: "printability, base → output".into(),
         rows: vec![
@@ -384,7 +391,7 @@ fn outcome_sections(m: &Metrics) -> Vec<Section> {
                 faces(
                     m.input.self_intersecting_faces,
                     m.output.self_intersecting_faces,
-                ),
+                ) + &base_faces,
             ),
             (
                 "watertight".into(),
