@@ -446,24 +446,32 @@ fn a_real_scan_written_in_another_order_restores_the_same_points() {
 type Proposal = Vec<Option<Vec<(Vec3, Vec3)>>>;
 
 fn proposed(clouds: &[Vec<Vec3>], lambda: f64) -> Proposal {
+    proposed_fixing(clouds, lambda, 0)
+}
+
+/// [`proposed`] with cloud `fixed` fixed; each seam's pairs `(x_a, x_b)` with its clouds in the
+/// proposal's order (`seam_sides`).
+fn proposed_fixing(clouds: &[Vec<Vec3>], lambda: f64, fixed: usize) -> Proposal {
     use ffdkit_rsffd::assembly::pair_check::CloudIndex;
-    use ffdkit_rsffd::assembly::propose::{default_max_gap, propose_seam};
+    use ffdkit_rsffd::assembly::propose::{default_max_gap, propose_seam, seam_sides, side_key};
     use ffdkit_rsffd::assembly::slide::{Stretch, align_slides};
     let index: Vec<CloudIndex> = clouds.iter().map(|c| CloudIndex::new(c, lambda)).collect();
+    let keys: Vec<(f64, usize)> = clouds.iter().map(|c| side_key(c)).collect();
     let mut found = Vec::new();
     let mut slots = Vec::new();
     for i in 0..clouds.len() {
         for j in i + 1..clouds.len() {
-            let g = default_max_gap(&clouds[i], &index[i], &clouds[j], &index[j]);
-            let seam = propose_seam(&clouds[i], &index[i], &clouds[j], &index[j], g, None).unwrap();
+            let (a, b) = seam_sides(i, j, &keys);
+            let g = default_max_gap(&clouds[a], &index[a], &clouds[b], &index[b]);
+            let seam = propose_seam(&clouds[a], &index[a], &clouds[b], &index[b], g, None).unwrap();
             slots.push(seam.map(|s| {
-                found.push((i, j, s));
+                found.push((a, b, s));
                 found.len() - 1
             }));
         }
     }
     let frames: Vec<Stretch> = clouds.iter().map(|c| Stretch::of(c)).collect();
-    let fixed: Vec<bool> = (0..clouds.len()).map(|i| i == 0).collect();
+    let fixed: Vec<bool> = (0..clouds.len()).map(|i| i == fixed).collect();
     align_slides(&mut found, &frames, &fixed);
     slots
         .into_iter()
@@ -520,6 +528,17 @@ fn assert_proposal_invariant(clouds: &[Vec<Vec3>], seams: usize) {
         })
         .collect();
     compare("shuffled", &proposed(&shuffled, lambda), &|y| *y);
+    // The components listed the other way round (the same cloud fixed): every seam between the
+    // same two clouds gets the same pairs, its clouds in the same order.
+    let n = clouds.len();
+    let reversed: Vec<Vec<Vec3>> = clouds.iter().rev().cloned().collect();
+    let other = proposed_fixing(&reversed, lambda, n - 1);
+    let slot = |i: usize, j: usize| (0..i).map(|k| n - 1 - k).sum::<usize>() + (j - i - 1);
+    let back: Proposal = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .map(|(i, j)| other[slot(n - 1 - j, n - 1 - i)].clone())
+        .collect();
+    compare("reversed", &back, &|y| *y);
 }
 
 /// Proposed pairs are a property of the clouds, not of their writing (a small synthetic boat).

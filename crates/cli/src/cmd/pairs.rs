@@ -9,7 +9,7 @@ use anyhow::{Context, bail};
 use ffdkit_geom::Vec3;
 use ffdkit_geom::io::atomic::write_atomic;
 use ffdkit_rsffd::assembly::pair_check::{CloudIndex, check_project};
-use ffdkit_rsffd::assembly::propose::{Seam, default_max_gap, propose_seam};
+use ffdkit_rsffd::assembly::propose::{Seam, default_max_gap, propose_seam, seam_sides, side_key};
 use ffdkit_rsffd::assembly::read_clouds;
 use ffdkit_rsffd::assembly::slide::{Stretch, align_slides};
 use ffdkit_rsffd::project::{Project, write_pairs_csv};
@@ -148,9 +148,12 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
     let candidates: Vec<(usize, usize)> = if listed {
         project.correspondences.iter().map(|c| (c.a, c.b)).collect()
     } else {
+        // Found seams in an order of their clouds that does not depend on the listing's.
+        let keys: Vec<(f64, usize)> = clouds.iter().map(|(c, _)| side_key(&c.positions)).collect();
         let n = project.components.len();
         (0..n)
             .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .map(|(i, j)| seam_sides(i, j, &keys))
             .collect()
     };
     let name = |i: usize| project.components[i].name.as_str();

@@ -212,6 +212,26 @@ pub fn width(points: &[Vec3]) -> f64 {
     (12.0 * v[1]).sqrt()
 }
 
+/// A cloud's key for [`seam_sides`]: its largest principal variance and its number of points.
+pub fn side_key(points: &[Vec3]) -> (f64, usize) {
+    let (_, eig) = principal(points.iter().copied());
+    (eig.eigenvalues.max(), points.len())
+}
+
+/// The two clouds `i`, `j` of a seam in the order the proposal takes them, `a` first: the
+/// longer (the larger largest principal variance), then the one of more points, then `i` (keys
+/// from [`side_key`]). The proposal is not symmetric in `a` and `b` (the seam's axis and
+/// stations are `a`'s), so found seams are taken in this order, which does not depend on the
+/// order in which a project lists its components.
+pub fn seam_sides(i: usize, j: usize, keys: &[(f64, usize)]) -> (usize, usize) {
+    let ((li, ni), (lj, nj)) = (keys[i], keys[j]);
+    if lj > li || (lj == li && nj > ni) {
+        (j, i)
+    } else {
+        (i, j)
+    }
+}
+
 /// The default gap `G` of two clouds (module documentation).
 pub fn default_max_gap(a: &[Vec3], ia: &CloudIndex, b: &[Vec3], ib: &CloudIndex) -> f64 {
     (GAP_SPACINGS * ia.spacing.max(ib.spacing)).max(GAP_WIDTH_FRACTION * width(a).min(width(b)))

@@ -36,7 +36,7 @@
 //! displacement at the joint to 3–5 mm (the stretch of a plank moves its end by up to 24 mm more
 //! than its centroid), the strakes to each other through their ends, and the strake of the fixed
 //! plank to that plank. Carried to the truth, the full-size boat's long seams' slide falls from
-//! 23.9 to 13.8 mm RMS (were the translations known exactly, and no stretch, it would be 6.1 mm;
+//! 24.0 to 13.7 mm RMS (were the translations known exactly, and no stretch, it would be 6.1 mm;
 //! with the translations exact but each strake's mean slide unknown, 20.0 mm). The normal
 //! equations, a graph Laplacian with 4 × 4 blocks (`4 n` unknowns for `n` components, the prior making them
 //! definite), are solved by conjugate gradients ([`ffdkit_geom::cg`]).
