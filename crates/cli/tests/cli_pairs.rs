@@ -300,6 +300,21 @@ fn undoing_the_measured_slide_brings_the_pairs_nearer_the_truth() {
             let out = ffdkit(&args);
             assert!(out.status.success(), "{}", stderr(&out));
             let table = String::from_utf8_lossy(&out.stdout).into_owned();
+            // The summary says what measured the slides: the seams whose ends are aligned.
+            let butts = table
+                .lines()
+                .filter(|l| l.split_whitespace().nth(3) == Some("yes"))
+                .count();
+            let said = if flag {
+                "(slides kept as scanned)".to_string()
+            } else {
+                format!("(slides undone from {butts} butt joints and ")
+            };
+            assert!(
+                butts > 0 && stderr(&out).contains(&said),
+                "{}",
+                stderr(&out)
+            );
             // The slide column: all 0 when kept, not all when undone.
             let slides: Vec<f64> = table
                 .lines()

@@ -292,8 +292,17 @@ fn write_project(
         return Err(e.into());
     }
     let total: usize = seams.iter().map(|s| s.2.pairs.len()).sum();
+    let slides = if args.keep_slide {
+        String::from("slides kept as scanned")
+    } else {
+        format!(
+            "slides undone from {} butt joints and {} shared ends",
+            seams.iter().filter(|s| s.2.ends_aligned).count(),
+            seams.iter().map(|s| s.2.shared_ends.len()).sum::<usize>()
+        )
+    };
     eprintln!(
-        "ffdkit: proposed {total} pairs on {} seams; wrote {}",
+        "ffdkit: proposed {total} pairs on {} seams ({slides}); wrote {}",
         seams.len(),
         args.out.display()
     );
