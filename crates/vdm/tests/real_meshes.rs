@@ -490,9 +490,12 @@ fn through_the_disc_the_cut_is_kept_where_it_leaves_fewer_faces_intersecting() {
     );
     assert!(bi <= i.self_intersecting_faces && bo <= o.self_intersecting_faces);
     assert_eq!(uncut.metrics.output.self_intersecting_base_faces, None);
-    let added_uncut =
-        uncut.metrics.output.self_intersecting_faces - uncut.metrics.input.self_intersecting_faces;
-    assert!(bo - bi < added_uncut, "{bi} → {bo} against {added_uncut}");
+    let added_uncut = uncut
+        .metrics
+        .output
+        .self_intersecting_faces
+        .saturating_sub(uncut.metrics.input.self_intersecting_faces);
+    assert!(bo < bi + added_uncut, "{bi} → {bo} against {added_uncut}");
 }
 
 #[test]
