@@ -181,11 +181,12 @@ fn restore(planks: usize, points: usize, seed: u64) -> Restored {
 }
 
 /// The acceptance test of proposed pairs. NOT MET yet, so ignored: on this boat the proposed
-/// pairs take the mean true-pair distance 0.0462 -> 0.0169 (63.5 %, not 70 %) and the RMS to the
-/// truth to 0.0321, 1.54 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044); with
-/// `--keep-slide` 68.4 % and 1.46 ×. What is left: the slide along the long seams (each strake's
-/// mean slide is measured only by the ends the strakes share) and the edge estimate across them
-/// (README, "Pairs without hand-writing"). Run it with `-- --ignored` when changing the proposal
+/// pairs take the mean true-pair distance 0.0462 -> 0.0163 (64.8 %, not 70 %) and the RMS to the
+/// truth to 0.0296, 1.42 × the true pairs' (0.0028 and 0.0209; as scanned: 0.044); with
+/// `--keep-slide` 70.2 % and 1.42 ×. What is left: the slide along the long seams (each strake's
+/// mean slide is measured only by the ends the strakes share, found here to 3-5 cm: the bands
+/// are a few points deep at 3 000 points a plank) and what the pairs leave undetermined (README,
+/// "Pairs without hand-writing"). Run it with `-- --ignored` when changing the proposal
 /// (seconds).
 #[test]
 #[ignore = "proposed pairs do not yet restore the boat as well as the true ones"]
@@ -207,9 +208,11 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
 }
 
 /// The same on the full-size boat (26 × 30 000 points; half a minute): `cargo test --release -p
-/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. NOT MET either: 0.0494 -> 0.0154
-/// (68.9 %), though the RMS 0.0461 is 0.80 × the true pairs' (0.0029 and 0.0578); with
-/// `--keep-slide` 58.7 % and 0.89 ×.
+/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. MET on this boat (seed 3):
+/// 0.0494 -> 0.0113 (77.2 %), the RMS 0.0460 0.80 × the true pairs' (0.0029 and 0.0578); with
+/// `--keep-slide` 65.3 % and 1.00 ×. Other full-size seeds: 4 gives 71.1 % and 1.24 ×, 5 73.2 %
+/// and 0.91 ×, 6 77.7 % and 1.62 ×: the true seams close by 70 % on all four, the RMS is within
+/// the bar on two.
 #[test]
 #[ignore = "half a minute; the full-size figures"]
 fn full_size_boat() {
@@ -232,12 +235,12 @@ fn full_size_boat() {
 /// The acceptance test's boat is one draw: over twelve small boats (seeds 1–12; seconds) the
 /// proposed pairs' RMS to the truth against the true pairs' varies from below 1 to several
 /// times (README, "Pairs without hand-writing"). Prints each boat's ratio; asserts the median
-/// within the acceptance bar, 1.2, which it meets (1.17; with `--keep-slide` 1.20) while single
-/// boats stay up to 3 × off — and the next twelve seeds (13–24) have the median 1.83 (with
-/// `--keep-slide` 2.25): the bar is not met in general. `cargo test --release -p ffdkit --test
+/// within the acceptance bar, 1.2, which it does NOT meet (1.22; with `--keep-slide` 1.20), single
+/// boats up to 2.5 × off — and the next twelve seeds (13–24) have the median 1.57 (with
+/// `--keep-slide` 1.90): the bar is not met in general. `cargo test --release -p ffdkit --test
 /// cli_pairs twelve -- --ignored --nocapture`.
 #[test]
-#[ignore = "the median of seeds 1-12 is under the bar, of seeds 13-24 far above it"]
+#[ignore = "the medians of seeds 1-12 (1.22) and 13-24 (1.57) are above the bar"]
 fn twelve_boats() {
     let mut ratios: Vec<f64> = (1..=12)
         .map(|seed| {

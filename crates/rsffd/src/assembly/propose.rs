@@ -11,19 +11,45 @@
 //! t_k        = t₀ + k S,  k = 0, 1, …                      (stations S apart, centred where both bands are)
 //! Q          = { x ∈ band(a, b) : |t(x) − t_k| ≤ W/2 }     (a's window at station k)
 //! c, n       = mean of Q, normal of its plane (least principal axis)
-//! u' = normalise(u − (u·n) n),  w = n × u'   (pointing to b)
-//! v₁ ≥ … ≥ v_K  the largest of (x − c)·w over Q;   e = v₁ + (v₁ − v_K) / (K − 1)
-//! E_a(t_k)   = c + (t_k − t(c)) / (u'·u) · u' + e w        (a's edge at the station)
+//! u' = normalise(u − (u·n) n),  w = n × u'   (pointing to b; u: see "Along the seam")
+//! v₁ ≥ … ≥ v_K  the largest of (x − c)·w over Q;   e = v₁ + (v₁ − v_K) / (K − 1)  ("The edge")
+//! E_a(t_k)   = c + (t_k − t(c) − e w·u) / (u'·u) · u' + e w   (a's edge at the station, t = t_k)
 //! pairs k    = (E_a, E_b),  (E_a − h n_a, E_b − h n_b)     (n_b oriented as n_a)
 //! ```
 //!
-//! and likewise `E_b(t_k)` on `band(b, a)`. A cloud sampled uniformly up to its edge has its
-//! largest `v` short of the edge by about one gap of the order statistics, so the edge `e` is
-//! the largest `v` plus the mean of the `K − 1` gaps above `v_K` (the unbiased estimate of a
-//! uniform sample's end point). Pairing the samples nearest the other cloud instead would pull
-//! the edges into each other by that shortfall, a few centimetres at a few thousand points a
-//! plank. The second pair of a station, `h` below the surfaces, says that the two surfaces meet
-//! at the same angle as scanned (a row of pairs on one line is a hinge).
+//! and likewise `E_b(t_k)` on `band(b, a)`. The second pair of a station, `h` below the
+//! surfaces, says that the two surfaces meet at the same angle as scanned (a row of pairs on one
+//! line is a hinge).
+//!
+//! **The edge.** A cloud sampled uniformly up to its edge has its largest `v` short of the edge
+//! by about one gap of the order statistics, so the edge `e` is the largest `v` plus the mean of
+//! the `K − 1` gaps above `v_K` (the unbiased estimate of a uniform sample's end point). Pairing
+//! the samples nearest the other cloud instead would pull the edges into each other by that
+//! shortfall, a few centimetres at a few thousand points a plank. A scan's noise `σ` blurs the
+//! edge the other way: where the window has `ρ σ ≥ NOISE_DENSITY` points per `σ` across (`ρ`
+//! its points per unit `v`, over the window's whole `v` range), the largest `v` lie in the
+//! noise's tail beyond the edge (by 4 mm a side at `σ` = 2 mm and 30 000 points a plank). There,
+//! with the points uniform up to `E` and blurred by `N(0, σ²)` (isotropic noise), the expected
+//! count above `v` is `ρ σ g((E − v)/σ)`, `g(z) = z Φ(z) + φ(z)`, and
+//!
+//! ```text
+//! e = (1/K) Σ_{i<K} (v_i + σ z_i),   g(z_i) = (i + ½) / (ρ σ)
+//! ```
+//!
+//! (each of the `K` largest put where its rank is expected; `σ → 0` gives `v_i + (i + ½)/ρ`).
+//! `σ` is the RMS residual of the window's heights `(x − c)·n` about their least-squares
+//! quadric in the window's two in-plane coordinates (the scatter about a smooth surface, not
+//! its bend). Below `NOISE_DENSITY` the blur moves the largest `v` by less than the sampling
+//! does and the uniform estimate stands.
+//!
+//! **Along the seam.** A long seam curves, so its chord `u` leaves the edge at its ends (by 4°
+//! on the full-size synthetic boat's sheer seams); measured across `n × u'` the window's largest
+//! `v` slid to its end along the edge, and the edges came out up to 3 cm past each other. So a
+//! seam not measured across two timbers (a butt joint's) is measured twice: the second time each side's window is
+//! measured across its first-pass edge's direction there (`E(t_{k+1}) − E(t_{k−1})`, one-sided
+//! at the ends), `u'` being that direction in the window's plane, and the edge point is put
+//! where `(E − x̄)·u = t_k`. On the full-size synthetic boat this and the noise's correction take
+//! the edges' error across the long seams from 8.9 to 1.5 mm RMS (carried to the truth).
 //!
 //! **Shared ends.** Nothing in two smooth facing edges tells where along them a point belongs;
 //! only where the timbers end does. An end of the seam is shared when neither cloud has a point
@@ -124,6 +150,10 @@ pub const EDGE_POINTS: usize = 10;
 
 /// Window along the seam for a station's edge, in median point spacings (`W`, at least `S`).
 pub const EDGE_WINDOW_SPACINGS: f64 = 24.0;
+
+/// Points per noise deviation `σ` across a window's edge from which the edge is taken as
+/// blurred by the noise (module documentation, "The edge"; below: as uniform up to it).
+pub const NOISE_DENSITY: f64 = 2.0;
 
 /// Depth of a station's second pair below the surfaces, in median point spacings (`h`).
 pub const DEPTH_SPACINGS: f64 = 1.0;
@@ -358,11 +388,13 @@ fn across_timber(
 }
 
 /// One side's edge at a station: the point `E` and the window's normal `n` (module
-/// documentation); `None` with fewer than `EDGE_POINTS + 2` points in the window.
+/// documentation); `None` with fewer than `EDGE_POINTS + 2` points in the window. `local` is the
+/// seam's direction at the station (the axis, or the tangent of the first pass's edges).
 fn edge_at(
     window: &[Vec3],
     facing: Vec3,
     (mean, axis): (Vec3, Vec3),
+    local: Vec3,
     t: f64,
 ) -> Option<(Vec3, Vec3)> {
     if window.len() < EDGE_POINTS + 2 {
@@ -370,16 +402,71 @@ fn edge_at(
     }
     let (c, eig) = principal(window.iter().copied());
     let n = eig.eigenvectors.column(eig.eigenvalues.imin()).into_owned();
-    let along = (axis - axis.dot(&n) * n).try_normalize(1e-12)?;
+    let along = (local - local.dot(&n) * n).try_normalize(1e-12)?;
     let mut w = n.cross(&along);
     if (facing - c).dot(&w) < 0.0 {
         w = -w;
     }
     let mut v: Vec<f64> = window.iter().map(|p| (p - c).dot(&w)).collect();
     v.sort_by(|x, y| y.total_cmp(x));
-    let e = v[0] + (v[0] - v[EDGE_POINTS - 1]) / (EDGE_POINTS - 1) as f64;
-    let slide = (t - (c - mean).dot(&axis)) / along.dot(&axis);
+    let e = edge_of(&v, scatter(window, c, (along, w, n)));
+    // E = c + s along + e w at the station: (E − mean)·axis = t.
+    let slide = (t - (c - mean).dot(&axis) - e * w.dot(&axis)) / along.dot(&axis);
+    if !slide.is_finite() {
+        return None;
+    }
     Some((c + slide * along + e * w, n))
+}
+
+/// The scatter of `window`'s points about a smooth surface: the RMS residual of their heights
+/// `(p − c)·n` from the least-squares quadric in `((p − c)·along, (p − c)·w)`.
+fn scatter(window: &[Vec3], c: Vec3, (along, w, n): (Vec3, Vec3, Vec3)) -> f64 {
+    let rows = window.len();
+    let basis = nalgebra::DMatrix::from_fn(rows, 6, |i, j| {
+        let d = window[i] - c;
+        let (s, r) = (d.dot(&along), d.dot(&w));
+        [1.0, s, r, s * s, s * r, r * r][j]
+    });
+    let h = nalgebra::DVector::from_fn(rows, |i, _| (window[i] - c).dot(&n));
+    let Ok(coef) = basis.clone().svd(true, true).solve(&h, 1e-12) else {
+        return 0.0;
+    };
+    let dof = rows.saturating_sub(6).max(1) as f64;
+    ((h - basis * coef).norm_squared() / dof).sqrt()
+}
+
+/// `g(z) = z Φ(z) + φ(z)`: the expected count above `v`, per `ρ σ`, of points uniform (density
+/// `ρ` per unit `v`) up to an edge `E` and blurred by `N(0, σ²)`, at `z = (E − v)/σ`.
+fn tail_count(z: f64) -> f64 {
+    let phi = (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    z * 0.5 * libm::erfc(-z / std::f64::consts::SQRT_2) + phi
+}
+
+/// The edge `e` of points uniform up to it along `v` and blurred by noise `σ`, from the values
+/// `v` sorted descending (at least `EDGE_POINTS + 2`; module documentation, "The edge").
+fn edge_of(v: &[f64], sigma: f64) -> f64 {
+    let k = EDGE_POINTS;
+    let last = v.len() - 1;
+    let rho = last as f64 / (v[0] - v[last]).max(f64::MIN_POSITIVE);
+    let density = rho * sigma;
+    if density.is_nan() || density < NOISE_DENSITY {
+        return v[0] + (v[0] - v[k - 1]) / (k - 1) as f64;
+    }
+    // E = v_i + σ z_i, g(z_i) = (i + ½)/(ρ σ); g is increasing, from 0 at −∞, so bisection.
+    let z = |i: usize| {
+        let y = (i as f64 + 0.5) / density;
+        let (mut lo, mut hi) = (-40.0, y + 1.0);
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if tail_count(mid) < y {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    (0..k).map(|i| v[i] + sigma * z(i)).sum::<f64>() / k as f64
 }
 
 /// One station of a seam: its two pairs (the edges, and the points `h` below them), `a`'s
@@ -498,6 +585,7 @@ pub fn propose_seam(
         };
         (oriented((a, ia), ib)? + oriented((b, ib), ia)?).try_normalize(1e-12)
     });
+    let across_timbers = across.is_some();
     let (axis, band_a, ta, band_b, tb) = match across {
         Some(u) => {
             let t = |p: &Vec3| (p - mean).dot(&u);
@@ -537,21 +625,46 @@ pub fn propose_seam(
         let q = if q.is_empty() { band } else { q };
         q.iter().sum::<Vec3>() / q.len() as f64
     };
-    let mut stations: Vec<Station> = Vec::new();
-    let mut previous: Option<Vec3> = None;
-    for k in 0..count as usize {
+    // Both edges at station k, along the directions `(u_a, u_b)` there.
+    let edges = |k: usize, (ua, ub): (Vec3, Vec3)| {
         let tk = lo + 0.5 * (length - (count - 1.0) * spacing) + k as f64 * spacing;
         let (qa, qb) = (
             window(&band_a, &ta, |s| s, tk, half),
             window(&band_b, &tb, |s| along.to_a(s), tk, half),
         );
         let (ca, cb) = (centre(qa, &band_a), centre(qb, &band_b));
-        let (Some((ea, na)), Some((eb, nb))) = (
-            edge_at(qa, cb, (mean, axis), tk),
-            edge_at(qb, ca, (mean, axis), along.to_b(tk)),
-        ) else {
-            continue;
+        Some((
+            k,
+            tk,
+            edge_at(qa, cb, (mean, axis), ua, tk)?,
+            edge_at(qb, ca, (mean, axis), ub, along.to_b(tk))?,
+        ))
+    };
+    let mut found: Vec<_> = (0..count as usize)
+        .filter_map(|k| edges(k, (axis, axis)))
+        .collect();
+    // A long seam curves: its edges again, along the first pass's edges (module documentation,
+    // "Along the seam").
+    if !across_timbers && found.len() >= 3 {
+        let last = found.len() - 1;
+        let tangent = |i: usize, side: fn(&(Vec3, Vec3)) -> Vec3| {
+            let (before, after) = (&found[i.saturating_sub(1)], &found[(i + 1).min(last)]);
+            let pick = |f: &(usize, f64, (Vec3, Vec3), (Vec3, Vec3))| side(&(f.2.0, f.3.0));
+            let d = (pick(after) - pick(before)).try_normalize(1e-12)?;
+            Some(if d.dot(&axis) < 0.0 { -d } else { d })
         };
+        let directions: Vec<Option<(Vec3, Vec3)>> = (0..found.len())
+            .map(|i| Some((tangent(i, |e| e.0)?, tangent(i, |e| e.1)?)))
+            .collect();
+        found = found
+            .iter()
+            .zip(directions)
+            .filter_map(|(f, d)| edges(f.0, d?))
+            .collect();
+    }
+    let mut stations: Vec<Station> = Vec::new();
+    let mut previous: Option<Vec3> = None;
+    for (_, tk, (ea, na), (eb, nb)) in found {
         // One side of the surfaces along the whole seam (the rows are smoothed together).
         let na = match previous {
             Some(p) if na.dot(&p) < 0.0 => -na,
@@ -782,6 +895,70 @@ mod tests {
             }
         }
         assert!(worst < 0.015, "{worst}");
+    }
+
+    /// Two strips bent along circles about the origin (the seam an arc of radius 40 m, 0.2 rad
+    /// long, 1 cm wide): its chord leaves the edges by up to 0.1 rad at its ends, yet every
+    /// pair's ends lie on the two edges, to a third of the 1 cm point spacing. Measured across
+    /// the chord (one pass), the windows' largest `v` slid to their ends and the pairs missed the
+    /// edges by up to 2 cm.
+    #[test]
+    fn a_curved_seams_pairs_lie_on_its_edges() {
+        let arc = |r0: f64, r1: f64| -> Vec<Vec3> {
+            let rows = ((r1 - r0) / 0.01).round() as usize;
+            (0..=800)
+                .flat_map(|i| {
+                    let theta = -0.1 + 0.2 * i as f64 / 800.0;
+                    (0..=rows).map(move |j| {
+                        let r = r0 + 0.01 * j as f64;
+                        Vec3::new(r * theta.cos(), r * theta.sin(), 0.0)
+                    })
+                })
+                .collect()
+        };
+        let (a, b) = (arc(39.7, 40.0), arc(40.01, 40.31));
+        let (ia, ib) = (CloudIndex::new(&a, 0.01), CloudIndex::new(&b, 0.01));
+        let g = default_max_gap(&a, &ia, &b, &ib);
+        let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+        assert!(seam.pairs.len() >= 30, "{}", seam.pairs.len());
+        let worst = seam
+            .pairs
+            .iter()
+            .step_by(2)
+            .map(|(x, y)| {
+                (x.xy().norm() - 40.0)
+                    .abs()
+                    .max((y.xy().norm() - 40.01).abs())
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 0.003, "{worst}");
+    }
+
+    /// A noisy edge: values uniform up to 0 and blurred by `N(0, σ²)`, 20 000 a metre (200
+    /// points a σ). The uniform estimate's largest values lie in the noise's tail, past the
+    /// edge by more than σ; the blurred model's lands within a fifth of σ. With no noise the
+    /// two are the same estimate.
+    #[test]
+    fn a_noisy_edge_is_found_where_the_points_end_not_where_the_noise_reaches() {
+        use rand::{RngExt, SeedableRng};
+        use rand_distr::{Distribution, Normal};
+        let sigma = 0.002;
+        let (mut model, mut uniform) = (0.0, 0.0);
+        for seed in 0..8 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let noise = Normal::new(0.0, sigma).unwrap();
+            let mut v: Vec<f64> = (0..2000)
+                .map(|_| rng.random_range(-0.1..0.0) + noise.sample(&mut rng))
+                .collect();
+            v.sort_by(|x, y| y.total_cmp(x));
+            model += edge_of(&v, sigma) / 8.0;
+            uniform += edge_of(&v, 0.0) / 8.0;
+        }
+        assert!(uniform > sigma, "uniform estimate {uniform}");
+        assert!(model.abs() < 0.2 * sigma, "blurred model {model}");
+        // Sparse points (fewer than NOISE_DENSITY a σ): the uniform estimate.
+        let v: Vec<f64> = (0..50).map(|i| -0.002 * i as f64).collect();
+        assert_eq!(edge_of(&v, 0.001), edge_of(&v, 0.0));
     }
 
     /// `n` points uniform on `[0, l] × [0, w]` (seeded).
