@@ -302,6 +302,8 @@ fn undoing_the_measured_slide_brings_the_pairs_nearer_the_truth() {
             }
             let out = ffdkit(&args);
             assert!(out.status.success(), "{}", stderr(&out));
+            // A boat's seams are strips: no station holds two stretches of edge.
+            assert!(!stderr(&out).contains("not one strip"), "{}", stderr(&out));
             let table = String::from_utf8_lossy(&out.stdout).into_owned();
             // The summary says what measured the slides: the seams whose ends are aligned.
             let butts = table
@@ -342,6 +344,30 @@ fn undoing_the_measured_slide_brings_the_pairs_nearer_the_truth() {
         rms(undone),
         rms(kept)
     );
+}
+
+/// A real scan cut across (the Stanford dragon fixture, `synth cut` into three pieces): the cut
+/// between the first two pieces goes round the dragon's body, a loop, not a strip along one
+/// direction, and slabs of it across the band's axis hold two arcs of edge. The proposal drops
+/// those stations and says so on a `warning:` line that names the seam and what to do.
+#[test]
+fn a_cut_round_a_real_scan_is_a_loop_and_the_user_is_told() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scan = Path::new(env!("CARGO_MANIFEST_DIR")).join("../rsffd/tests/data/dragon_res4.ply");
+    let cut = tmp.path().join("cut");
+    let out = ffdkit(&["synth", "cut", s(&scan), "--out", s(&cut), "--pieces", "3"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let bare = bare_project(&cut, tmp.path(), "bare.toml", "");
+    let proposed = tmp.path().join("proposed.toml");
+    let out = ffdkit(&["pairs", "propose", s(&bare), "--out", s(&proposed)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    let warned: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("warning: piece2-piece1: ") && l.contains("not one strip"))
+        .collect();
+    assert_eq!(warned.len(), 1, "{err}");
+    assert!(warned[0].contains("pair this seam by hand"), "{err}");
 }
 
 #[test]

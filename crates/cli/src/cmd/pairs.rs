@@ -169,6 +169,19 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         } else {
             None
         };
+        if let Some(s) = seam.as_ref().filter(|s| s.split > 0) {
+            eprintln!(
+                "warning: {}-{}: {} of its {} stations held two separate stretches of edge and \
+                 were dropped: the seam is not one strip (a cut across a closed surface is a \
+                 loop), so its {} pairs may pair the wrong places; check them in the report's \
+                 viewer, or pair this seam by hand",
+                name(a),
+                name(b),
+                s.split,
+                s.split + s.rejected + s.pairs.len() / 2,
+                s.pairs.len()
+            );
+        }
         match seam {
             Some(s) if !s.pairs.is_empty() => seams.push((a, b, s)),
             _ if listed => eprintln!(

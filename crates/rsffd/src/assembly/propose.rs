@@ -151,6 +151,11 @@ pub const EDGE_POINTS: usize = 10;
 /// Window along the seam for a station's edge, in median point spacings (`W`, at least `S`).
 pub const EDGE_WINDOW_SPACINGS: f64 = 24.0;
 
+/// Largest extent of a station's window across the seam's axis, in gaps `G`, for it to hold one
+/// stretch of edge ([`one_stretch`]; a strip's window is about `G` across, somewhat more where the
+/// seam turns from its axis within the window).
+pub const SPLIT_SPREAD: f64 = 2.5;
+
 /// Points per noise deviation `σ` across a window's edge from which the edge is taken as
 /// blurred by the noise (module documentation, "The edge"; below: as uniform up to it).
 pub const NOISE_DENSITY: f64 = 2.0;
@@ -205,6 +210,9 @@ pub struct Seam {
     pub pairs: Vec<(Vec3, Vec3)>,
     /// Stations rejected as gap outliers.
     pub rejected: usize,
+    /// Stations dropped because a window held two stretches of edge ([`one_stretch`]): the
+    /// seam is not one strip along its axis (a cut across a closed surface is a loop).
+    pub split: usize,
     /// Median edge gap `‖E_a − E_b‖` of the kept stations.
     pub median_gap: f64,
     /// Largest edge gap of the kept stations.
@@ -385,6 +393,20 @@ fn across_timber(
     }
     let column = |k: usize| eig.eigenvectors.column(k).into_owned();
     column(least).cross(&column(largest)).try_normalize(1e-12)
+}
+
+/// Whether a station's window holds one stretch of edge: its points' extent across the seam's
+/// axis `u` (the larger principal extent `√(12 λ)` of their offsets from their mean with the
+/// `u` component removed) at most [`SPLIT_SPREAD`] gaps `G`. A band is `G` wide across; a slab
+/// through a loop of edge, as a cut across a closed surface makes, holds two arcs the loop's
+/// width apart.
+fn one_stretch(window: &[Vec3], axis: Vec3, max_gap: f64) -> bool {
+    if window.len() < 3 {
+        return true;
+    }
+    let across = |p: &Vec3| p - p.dot(&axis) * axis;
+    let (_, eig) = principal(window.iter().map(across));
+    (12.0 * eig.eigenvalues.max().max(0.0)).sqrt() <= SPLIT_SPREAD * max_gap
 }
 
 /// One side's edge at a station: the point `E` and the window's normal `n` (module
@@ -626,12 +648,17 @@ pub fn propose_seam(
         q.iter().sum::<Vec3>() / q.len() as f64
     };
     // Both edges at station k, along the directions `(u_a, u_b)` there.
+    let split = std::cell::Cell::new(0);
     let edges = |k: usize, (ua, ub): (Vec3, Vec3)| {
         let tk = lo + 0.5 * (length - (count - 1.0) * spacing) + k as f64 * spacing;
         let (qa, qb) = (
             window(&band_a, &ta, |s| s, tk, half),
             window(&band_b, &tb, |s| along.to_a(s), tk, half),
         );
+        if !(one_stretch(qa, axis, max_gap) && one_stretch(qb, axis, max_gap)) {
+            split.set(split.get() + 1);
+            return None;
+        }
         let (ca, cb) = (centre(qa, &band_a), centre(qb, &band_b));
         Some((
             k,
@@ -643,6 +670,8 @@ pub fn propose_seam(
     let mut found: Vec<_> = (0..count as usize)
         .filter_map(|k| edges(k, (axis, axis)))
         .collect();
+    // (The second pass measures the same windows.)
+    let split = split.get();
     // A long seam curves: its edges again, along the first pass's edges (module documentation,
     // "Along the seam").
     if !across_timbers && found.len() >= 3 {
@@ -718,6 +747,7 @@ pub fn propose_seam(
         shared_ends,
         pairs: kept.into_iter().flat_map(|s| s.pairs).collect(),
         rejected: rejected.len(),
+        split,
         median_gap: median(&mut kept_gaps),
         max_gap,
     }))
@@ -959,6 +989,38 @@ mod tests {
         // Sparse points (fewer than NOISE_DENSITY a σ): the uniform estimate.
         let v: Vec<f64> = (0..50).map(|i| -0.002 * i as f64).collect();
         assert_eq!(edge_of(&v, 0.001), edge_of(&v, 0.0));
+    }
+
+    /// Two tubes end to end, a 2 cm cut between them: the seam is a loop, and a slab of it across
+    /// the band's axis holds two arcs of edge. Such stations are dropped and counted, so that the
+    /// user is told; strips side by side have none.
+    #[test]
+    fn a_cut_across_a_tube_is_a_loop_and_its_stations_are_dropped() {
+        let tube = |x0: f64| -> Vec<Vec3> {
+            (0..=100)
+                .flat_map(|i| {
+                    (0..126).map(move |j| {
+                        let phi = std::f64::consts::TAU * j as f64 / 126.0;
+                        Vec3::new(x0 + 0.01 * i as f64, 0.2 * phi.cos(), 0.2 * phi.sin())
+                    })
+                })
+                .collect()
+        };
+        let (a, b) = (tube(0.0), tube(1.02));
+        let (ia, ib) = (CloudIndex::new(&a, 0.01), CloudIndex::new(&b, 0.01));
+        let g = default_max_gap(&a, &ia, &b, &ib);
+        let stations = |s: &Seam| s.split + s.rejected + s.pairs.len() / 2;
+        let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+        assert!(
+            2 * seam.split > stations(&seam),
+            "{} of {}",
+            seam.split,
+            stations(&seam)
+        );
+        let (a, b) = (strip(0.0, 0.3), strip(0.33, 0.3));
+        let (ia, ib) = (CloudIndex::new(&a, 0.01), CloudIndex::new(&b, 0.01));
+        let seam = propose_seam(&a, &ia, &b, &ib, g, None).unwrap().unwrap();
+        assert_eq!(seam.split, 0);
     }
 
     /// `n` points uniform on `[0, l] × [0, w]` (seeded).

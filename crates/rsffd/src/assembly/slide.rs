@@ -261,6 +261,7 @@ mod tests {
             shared_ends: Vec::new(),
             pairs,
             rejected: 0,
+            split: 0,
             median_gap: gap.norm(),
             max_gap: gap.norm(),
         }
