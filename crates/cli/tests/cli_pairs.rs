@@ -207,15 +207,14 @@ fn proposed_pairs_restore_the_boat_about_as_well_as_the_true_ones() {
     );
 }
 
-/// The same on the full-size boat (26 × 30 000 points; half a minute): `cargo test --release -p
-/// ffdkit --test cli_pairs full_size -- --ignored --nocapture`. MET on this boat (seed 3):
-/// 0.0494 -> 0.0113 (77.2 %), the RMS 0.0460 0.80 × the true pairs' (0.0029 and 0.0578); with
-/// `--keep-slide` 65.3 % and 1.00 ×. Other full-size seeds: 4 gives 71.1 % and 1.24 ×, 5 73.2 %
-/// and 0.91 ×, 6 77.7 % and 1.62 ×: the true seams close by 70 % on all four, the RMS is within
-/// the bar on two.
+/// The same on the full-size boat (26 × 30 000 points, the demo's; half a minute), which meets
+/// the bar: 0.0494 -> 0.0113 (77.2 %), the RMS 0.0460 0.80 × the true pairs' (0.0029 and
+/// 0.0578); with `--keep-slide` 65.3 % and 1.00 ×. Other full-size seeds: 4 gives 71.1 % and
+/// 1.24 ×, 5 73.2 % and 0.91 ×, 6 77.7 % and 1.62 ×: the true seams close by 70 % on all four,
+/// the RMS is within the bar on two. `cargo test --release -p ffdkit --test cli_pairs full_size
+/// -- --nocapture` prints the figures.
 #[test]
-#[ignore = "half a minute; the full-size figures"]
-fn full_size_boat() {
+fn proposed_pairs_restore_the_full_size_boat_as_well_as_the_true_ones() {
     let r = restore(26, 30000, 3);
     assert!(r.missed.is_empty(), "seams not found: {:?}", r.missed);
     assert!(

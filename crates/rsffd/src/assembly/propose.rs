@@ -45,11 +45,12 @@
 //! **Along the seam.** A long seam curves, so its chord `u` leaves the edge at its ends (by 4°
 //! on the full-size synthetic boat's sheer seams); measured across `n × u'` the window's largest
 //! `v` slid to its end along the edge, and the edges came out up to 3 cm past each other. So a
-//! seam not measured across two timbers (a butt joint's) is measured twice: the second time each side's window is
-//! measured across its first-pass edge's direction there (`E(t_{k+1}) − E(t_{k−1})`, one-sided
-//! at the ends), `u'` being that direction in the window's plane, and the edge point is put
-//! where `(E − x̄)·u = t_k`. On the full-size synthetic boat this and the noise's correction take
-//! the edges' error across the long seams from 8.9 to 1.5 mm RMS (carried to the truth).
+//! seam not measured across two timbers (as a butt joint is) is measured twice: the second time
+//! each side's window is measured across its first-pass edge's direction there
+//! (`E(t_{k+1}) − E(t_{k−1})`, one-sided at the ends), `u'` being that direction in the window's
+//! plane, and the edge point is put where `(E − x̄)·u = t_k`. On the full-size synthetic boat this
+//! and the noise's correction take the edges' error across the long seams from 8.9 to 1.5 mm RMS
+//! (carried to the truth).
 //!
 //! **Shared ends.** Nothing in two smooth facing edges tells where along them a point belongs;
 //! only where the timbers end does. An end of the seam is shared when neither cloud has a point
@@ -471,7 +472,7 @@ fn edge_of(v: &[f64], sigma: f64) -> f64 {
     let last = v.len() - 1;
     let rho = last as f64 / (v[0] - v[last]).max(f64::MIN_POSITIVE);
     let density = rho * sigma;
-    if density.is_nan() || density < NOISE_DENSITY {
+    if !density.is_finite() || density < NOISE_DENSITY {
         return v[0] + (v[0] - v[k - 1]) / (k - 1) as f64;
     }
     // E = v_i + σ z_i, g(z_i) = (i + ½)/(ρ σ); g is increasing, from 0 at −∞, so bisection.
@@ -964,10 +965,10 @@ mod tests {
         assert!(worst < 0.003, "{worst}");
     }
 
-    /// A noisy edge: values uniform up to 0 and blurred by `N(0, σ²)`, 20 000 a metre (200
+    /// A noisy edge: values uniform up to 0 and blurred by `N(0, σ²)`, 20 000 a metre (40
     /// points a σ). The uniform estimate's largest values lie in the noise's tail, past the
-    /// edge by more than σ; the blurred model's lands within a fifth of σ. With no noise the
-    /// two are the same estimate.
+    /// edge by more than σ; the blurred model's lands within a fifth of σ. Sparse values (fewer
+    /// than `NOISE_DENSITY` a σ) keep the uniform estimate.
     #[test]
     fn a_noisy_edge_is_found_where_the_points_end_not_where_the_noise_reaches() {
         use rand::{RngExt, SeedableRng};
