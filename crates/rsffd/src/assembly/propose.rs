@@ -153,7 +153,7 @@ pub const EDGE_POINTS: usize = 10;
 pub const EDGE_WINDOW_SPACINGS: f64 = 24.0;
 
 /// Largest extent of a station's window across the seam's axis, in gaps `G`, for it to hold one
-/// stretch of edge ([`one_stretch`]; a strip's window is about `G` across, somewhat more where the
+/// stretch of edge (`one_stretch`; a strip's window is about `G` across, somewhat more where the
 /// seam turns from its axis within the window).
 pub const SPLIT_SPREAD: f64 = 2.5;
 
@@ -211,7 +211,7 @@ pub struct Seam {
     pub pairs: Vec<(Vec3, Vec3)>,
     /// Stations rejected as gap outliers.
     pub rejected: usize,
-    /// Stations dropped because a window held two stretches of edge ([`one_stretch`]): the
+    /// Stations dropped because a window held two stretches of edge (`one_stretch`): the
     /// seam is not one strip along its axis (a cut across a closed surface is a loop).
     pub split: usize,
     /// Median edge gap `‖E_a − E_b‖` of the kept stations.
