@@ -231,31 +231,50 @@ fn proposed_pairs_restore_the_full_size_boat_as_well_as_the_true_ones() {
     );
 }
 
-/// The acceptance test's boat is one draw: over twelve small boats (seeds 1–12; seconds) the
-/// proposed pairs' RMS to the truth against the true pairs' varies from below 1 to several
-/// times (README, "Pairs without hand-writing"). Prints each boat's ratio; asserts the median
-/// within the acceptance bar, 1.2, which it does NOT meet (1.22; with `--keep-slide` 1.20), single
-/// boats up to 2.5 × off — and the next twelve seeds (13–24) have the median 1.57 (with
-/// `--keep-slide` 1.90): the bar is not met in general. `cargo test --release -p ffdkit --test
-/// cli_pairs twelve -- --ignored --nocapture`.
-#[test]
-#[ignore = "the medians of seeds 1-12 (1.22) and 13-24 (1.57) are above the bar"]
-fn twelve_boats() {
-    let mut ratios: Vec<f64> = (1..=12)
+/// Proposes and assembles the small boats of `seeds` (6 × 3 000 points), printing each one's RMS
+/// to the truth against the true pairs' and the share of the true-pair distance closed; asserts
+/// the median ratio within the acceptance bar, 1.2.
+fn median_within_the_bar(seeds: std::ops::RangeInclusive<u64>) {
+    let mut ratios: Vec<f64> = seeds
         .map(|seed| {
             let r = restore(6, 3000, seed);
             eprintln!(
-                "seed {seed}: RMS ratio {:.2}, seams not found {:?}",
+                "seed {seed}: RMS ratio {:.2}, true seams closed {:.1} %, seams not found {:?}",
                 r.rms_proposed / r.rms_true,
+                100.0 * (1.0 - r.after_proposed / r.before),
                 r.missed
             );
             r.rms_proposed / r.rms_true
         })
         .collect();
     ratios.sort_by(f64::total_cmp);
-    let median = 0.5 * (ratios[5] + ratios[6]);
-    eprintln!("RMS ratio: median {median:.2}, largest {:.2}", ratios[11]);
+    let n = ratios.len();
+    let median = 0.5 * (ratios[(n - 1) / 2] + ratios[n / 2]);
+    eprintln!(
+        "RMS ratio: median {median:.2}, largest {:.2}",
+        ratios[n - 1]
+    );
     assert!(median <= 1.2, "{ratios:?}");
+}
+
+/// The acceptance test's boat is one draw: over twelve small boats (seeds 1–12; seconds) the
+/// proposed pairs' RMS to the truth against the true pairs' varies from below 1 to several
+/// times (README, "Pairs without hand-writing"). The median is NOT within the bar (1.22; with
+/// `--keep-slide` 1.20), single boats up to 2.5 × off. `cargo test --release -p ffdkit --test
+/// cli_pairs twelve -- --ignored --nocapture`.
+#[test]
+#[ignore = "the median of seeds 1-12 (1.22) is above the bar"]
+fn twelve_boats() {
+    median_within_the_bar(1..=12);
+}
+
+/// The next twelve small boats (seeds 13–24), not used to choose anything in the proposal: the
+/// median 1.57 (with `--keep-slide` 1.90), so the bar is not met in general. `cargo test
+/// --release -p ffdkit --test cli_pairs twelve -- --ignored --nocapture` runs both.
+#[test]
+#[ignore = "the median of seeds 13-24 (1.57) is above the bar"]
+fn twelve_more_boats_never_used_to_choose() {
+    median_within_the_bar(13..=24);
 }
 
 /// The slide of the proposed pairs along the seams of three or more stations, carried to the
