@@ -648,18 +648,18 @@ pub fn propose_seam(
         let q = if q.is_empty() { band } else { q };
         q.iter().sum::<Vec3>() / q.len() as f64
     };
-    // Both edges at station k, along the directions `(u_a, u_b)` there.
-    let split = std::cell::Cell::new(0);
-    let edges = |k: usize, (ua, ub): (Vec3, Vec3)| {
+    // Station k's position and both sides' windows (the same in both passes).
+    let windows = |k: usize| {
         let tk = lo + 0.5 * (length - (count - 1.0) * spacing) + k as f64 * spacing;
-        let (qa, qb) = (
+        (
+            tk,
             window(&band_a, &ta, |s| s, tk, half),
             window(&band_b, &tb, |s| along.to_a(s), tk, half),
-        );
-        if !(one_stretch(qa, axis, max_gap) && one_stretch(qb, axis, max_gap)) {
-            split.set(split.get() + 1);
-            return None;
-        }
+        )
+    };
+    // Both edges at station k, along the directions `(u_a, u_b)` there.
+    let edges = |k: usize, (ua, ub): (Vec3, Vec3)| {
+        let (tk, qa, qb) = windows(k);
         let (ca, cb) = (centre(qa, &band_a), centre(qb, &band_b));
         Some((
             k,
@@ -668,23 +668,27 @@ pub fn propose_seam(
             edge_at(qb, ca, (mean, axis), ub, along.to_b(tk))?,
         ))
     };
-    let mut found: Vec<_> = (0..count as usize)
+    let (whole, split): (Vec<usize>, Vec<usize>) = (0..count as usize).partition(|&k| {
+        let (_, qa, qb) = windows(k);
+        one_stretch(qa, axis, max_gap) && one_stretch(qb, axis, max_gap)
+    });
+    let split = split.len();
+    let mut found: Vec<_> = whole
+        .into_iter()
         .filter_map(|k| edges(k, (axis, axis)))
         .collect();
-    // (The second pass measures the same windows.)
-    let split = split.get();
     // A long seam curves: its edges again, along the first pass's edges (module documentation,
     // "Along the seam").
     if !across_timbers && found.len() >= 3 {
         let last = found.len() - 1;
-        let tangent = |i: usize, side: fn(&(Vec3, Vec3)) -> Vec3| {
+        type Found = (usize, f64, (Vec3, Vec3), (Vec3, Vec3));
+        let tangent = |i: usize, edge: fn(&Found) -> Vec3| {
             let (before, after) = (&found[i.saturating_sub(1)], &found[(i + 1).min(last)]);
-            let pick = |f: &(usize, f64, (Vec3, Vec3), (Vec3, Vec3))| side(&(f.2.0, f.3.0));
-            let d = (pick(after) - pick(before)).try_normalize(1e-12)?;
+            let d = (edge(after) - edge(before)).try_normalize(1e-12)?;
             Some(if d.dot(&axis) < 0.0 { -d } else { d })
         };
         let directions: Vec<Option<(Vec3, Vec3)>> = (0..found.len())
-            .map(|i| Some((tangent(i, |e| e.0)?, tangent(i, |e| e.1)?)))
+            .map(|i| Some((tangent(i, |f| f.2.0)?, tangent(i, |f| f.3.0)?)))
             .collect();
         found = found
             .iter()
