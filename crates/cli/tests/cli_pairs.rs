@@ -534,6 +534,38 @@ fn bad_input_is_refused_and_nothing_is_written() {
         "too few",
     );
 
+    // Coordinates of 1e300 are finite, but their squared distances are not: refused, the file
+    // named (they used to give `max_gap = inf` without naming anything). Written by hand: the
+    // writers refuse such a cloud too.
+    let huge = work.join("huge.ply");
+    let rows: String = p01
+        .positions
+        .iter()
+        .map(|p| format!("{:e} {:e} {:e}\n", p.x * 1e300, p.y * 1e300, p.z * 1e300))
+        .collect();
+    std::fs::write(
+        &huge,
+        format!(
+            "ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\n\
+             property double z\nend_header\n{rows}",
+            p01.len()
+        ),
+    )
+    .unwrap();
+    let huge_project = work.join("huge.toml");
+    std::fs::write(
+        &huge_project,
+        format!(
+            "{text}[[component]]\nname = \"huge\"\npoints = \"{}\"\n",
+            huge.display()
+        ),
+    )
+    .unwrap();
+    refused(
+        &["pairs", "propose", s(&huge_project), "--out", s(&new)],
+        "huge.ply: point 0 has a coordinate",
+    );
+
     // NEW.toml cannot be written (a folder is in its way): no pairs/ is left behind either.
     let blocked = work.join("blocked.toml");
     std::fs::create_dir_all(blocked.join("inside")).unwrap();

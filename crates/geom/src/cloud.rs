@@ -175,7 +175,8 @@ impl PointCloud {
         self.properties.iter().find(|p| p.name == name)
     }
 
-    /// Checks the invariants: at least one point, every coordinate finite, every property as long
+    /// Checks the invariants: at least one point, every coordinate finite and within
+    /// ±[`MAX_COORDINATE`], every property as long
     /// as the positions. `what` names the data in the error (usually the file path).
     pub fn validate(&self, what: &str) -> Result<(), GeomError> {
         if self.positions.is_empty() {
@@ -184,11 +185,12 @@ impl PointCloud {
                 message: "the cloud has no points".into(),
             });
         }
-        if let Some((index, value)) = first_non_finite(&self.positions) {
-            return Err(GeomError::NonFinite {
-                what: what.into(),
-                index,
-                value,
+        if let Some((index, value)) = first_out_of_range(&self.positions) {
+            let what = what.into();
+            return Err(if value.is_finite() {
+                GeomError::OutOfRange { what, index, value }
+            } else {
+                GeomError::NonFinite { what, index, value }
             });
         }
         for prop in &self.properties {
@@ -227,20 +229,26 @@ pub fn bounds_of<const D: usize>(
     )
 }
 
-/// The first point of `positions` with a non-finite coordinate, and that coordinate. The
-/// coordinates are scanned as one flat slice, a block of them at a time with a branch-free test
+/// The largest coordinate magnitude a cloud may hold. Squared distances of coordinates beyond it
+/// could overflow (`(10¹⁵)² · 10⁶` points is still far below `f64::MAX`, `(10¹⁶⁰)²` is not), and
+/// no survey needs more: the Earth in micrometres is 6.4 · 10¹².
+pub const MAX_COORDINATE: f64 = 1e15;
+
+/// The first point of `positions` with a coordinate that is not finite or beyond
+/// ±[`MAX_COORDINATE`], and that coordinate. The coordinates are scanned as one flat slice, a block of them at a time with a branch-free test
 /// (a vectorised loop; the per-point search it replaces called a closure per coordinate), and
 /// only a block that fails is searched point by point.
-pub(crate) fn first_non_finite(positions: &[Vec3]) -> Option<(usize, f64)> {
+pub(crate) fn first_out_of_range(positions: &[Vec3]) -> Option<(usize, f64)> {
     /// Coordinates per block (a multiple of 3: blocks start on a point).
     const BLOCK: usize = 3 * 1024;
     let values: &[f64] = bytemuck::cast_slice(positions);
     values.chunks(BLOCK).enumerate().find_map(|(k, block)| {
-        let finite = block.iter().fold(true, |ok, v| ok & v.is_finite());
-        (!finite).then(|| {
+        let in_range = |v: &f64| v.abs() <= MAX_COORDINATE;
+        let all = block.iter().fold(true, |ok, v| ok & in_range(v));
+        (!all).then(|| {
             let i = block
                 .iter()
-                .position(|v| !v.is_finite())
+                .position(|v| !in_range(v))
                 .expect("a block that failed");
             ((k * BLOCK + i) / 3, block[i])
         })
@@ -249,7 +257,9 @@ pub(crate) fn first_non_finite(positions: &[Vec3]) -> Option<(usize, f64)> {
 
 #[cfg(test)]
 mod tests {
-    use super::{PointCloud, Property, PropertyValues, Scalar, bounds_of, first_non_finite};
+    use super::{
+        MAX_COORDINATE, PointCloud, Property, PropertyValues, Scalar, bounds_of, first_out_of_range,
+    };
     use crate::{Vec2, Vec3};
 
     #[test]
@@ -287,29 +297,33 @@ mod tests {
     }
 
     #[test]
-    fn the_block_scan_finds_the_first_non_finite_coordinate() {
+    fn the_block_scan_finds_the_first_coordinate_out_of_range() {
         // Oracle: the point-by-point search, for bad values at block edges and inside blocks.
         let naive = |p: &[Vec3]| {
-            p.iter()
-                .enumerate()
-                .find_map(|(i, x)| x.iter().find(|c| !c.is_finite()).map(|&c| (i, c)))
+            p.iter().enumerate().find_map(|(i, x)| {
+                x.iter()
+                    .find(|c| !(c.abs() <= MAX_COORDINATE))
+                    .map(|&c| (i, c))
+            })
         };
         let good: Vec<Vec3> = (0..5000)
-            .map(|i| Vec3::new(i as f64, -0.5 * i as f64, 1e300))
+            .map(|i| Vec3::new(i as f64, -0.5 * i as f64, -MAX_COORDINATE))
             .collect();
-        assert_eq!(first_non_finite(&good), None);
-        assert_eq!(first_non_finite(&[]), None);
+        assert_eq!(first_out_of_range(&good), None);
+        assert_eq!(first_out_of_range(&[]), None);
         for (at, axis, value) in [
             (0, 0, f64::NAN),
             (1023, 2, f64::INFINITY),
             (1024, 0, f64::NEG_INFINITY),
+            (2000, 0, 1e300),
+            (2500, 1, -2.0 * MAX_COORDINATE),
             (3333, 1, f64::NAN),
             (4999, 2, f64::INFINITY),
         ] {
             let mut p = good.clone();
             p[at][axis] = value;
             p[4999 - at / 2][(axis + 1) % 3] = f64::NAN;
-            let found = first_non_finite(&p).expect("a bad coordinate");
+            let found = first_out_of_range(&p).expect("a bad coordinate");
             let expected = naive(&p).expect("a bad coordinate");
             assert_eq!(found.0, expected.0, "{at} {axis}");
             assert!(found.1.to_bits() == expected.1.to_bits(), "{at} {axis}");

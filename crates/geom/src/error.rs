@@ -41,6 +41,19 @@ pub enum GeomError {
         /// The offending value.
         value: f64,
     },
+    /// A coordinate is finite but beyond ±[`MAX_COORDINATE`](crate::cloud::MAX_COORDINATE).
+    #[error(
+        "{what}: point {index} has a coordinate {value:e}, beyond ±{:e}; rescale or shift the data",
+        crate::cloud::MAX_COORDINATE
+    )]
+    OutOfRange {
+        /// Where the coordinate comes from (usually a file path).
+        what: String,
+        /// Index of the offending point or vertex.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
     /// The data holds no points (or too few for the operation).
     #[error("{what}: {message}")]
     Degenerate {
