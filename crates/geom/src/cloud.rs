@@ -302,7 +302,7 @@ mod tests {
         let naive = |p: &[Vec3]| {
             p.iter().enumerate().find_map(|(i, x)| {
                 x.iter()
-                    .find(|c| !(c.abs() <= MAX_COORDINATE))
+                    .find(|c| !c.is_finite() || c.abs() > MAX_COORDINATE)
                     .map(|&c| (i, c))
             })
         };
