@@ -40,9 +40,15 @@ const DIRECT_STEPS: usize = 24;
 /// poking out of the domain by that much is still covered (with `1e-9`, 8 faces of bunny → ant
 /// are cut on their boundary alone, none with this).
 const DOMAIN_CUT_TOLERANCE: f64 = 1e-6;
-/// The same in disc coordinates (rounding only: both embeddings share the boundary polygon; a
-/// larger one, `1e-12` or `1e-10`, left more faces cut on their boundary alone on bunny → ant).
-const DISC_CUT_TOLERANCE: f64 = 1e-14;
+/// The same in disc coordinates: between the rounding of the points' disc coordinates (about
+/// `1e-12`: barycentric coordinates in domain triangles of `2.5·10⁻⁴` and more, through the base's
+/// embedding) and the embeddings' triangles (longest edges `3.5·10⁻⁴` and more on bunny → ant).
+/// Inside the rounding (`1e-14`, as until this round) a point on a cell edge was judged a hair off
+/// it, leaving pieces `10⁻⁹` across and slivers `10⁻¹⁰` thin whose images crossed their
+/// neighbours' (every one of bunny → ant's 202 new self-intersecting pieces; `1e-10` and `1e-9`
+/// also left faces whose pieces did not tile them, cut on their boundary alone); with this none
+/// (bunny → jeep 271 → 17 pieces, teapot → airplane 3 301 → 3 166).
+const DISC_CUT_TOLERANCE: f64 = 1e-8;
 /// Spacing of the boundary sample behind [`CdtMap::boundary_distance`] (normalised units).
 const BOUNDARY_SPACING: f64 = 1.0 / 512.0;
 

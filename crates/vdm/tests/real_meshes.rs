@@ -379,8 +379,11 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
     // affine, so the map at its centroid is the mean of its corners' images. Through the disc
     // (bunny → ant, g⁻¹ ∘ f) pieces straddled a kink before the pieces were made by the points'
     // locations (26 faces cut on their boundary alone, centroids off by up to 1.1e-2); now none
-    // is, and the worst is 6.4e-7, at the outline (points taken onto the domain's boundary from
-    // up to 1e-6 away). The direct map (bunny → teapot) alike, to 1.5e-9.
+    // is, and the worst is 1.2e-6, 5e-5 from the outline: points taken onto the domain's
+    // boundary from up to 1e-6 away (6.4e-7 at most), and onto the target embedding's edges
+    // from up to 1e-8 away in the disc, where `g⁻¹` stretches by up to 4 000 (1.2e-6; the cut
+    // within the rounding there left slivers that crossed their neighbours). The direct map
+    // (bunny → teapot) alike, to 1.5e-9.
     use ffdkit_vdm::ViewPair;
     use ffdkit_vdm::cdt_map::CdtMap;
     use ffdkit_vdm::matching::{MatchOptions, Normalisation};
@@ -390,7 +393,7 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
     let seen =
         |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
     for (b, t, composite, bound) in [
-        ("bunny.obj", "ant.ply", true, 1e-6),
+        ("bunny.obj", "ant.ply", true, 2e-6),
         ("bunny.obj", "teapot.obj", false, 1e-8),
     ] {
         let (base, target) = (mesh(b), mesh(t));
@@ -496,6 +499,10 @@ fn through_the_disc_the_cut_is_kept_where_it_leaves_fewer_faces_intersecting() {
         .self_intersecting_faces
         .saturating_sub(uncut.metrics.input.self_intersecting_faces);
     assert!(bo < bi + added_uncut, "{bi} → {bo} against {added_uncut}");
+    // …and none at all: the cut in disc coordinates no longer leaves slivers that cross their
+    // neighbours (202 pieces of 44 faces with the tolerance inside the rounding).
+    assert_eq!((bi, bo), (0, 0));
+    assert_eq!(o.self_intersecting_faces, i.self_intersecting_faces);
 }
 
 #[test]
@@ -503,7 +510,9 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
     // Bunny → teapot, both in millimetres at (5.1e8, 4.2e9, 3e5) mm and turned 30° about z, the
     // second view turned with them: both modes measure as on the meshes as shipped (at that
     // origin the projections onto a turned view were rounded by ~1e-9 of the model, the cuts'
-    // tolerance, before the meshes were centred: Hausdorff 1e-4 → 0.013).
+    // tolerance, before the meshes were centred: Hausdorff 1e-4 → 0.013). And bunny → ant in
+    // free mode, through the disc: its self-intersecting pieces were 198–311 with the writing
+    // (the cut in disc coordinates decided within the rounding), now none in any.
     use ffdkit_vdm::{Mode, VdmOptions, build};
     let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
     let placed = |m: &TriMesh| {
@@ -514,9 +523,16 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
         }
         m
     };
-    let (base, target) = (mesh("bunny.obj"), mesh("teapot.obj"));
-    let (far_base, far_target) = (placed(&base), placed(&target));
-    for mode in [Mode::Free, Mode::Axis] {
+    // IoU from V2, which free mode does not keep, follows the map's interior: through the disc
+    // spade's refinement of the region differs with the rounding (4 004 against 3 970 map
+    // triangles here), moving it by 2·10⁻⁴ on the ant.
+    for (b, t, mode, v2) in [
+        ("bunny.obj", "teapot.obj", Mode::Free, 1e-4),
+        ("bunny.obj", "teapot.obj", Mode::Axis, 1e-4),
+        ("bunny.obj", "ant.ply", Mode::Free, 1e-3),
+    ] {
+        let (base, target) = (mesh(b), mesh(t));
+        let (far_base, far_target) = (placed(&base), placed(&target));
         let opts = VdmOptions {
             mode,
             ..VdmOptions::default()
@@ -537,7 +553,7 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
             (near.iou_view1 - far.iou_view1).abs() < 1e-6,
             "{mode:?}: {near:?} {far:?}"
         );
-        assert!((near.iou_view2 - far.iou_view2).abs() < 1e-4, "{mode:?}");
+        assert!((near.iou_view2 - far.iou_view2).abs() < v2, "{mode:?}");
         assert!(
             (near.hausdorff_view1 - far.hausdorff_view1).abs() < 1e-4,
             "{mode:?}"
@@ -546,6 +562,7 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
             near.output.self_intersecting_faces,
             far.output.self_intersecting_faces
         );
+        assert_eq!(far.output.self_intersecting_faces, 0, "{b} → {t}");
         assert!(!far.folds);
     }
 }
