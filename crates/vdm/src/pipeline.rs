@@ -98,9 +98,11 @@ pub const DEFAULT_CUT_BUDGET: usize = 1_000_000;
 
 /// Most triangles the cut through the disc is tried with by default ([`VdmOptions::max_triangles`]):
 /// its trial counts the self-intersections of the cut base and of its image (and of the uncut
-/// base and its image), a few seconds each at this size on the 2-core machine (the dragon's cut,
-/// 436 k triangles, took 16 s in all).
-pub const DISC_TRIAL_BUDGET: usize = 250_000;
+/// base and its image), a few seconds each at this size on the 2-core machine. At 250 000 the
+/// Stanford dragon's cuts (434 k triangles onto the jeep, 488 k onto the knight) were not tried
+/// and their outputs uncut (IoU from V1 0.854 and 0.977); at this budget they are kept, IoU 1.000
+/// and 0.999 with fewer of the base's faces intersecting, in 14 and 9 s in all.
+pub const DISC_TRIAL_BUDGET: usize = 500_000;
 
 /// Accepted range of [`VdmOptions::max_triangles`].
 pub const MAX_TRIANGLES_RANGE: (usize, usize) = (0, 20_000_000);
