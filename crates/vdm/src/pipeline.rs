@@ -92,17 +92,16 @@ impl FromStr for MapKind {
     }
 }
 
-/// Triangle budget of the cut along the direct triangulated map's kinks, or the axis map's
-/// cells, when [`VdmOptions::max_triangles`] is 0.
+/// Triangle budget of the cut along the triangulated map's kinks, or the axis map's cells, when
+/// [`VdmOptions::max_triangles`] is 0. Through the disc the cut is then kept only where its trial
+/// (the self-intersections of the cut base and of its image, and of the uncut base and its image)
+/// finds no more of the base's faces intersecting than uncut. Tried within 250 000 triangles until
+/// this round, the Stanford dragon's cuts (434 k triangles onto the jeep, 488 k onto the
+/// knight) and a 50 k-triangle sphere's (514 k onto the ant, 576 k onto the bunny) were never
+/// tried and the outputs stayed uncut (IoU from V1 0.854, 0.977, 0.932, 0.994); now they are
+/// kept (1.000, 0.999, 1.000, 1.000, with fewer of the base's faces intersecting), in 7–17 s a
+/// run on the 2-core machine.
 pub const DEFAULT_CUT_BUDGET: usize = 1_000_000;
-
-/// Most triangles the cut through the disc is tried with by default ([`VdmOptions::max_triangles`]):
-/// its trial counts the self-intersections of the cut base and of its image (and of the uncut
-/// base and its image), a few seconds each at this size on the 2-core machine. At 250 000 the
-/// Stanford dragon's cuts (434 k triangles onto the jeep, 488 k onto the knight) were not tried
-/// and their outputs uncut (IoU from V1 0.854 and 0.977); at this budget they are kept, IoU 1.000
-/// and 0.999 with fewer of the base's faces intersecting, in 14 and 9 s in all.
-pub const DISC_TRIAL_BUDGET: usize = 500_000;
 
 /// Accepted range of [`VdmOptions::max_triangles`].
 pub const MAX_TRIANGLES_RANGE: (usize, usize) = (0, 20_000_000);
@@ -125,7 +124,7 @@ pub struct VdmOptions {
     pub map: MapKind,
     /// Triangle budget ([`MAX_TRIANGLES_RANGE`]) of the cut along the triangulated map's kinks
     /// ([`CdtMap::cut_along_kinks`]; 0, the default: [`DEFAULT_CUT_BUDGET`], and through the
-    /// disc the cut kept only where it adds no self-intersections, see the README) or along the
+    /// disc the cut kept only where no more of the base's faces intersect than uncut) or along the
     /// axis map's cells ([`cut_along_cells`]; 0: [`DEFAULT_CUT_BUDGET`]), or of the fair map's
     /// error-driven refinement ([`follow_map`]; 0: none).
     pub max_triangles: usize,
@@ -359,7 +358,6 @@ fn build_centred(
             // does; `--max-triangles` keeps it in any case.
             let on_trial = opts.max_triangles == 0 && cm.is_composite();
             let budget = match opts.max_triangles {
-                0 if on_trial => DISC_TRIAL_BUDGET,
                 0 => DEFAULT_CUT_BUDGET,
                 n => n,
             };

@@ -566,3 +566,34 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
         assert!(!far.folds);
     }
 }
+
+#[test]
+fn a_dense_base_is_cut_through_the_disc_by_default() {
+    // A 50 k-triangle sphere onto the bunny goes through the disc, and its cut (576 k triangles)
+    // is tried and kept by default: the bunny's outline exactly, nothing intersecting. With the
+    // trial's budget at 250 000 until this round it was never tried: uncut, IoU 0.994.
+    use ffdkit_geom::primitives::Primitive;
+    use ffdkit_vdm::{VdmOptions, build};
+    let (sphere, bunny) = (Primitive::Sphere.mesh(226).unwrap(), mesh("bunny.obj"));
+    assert!(sphere.triangles.len() > 50_000);
+    let r = build(
+        &sphere,
+        &bunny,
+        Vec3::z(),
+        Vec3::x(),
+        &VdmOptions::default(),
+    )
+    .unwrap();
+    let m = &r.metrics;
+    assert!(m.solver.contains("through the disc"), "{}", m.solver);
+    assert!(m.triangles > 10 * sphere.triangles.len(), "{}", m.triangles);
+    assert!(m.iou_view1 > 0.9999, "{}", m.iou_view1);
+    assert_eq!(
+        (
+            m.input.self_intersecting_faces,
+            m.output.self_intersecting_faces
+        ),
+        (0, 0)
+    );
+    assert!(!m.folds);
+}

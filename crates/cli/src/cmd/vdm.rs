@@ -63,10 +63,10 @@ pub struct Args {
     #[arg(long, default_value = "cdt")]
     pub map: MapKind,
     /// Triangle budget (at most 1 000 000) of the cut along the cdt map's kinks or the axis map's
-    /// cells, which makes the output the exact image of the base (0: 1 000 000; through the disc
-    /// 500 000, the cut kept only where no more of the base's faces intersect than uncut), or of
-    /// the bspline map's refinement that splits edges whose image is off the map's by more than
-    /// half a pixel (0: none).
+    /// cells, which makes the output the exact image of the base (0: 1 000 000, and through the
+    /// disc the cut kept only where no more of the base's faces intersect than uncut), or of the
+    /// bspline map's refinement that splits edges whose image is off the map's by more than half a
+    /// pixel (0: none).
     #[arg(long, default_value_t = 0, value_parser = |s: &str| MAX_TRIANGLES.parse(s))]
     pub max_triangles: usize,
     /// Split edges longer than 1/N of the base's bounding-box diagonal before deforming; N in
