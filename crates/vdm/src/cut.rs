@@ -17,10 +17,14 @@
 //! points against `M`'s edges, so a thin piece is kept rather than dropped and the pieces tile
 //! the face by construction (`1e-6`-thin pieces dropped as slivers left holes next to the
 //! outline, and those faces straddled the kinks). The new points lie on the face (barycentric in
-//! it), so the surface is kept. A face seen exactly edge-on, or whose pieces do not tile it
-//! (outside the triangulation, or a near-degenerate meeting), is triangulated on its split
-//! boundary alone, monotone along its longest projected edge: still watertight, no longer exactly
-//! affine inside.
+//! it), so the surface is kept. A face whose pieces so made do not tile it (seen edge-on, its
+//! projected points too close to a line to sort and measure, as at the outline) is cut along
+//! chords instead: each joins two of its boundary points located on one cell edge or vertex, and
+//! each region between them must have all its points in one cell by their locations (jeep →
+//! bunny: 5 166 faces cut on their boundary alone without the chords, 131 with). A face that
+//! neither way tiles (outside the triangulation, or a near-degenerate meeting) is triangulated on
+//! its split boundary alone, monotone along its longest projected edge: still watertight, no
+//! longer exactly affine inside.
 
 use std::collections::HashMap;
 
@@ -135,7 +139,7 @@ fn side(a: Vec2, b: Vec2, p: Vec2) -> f64 {
 /// smaller id first), inside a cell, or outside them all. A point belongs to the closed cells
 /// its location is part of, so two faces that share a point agree on its cells, and the pieces
 /// of a face tile it by construction (no test of points against cells near their edges).
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 enum Loc {
     Vertex(u32),
     Edge(u32, u32),
@@ -416,10 +420,101 @@ fn face_pieces(
     let pieces = (area != 0.0)
         .then(|| overlay(t, ring, (uv, locs), vertices, cells, grid, tol))
         .flatten();
-    match pieces {
+    match pieces.or_else(|| chords(ring, (uv, locs), vertices, cells, grid, tol)) {
         Some(tris) => (tris, false),
         None => (monotone(ring, on, uv, vertices), true),
     }
+}
+
+/// The face cut along chords and each region between them fanned, for a face the overlay could
+/// not tile: a thin face seen nearly edge-on, at the outline, whose points' locations are exact
+/// where the projected polygons are too thin to sort and measure. A chord joins two boundary
+/// points, not neighbours on `ring`, whose locations lie on one cell edge or vertex
+/// ([`Loc::absorbs`]); the chords must not cross, and every region must have all its points in
+/// one closed cell (by their locations), so that the map is affine on each piece, as for the
+/// overlay. `None` otherwise, or when the pieces do not tile the face.
+fn chords(
+    ring: &[u32],
+    (uv, locs): (&[Vec2], &[Loc]),
+    vertices: &[Vec3],
+    cells: Cells,
+    grid: &Grid,
+    tol: f64,
+) -> Option<Vec<[Point; 3]>> {
+    let n = ring.len();
+    let loc = |k: usize| locs[ring[k] as usize];
+    let mut cuts: Vec<(usize, usize)> = Vec::new();
+    for i in 0..n {
+        for j in i + 2..n {
+            let (a, b) = (loc(i), loc(j));
+            if !(i == 0 && j == n - 1) && (a.absorbs(b) || b.absorbs(a)) {
+                cuts.push((i, j));
+            }
+        }
+    }
+    // Many points at one location make many chords: beyond a few per point the face is not one
+    // this mends (and the splitting below would be quadratic in them).
+    if cuts.len() > 2 * n {
+        return None;
+    }
+    let crossing = |(a, b): (usize, usize), (c, d): (usize, usize)| {
+        (a < c && c < b && b < d) || (c < a && a < d && d < b)
+    };
+    if cuts
+        .iter()
+        .enumerate()
+        .any(|(k, &x)| cuts[k + 1..].iter().any(|&y| crossing(x, y)))
+    {
+        return None;
+    }
+    // Split the ring along each chord in turn; the regions left are the pieces.
+    let mut regions: Vec<Vec<usize>> = vec![(0..n).collect()];
+    for &(i, j) in &cuts {
+        let Some(r) = regions.iter().position(|r| {
+            let (a, b) = (
+                r.iter().position(|&k| k == i),
+                r.iter().position(|&k| k == j),
+            );
+            // Both ends in the region, and not neighbours there (a chord already cut).
+            matches!((a, b), (Some(a), Some(b)) if (a + 1) % r.len() != b && (b + 1) % r.len() != a)
+        }) else {
+            continue;
+        };
+        let region = regions.swap_remove(r);
+        let m = region.len();
+        let (a, b) = (
+            region.iter().position(|&k| k == i)?,
+            region.iter().position(|&k| k == j)?,
+        );
+        // The two arcs of the cyclic region between the chord's ends, each with both ends.
+        let arc = |from: usize, to: usize| {
+            (0..=(to + m - from) % m)
+                .map(|d| region[(from + d) % m])
+                .collect::<Vec<usize>>()
+        };
+        regions.push(arc(a, b));
+        regions.push(arc(b, a));
+    }
+    let mut out = Vec::new();
+    for region in regions {
+        let seen: Vec<Vec2> = region.iter().map(|&k| uv[ring[k] as usize]).collect();
+        let in_one = grid.near(&seen, tol).into_iter().any(|m| {
+            let tri = &cells.triangles[m as usize];
+            region.iter().all(|&k| loc(k).in_cell(m, tri))
+        });
+        if !in_one {
+            return None;
+        }
+        let piece: Vec<(Point, Vec2, Vec3)> = region
+            .iter()
+            .map(|&k| {
+                let i = ring[k] as usize;
+                (Point::Old(ring[k]), uv[i], vertices[i])
+            })
+            .collect();
+        fan(&piece, tol, &mut out);
+    }
+    closes(ring, &out).then_some(out)
 }
 
 /// Whether `p` is inside the triangle `c` (twice-signed area `area`) by more than `tol`.
@@ -714,6 +809,64 @@ mod tests {
             "{}",
             cut.boundary_only
         );
+    }
+
+    #[test]
+    fn faces_seen_edge_on_at_the_outline_are_cut_along_chords() {
+        // A closed prism over a regular 12-gon seen along its axis: its side faces are edge-on,
+        // their corners at the outline's vertices, which also has a vertex in the middle of each
+        // side (as the real outline has other faces' vertices). The overlay cannot sort such a
+        // face's points (all on one segment); cut along the chord between the two points at the
+        // middle vertex, each side face is two pieces, each in one cell (until this round: all 24
+        // triangulated on their boundary alone).
+        let n = 12;
+        let corner = |k: usize| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            Vec2::new(a.cos(), a.sin())
+        };
+        let mut vertices: Vec<Vec3> = Vec::new();
+        for z in [1.0, -1.0] {
+            vertices.extend((0..n).map(|k| Vec3::new(corner(k).x, corner(k).y, z)));
+        }
+        vertices.extend([Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0)]);
+        let (top, bottom) = (|k: usize| (k % n) as u32, |k: usize| (n + k % n) as u32);
+        let mut triangles = Vec::new();
+        for k in 0..n {
+            triangles.push([2 * n as u32, top(k), top(k + 1)]);
+            triangles.push([2 * n as u32 + 1, bottom(k + 1), bottom(k)]);
+            triangles.push([top(k), bottom(k), bottom(k + 1)]);
+            triangles.push([top(k), bottom(k + 1), top(k + 1)]);
+        }
+        let m = TriMesh::new(vertices, triangles);
+        assert!(is_watertight(&m));
+        let uv: Vec<Vec2> = m.vertices.iter().map(|p| Vec2::new(p.x, p.y)).collect();
+        // The cells: the 24-gon of corners and side midpoints, fanned from the centre.
+        let mut points = vec![Vec2::zeros()];
+        for k in 0..n {
+            points.push(corner(k));
+            points.push(0.5 * (corner(k) + corner(k + 1)));
+        }
+        let cells_triangles: Vec<[u32; 3]> = (0..2 * n as u32)
+            .map(|k| [0, 1 + k, 1 + (k + 1) % (2 * n as u32)])
+            .collect();
+        let c = Cells {
+            points: &points,
+            triangles: &cells_triangles,
+        };
+        let cut = cut_along(&m, &uv, c, 1e-9, usize::MAX).unwrap();
+        assert_eq!(cut.boundary_only, 0);
+        assert!(is_watertight(&cut.mesh));
+        assert!((signed_volume(&cut.mesh) - signed_volume(&m)).abs() < 1e-12);
+        // Every piece, edge-on ones too, in one closed cell; each side face in two pieces.
+        for t in &cut.mesh.triangles {
+            let q = t.map(|i| cut.uv[i as usize]);
+            assert!(in_one_cell(c, &q, 1e-9), "{q:?}");
+        }
+        let sides = (0..m.triangles.len()).filter(|f| f % 4 >= 2);
+        for f in sides {
+            let pieces = cut.faces.iter().filter(|&&g| g as usize == f).count();
+            assert!(pieces >= 2, "side face {f}: {pieces} pieces");
+        }
     }
 
     #[test]
