@@ -520,15 +520,16 @@ fn bad_input_is_refused_and_nothing_is_written() {
         &PointCloud::from_positions(p01.positions[..5].to_vec()),
     )
     .unwrap();
+    // The bare project with one more component, `name` at `cloud`, written to `path`.
+    let with_component = |path: &Path, name: &str, cloud: &Path| {
+        let extra = format!(
+            "[[component]]\nname = \"{name}\"\npoints = \"{}\"\n",
+            cloud.display()
+        );
+        std::fs::write(path, format!("{text}{extra}")).unwrap();
+    };
     let small = work.join("small.toml");
-    std::fs::write(
-        &small,
-        format!(
-            "{text}[[component]]\nname = \"tiny\"\npoints = \"{}\"\n",
-            tiny.display()
-        ),
-    )
-    .unwrap();
+    with_component(&small, "tiny", &tiny);
     refused(
         &["pairs", "propose", s(&small), "--out", s(&new)],
         "too few",
@@ -553,14 +554,7 @@ fn bad_input_is_refused_and_nothing_is_written() {
     )
     .unwrap();
     let huge_project = work.join("huge.toml");
-    std::fs::write(
-        &huge_project,
-        format!(
-            "{text}[[component]]\nname = \"huge\"\npoints = \"{}\"\n",
-            huge.display()
-        ),
-    )
-    .unwrap();
+    with_component(&huge_project, "huge", &huge);
     refused(
         &["pairs", "propose", s(&huge_project), "--out", s(&new)],
         "huge.ply: point 0 has a coordinate",
