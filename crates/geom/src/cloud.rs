@@ -176,8 +176,8 @@ impl PointCloud {
     }
 
     /// Checks the invariants: at least one point, every coordinate finite and within
-    /// ±[`MAX_COORDINATE`], every property as long
-    /// as the positions. `what` names the data in the error (usually the file path).
+    /// ±[`MAX_COORDINATE`], every property as long as the positions. `what` names the data in the
+    /// error (usually the file path).
     pub fn validate(&self, what: &str) -> Result<(), GeomError> {
         if self.positions.is_empty() {
             return Err(GeomError::Degenerate {
@@ -235,9 +235,10 @@ pub fn bounds_of<const D: usize>(
 pub const MAX_COORDINATE: f64 = 1e15;
 
 /// The first point of `positions` with a coordinate that is not finite or beyond
-/// ±[`MAX_COORDINATE`], and that coordinate. The coordinates are scanned as one flat slice, a block of them at a time with a branch-free test
-/// (a vectorised loop; the per-point search it replaces called a closure per coordinate), and
-/// only a block that fails is searched point by point.
+/// ±[`MAX_COORDINATE`], and that coordinate. The coordinates are scanned as one flat slice, a
+/// block of them at a time with a branch-free test (a vectorised loop; the per-point search it
+/// replaces called a closure per coordinate), and only a block that fails is searched point by
+/// point.
 pub(crate) fn first_out_of_range(positions: &[Vec3]) -> Option<(usize, f64)> {
     /// Coordinates per block (a multiple of 3: blocks start on a point).
     const BLOCK: usize = 3 * 1024;

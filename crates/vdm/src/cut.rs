@@ -452,8 +452,8 @@ fn chords(
             }
         }
     }
-    // Many points at one location make many chords: beyond a few per point the face is not one
-    // this mends (and the splitting below would be quadratic in them).
+    // More than two chords a point: many points at one location, not a face this mends (and the
+    // splitting below would be quadratic in the chords).
     if cuts.len() > 2 * n {
         return None;
     }
