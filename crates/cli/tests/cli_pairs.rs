@@ -386,6 +386,36 @@ fn a_cut_round_a_real_scan_is_a_loop_and_the_user_is_told() {
         .collect();
     assert_eq!(warned.len(), 1, "{err}");
     assert!(warned[0].contains("pair this seam by hand"), "{err}");
+    // With a gap of 1 cm (the dragon is 0.2 long) every station of both seams is a loop's: one
+    // warning a seam, that nothing was proposed on it, and one that nothing was written (it
+    // used to add that the clouds never came within the gap, which they do).
+    let narrow = tmp.path().join("narrow.toml");
+    let out = ffdkit(&[
+        "pairs",
+        "propose",
+        s(&bare),
+        "--out",
+        s(&narrow),
+        "--max-gap",
+        "0.01",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let err = stderr(&out);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 3, "{err}");
+    assert!(lines.iter().all(|l| l.starts_with("warning: ")), "{err}");
+    assert_eq!(
+        lines
+            .iter()
+            .filter(|l| l.contains("not one strip")
+                && l.ends_with("nothing proposed on it; pair this seam by hand"))
+            .count(),
+        2,
+        "{err}"
+    );
+    assert!(lines[2].contains("no seam gave pairs"), "{err}");
+    assert!(!err.contains("never come within"), "{err}");
+    assert!(!narrow.exists());
 }
 
 #[test]

@@ -158,6 +158,8 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
     };
     let name = |i: usize| project.components[i].name.as_str();
     let mut seams: Vec<(usize, usize, Seam)> = Vec::new();
+    // Components whose clouds came within the gap of each other but gave no pairs (warned).
+    let mut met: Vec<(usize, usize)> = Vec::new();
     for (a, b) in candidates {
         let (pa, pb) = (&clouds[a].0.positions, &clouds[b].0.positions);
         let g = args
@@ -170,33 +172,54 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
             None
         };
         if let Some(s) = seam.as_ref().filter(|s| s.split > 0) {
+            let stations = s.split + s.rejected + s.pairs.len() / 2;
+            let outcome = if s.pairs.is_empty() {
+                "nothing proposed on it; pair this seam by hand".to_string()
+            } else {
+                format!(
+                    "so its {} pairs may pair the wrong places; check them in the report's \
+                     viewer, or pair this seam by hand",
+                    s.pairs.len()
+                )
+            };
             eprintln!(
-                "warning: {}-{}: {} of its {} stations held two separate stretches of edge and \
-                 were dropped: the seam is not one strip (a cut across a closed surface is a \
-                 loop), so its {} pairs may pair the wrong places; check them in the report's \
-                 viewer, or pair this seam by hand",
+                "warning: {}-{}: {} of its {stations} stations held two separate stretches of \
+                 edge and were dropped: the seam is not one strip (a cut across a closed surface \
+                 is a loop), {outcome}",
                 name(a),
                 name(b),
                 s.split,
-                s.split + s.rejected + s.pairs.len() / 2,
-                s.pairs.len()
             );
         }
         match seam {
             Some(s) if !s.pairs.is_empty() => seams.push((a, b, s)),
-            _ if listed => eprintln!(
+            Some(s) => {
+                met.push((a, b));
+                if s.split == 0 {
+                    eprintln!(
+                        "warning: {}-{}: the clouds come within {g:.6} of each other, but no \
+                         station along the seam holds enough points to place both edges; nothing \
+                         proposed (give a larger --max-gap, or pair them by hand)",
+                        name(a),
+                        name(b)
+                    );
+                }
+            }
+            None if listed => eprintln!(
                 "warning: {}-{}: the clouds never come within {g:.6} of each other; nothing \
                  proposed (give a larger --max-gap, or pair them by hand)",
                 name(a),
                 name(b)
             ),
-            _ => {}
+            None => {}
         }
     }
     if !listed && !seams.is_empty() {
         // A component no seam reaches would be held by nothing but its constraints.
         for (i, c) in project.components.iter().enumerate() {
-            if !seams.iter().any(|(a, b, _)| *a == i || *b == i) {
+            let touches = |(a, b): (usize, usize)| a == i || b == i;
+            if !seams.iter().any(|(a, b, _)| touches((*a, *b))) && !met.iter().any(|&m| touches(m))
+            {
                 eprintln!(
                     "warning: {}: comes within the gap of no other component; nothing proposed \
                      for it (give a larger --max-gap, or list its neighbours as \
@@ -207,11 +230,18 @@ fn propose(args: ProposeArgs) -> anyhow::Result<()> {
         }
     }
     if seams.is_empty() {
-        eprintln!(
-            "warning: {}: no two components come within the gap of each other; nothing proposed \
-             or written (give a larger --max-gap)",
-            args.project.display()
-        );
+        if met.is_empty() {
+            eprintln!(
+                "warning: {}: no two components come within the gap of each other; nothing \
+                 proposed or written (give a larger --max-gap)",
+                args.project.display()
+            );
+        } else {
+            eprintln!(
+                "warning: {}: no seam gave pairs (the warnings above say why); nothing written",
+                args.project.display()
+            );
+        }
         return Ok(());
     }
 
