@@ -139,7 +139,7 @@ fn side(a: Vec2, b: Vec2, p: Vec2) -> f64 {
 /// smaller id first), inside a cell, or outside them all. A point belongs to the closed cells
 /// its location is part of, so two faces that share a point agree on its cells, and the pieces
 /// of a face tile it by construction (no test of points against cells near their edges).
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Loc {
     Vertex(u32),
     Edge(u32, u32),
@@ -470,22 +470,18 @@ fn chords(
     // Split the ring along each chord in turn; the regions left are the pieces.
     let mut regions: Vec<Vec<usize>> = vec![(0..n).collect()];
     for &(i, j) in &cuts {
-        let Some(r) = regions.iter().position(|r| {
-            let (a, b) = (
-                r.iter().position(|&k| k == i),
-                r.iter().position(|&k| k == j),
-            );
-            // Both ends in the region, and not neighbours there (a chord already cut).
-            matches!((a, b), (Some(a), Some(b)) if (a + 1) % r.len() != b && (b + 1) % r.len() != a)
+        // The region holding both ends, not neighbours there (else a chord already cut), and
+        // the ends' places in it.
+        let Some((r, a, b)) = regions.iter().enumerate().find_map(|(r, region)| {
+            let a = region.iter().position(|&k| k == i)?;
+            let b = region.iter().position(|&k| k == j)?;
+            let m = region.len();
+            ((a + 1) % m != b && (b + 1) % m != a).then_some((r, a, b))
         }) else {
             continue;
         };
         let region = regions.swap_remove(r);
         let m = region.len();
-        let (a, b) = (
-            region.iter().position(|&k| k == i)?,
-            region.iter().position(|&k| k == j)?,
-        );
         // The two arcs of the cyclic region between the chord's ends, each with both ends.
         let arc = |from: usize, to: usize| {
             (0..=(to + m - from) % m)
