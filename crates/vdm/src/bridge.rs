@@ -1,5 +1,6 @@
-//! One simple polygon from a silhouette of several parts and holes: every loop is spliced into
-//! the outline of the largest part by a corridor of width `w` between two nearest vertices.
+//! One simple polygon from a silhouette of several parts and holes: every loop (or every part's
+//! outer contour, the holes kept apart, [`Join`]) is spliced into the outline of the largest part
+//! by a corridor of width `w` between two nearest vertices.
 //!
 //! Loops are oriented with the region on their left (outer contours counter-clockwise, holes
 //! clockwise) and joined in Prim's order: each time the loop nearest to the polygon built so far,
@@ -20,6 +21,17 @@ const CORRIDOR_WIDTH: f64 = 1e-5;
 /// Weight of a corridor side's length in the outline's parametrisation.
 pub const CORRIDOR_WEIGHT: f64 = 1e-3;
 
+/// Which loops [`bridge`] splices into the polygon.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Join {
+    /// Only the largest part's outer contour (its holes filled, the other parts left out).
+    Largest,
+    /// Every part's outer contour; the holes are returned apart ([`Bridged::holes_apart`]).
+    Parts,
+    /// Every loop, parts and holes.
+    All,
+}
+
 /// A silhouette as one polygon.
 pub struct Bridged {
     /// The polygon, counter-clockwise, normalised coordinates.
@@ -32,20 +44,22 @@ pub struct Bridged {
     pub parts: usize,
     /// Holes of the silhouette.
     pub holes: usize,
+    /// With [`Join::Parts`], the holes, each clockwise and simplified (empty otherwise).
+    pub holes_apart: Vec<Vec<Vec2>>,
 }
 
 /// The loops of `shapes` normalised by `norm`, each simplified by `simplify`, bridged into one
-/// polygon (all of them when `all`, else only the largest part's outer contour). `None` if there
-/// is no part.
+/// polygon: those `join` names. `None` if there is no part.
 pub fn bridge(
     shapes: &Shapes,
     norm: &Normalisation,
     simplify: impl Fn(&[Vec2]) -> Vec<Vec2>,
-    all: bool,
+    join: Join,
 ) -> Option<Bridged> {
     let parts = shapes.len();
     let holes = shapes.iter().map(|s| s.len().saturating_sub(1)).sum();
     let mut loops: Vec<Vec<Vec2>> = Vec::new();
+    let mut holes_apart: Vec<Vec<Vec2>> = Vec::new();
     for shape in shapes {
         for (k, c) in shape.iter().enumerate() {
             let mut l: Vec<Vec2> = c
@@ -56,7 +70,12 @@ pub fn bridge(
                 l.reverse();
             }
             let l = simplify(&l);
-            if l.len() >= 3 {
+            if l.len() < 3 {
+                continue;
+            }
+            if k > 0 && join == Join::Parts {
+                holes_apart.push(l);
+            } else {
                 loops.push(l);
             }
         }
@@ -65,7 +84,7 @@ pub fn bridge(
         .max_by(|&a, &b| signed_area(&loops[a]).total_cmp(&signed_area(&loops[b])))?;
     let mut polygon = loops.swap_remove(largest);
     let mut corridor = vec![false; polygon.len()];
-    if !all {
+    if join == Join::Largest {
         loops.clear();
     }
     while !loops.is_empty() {
@@ -128,6 +147,7 @@ pub fn bridge(
         cum,
         parts,
         holes,
+        holes_apart,
     })
 }
 
@@ -232,7 +252,7 @@ mod tests {
             lo: Vec2::zeros(),
             size: Vec2::new(1.0, 1.0),
         };
-        let b = bridge(&shapes, &norm, |l| l.to_vec(), true).unwrap();
+        let b = bridge(&shapes, &norm, |l| l.to_vec(), Join::All).unwrap();
         assert_eq!((b.parts, b.holes), (3, 1));
         let expected = 1.0 - 0.04 + 0.16 + 0.09;
         let area = signed_area(&b.polygon);
@@ -249,7 +269,15 @@ mod tests {
             .sum();
         assert!(corridor_share < 0.01, "{corridor_share}");
         // Only the largest part's outer contour when asked.
-        let one = bridge(&shapes, &norm, |l| l.to_vec(), false).unwrap();
+        let one = bridge(&shapes, &norm, |l| l.to_vec(), Join::Largest).unwrap();
         assert!((signed_area(&one.polygon) - 1.0).abs() < 1e-12 && !one.has_corridors());
+        assert!(one.holes_apart.is_empty());
+        // The parts alone: the hole comes apart, clockwise, and the polygon has the parts' area.
+        let parts = bridge(&shapes, &norm, |l| l.to_vec(), Join::Parts).unwrap();
+        assert_eq!(parts.holes_apart.len(), 1);
+        assert!((signed_area(&parts.holes_apart[0]) + 0.04).abs() < 1e-12);
+        let area = signed_area(&parts.polygon);
+        assert!((area - (expected + 0.04)).abs() < 1e-4, "{area}");
+        assert_eq!(parts.corridor.iter().filter(|&&c| c).count(), 4);
     }
 }

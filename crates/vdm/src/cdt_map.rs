@@ -11,21 +11,30 @@
 //! so the image of the triangulation's boundary *is* C2. The piecewise-linear map is injective
 //! when every image triangle is positively oriented, which is checked, not assumed.
 //!
-//! The outlines are each one polygon: the parts and holes of a silhouette are joined by thin
-//! corridors ([`crate::bridge`]), so every part is mapped and a hole of the target stays a hole.
+//! The outlines are each one polygon: the parts of a silhouette, and the target's holes, are
+//! joined by thin corridors ([`crate::bridge`]), so every part is mapped and a hole of the target
+//! stays a hole. The base's holes are closed first by a continuous map `G` ([`crate::fill`]), so
+//! the map is `F ∘ G` with `F` the map of the filled region: a corridor across the base's region
+//! would tear the map there (the faces across it became curtains through the output). Each hole's
+//! disc is sized so that its image under `F` takes [`DISC_AREA_SHARE`] of the target's area
+//! (shared among the holes), by fixed-point steps on `F`'s area stretch over the disc. Where `G`
+//! cannot be shown injective, the base's holes are joined by corridors as the target's are.
 //! Where the untangling cannot make the direct map fold-free (thin features of the target), the
 //! map goes through the unit disc instead, `g⁻¹ ∘ f` with `f` and `g` the Tutte embeddings of
 //! both regions ([`crate::disc`]): injective by construction, and still boundary-exact. Points
 //! outside the domain follow the nearest triangle.
 
-use ffdkit_geom::knn::KdTree2;
+use std::f64::consts::{PI, TAU};
+
+use ffdkit_geom::polygon::signed_area;
 use ffdkit_geom::{TriMesh, Vec2};
 use rayon::prelude::*;
 
-use crate::bridge::bridge;
+use crate::bridge::{Bridged, Join, bridge};
 use crate::cut::{Cells, Cut, cut_along};
 use crate::disc::DiscEmbedding;
 use crate::exact::Shapes;
+use crate::fill::{DISC_AREA_SHARE, HoleFill};
 use crate::matching::{ArcPolyline, MatchOptions, Normalisation, match_curves};
 use crate::region::Region;
 use crate::untangle::{min_cross, tutte, untangle};
@@ -49,27 +58,39 @@ const DOMAIN_CUT_TOLERANCE: f64 = 1e-6;
 /// also left faces whose pieces did not tile them, cut on their boundary alone); with this none
 /// (bunny → jeep 271 → 17 pieces, teapot → airplane 3 301 → 3 166).
 const DISC_CUT_TOLERANCE: f64 = 1e-8;
-/// Spacing of the boundary sample behind [`CdtMap::boundary_distance`] (normalised units).
-const BOUNDARY_SPACING: f64 = 1.0 / 512.0;
+
+/// Sides of the polygon whose image measures `F`'s area stretch on a closed hole's disc.
+const AREA_RATIO_SIDES: usize = 64;
+/// Fixed-point steps that size a closed hole's disc to its share of the target's area.
+const DISC_RADIUS_STEPS: usize = 4;
 
 /// The map, its triangulation and how it was made.
 pub struct CdtMap {
-    /// The base's silhouette region triangulated (normalised C1 coordinates).
+    /// The map `F` of the base's region, its holes filled, onto the target's.
+    filled: Filled,
+    /// The base's holes closed first, `G` ([`crate::fill`]; `None` without holes, or where they
+    /// were joined by corridors instead): the map is `F ∘ G`.
+    fill: Option<HoleFill>,
+    /// `min_t det J_t` of the image triangles against the domain triangles, or through the disc
+    /// the smaller of both embeddings' (and of `G`'s, with the holes closed; positive: the map is
+    /// injective).
+    pub min_det: f64,
+    /// What was done about components and holes, as `warning:` lines.
+    pub warnings: Vec<String>,
+}
+
+/// The map `F` of a region with no holes (one polygon) onto the target's.
+struct Filled {
+    /// The region triangulated (normalised C1 coordinates).
     region: Region,
     /// How its interior is mapped.
     how: How,
-    /// The domain's boundary sampled every [`BOUNDARY_SPACING`].
-    outline: KdTree2,
-    /// `min_t det J_t` of the image triangles against the domain triangles, or through the disc
-    /// the smaller of both embeddings' (positive: the map is injective).
-    pub min_det: f64,
+    /// `min_t det J_t` (as [`CdtMap::min_det`], without `G`).
+    min_det: f64,
     /// `ε` steps of the direct untangling (0 when the Tutte embedding was already fold-free).
-    pub untangle_steps: usize,
-    /// Boundary vertices and their images `(P1, P2)` (the domain polygon after simplification
-    /// and insertion of C2's vertices' pre-images).
-    pub boundary: Vec<(Vec2, Vec2)>,
-    /// What was done about components and holes, as `warning:` lines.
-    pub warnings: Vec<String>,
+    untangle_steps: usize,
+    /// Boundary vertices and their images `(P1, P2)`.
+    boundary: Vec<(Vec2, Vec2)>,
 }
 
 /// Douglas–Peucker simplification of the closed polygon `p` to tolerance `tol` (split at the
@@ -127,18 +148,53 @@ impl CdtMap {
         matching: &MatchOptions,
     ) -> Option<Self> {
         let simplify = |l: &[Vec2]| simplify_closed(l, tol);
-        let mut b1 = bridge(base, n1, simplify, true)?;
-        let mut b2 = bridge(target, n2, simplify, true)?;
-        // Where the corridors cross an outline: the largest part alone.
-        if Region::new(&b1.polygon).is_none() {
-            b1 = bridge(base, n1, simplify, false)?;
+        let triangulates = |b: &Bridged| Region::new(&b.polygon).is_some();
+        let mut b2 = bridge(target, n2, simplify, Join::All)?;
+        if !triangulates(&b2) {
+            b2 = bridge(target, n2, simplify, Join::Largest)?;
         }
-        if Region::new(&b2.polygon).is_none() {
-            b2 = bridge(target, n2, simplify, false)?;
-        }
+        // The base: its parts joined and its holes closed by `G` where that is shown injective
+        // (each hole's disc sized so that its image under `F` takes its share of the target's
+        // area, `DISC_AREA_SHARE`); else every loop joined by corridors; else (the corridors
+        // cross an outline) the largest part alone. The target: every loop joined, else the
+        // largest part alone.
+        let (b1, filled, fill) = 'base: {
+            let parts = bridge(base, n1, simplify, Join::Parts)?;
+            if triangulates(&parts) {
+                if parts.holes_apart.is_empty() {
+                    let filled = Filled::new(&parts, &b2, matching)?;
+                    break 'base (parts, filled, None);
+                }
+                if let Some(filled) = Filled::new(&parts, &b2, matching) {
+                    let share =
+                        DISC_AREA_SHARE * signed_area(&b2.polygon) / parts.holes_apart.len() as f64;
+                    // Radius `r` with `π r² · stretch(r) = share`, by fixed-point steps.
+                    let radius = |c: Vec2, most: f64| {
+                        let mut r = most;
+                        for _ in 0..DISC_RADIUS_STEPS {
+                            let stretch = filled.area_ratio(c, r);
+                            r = most.min((share / (PI * stretch)).sqrt());
+                        }
+                        r
+                    };
+                    if let Some(g) = HoleFill::new(&parts.polygon, &parts.holes_apart, radius) {
+                        break 'base (parts, filled, Some(g));
+                    }
+                }
+            }
+            let all = bridge(base, n1, simplify, Join::All)?;
+            let b1 = if triangulates(&all) {
+                all
+            } else {
+                bridge(base, n1, simplify, Join::Largest)?
+            };
+            let filled = Filled::new(&b1, &b2, matching)?;
+            (b1, filled, None)
+        };
         let mut warnings = Vec::new();
         for (b, what, view) in [(&b1, "base", "V1"), (&b2, "target", "V2")] {
-            if !b.has_corridors() && (b.parts > 1 || b.holes > 0) {
+            let joined = b.has_corridors() || !b.holes_apart.is_empty();
+            if !joined && (b.parts > 1 || b.holes > 0) {
                 warnings.push(format!(
                     "warning: the {what}'s silhouette from {view} has {} parts and {} holes that \
                      could not be joined into one outline; only the largest part was mapped, its \
@@ -147,6 +203,121 @@ impl CdtMap {
                 ));
             }
         }
+        let min_det = fill
+            .as_ref()
+            .map_or(filled.min_det, |g| filled.min_det.min(g.min_det));
+        Some(CdtMap {
+            filled,
+            fill,
+            min_det,
+            warnings,
+        })
+    }
+
+    /// Whether the map is injective on the domain (a proof, not a sample): every image triangle
+    /// positively oriented, or, through the disc, every triangle of both embeddings.
+    pub fn fold_free(&self) -> bool {
+        self.min_det > 0.0
+    }
+
+    /// Whether the map goes through the disc (the direct untangling left folds).
+    pub fn is_composite(&self) -> bool {
+        matches!(self.filled.how, How::Composite(_))
+    }
+
+    /// `ε` steps of the direct untangling (0 when the Tutte embedding was already fold-free).
+    pub fn untangle_steps(&self) -> usize {
+        self.filled.untangle_steps
+    }
+
+    /// Boundary vertices and their images `(P1, P2)` (the domain polygon after simplification
+    /// and insertion of C2's vertices' pre-images).
+    pub fn boundary(&self) -> &[(Vec2, Vec2)] {
+        &self.filled.boundary
+    }
+
+    /// Holes of the base's silhouette closed by `G` ([`crate::fill`]).
+    pub fn holes_closed(&self) -> usize {
+        self.fill.as_ref().map_or(0, |g| g.discs.len())
+    }
+
+    /// Triangles of the domain's triangulation (and of `G`'s, and of the target's through the
+    /// disc).
+    pub fn triangle_count(&self) -> usize {
+        self.filled.region.triangles.len()
+            + self.fill.as_ref().map_or(0, HoleFill::triangle_count)
+            + match &self.filled.how {
+                How::Direct(_) => 0,
+                How::Composite(c) => c.target.triangles.len(),
+            }
+    }
+
+    /// `mesh` (normalised C1 coordinates `uv` per vertex) cut along the map's kinks, so that the
+    /// map is affine on each of its triangles ([`cut_along`]): with the base's holes closed,
+    /// first along `G`'s triangulation ([`crate::fill`]); then along the domain's triangulation
+    /// (in `G`'s image, where the first cut's pieces are affine images) and, through the disc,
+    /// also along the pre-image of the target's embedded triangulation (cut in disc coordinates,
+    /// likewise). The cut's `faces` name `mesh`'s faces, its `boundary_only` counts every cut's
+    /// faces cut on their boundary alone, and its `uv` are the plane coordinates of the last cut.
+    /// `None` when the cut mesh would have more than `max_triangles` triangles.
+    pub fn cut_along_kinks(
+        &self,
+        mesh: &TriMesh,
+        uv: &[Vec2],
+        max_triangles: usize,
+    ) -> Option<Cut> {
+        let closed = match &self.fill {
+            Some(g) => {
+                let mut cut = cut_along(mesh, uv, g.cells(), DOMAIN_CUT_TOLERANCE, max_triangles)?;
+                cut.uv = cut.uv.par_iter().map(|&p| g.map(p)).collect();
+                Some(cut)
+            }
+            None => None,
+        };
+        let (mesh, uv) = closed.as_ref().map_or((mesh, uv), |c| (&c.mesh, &c.uv[..]));
+        let domain = Cells {
+            points: &self.filled.region.points,
+            triangles: &self.filled.region.triangles,
+        };
+        let first = cut_along(mesh, uv, domain, DOMAIN_CUT_TOLERANCE, max_triangles)?;
+        let first = then(closed, first);
+        let How::Composite(c) = &self.filled.how else {
+            return Some(first);
+        };
+        let disc: Vec<Vec2> = first
+            .uv
+            .par_iter()
+            .map(|&p| {
+                let (t, q) = self.filled.region.locate(p);
+                c.base_disc.embed(t, self.filled.region.barycentric(t, q))
+            })
+            .collect();
+        let target = Cells {
+            points: &c.target_disc.disc,
+            triangles: &c.target.triangles,
+        };
+        let second = cut_along(
+            &first.mesh,
+            &disc,
+            target,
+            DISC_CUT_TOLERANCE,
+            max_triangles,
+        )?;
+        Some(then(Some(first), second))
+    }
+
+    /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates. Outside the
+    /// domain: the image of the nearest point `q` of the nearest triangle, plus `p − q` (bounded,
+    /// unlike the affine extrapolation, for parts of the base the map does not cover).
+    pub fn map(&self, p: Vec2) -> Vec2 {
+        self.filled.map(self.fill.as_ref().map_or(p, |g| g.map(p)))
+    }
+}
+
+impl Filled {
+    /// The map of `b1`'s region onto `b2`'s (module documentation). `None` if a region cannot be
+    /// triangulated.
+    fn new(b1: &Bridged, b2: &Bridged, matching: &MatchOptions) -> Option<Self> {
         let c1 = ArcPolyline::ccw(&b1.polygon);
         let c2 = ArcPolyline::ccw(&b2.polygon);
         let m = match_curves(&c1, &c2, matching);
@@ -234,103 +405,17 @@ impl CdtMap {
                 (How::Direct(image), min_det)
             }
         };
-        let mut outline = Vec::new();
-        for k in 0..boundary.len() {
-            let (a, b) = (boundary[k].0, boundary[(k + 1) % boundary.len()].0);
-            let n = ((b - a).norm() / BOUNDARY_SPACING).ceil().max(1.0) as usize;
-            outline.extend((0..n).map(|j| a + (b - a) * (j as f64 / n as f64)));
-        }
-        Some(CdtMap {
-            outline: KdTree2::new(&outline),
+        Some(Filled {
             region,
             how,
             min_det,
             untangle_steps,
             boundary,
-            warnings,
         })
     }
 
-    /// Whether the map is injective on the domain (a proof, not a sample): every image triangle
-    /// positively oriented, or, through the disc, every triangle of both embeddings.
-    pub fn fold_free(&self) -> bool {
-        self.min_det > 0.0
-    }
-
-    /// Whether the map goes through the disc (the direct untangling left folds).
-    pub fn is_composite(&self) -> bool {
-        matches!(self.how, How::Composite(_))
-    }
-
-    /// Distance from `p` to the domain's boundary, within `BOUNDARY_SPACING`.
-    pub fn boundary_distance(&self, p: Vec2) -> f64 {
-        self.outline.nearest(&p).1
-    }
-
-    /// Triangles of the domain's triangulation (and of the target's, through the disc).
-    pub fn triangle_count(&self) -> usize {
-        self.region.triangles.len()
-            + match &self.how {
-                How::Direct(_) => 0,
-                How::Composite(c) => c.target.triangles.len(),
-            }
-    }
-
-    /// `mesh` (normalised C1 coordinates `uv` per vertex) cut along the map's kinks, so that the
-    /// map is affine on each of its triangles ([`cut_along`]): along the domain's triangulation
-    /// and, through the disc, also along the pre-image of the target's embedded triangulation
-    /// (cut in disc coordinates, where the first cut's pieces are affine images). The cut's
-    /// `faces` name `mesh`'s faces, its `boundary_only` counts both cuts' faces cut on their
-    /// boundary alone, and its `uv` are the plane coordinates of the last cut. `None` when the
-    /// cut mesh would have more than `max_triangles` triangles.
-    pub fn cut_along_kinks(
-        &self,
-        mesh: &TriMesh,
-        uv: &[Vec2],
-        max_triangles: usize,
-    ) -> Option<Cut> {
-        let domain = Cells {
-            points: &self.region.points,
-            triangles: &self.region.triangles,
-        };
-        let first = cut_along(mesh, uv, domain, DOMAIN_CUT_TOLERANCE, max_triangles)?;
-        let How::Composite(c) = &self.how else {
-            return Some(first);
-        };
-        let disc: Vec<Vec2> = first
-            .uv
-            .par_iter()
-            .map(|&p| {
-                let (t, q) = self.region.locate(p);
-                c.base_disc.embed(t, self.region.barycentric(t, q))
-            })
-            .collect();
-        let target = Cells {
-            points: &c.target_disc.disc,
-            triangles: &c.target.triangles,
-        };
-        let second = cut_along(
-            &first.mesh,
-            &disc,
-            target,
-            DISC_CUT_TOLERANCE,
-            max_triangles,
-        )?;
-        Some(Cut {
-            faces: second
-                .faces
-                .iter()
-                .map(|&f| first.faces[f as usize])
-                .collect(),
-            boundary_only: first.boundary_only + second.boundary_only,
-            ..second
-        })
-    }
-
-    /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates. Outside the
-    /// domain: the image of the nearest point `q` of the nearest triangle, plus `p − q` (bounded,
-    /// unlike the affine extrapolation, for parts of the base the map does not cover).
-    pub fn map(&self, p: Vec2) -> Vec2 {
+    /// `F(p)` (as [`CdtMap::map`], without `G`).
+    fn map(&self, p: Vec2) -> Vec2 {
         let (t, q) = self.region.locate(p);
         let l = self.region.barycentric(t, q);
         let image = match &self.how {
@@ -341,6 +426,35 @@ impl CdtMap {
             How::Composite(c) => c.target_disc.unembed(&c.target, c.base_disc.embed(t, l)),
         };
         image + (p - q)
+    }
+
+    /// The area of the image of the circle of radius `r` about `p` over its own (both as
+    /// polygons of [`AREA_RATIO_SIDES`] sides): `F`'s mean area stretch on that disc.
+    fn area_ratio(&self, p: Vec2, r: f64) -> f64 {
+        let circle: Vec<Vec2> = (0..AREA_RATIO_SIDES)
+            .map(|k| {
+                let a = TAU * k as f64 / AREA_RATIO_SIDES as f64;
+                p + r * Vec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        let image: Vec<Vec2> = circle.iter().map(|&q| self.map(q)).collect();
+        signed_area(&image) / signed_area(&circle)
+    }
+}
+
+/// The cut `next` of the mesh `so_far` cut (when there is one), its faces named as `so_far`'s.
+fn then(so_far: Option<Cut>, next: Cut) -> Cut {
+    match so_far {
+        None => next,
+        Some(first) => Cut {
+            faces: next
+                .faces
+                .iter()
+                .map(|&f| first.faces[f as usize])
+                .collect(),
+            boundary_only: first.boundary_only + next.boundary_only,
+            ..next
+        },
     }
 }
 
@@ -412,7 +526,7 @@ mod tests {
         let star_n: Vec<Vec2> = star.iter().map(|&p| n2.apply(p)).collect();
         for q in &star_n {
             let d = m
-                .boundary
+                .boundary()
                 .iter()
                 .map(|(_, p)| (p - q).norm())
                 .fold(f64::INFINITY, f64::min);
@@ -435,11 +549,12 @@ mod tests {
             assert!(on_star(q) < 1e-3, "{p:?} ↦ {q:?}: {} off", on_star(q));
         }
         let image_area: f64 = m
+            .filled
             .region
             .triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|i| m.map(m.region.points[i as usize]));
+                let [a, b, c] = t.map(|i| m.map(m.filled.region.points[i as usize]));
                 0.5 * cross(a, b, c)
             })
             .sum();

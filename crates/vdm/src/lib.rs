@@ -7,8 +7,9 @@
 //! thin-plate-fair B-spline map interpolating the pairs — [`extrude`]d along V1 into a 3D FFD of
 //! the base mesh; or the [`axis`]-restricted mode that moves vertices only along V2, keeping V2's
 //! silhouette exactly. The default free-mode map is instead the [`cdt_map`]: a triangulation of
-//! the base's silhouette region ([`region`]; parts and holes joined into one outline by
-//! [`bridge`]) whose boundary lands on the target's outline, made fold-free by [`untangle`] or,
+//! the base's silhouette region ([`region`]; parts and the target's holes joined into one outline
+//! by [`bridge`], the base's holes first closed continuously by [`fill`]) whose boundary lands on
+//! the target's outline, made fold-free by [`untangle`] or,
 //! where that leaves folds, composed through the unit disc ([`disc`]); the mesh is [`cut`] along
 //! that map's kinks, and [`refine`] can split it where the fair map bends its edges ([`follow`]). Oblique views are sheared to orthogonal ones
 //! ([`view::Shear`]). [`metrics`] measures the result; [`pipeline::build`] runs it all.
@@ -37,6 +38,7 @@ pub mod error;
 pub mod exact;
 pub mod extrude;
 pub mod fairmap;
+pub mod fill;
 pub mod follow;
 pub mod injectivity;
 pub mod matching;

@@ -422,27 +422,32 @@ fn build_centred(
             seconds.deform = t.elapsed().as_secs_f64();
 
             let residual = cm
-                .boundary
+                .boundary()
                 .iter()
                 .map(|(p, q)| (cm.map(*p) - q).norm())
                 .fold(0.0, f64::max);
             let planar = Planar {
-                constraints: cm.boundary.clone(),
+                constraints: cm.boundary().to_vec(),
                 residual,
                 folds: !cm.fold_free(),
                 min_det: cm.min_det,
                 min_det_domain: cm.min_det,
                 solver: format!(
-                    "cdt: {} triangles, {} untangling steps{}",
+                    "cdt: {} triangles, {} untangling steps{}{}",
                     cm.triangle_count(),
-                    cm.untangle_steps,
+                    cm.untangle_steps(),
                     if cm.is_composite() {
                         ", through the disc"
                     } else {
                         ""
+                    },
+                    match cm.holes_closed() {
+                        0 => String::new(),
+                        1 => ", 1 hole closed".to_string(),
+                        n => format!(", {n} holes closed"),
                     }
                 ),
-                capacity: cm.boundary.len(),
+                capacity: cm.boundary().len(),
                 split_rows: Vec::new(),
             };
             // The map is affine on the pieces and injective, directly or through the disc (both

@@ -27,7 +27,7 @@ pub struct Region {
     pub points: Vec<Vec2>,
     /// Triangles inside the polygon (counter-clockwise), vertex indices.
     pub triangles: Vec<[u32; 3]>,
-    /// Vertex index of each polygon vertex, in the polygon's order.
+    /// Vertex index of each vertex of the outer polygon, in its order.
     pub boundary: Vec<usize>,
     /// Spade face index → triangle index (`u32::MAX` for faces outside the region).
     face_to_triangle: Vec<u32>,
@@ -38,15 +38,39 @@ impl Region {
     /// Triangulates the region bounded by `polygon` (counter-clockwise, distinct vertices).
     /// `None` if an edge cannot be inserted (the polygon crosses itself) or nothing is inside.
     pub fn new(polygon: &[Vec2]) -> Option<Self> {
+        Self::with_holes(polygon, &[]).map(|(region, _)| region)
+    }
+
+    /// Triangulates the region bounded by `outer` (counter-clockwise) minus the `holes` (each
+    /// clockwise, inside `outer`, disjoint), and returns it with the vertex index of every hole
+    /// vertex. `None` if a loop crosses itself or another, or nothing is inside.
+    pub fn with_holes(outer: &[Vec2], holes: &[Vec<Vec2>]) -> Option<(Self, Vec<Vec<usize>>)> {
         let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
-        let handles: Vec<_> = polygon
-            .iter()
-            .map(|p| cdt.insert(Point2::new(p.x, p.y)).ok())
-            .collect::<Option<_>>()?;
-        for k in 0..handles.len() {
-            let (a, b) = (handles[k], handles[(k + 1) % handles.len()]);
-            if a == b || cdt.try_add_constraint(a, b).is_empty() {
+        let mut loops = Vec::with_capacity(1 + holes.len());
+        for l in std::iter::once(outer).chain(holes.iter().map(|h| h.as_slice())) {
+            let before = cdt.num_vertices();
+            let handles: Vec<_> = l
+                .iter()
+                .map(|p| cdt.insert(Point2::new(p.x, p.y)).ok())
+                .collect::<Option<_>>()?;
+            // A vertex shared with an earlier loop (or repeated) would make them touch.
+            if cdt.num_vertices() != before + l.len() {
                 return None;
+            }
+            loops.push(handles);
+        }
+        for (l, handles) in loops.iter().enumerate() {
+            for k in 0..handles.len() {
+                let (a, b) = (handles[k], handles[(k + 1) % handles.len()]);
+                let before = cdt.num_constraints();
+                if a == b || cdt.try_add_constraint(a, b).is_empty() {
+                    return None;
+                }
+                // A hole's edge through another vertex, or along an edge already inserted,
+                // touches another loop.
+                if l > 0 && cdt.num_constraints() != before + 1 {
+                    return None;
+                }
             }
         }
         let result = cdt.refine(
@@ -83,14 +107,21 @@ impl Region {
                 .map(|t| t.iter().map(|&i| points[i as usize]).sum::<Vec2>() / 3.0)
                 .collect::<Vec<_>>(),
         );
-        Some(Region {
-            cdt,
-            points,
-            triangles,
-            boundary: handles.iter().map(|h| h.index()).collect(),
-            face_to_triangle,
-            centroids,
-        })
+        let mut indices = loops
+            .into_iter()
+            .map(|l| l.iter().map(|h| h.index()).collect::<Vec<usize>>());
+        let boundary = indices.next().expect("the outer loop");
+        Some((
+            Region {
+                cdt,
+                points,
+                triangles,
+                boundary,
+                face_to_triangle,
+                centroids,
+            },
+            indices.collect(),
+        ))
     }
 
     /// Which vertices are on the polygon.

@@ -383,7 +383,8 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
     // boundary from up to 1e-6 away (6.4e-7 at most), and onto the target embedding's edges
     // from up to 1e-8 away in the disc, where `g⁻¹` stretches by up to 4 000 (1.2e-6; the cut
     // within the rounding there left slivers that crossed their neighbours). The direct map
-    // (bunny → teapot) alike, to 1.5e-9.
+    // (bunny → teapot) alike, to 1.5e-9. And with the base's hole closed first (teapot → bunny:
+    // `G`, then through the disc), to 1.3e-7.
     use ffdkit_vdm::ViewPair;
     use ffdkit_vdm::cdt_map::CdtMap;
     use ffdkit_vdm::matching::{MatchOptions, Normalisation};
@@ -395,6 +396,7 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
     for (b, t, composite, bound) in [
         ("bunny.obj", "ant.ply", true, 2e-6),
         ("bunny.obj", "teapot.obj", false, 1e-8),
+        ("teapot.obj", "bunny.obj", true, 3e-7),
     ] {
         let (base, target) = (mesh(b), mesh(t));
         let s1 = extract(&base, &pair.v1, 1024, "base").unwrap();
@@ -512,7 +514,8 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
     // origin the projections onto a turned view were rounded by ~1e-9 of the model, the cuts'
     // tolerance, before the meshes were centred: Hausdorff 1e-4 → 0.013). And bunny → ant in
     // free mode, through the disc: its self-intersecting pieces were 198–311 with the writing
-    // (the cut in disc coordinates decided within the rounding), now none in any.
+    // (the cut in disc coordinates decided within the rounding), now none in any. And the
+    // teapot, whose hole is closed first: the same disc, the same counts.
     use ffdkit_vdm::{Mode, VdmOptions, build};
     let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
     let placed = |m: &TriMesh| {
@@ -525,11 +528,15 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
     };
     // IoU from V2, which free mode does not keep, follows the map's interior: through the disc
     // spade's refinement of the region differs with the rounding (4 004 against 3 970 map
-    // triangles here), moving it by 2·10⁻⁴ on the ant.
-    for (b, t, mode, v2) in [
-        ("bunny.obj", "teapot.obj", Mode::Free, 1e-4),
-        ("bunny.obj", "teapot.obj", Mode::Axis, 1e-4),
-        ("bunny.obj", "ant.ply", Mode::Free, 1e-3),
+    // triangles here), moving it by 2·10⁻⁴ on the ant. So does the Hausdorff distance from V1
+    // where the base's hole is closed: it is the distance of the hole's disc, carried by the
+    // interior, to the outline (0.0607 against 0.0616), while the disc's area, sized on the map,
+    // keeps IoU from V1 to 10⁻⁶.
+    for (b, t, mode, v2, h1) in [
+        ("bunny.obj", "teapot.obj", Mode::Free, 1e-4, 1e-4),
+        ("bunny.obj", "teapot.obj", Mode::Axis, 1e-4, 1e-4),
+        ("bunny.obj", "ant.ply", Mode::Free, 1e-3, 1e-4),
+        ("teapot.obj", "bunny.obj", Mode::Free, 1e-3, 2e-3),
     ] {
         let (base, target) = (mesh(b), mesh(t));
         let (far_base, far_target) = (placed(&base), placed(&target));
@@ -555,15 +562,71 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
         );
         assert!((near.iou_view2 - far.iou_view2).abs() < v2, "{mode:?}");
         assert!(
-            (near.hausdorff_view1 - far.hausdorff_view1).abs() < 1e-4,
-            "{mode:?}"
+            (near.hausdorff_view1 - far.hausdorff_view1).abs() < h1,
+            "{mode:?}: {} {}",
+            near.hausdorff_view1,
+            far.hausdorff_view1
         );
-        assert_eq!(
-            near.output.self_intersecting_faces,
-            far.output.self_intersecting_faces
-        );
-        assert_eq!(far.output.self_intersecting_faces, 0, "{b} → {t}");
+        let teapot = b == "teapot.obj";
+        if teapot {
+            // The teapot intersects itself, and its pieces that do depend on the cut (1 634
+            // and 1 603 pieces, of 65 and 59 faces): in either writing the output adds none.
+            for m in [&near, &far] {
+                let (bi, bo) = (
+                    m.input.self_intersecting_base_faces.unwrap(),
+                    m.output.self_intersecting_base_faces.unwrap(),
+                );
+                assert!(bo <= bi, "{b} → {t}: {bi} → {bo}");
+            }
+        } else {
+            assert_eq!(
+                near.output.self_intersecting_faces,
+                far.output.self_intersecting_faces
+            );
+            assert_eq!(far.output.self_intersecting_faces, 0, "{b} → {t}");
+        }
+        let closed = |m: &ffdkit_vdm::Metrics| m.solver.contains("1 hole closed");
+        assert_eq!((closed(&near), closed(&far)), (teapot, teapot), "{b} → {t}");
         assert!(!far.folds);
+    }
+}
+
+#[test]
+fn a_base_whose_silhouette_has_a_hole_is_closed_continuously_without_curtains() {
+    // The teapot from +z has a hole (inside its handle). Joined to the outline by a corridor
+    // until this round, the map was torn across it: the faces straddling it became curtains
+    // across the output (65 → 71 self-intersecting faces onto the bunny, 63 → 79 onto the
+    // airplane). Closed by a continuous map first (`fill`), the output adds none (65 → 59 and
+    // 59 → 53 measured), shows the target to within the hole's small disc, and the reported IoU
+    // is the independent one's.
+    use ffdkit_vdm::{VdmOptions, build};
+    let opts = VdmOptions::default();
+    let (z, x) = (Vec3::z(), Vec3::x());
+    let teapot = mesh("teapot.obj");
+    for t in ["bunny.obj", "airplane.ply"] {
+        let target = mesh(t);
+        let r = build(&teapot, &target, z, x, &opts).unwrap();
+        let m = &r.metrics;
+        assert!(m.solver.contains("1 hole closed"), "{t}: {}", m.solver);
+        assert!(!m.folds && m.min_jacobian_det > 0.0, "{t}");
+        let independent = exact_iou_from_view1(&r, &teapot, &target, z, x, opts.resolution);
+        assert!(
+            independent >= 0.999 && (m.iou_view1 - independent).abs() < 1e-6,
+            "{t}: {} {independent}",
+            m.iou_view1
+        );
+        // The hole's disc is what is missing: well under its area budget.
+        assert!(independent < 1.0 - 1e-6, "{t}: {independent}");
+        let (bi, bo) = (
+            m.input.self_intersecting_base_faces.unwrap(),
+            m.output.self_intersecting_base_faces.unwrap(),
+        );
+        assert!(bo <= bi, "{t}: {bi} → {bo}");
+        assert!(
+            r.warnings.iter().all(|w| !w.contains("intersect")),
+            "{t}: {:?}",
+            r.warnings
+        );
     }
 }
 
