@@ -430,9 +430,10 @@ fn face_pieces(
 /// not tile: a thin face seen nearly edge-on, at the outline, whose points' locations are exact
 /// where the projected polygons are too thin to sort and measure. A chord joins two boundary
 /// points, not neighbours on `ring`, whose locations lie on one cell edge or vertex
-/// ([`Loc::absorbs`]); the chords must not cross, and every region must have all its points in
-/// one closed cell (by their locations), so that the map is affine on each piece, as for the
-/// overlay. `None` otherwise, or when the pieces do not tile the face.
+/// ([`Loc::absorbs`]), taken in turn (those between points at one location first) unless they
+/// cross one taken already; every region must have all its points in one closed cell (by their
+/// locations), so that the map is affine on each piece, as for the overlay. `None` otherwise, or
+/// when the pieces do not tile the face.
 fn chords(
     ring: &[u32],
     (uv, locs): (&[Vec2], &[Loc]),
@@ -443,29 +444,34 @@ fn chords(
 ) -> Option<Vec<[Point; 3]>> {
     let n = ring.len();
     let loc = |k: usize| locs[ring[k] as usize];
-    let mut cuts: Vec<(usize, usize)> = Vec::new();
+    // Candidates, those between points at one location first: on a face seen exactly edge-on
+    // along a cell edge every point lies on that edge, and a chord from a point on it to the
+    // edge's end crosses the chord between the two points at that end, which is the cut the map
+    // needs (the knight's base ring standing on the dragon's outline: 64 faces cut on their
+    // boundary alone while any two crossing chords refused them all).
+    let mut candidates: Vec<(bool, usize, usize)> = Vec::new();
     for i in 0..n {
         for j in i + 2..n {
             let (a, b) = (loc(i), loc(j));
             if !(i == 0 && j == n - 1) && (a.absorbs(b) || b.absorbs(a)) {
-                cuts.push((i, j));
+                candidates.push((a != b, i, j));
             }
         }
     }
     // More than two chords a point: many points at one location, not a face this mends (and the
     // splitting below would be quadratic in the chords).
-    if cuts.len() > 2 * n {
+    if candidates.len() > 2 * n {
         return None;
     }
+    candidates.sort_unstable();
     let crossing = |(a, b): (usize, usize), (c, d): (usize, usize)| {
         (a < c && c < b && b < d) || (c < a && a < d && d < b)
     };
-    if cuts
-        .iter()
-        .enumerate()
-        .any(|(k, &x)| cuts[k + 1..].iter().any(|&y| crossing(x, y)))
-    {
-        return None;
+    let mut cuts: Vec<(usize, usize)> = Vec::with_capacity(candidates.len());
+    for (_, i, j) in candidates {
+        if cuts.iter().all(|&x| !crossing(x, (i, j))) {
+            cuts.push((i, j));
+        }
     }
     // Split the ring along each chord in turn; the regions left are the pieces.
     let mut regions: Vec<Vec<usize>> = vec![(0..n).collect()];
@@ -863,6 +869,66 @@ mod tests {
             let pieces = cut.faces.iter().filter(|&&g| g as usize == f).count();
             assert!(pieces >= 2, "side face {f}: {pieces} pieces");
         }
+    }
+
+    #[test]
+    fn a_wall_standing_on_a_cell_edge_across_a_cell_vertex_is_cut_there() {
+        // A wall seen exactly edge-on along the cells' edge y = 0, from x = 0.5 to 1.5 across the
+        // cell vertex (1, 0): its vertical edges lie on cell edges, and a chord from one of them
+        // to the vertex crosses the chord between the wall's two points at the vertex, which is
+        // the cut it needs. Taken in turn, those at one location first, every piece lies in one
+        // cell (with any crossing refusing them all, both faces were cut on their boundary
+        // alone).
+        let vertices = vec![
+            Vec3::new(0.5, 0.0, 1.0),
+            Vec3::new(0.5, 0.0, -1.0),
+            Vec3::new(1.5, 0.0, -1.0),
+            Vec3::new(1.5, 0.0, 1.0),
+        ];
+        let m = TriMesh::new(vertices, vec![[0, 1, 2], [0, 2, 3]]);
+        let uv: Vec<Vec2> = m.vertices.iter().map(|p| Vec2::new(p.x, p.y)).collect();
+        let points: Vec<Vec2> = [
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (2.0, 0.0),
+            (0.0, 1.0),
+            (1.0, 1.0),
+            (2.0, 1.0),
+        ]
+        .iter()
+        .map(|&(x, y)| Vec2::new(x, y))
+        .collect();
+        let triangles = [[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]];
+        let c = Cells {
+            points: &points,
+            triangles: &triangles,
+        };
+        let cut = cut_along(&m, &uv, c, 1e-9, usize::MAX).unwrap();
+        assert_eq!(cut.boundary_only, 0);
+        for f in 0..2 {
+            assert!(
+                cut.faces.iter().filter(|&&g| g == f).count() >= 2,
+                "face {f}"
+            );
+        }
+        for t in &cut.mesh.triangles {
+            // In one cell by its x (the wall's uv are all on y = 0): on one side of x = 1.
+            let x = t.map(|i| cut.uv[i as usize].x);
+            assert!(
+                x.iter().all(|&v| v <= 1.0 + 1e-12) || x.iter().all(|&v| v >= 1.0 - 1e-12),
+                "{x:?}"
+            );
+        }
+        // The pieces' areas (in 3D) add up to the wall's.
+        let area = |mesh: &TriMesh| -> f64 {
+            (0..mesh.triangles.len())
+                .map(|t| {
+                    let c = mesh.corners(t);
+                    0.5 * (c[1] - c[0]).cross(&(c[2] - c[0])).norm()
+                })
+                .sum()
+        };
+        assert!((area(&cut.mesh) - area(&m)).abs() < 1e-12);
     }
 
     #[test]
