@@ -109,6 +109,25 @@ pub fn point_in_polygon(p: &Vec2, polygon: &[Vec2]) -> bool {
     winding_number(p, polygon) != 0
 }
 
+/// Distance from `p` to the segment `a b` (to `a` when the segment is a point).
+pub fn segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let e = b - a;
+    let l = e.norm_squared();
+    let s = if l > 0.0 {
+        ((p - a).dot(&e) / l).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - a - s * e).norm()
+}
+
+/// Distance from `p` to the boundary of the closed `polygon` (`+∞` without vertices).
+pub fn boundary_distance(p: Vec2, polygon: &[Vec2]) -> f64 {
+    (0..polygon.len())
+        .map(|k| segment_distance(p, polygon[k], polygon[(k + 1) % polygon.len()]))
+        .fold(f64::INFINITY, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use std::f64::consts::PI;
@@ -205,5 +224,25 @@ mod tests {
         assert_eq!(winding_number(&Vec2::new(0.5, 1.0), &notch), 1);
         assert_eq!(winding_number(&Vec2::new(2.0, 1.5), &notch), 0);
         assert_eq!(winding_number(&Vec2::new(-1.0, 1.0), &notch), 0);
+    }
+
+    #[test]
+    fn distances_to_a_segment_and_to_a_polygon_boundary() {
+        let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.0));
+        // Beside the segment, beyond either end, and on a segment that is a point.
+        assert!((segment_distance(Vec2::new(1.0, 3.0), a, b) - 3.0).abs() < 1e-15);
+        assert!((segment_distance(Vec2::new(5.0, 4.0), a, b) - 5.0).abs() < 1e-15);
+        assert!((segment_distance(Vec2::new(-3.0, -4.0), a, b) - 5.0).abs() < 1e-15);
+        assert!((segment_distance(Vec2::new(3.0, 4.0), a, a) - 5.0).abs() < 1e-15);
+        // Inside a unit square, nearer its left side; outside, nearer its corner.
+        let square = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        assert!((boundary_distance(Vec2::new(0.2, 0.6), &square) - 0.2).abs() < 1e-15);
+        assert!((boundary_distance(Vec2::new(4.0, 5.0), &square) - 5.0).abs() < 1e-15);
+        assert_eq!(boundary_distance(Vec2::zeros(), &[]), f64::INFINITY);
     }
 }

@@ -26,7 +26,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use ffdkit_geom::polygon::signed_area;
+use ffdkit_geom::polygon::{segment_distance, signed_area};
 use ffdkit_geom::{TriMesh, Vec2};
 use rayon::prelude::*;
 
@@ -37,7 +37,6 @@ use crate::exact::Shapes;
 use crate::fill::{DISC_AREA_SHARE, HoleFill};
 use crate::matching::{ArcPolyline, MatchOptions, Normalisation, match_curves};
 use crate::region::Region;
-use crate::untangle::{min_cross, tutte, untangle};
 
 /// Blend `ε` of the uniform parametrisation that makes `φ_ε` strictly increasing.
 const PHI_BLEND: f64 = 0.1;
@@ -108,18 +107,8 @@ fn simplify_closed(p: &[Vec2], tol: f64) -> Vec<Vec2> {
     let mut stack = vec![(0, far), (far, p.len())];
     while let Some((i, j)) = stack.pop() {
         let (a, b) = (p[i], p[j % p.len()]);
-        let d = |q: Vec2| {
-            let e = b - a;
-            let l = e.norm_squared();
-            let t = if l > 0.0 {
-                ((q - a).dot(&e) / l).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (q - a - t * e).norm()
-        };
         if let Some((k, dk)) = (i + 1..j)
-            .map(|k| (k, d(p[k])))
+            .map(|k| (k, segment_distance(p[k], a, b)))
             .max_by(|x, y| x.1.total_cmp(&y.1))
             && dk > tol
         {
@@ -371,19 +360,7 @@ impl Filled {
         for (&i, b) in region.boundary.iter().zip(&boundary) {
             image[i] = b.1;
         }
-        tutte(&mut image, &region.triangles, &fixed);
-        let mut untangle_steps = 0;
-        if min_cross(&image, &region.triangles) <= 0.0 {
-            untangle_steps = untangle(
-                &mut image,
-                &region.triangles,
-                &region.shapes(),
-                &fixed,
-                DIRECT_STEPS,
-            )
-            .steps;
-        }
-        let min_det = region.min_det(&image);
+        let (untangle_steps, min_det) = region.embed(&mut image, &fixed, DIRECT_STEPS);
         let (how, min_det) = if min_det > 0.0 {
             (How::Direct(image), min_det)
         } else {
@@ -534,16 +511,7 @@ mod tests {
         }
         // The images of the disc's boundary points lie on the star's outline, and the image of
         // the region has the star's area (sum of image triangle areas).
-        let on_star = |q: Vec2| {
-            (0..star_n.len())
-                .map(|k| {
-                    let (a, b) = (star_n[k], star_n[(k + 1) % star_n.len()]);
-                    let e = b - a;
-                    let s = ((q - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-                    (q - a - s * e).norm()
-                })
-                .fold(f64::INFINITY, f64::min)
-        };
+        let on_star = |q: Vec2| ffdkit_geom::polygon::boundary_distance(q, &star_n);
         for p in &disc {
             let q = m.map(n1.apply(*p));
             assert!(on_star(q) < 1e-3, "{p:?} ↦ {q:?}: {} off", on_star(q));

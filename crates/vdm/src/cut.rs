@@ -28,6 +28,7 @@
 
 use std::collections::HashMap;
 
+use ffdkit_geom::polygon::segment_distance;
 use ffdkit_geom::{TriMesh, Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -179,13 +180,6 @@ fn better<T>(best: &Option<(f64, T)>, d: f64) -> bool {
     best.as_ref().is_none_or(|b| d < b.0)
 }
 
-/// Distance from `p` to the segment `a b`.
-fn segment_distance(a: Vec2, b: Vec2, p: Vec2) -> f64 {
-    let e = b - a;
-    let s = ((p - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-    (p - a - s * e).norm()
-}
-
 /// The location of `p`: the nearest cell vertex within `2 tol` (the split rule below treats a
 /// vertex within `tol` of an edge's line and within `tol` along it from the end as the end), else
 /// the nearest cell edge within `tol` (also from outside every cell, so that a face poking out of
@@ -206,7 +200,7 @@ fn locate(p: Vec2, cells: Cells, grid: &Grid, tol: f64) -> Loc {
             if d <= 2.0 * tol && better(&vertex, d) {
                 vertex = Some((d, tri[k]));
             }
-            let d = segment_distance(c[k], c[(k + 1) % 3], p);
+            let d = segment_distance(p, c[k], c[(k + 1) % 3]);
             if d <= tol && better(&edge, d) {
                 edge = Some((d, Loc::edge(tri[k], tri[(k + 1) % 3])));
             }

@@ -18,7 +18,7 @@ use std::f64::consts::TAU;
 use ffdkit_geom::Vec2;
 
 use crate::region::{Region, barycentric};
-use crate::untangle::{OUTER_STEPS, min_cross, tutte, untangle};
+use crate::untangle::OUTER_STEPS;
 
 /// The region's vertices in the disc and a grid locating points among its triangles.
 pub struct DiscEmbedding {
@@ -41,18 +41,7 @@ impl DiscEmbedding {
         for (&i, s) in region.boundary.iter().zip(fractions) {
             disc[i] = Vec2::new((TAU * s).cos(), (TAU * s).sin());
         }
-        let fixed = region.on_boundary();
-        tutte(&mut disc, &region.triangles, &fixed);
-        if min_cross(&disc, &region.triangles) <= 0.0 {
-            untangle(
-                &mut disc,
-                &region.triangles,
-                &region.shapes(),
-                &fixed,
-                OUTER_STEPS,
-            );
-        }
-        let min_det = region.min_det(&disc);
+        let (_, min_det) = region.embed(&mut disc, &region.on_boundary(), OUTER_STEPS);
         let cells = ((region.triangles.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
         let cell =
             |x: f64| (((x + 1.0) * 0.5 * cells as f64).floor().max(0.0) as usize).min(cells - 1);

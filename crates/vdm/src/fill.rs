@@ -24,11 +24,11 @@
 use std::f64::consts::TAU;
 
 use ffdkit_geom::Vec2;
-use ffdkit_geom::polygon::point_in_polygon;
+use ffdkit_geom::polygon::{boundary_distance, point_in_polygon};
 
 use crate::cut::Cells;
 use crate::region::Region;
-use crate::untangle::{OUTER_STEPS, min_cross, tutte, untangle};
+use crate::untangle::OUTER_STEPS;
 
 /// Share of the target's area the images of the base's closed holes take together (each hole's
 /// disc at most half its own depth in radius): what they cost the IoU from V1 at most, to first
@@ -99,19 +99,7 @@ impl HoleFill {
             }
             discs.push((centre, radius));
         }
-        tutte(&mut image, &region.triangles, &fixed);
-        let mut untangle_steps = 0;
-        if min_cross(&image, &region.triangles) <= 0.0 {
-            untangle_steps = untangle(
-                &mut image,
-                &region.triangles,
-                &region.shapes(),
-                &fixed,
-                OUTER_STEPS,
-            )
-            .steps;
-        }
-        let min_det = region.min_det(&image);
+        let (untangle_steps, min_det) = region.embed(&mut image, &fixed, OUTER_STEPS);
         (min_det > 0.0).then_some(HoleFill {
             region,
             image,
@@ -167,14 +155,7 @@ fn deepest_point(hole: &[Vec2]) -> Option<(Vec2, f64)> {
         if !point_in_polygon(&p, hole) {
             return f64::NEG_INFINITY;
         }
-        (0..hole.len())
-            .map(|k| {
-                let (a, b) = (hole[k], hole[(k + 1) % hole.len()]);
-                let e = b - a;
-                let s = ((p - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-                (p - a - s * e).norm()
-            })
-            .fold(f64::INFINITY, f64::min)
+        boundary_distance(p, hole)
     };
     let n = DEPTH_GRID as f64;
     let (mut centre, mut half) = ((lo + hi) / 2.0, (hi - lo) / 2.0);

@@ -9,7 +9,7 @@ use spade::{
     RefinementParameters, Triangulation,
 };
 
-use crate::untangle::cross;
+use crate::untangle::{cross, min_cross, tutte, untangle};
 
 /// Largest triangle area of the refinement, in normalised units (`1/48` squared).
 const MAX_TRIANGLE_AREA: f64 = 1.0 / (48.0 * 48.0);
@@ -152,6 +152,19 @@ impl Region {
                 cross(a, b, c) / cross(p, q, r)
             })
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Places the vertices of `image` (a position per vertex) that are not `fixed` by the Tutte
+    /// embedding, untangled in at most `max_steps` `ε` steps where that folds
+    /// ([`crate::untangle`]); returns the untangling's steps (0 when the Tutte embedding was
+    /// fold-free) and [`Region::min_det`] of the result.
+    pub fn embed(&self, image: &mut [Vec2], fixed: &[bool], max_steps: usize) -> (usize, f64) {
+        tutte(image, &self.triangles, fixed);
+        let mut steps = 0;
+        if min_cross(image, &self.triangles) <= 0.0 {
+            steps = untangle(image, &self.triangles, &self.shapes(), fixed, max_steps).steps;
+        }
+        (steps, self.min_det(image))
     }
 
     /// Barycentric coordinates of `p` in triangle `t` (unclamped).
