@@ -204,7 +204,8 @@ impl CdtMap {
     }
 
     /// Whether the map is injective on the domain (a proof, not a sample): every image triangle
-    /// positively oriented, or, through the disc, every triangle of both embeddings.
+    /// positively oriented, or, through the disc, every triangle of both embeddings (and, with
+    /// the base's holes closed, every image triangle of `G`).
     pub fn fold_free(&self) -> bool {
         self.min_det > 0.0
     }

@@ -50,8 +50,6 @@ pub struct HoleFill {
     image: Vec<Vec2>,
     /// `min_t det J_t` of the image triangles against the region's (positive: injective).
     pub min_det: f64,
-    /// `ε` steps of the untangling (0 when the Tutte embedding was already fold-free).
-    pub untangle_steps: usize,
     /// Centre and radius of every hole's disc.
     pub discs: Vec<(Vec2, f64)>,
 }
@@ -99,12 +97,11 @@ impl HoleFill {
             }
             discs.push((centre, radius));
         }
-        let (untangle_steps, min_det) = region.embed(&mut image, &fixed, OUTER_STEPS);
+        let (_, min_det) = region.embed(&mut image, &fixed, OUTER_STEPS);
         (min_det > 0.0).then_some(HoleFill {
             region,
             image,
             min_det,
-            untangle_steps,
             discs,
         })
     }
