@@ -47,14 +47,17 @@ impl Region {
     pub fn with_holes(outer: &[Vec2], holes: &[Vec<Vec2>]) -> Option<(Self, Vec<Vec<usize>>)> {
         let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
         let mut loops = Vec::with_capacity(1 + holes.len());
-        for l in std::iter::once(outer).chain(holes.iter().map(|h| h.as_slice())) {
+        for (k, l) in std::iter::once(outer)
+            .chain(holes.iter().map(|h| h.as_slice()))
+            .enumerate()
+        {
             let before = cdt.num_vertices();
             let handles: Vec<_> = l
                 .iter()
                 .map(|p| cdt.insert(Point2::new(p.x, p.y)).ok())
                 .collect::<Option<_>>()?;
-            // A vertex shared with an earlier loop (or repeated) would make them touch.
-            if cdt.num_vertices() != before + l.len() {
+            // A hole's vertex shared with an earlier loop (or repeated) would make them touch.
+            if k > 0 && cdt.num_vertices() != before + l.len() {
                 return None;
             }
             loops.push(handles);
