@@ -46,6 +46,22 @@ pub struct Bridged {
     pub holes: usize,
     /// With [`Join::Parts`], the holes, each clockwise and simplified (empty otherwise).
     pub holes_apart: Vec<Vec<Vec2>>,
+    /// The part (index into the shapes) whose outer contour the others were spliced into.
+    pub root: usize,
+    /// Every loop spliced in, in the order they were.
+    pub splices: Vec<Splice>,
+}
+
+/// One loop spliced into the polygon by a corridor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Splice {
+    /// The part (index into the shapes) the loop belongs to.
+    pub part: usize,
+    /// The corridor's corners in the polygon's order: `p_a`, `q_b` (its first side), `q_a`,
+    /// `p_b` (its second side, back). The polygon runs from `p_a` through the loop to `p_b`.
+    pub corners: [Vec2; 4],
+    /// Distance between the loop and the polygon it was spliced into.
+    pub gap: f64,
 }
 
 /// The loops of `shapes` normalised by `norm`, each simplified by `simplify`, bridged into one
@@ -58,9 +74,9 @@ pub fn bridge(
 ) -> Option<Bridged> {
     let parts = shapes.len();
     let holes = shapes.iter().map(|s| s.len().saturating_sub(1)).sum();
-    let mut loops: Vec<Vec<Vec2>> = Vec::new();
+    let mut loops: Vec<(usize, Vec<Vec2>)> = Vec::new();
     let mut holes_apart: Vec<Vec<Vec2>> = Vec::new();
-    for shape in shapes {
+    for (part, shape) in shapes.iter().enumerate() {
         for (k, c) in shape.iter().enumerate() {
             let mut l: Vec<Vec2> = c
                 .iter()
@@ -76,26 +92,27 @@ pub fn bridge(
             if k > 0 && join == Join::Parts {
                 holes_apart.push(l);
             } else {
-                loops.push(l);
+                loops.push((part, l));
             }
         }
     }
     let largest = (0..loops.len())
-        .max_by(|&a, &b| signed_area(&loops[a]).total_cmp(&signed_area(&loops[b])))?;
-    let mut polygon = loops.swap_remove(largest);
+        .max_by(|&a, &b| signed_area(&loops[a].1).total_cmp(&signed_area(&loops[b].1)))?;
+    let (root, mut polygon) = loops.swap_remove(largest);
     let mut corridor = vec![false; polygon.len()];
+    let mut splices = Vec::new();
     if join == Join::Largest {
         loops.clear();
     }
     while !loops.is_empty() {
         // Nearest loop and pair of points, each made a vertex.
-        let (l, (i, ti, j, tj, _)) = loops
+        let (l, (i, ti, j, tj, d2)) = loops
             .iter()
             .enumerate()
-            .map(|(l, lp)| (l, nearest_pair(&polygon, lp)))
+            .map(|(l, lp)| (l, nearest_pair(&polygon, &lp.1)))
             .min_by(|a, b| a.1.4.total_cmp(&b.1.4))
             .expect("a loop is left");
-        let mut q = loops.swap_remove(l);
+        let (part, mut q) = loops.swap_remove(l);
         let i = split_at(&mut polygon, Some(&mut corridor), i, ti);
         let j = split_at(&mut q, None, j, tj);
         let n = polygon.len();
@@ -132,26 +149,73 @@ pub fn bridge(
         next.push(pb);
         // The edge p_b → polygon[i+1] keeps the flag of p → polygon[i+1].
         flags.push(corridor[i]);
+        splices.push(Splice {
+            part,
+            corners: [pa, qb, qa, pb],
+            gap: d2.sqrt(),
+        });
         polygon = next;
         corridor = flags;
     }
-    let n = polygon.len();
-    let mut cum = vec![0.0; n + 1];
-    for k in 0..n {
-        let w = if corridor[k] { CORRIDOR_WEIGHT } else { 1.0 };
-        cum[k + 1] = cum[k] + w * (polygon[(k + 1) % n] - polygon[k]).norm();
-    }
     Some(Bridged {
-        polygon,
-        corridor,
-        cum,
         parts,
         holes,
         holes_apart,
+        root,
+        splices,
+        ..Bridged::from_loop(polygon, corridor)
     })
 }
 
 impl Bridged {
+    /// The simple polygon `polygon` (counter-clockwise) as one part with no holes, edge `k` a
+    /// corridor side where `corridor[k]`.
+    pub fn from_loop(polygon: Vec<Vec2>, corridor: Vec<bool>) -> Self {
+        let n = polygon.len();
+        let mut cum = vec![0.0; n + 1];
+        for k in 0..n {
+            let w = if corridor[k] { CORRIDOR_WEIGHT } else { 1.0 };
+            cum[k + 1] = cum[k] + w * (polygon[(k + 1) % n] - polygon[k]).norm();
+        }
+        Bridged {
+            polygon,
+            corridor,
+            cum,
+            parts: 1,
+            holes: 0,
+            holes_apart: Vec::new(),
+            root: 0,
+            splices: Vec::new(),
+        }
+    }
+
+    /// The outline from parameter `t0` to `t1 ≥ t0` (not wrapped; at most once round): its
+    /// points at both ends and its vertices between, and whether each of the edges between them
+    /// is a corridor side.
+    pub fn arc(&self, t0: f64, t1: f64) -> (Vec<Vec2>, Vec<bool>) {
+        let f = self.vertex_fractions();
+        let start = t0.floor() as i64;
+        let mut inner: Vec<f64> = (start..start + 3)
+            .flat_map(|w| f.iter().map(move |&x| x + w as f64))
+            .filter(|&x| x > t0 && x < t1)
+            .collect();
+        inner.sort_by(f64::total_cmp);
+        let ts: Vec<f64> = std::iter::once(t0)
+            .chain(inner)
+            .chain(std::iter::once(t1))
+            .collect();
+        let points = ts.iter().map(|&t| self.at(t)).collect();
+        let flags = ts
+            .windows(2)
+            .map(|w| {
+                let mid = (0.5 * (w[0] + w[1])).rem_euclid(1.0);
+                let k = f.partition_point(|&x| x <= mid).max(1) - 1;
+                self.corridor[k]
+            })
+            .collect();
+        (points, flags)
+    }
+
     /// Whether any loop was spliced in.
     pub fn has_corridors(&self) -> bool {
         self.corridor.iter().any(|&c| c)

@@ -36,6 +36,7 @@ use crate::disc::DiscEmbedding;
 use crate::exact::Shapes;
 use crate::fill::{DISC_AREA_SHARE, HoleFill};
 use crate::matching::{ArcPolyline, MatchOptions, Normalisation, match_curves};
+use crate::partition::{PART_GAP, partition};
 use crate::region::Region;
 
 /// Blend `ε` of the uniform parametrisation that makes `φ_ε` strictly increasing.
@@ -65,17 +66,29 @@ const DISC_RADIUS_STEPS: usize = 4;
 
 /// The map, its triangulation and how it was made.
 pub struct CdtMap {
-    /// The map `F` of the base's region, its holes filled, onto the target's.
-    filled: Filled,
-    /// The base's holes closed first, `G` ([`crate::fill`]; `None` without holes, or where they
-    /// were joined by corridors instead): the map is `F ∘ G`.
-    fill: Option<HoleFill>,
+    /// The map of every piece: one for the base's region (its parts joined by corridors), or
+    /// one for each part of the base onto its piece of the target ([`crate::partition`]).
+    parts: Vec<PartMap>,
+    /// Boundary vertices and their images `(P1, P2)`, every piece's.
+    boundary: Vec<(Vec2, Vec2)>,
     /// `min_t det J_t` of the image triangles against the domain triangles, or through the disc
-    /// the smaller of both embeddings' (and of `G`'s, with the holes closed; positive: the map is
-    /// injective).
+    /// the smaller of both embeddings' (and of `G`'s, with the holes closed), the least over the
+    /// pieces (positive: the map is injective).
     pub min_det: f64,
     /// What was done about components and holes, as `warning:` lines.
     pub warnings: Vec<String>,
+}
+
+/// The map of one region of the base (a part, or the parts joined) onto its piece of the target.
+struct PartMap {
+    /// The map `F` of the region, its holes filled, onto the piece.
+    filled: Filled,
+    /// The region's holes closed first, `G` ([`crate::fill`]; `None` without holes, or where
+    /// they were joined by corridors instead): the map is `F ∘ G`.
+    fill: Option<HoleFill>,
+    /// The domain's bounding box, widened by half of [`PART_GAP`].
+    lo: Vec2,
+    hi: Vec2,
 }
 
 /// The map `F` of a region with no holes (one polygon) onto the target's.
@@ -137,24 +150,249 @@ impl CdtMap {
         matching: &MatchOptions,
     ) -> Option<Self> {
         let simplify = |l: &[Vec2]| simplify_closed(l, tol);
-        let triangulates = |b: &Bridged| Region::new(&b.polygon).is_some();
         let mut b2 = bridge(target, n2, simplify, Join::All)?;
-        if !triangulates(&b2) {
+        if Region::new(&b2.polygon).is_none() {
             b2 = bridge(target, n2, simplify, Join::Largest)?;
         }
-        // The base: its parts joined and its holes closed by `G` where that is shown injective
-        // (each hole's disc sized so that its image under `F` takes its share of the target's
-        // area, `DISC_AREA_SHARE`); else every loop joined by corridors; else (the corridors
-        // cross an outline) the largest part alone. The target: every loop joined, else the
-        // largest part alone.
+        // The base's parts each onto its own piece of the target where that is fold-free, else
+        // joined by corridors and mapped as one region.
+        let joined = bridge(base, n1, simplify, Join::Parts)?;
+        let (b1s, parts) = match Self::apart(base, n1, &joined, &b2, &simplify, matching) {
+            Some(apart) => apart,
+            None => {
+                let (b1, part) = PartMap::new(base, n1, &b2, &simplify, matching)?;
+                (vec![b1], vec![part])
+            }
+        };
+        let mut warnings = Vec::new();
+        let sides = b1s
+            .iter()
+            .map(|b| (b, "base", "V1"))
+            .chain(std::iter::once((&b2, "target", "V2")));
+        for (b, what, view) in sides {
+            let joined = b.has_corridors() || !b.holes_apart.is_empty();
+            if !joined && (b.parts > 1 || b.holes > 0) {
+                warnings.push(format!(
+                    "warning: the {what}'s silhouette from {view} has {} parts and {} holes that \
+                     could not be joined into one outline; only the largest part was mapped, its \
+                     holes filled (use a {what} with a one-part silhouette)",
+                    b.parts, b.holes
+                ));
+            }
+        }
+        let min_det = parts
+            .iter()
+            .map(PartMap::min_det)
+            .fold(f64::INFINITY, f64::min);
+        let boundary = parts
+            .iter()
+            .flat_map(|p| p.filled.boundary.iter().copied())
+            .collect();
+        Some(CdtMap {
+            parts,
+            boundary,
+            min_det,
+            warnings,
+        })
+    }
+
+    /// Every part of the base (`joined`: its parts spliced by corridors) mapped onto its own
+    /// piece of the target `b2` ([`crate::partition`]), with each part's outline; `None` unless
+    /// the base has several parts and every part's map is fold-free.
+    fn apart(
+        base: &Shapes,
+        n1: &Normalisation,
+        joined: &Bridged,
+        b2: &Bridged,
+        simplify: &dyn Fn(&[Vec2]) -> Vec<Vec2>,
+        matching: &MatchOptions,
+    ) -> Option<(Vec<Bridged>, Vec<PartMap>)> {
+        if joined.splices.is_empty() || Region::new(&joined.polygon).is_none() {
+            return None;
+        }
+        let st = correspondence(joined, b2, matching);
+        partition(joined, b2, &st)?
+            .iter()
+            .map(|(part, piece)| {
+                let (b1, map) =
+                    PartMap::new(&vec![base[*part].clone()], n1, piece, simplify, matching)?;
+                (map.min_det() > 0.0).then_some((b1, map))
+            })
+            .collect::<Option<Vec<_>>>()
+            .map(|v| v.into_iter().unzip())
+    }
+
+    /// Whether the map is injective on the domain (a proof, not a sample): every image triangle
+    /// positively oriented, or, through the disc, every triangle of both embeddings (and, with
+    /// the base's holes closed, every image triangle of `G`), on every piece.
+    pub fn fold_free(&self) -> bool {
+        self.min_det > 0.0
+    }
+
+    /// Whether the map goes through the disc (the direct untangling left folds), on any piece.
+    pub fn is_composite(&self) -> bool {
+        self.parts
+            .iter()
+            .any(|p| matches!(p.filled.how, How::Composite(_)))
+    }
+
+    /// `ε` steps of the direct untangling (0 when the Tutte embedding was already fold-free),
+    /// the most any piece took.
+    pub fn untangle_steps(&self) -> usize {
+        self.parts
+            .iter()
+            .map(|p| p.filled.untangle_steps)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// Boundary vertices and their images `(P1, P2)` (the domain polygon after simplification
+    /// and insertion of C2's vertices' pre-images), every piece's.
+    pub fn boundary(&self) -> &[(Vec2, Vec2)] {
+        &self.boundary
+    }
+
+    /// Holes of the base's silhouette closed by `G` ([`crate::fill`]).
+    pub fn holes_closed(&self) -> usize {
+        self.parts
+            .iter()
+            .map(|p| p.fill.as_ref().map_or(0, |g| g.discs.len()))
+            .sum()
+    }
+
+    /// Parts of the base mapped each onto its own piece of the target (0 when the parts were
+    /// joined by corridors, or there is one).
+    pub fn parts_apart(&self) -> usize {
+        match self.parts.len() {
+            1 => 0,
+            n => n,
+        }
+    }
+
+    /// Triangles of the domain's triangulation (and of `G`'s, and of the target's through the
+    /// disc), every piece's.
+    pub fn triangle_count(&self) -> usize {
+        self.parts.iter().map(PartMap::triangle_count).sum()
+    }
+
+    /// `mesh` (normalised C1 coordinates `uv` per vertex) cut along the map's kinks, so that the
+    /// map is affine on each of its triangles ([`cut_along`]): with the base's holes closed,
+    /// first along `G`'s triangulation ([`crate::fill`]); then along the domain's triangulation
+    /// (in `G`'s image, where the first cut's pieces are affine images) and, through the disc,
+    /// also along the pre-image of the target's embedded triangulation (cut in disc coordinates,
+    /// likewise). With the parts mapped apart, each face is cut by the map of the part nearest
+    /// its centroid, and the new vertices follow the input's part by part. The cut's `faces` name
+    /// `mesh`'s faces, its `boundary_only` counts every cut's faces cut on their boundary alone,
+    /// and its `uv` are the plane coordinates of the last cut. `None` when the cut mesh would
+    /// have more than `max_triangles` triangles.
+    pub fn cut_along_kinks(
+        &self,
+        mesh: &TriMesh,
+        uv: &[Vec2],
+        max_triangles: usize,
+    ) -> Option<Cut> {
+        if let [part] = &self.parts[..] {
+            return part.cut(mesh, uv, max_triangles);
+        }
+        let owner: Vec<usize> = mesh
+            .triangles
+            .par_iter()
+            .map(|t| self.part_of(t.iter().map(|&i| uv[i as usize]).sum::<Vec2>() / 3.0))
+            .collect();
+        let n = mesh.vertices.len();
+        let mut all = Cut {
+            mesh: TriMesh::new(mesh.vertices.clone(), Vec::new()),
+            uv: uv.to_vec(),
+            faces: Vec::new(),
+            boundary_only: 0,
+        };
+        for (k, part) in self.parts.iter().enumerate() {
+            let faces: Vec<u32> = (0..mesh.triangles.len() as u32)
+                .filter(|&f| owner[f as usize] == k)
+                .collect();
+            if faces.is_empty() {
+                continue;
+            }
+            let triangles = faces.iter().map(|&f| mesh.triangles[f as usize]).collect();
+            let budget = max_triangles.checked_sub(all.mesh.triangles.len())?;
+            let cut = part.cut(&TriMesh::new(mesh.vertices.clone(), triangles), uv, budget)?;
+            let offset = (all.mesh.vertices.len() - n) as u32;
+            let renumber = |v: u32| if (v as usize) < n { v } else { v + offset };
+            all.mesh.vertices.extend_from_slice(&cut.mesh.vertices[n..]);
+            all.uv.extend_from_slice(&cut.uv[n..]);
+            for &f in &faces {
+                for &v in &mesh.triangles[f as usize] {
+                    all.uv[v as usize] = cut.uv[v as usize];
+                }
+            }
+            all.mesh
+                .triangles
+                .extend(cut.mesh.triangles.iter().map(|t| t.map(renumber)));
+            all.faces
+                .extend(cut.faces.iter().map(|&f| faces[f as usize]));
+            all.boundary_only += cut.boundary_only;
+        }
+        Some(all)
+    }
+
+    /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates, by the map of
+    /// the piece whose domain is nearest. Outside the domain: the image of the nearest point `q`
+    /// of the nearest triangle, plus `p − q` (bounded, unlike the affine extrapolation, for parts
+    /// of the base the map does not cover).
+    pub fn map(&self, p: Vec2) -> Vec2 {
+        self.parts[self.part_of(p)].map(p)
+    }
+
+    /// The piece whose domain is nearest `p` (among those whose widened box holds it, if any).
+    fn part_of(&self, p: Vec2) -> usize {
+        if self.parts.len() == 1 {
+            return 0;
+        }
+        let boxed: Vec<usize> = (0..self.parts.len())
+            .filter(|&k| {
+                let m = &self.parts[k];
+                p.x >= m.lo.x && p.y >= m.lo.y && p.x <= m.hi.x && p.y <= m.hi.y
+            })
+            .collect();
+        if let [k] = boxed[..] {
+            return k;
+        }
+        let candidates = if boxed.is_empty() {
+            (0..self.parts.len()).collect()
+        } else {
+            boxed
+        };
+        candidates
+            .into_iter()
+            .map(|k| (k, self.parts[k].distance(p)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(0, |(k, _)| k)
+    }
+}
+
+impl PartMap {
+    /// The map of `base`'s region onto the target's outline `b2` (normalised), with the outline
+    /// of the base it mapped: the base's parts joined and its holes closed by `G` where that is
+    /// shown injective (each hole's disc sized so that its image under `F` takes its share of
+    /// the target's area, [`DISC_AREA_SHARE`]); else every loop joined by corridors; else (the
+    /// corridors cross an outline) the largest part alone.
+    fn new(
+        base: &Shapes,
+        n1: &Normalisation,
+        b2: &Bridged,
+        simplify: &dyn Fn(&[Vec2]) -> Vec<Vec2>,
+        matching: &MatchOptions,
+    ) -> Option<(Bridged, Self)> {
+        let triangulates = |b: &Bridged| Region::new(&b.polygon).is_some();
+        let filled_of = |b1: &Bridged| Filled::new(b1, b2, &correspondence(b1, b2, matching));
         let (b1, filled, fill) = 'base: {
             let parts = bridge(base, n1, simplify, Join::Parts)?;
             if triangulates(&parts) {
                 if parts.holes_apart.is_empty() {
-                    let filled = Filled::new(&parts, &b2, matching)?;
+                    let filled = filled_of(&parts)?;
                     break 'base (parts, filled, None);
                 }
-                if let Some(filled) = Filled::new(&parts, &b2, matching) {
+                if let Some(filled) = filled_of(&parts) {
                     let share =
                         DISC_AREA_SHARE * signed_area(&b2.polygon) / parts.holes_apart.len() as f64;
                     // Radius `r` with `π r² · stretch(r) = share`, by fixed-point steps.
@@ -177,63 +415,40 @@ impl CdtMap {
             } else {
                 bridge(base, n1, simplify, Join::Largest)?
             };
-            let filled = Filled::new(&b1, &b2, matching)?;
+            let filled = filled_of(&b1)?;
             (b1, filled, None)
         };
-        let mut warnings = Vec::new();
-        for (b, what, view) in [(&b1, "base", "V1"), (&b2, "target", "V2")] {
-            let joined = b.has_corridors() || !b.holes_apart.is_empty();
-            if !joined && (b.parts > 1 || b.holes > 0) {
-                warnings.push(format!(
-                    "warning: the {what}'s silhouette from {view} has {} parts and {} holes that \
-                     could not be joined into one outline; only the largest part was mapped, its \
-                     holes filled (use a {what} with a one-part silhouette)",
-                    b.parts, b.holes
-                ));
-            }
-        }
-        let min_det = fill
-            .as_ref()
-            .map_or(filled.min_det, |g| filled.min_det.min(g.min_det));
-        Some(CdtMap {
+        let domain = fill.as_ref().map_or(&filled.region, HoleFill::region);
+        let (lo, hi) = ffdkit_geom::cloud::bounds_of(&domain.points)?;
+        let margin = Vec2::repeat(0.5 * PART_GAP);
+        let part = PartMap {
+            lo: lo - margin,
+            hi: hi + margin,
             filled,
             fill,
-            min_det,
-            warnings,
-        })
+        };
+        Some((b1, part))
     }
 
-    /// Whether the map is injective on the domain (a proof, not a sample): every image triangle
-    /// positively oriented, or, through the disc, every triangle of both embeddings (and, with
-    /// the base's holes closed, every image triangle of `G`).
-    pub fn fold_free(&self) -> bool {
-        self.min_det > 0.0
+    /// `min_t det J_t` of `F` (and of `G`, with the holes closed).
+    fn min_det(&self) -> f64 {
+        self.fill
+            .as_ref()
+            .map_or(self.filled.min_det, |g| self.filled.min_det.min(g.min_det))
     }
 
-    /// Whether the map goes through the disc (the direct untangling left folds).
-    pub fn is_composite(&self) -> bool {
-        matches!(self.filled.how, How::Composite(_))
-    }
-
-    /// `ε` steps of the direct untangling (0 when the Tutte embedding was already fold-free).
-    pub fn untangle_steps(&self) -> usize {
-        self.filled.untangle_steps
-    }
-
-    /// Boundary vertices and their images `(P1, P2)` (the domain polygon after simplification
-    /// and insertion of C2's vertices' pre-images).
-    pub fn boundary(&self) -> &[(Vec2, Vec2)] {
-        &self.filled.boundary
-    }
-
-    /// Holes of the base's silhouette closed by `G` ([`crate::fill`]).
-    pub fn holes_closed(&self) -> usize {
-        self.fill.as_ref().map_or(0, |g| g.discs.len())
+    /// Distance from `p` to the domain (`G`'s region with the holes closed, else `F`'s).
+    fn distance(&self, p: Vec2) -> f64 {
+        let domain = self
+            .fill
+            .as_ref()
+            .map_or(&self.filled.region, HoleFill::region);
+        (p - domain.locate(p).1).norm()
     }
 
     /// Triangles of the domain's triangulation (and of `G`'s, and of the target's through the
     /// disc).
-    pub fn triangle_count(&self) -> usize {
+    fn triangle_count(&self) -> usize {
         self.filled.region.triangles.len()
             + self.fill.as_ref().map_or(0, HoleFill::triangle_count)
             + match &self.filled.how {
@@ -242,20 +457,13 @@ impl CdtMap {
             }
     }
 
-    /// `mesh` (normalised C1 coordinates `uv` per vertex) cut along the map's kinks, so that the
-    /// map is affine on each of its triangles ([`cut_along`]): with the base's holes closed,
-    /// first along `G`'s triangulation ([`crate::fill`]); then along the domain's triangulation
-    /// (in `G`'s image, where the first cut's pieces are affine images) and, through the disc,
-    /// also along the pre-image of the target's embedded triangulation (cut in disc coordinates,
-    /// likewise). The cut's `faces` name `mesh`'s faces, its `boundary_only` counts every cut's
-    /// faces cut on their boundary alone, and its `uv` are the plane coordinates of the last cut.
-    /// `None` when the cut mesh would have more than `max_triangles` triangles.
-    pub fn cut_along_kinks(
-        &self,
-        mesh: &TriMesh,
-        uv: &[Vec2],
-        max_triangles: usize,
-    ) -> Option<Cut> {
+    /// `F(G(p))` (as [`CdtMap::map`]).
+    fn map(&self, p: Vec2) -> Vec2 {
+        self.filled.map(self.fill.as_ref().map_or(p, |g| g.map(p)))
+    }
+
+    /// `mesh` cut along this piece's kinks (as [`CdtMap::cut_along_kinks`]).
+    fn cut(&self, mesh: &TriMesh, uv: &[Vec2], max_triangles: usize) -> Option<Cut> {
         let closed = match &self.fill {
             Some(g) => {
                 let mut cut = cut_along(mesh, uv, g.cells(), DOMAIN_CUT_TOLERANCE, max_triangles)?;
@@ -295,59 +503,60 @@ impl CdtMap {
         )?;
         Some(then(Some(first), second))
     }
+}
 
-    /// The image of `p` (normalised C1 coordinates) in normalised C2 coordinates. Outside the
-    /// domain: the image of the nearest point `q` of the nearest triangle, plus `p − q` (bounded,
-    /// unlike the affine extrapolation, for parts of the base the map does not cover).
-    pub fn map(&self, p: Vec2) -> Vec2 {
-        self.filled.map(self.fill.as_ref().map_or(p, |g| g.map(p)))
+/// The boundary correspondence of `b1` onto `b2` (module documentation): parameter pairs
+/// `(s, φ_ε(s))`, `s` increasing in `[0, 1)` over C1's vertices and the pre-images of C2's,
+/// `φ_ε(s)` not wrapped, those whose point on either outline is within `10⁻⁹` of the outline's
+/// length of the last one's (or, last, of the first one's) left out.
+pub(crate) fn correspondence(
+    b1: &Bridged,
+    b2: &Bridged,
+    matching: &MatchOptions,
+) -> Vec<(f64, f64)> {
+    let c1 = ArcPolyline::ccw(&b1.polygon);
+    let c2 = ArcPolyline::ccw(&b2.polygon);
+    let m = match_curves(&c1, &c2, matching);
+    let shift = m.eval(0.0);
+    let phi = |s: f64| (1.0 - PHI_BLEND) * m.eval(s) + PHI_BLEND * (shift + s);
+    // Boundary parameters on C1: its vertices and the pre-images of C2's vertices.
+    let mut fractions = b1.vertex_fractions();
+    for t in b2.vertex_fractions() {
+        let t = shift + (t - shift).rem_euclid(1.0);
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if phi(mid) < t {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        fractions.push(0.5 * (lo + hi));
     }
+    fractions.sort_by(f64::total_cmp);
+    fractions.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+    let min_gap = 1e-9 * c1.length().min(c2.length());
+    // Both ends distinct, so that either region can be triangulated on its boundary pairs.
+    let mut keep: Vec<((f64, f64), (Vec2, Vec2))> = Vec::with_capacity(fractions.len());
+    for s in fractions {
+        let b = (b1.at(s), b2.at(phi(s)));
+        let distinct = |x: &((f64, f64), (Vec2, Vec2))| {
+            (x.1.0 - b.0).norm() > min_gap && (x.1.1 - b.1).norm() > min_gap
+        };
+        if keep.last().is_none_or(distinct) && (keep.len() < 3 || distinct(&keep[0])) {
+            keep.push(((s, phi(s)), b));
+        }
+    }
+    keep.into_iter().map(|(st, _)| st).collect()
 }
 
 impl Filled {
-    /// The map of `b1`'s region onto `b2`'s (module documentation). `None` if a region cannot be
-    /// triangulated.
-    fn new(b1: &Bridged, b2: &Bridged, matching: &MatchOptions) -> Option<Self> {
-        let c1 = ArcPolyline::ccw(&b1.polygon);
-        let c2 = ArcPolyline::ccw(&b2.polygon);
-        let m = match_curves(&c1, &c2, matching);
-        let shift = m.eval(0.0);
-        let phi = |s: f64| (1.0 - PHI_BLEND) * m.eval(s) + PHI_BLEND * (shift + s);
-        // Boundary parameters on C1: its vertices and the pre-images of C2's vertices.
-        let mut fractions = b1.vertex_fractions();
-        for t in b2.vertex_fractions() {
-            let t = shift + (t - shift).rem_euclid(1.0);
-            let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if phi(mid) < t {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            fractions.push(0.5 * (lo + hi));
-        }
-        fractions.sort_by(f64::total_cmp);
-        fractions.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        let min_gap = 1e-9 * c1.length().min(c2.length());
-        let boundary: Vec<(Vec2, Vec2)> = fractions
-            .iter()
-            .map(|&s| (b1.at(s), b2.at(phi(s))))
-            .collect();
-        let fraction_of = fractions;
-
-        // Both ends distinct, so that either region can be triangulated on its boundary pairs.
-        let mut keep: Vec<(f64, (Vec2, Vec2))> = Vec::with_capacity(boundary.len());
-        for (s, b) in fraction_of.into_iter().zip(boundary) {
-            let distinct = |x: &(f64, (Vec2, Vec2))| {
-                (x.1.0 - b.0).norm() > min_gap && (x.1.1 - b.1).norm() > min_gap
-            };
-            if keep.last().is_none_or(distinct) && (keep.len() < 3 || distinct(&keep[0])) {
-                keep.push((s, b));
-            }
-        }
-        let (fractions, boundary): (Vec<f64>, Vec<(Vec2, Vec2)>) = keep.into_iter().unzip();
+    /// The map of `b1`'s region onto `b2`'s (module documentation) with the boundary
+    /// correspondence `st` ([`correspondence`]). `None` if a region cannot be triangulated.
+    fn new(b1: &Bridged, b2: &Bridged, st: &[(f64, f64)]) -> Option<Self> {
+        let fractions: Vec<f64> = st.iter().map(|&(s, _)| s).collect();
+        let boundary: Vec<(Vec2, Vec2)> = st.iter().map(|&(s, t)| (b1.at(s), b2.at(t))).collect();
         let region = Region::new(&boundary.iter().map(|b| b.0).collect::<Vec<_>>())?;
         let fixed = region.on_boundary();
         // Direct: Tutte from the image's centre, untangled if folded.
@@ -517,13 +726,13 @@ mod tests {
             let q = m.map(n1.apply(*p));
             assert!(on_star(q) < 1e-3, "{p:?} ↦ {q:?}: {} off", on_star(q));
         }
-        let image_area: f64 = m
+        let image_area: f64 = m.parts[0]
             .filled
             .region
             .triangles
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|i| m.map(m.filled.region.points[i as usize]));
+                let [a, b, c] = t.map(|i| m.map(m.parts[0].filled.region.points[i as usize]));
                 0.5 * cross(a, b, c)
             })
             .sum();
@@ -532,6 +741,85 @@ mod tests {
             "{image_area} vs {}",
             signed_area(&star_n)
         );
+    }
+
+    #[test]
+    fn two_discs_onto_a_star_are_mapped_apart_onto_pieces_that_tile_it() {
+        // Two parts: each onto its own piece of the star, fold-free, the pieces' images adding
+        // up to the star, and no point of one part carried into the other's piece.
+        let circle = |c: Vec2, r: f64| -> Vec<Vec2> {
+            (0..120)
+                .map(|k| {
+                    let a = TAU * k as f64 / 120.0;
+                    c + r * Vec2::new(a.cos(), a.sin())
+                })
+                .collect()
+        };
+        let (da, db) = (circle(Vec2::zeros(), 1.0), circle(Vec2::new(2.5, 0.3), 0.6));
+        let mut base = polygon_shapes(&da);
+        base.extend(polygon_shapes(&db));
+        let star: Vec<Vec2> = (0..10)
+            .map(|k| {
+                let a = TAU * k as f64 / 10.0;
+                let r = if k % 2 == 0 { 1.0 } else { 0.4 };
+                Vec2::new(r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let all: Vec<Vec2> = da.iter().chain(&db).copied().collect();
+        let box_of = |p: &[Vec2]| {
+            let (lo, hi) = ffdkit_geom::cloud::bounds_of(p).unwrap();
+            Normalisation::of_box(lo, hi)
+        };
+        let (n1, n2) = (box_of(&all), box_of(&star));
+        let m = CdtMap::new(
+            &base,
+            &n1,
+            &polygon_shapes(&star),
+            &n2,
+            1e-6,
+            &MatchOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(m.parts_apart(), 2);
+        assert!(m.fold_free(), "min det {}", m.min_det);
+        assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        let star_n: Vec<Vec2> = star.iter().map(|&p| n2.apply(p)).collect();
+        let image_area: f64 = m
+            .parts
+            .iter()
+            .flat_map(|part| {
+                part.filled.region.triangles.iter().map(|t| {
+                    let [a, b, c] = t.map(|i| part.map(part.filled.region.points[i as usize]));
+                    0.5 * cross(a, b, c)
+                })
+            })
+            .sum();
+        assert!(
+            (image_area - signed_area(&star_n)).abs() < 1e-9,
+            "{image_area} vs {}",
+            signed_area(&star_n)
+        );
+        // Points of each disc (the larger one the root, mapped first) are carried into its own
+        // piece (the images of its boundary) and strictly into no other.
+        use ffdkit_geom::polygon::{boundary_distance, point_in_polygon};
+        let pieces: Vec<Vec<Vec2>> = m
+            .parts
+            .iter()
+            .map(|p| p.filled.boundary.iter().map(|b| b.1).collect())
+            .collect();
+        for (own, c, r) in [(0, Vec2::zeros(), 1.0), (1, Vec2::new(2.5, 0.3), 0.6)] {
+            for k in 0..200 {
+                let (a, f) = (2.399 * k as f64, 0.98 * (k as f64 / 200.0).sqrt());
+                let p = n1.apply(c + r * f * Vec2::new(a.cos(), a.sin()));
+                let q = m.map(p);
+                assert_eq!(m.part_of(p), own, "{p:?}");
+                let inside = |piece: &[Vec2]| point_in_polygon(&q, piece);
+                let on = |piece: &[Vec2]| boundary_distance(q, piece) < 1e-9;
+                assert!(inside(&pieces[own]) || on(&pieces[own]), "{p:?} ↦ {q:?}");
+                let other = &pieces[1 - own];
+                assert!(!inside(other) || on(other), "{p:?} ↦ {q:?}");
+            }
+        }
     }
 
     #[test]

@@ -12,10 +12,13 @@
 //! carries no raster error. This measures the results; the pipeline's silhouettes are rasters.
 
 use ffdkit_geom::Vec2;
+use ffdkit_geom::knn::KdTree2;
 use i_overlay::core::fill_rule::FillRule;
 use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::float::overlay::FloatOverlay;
 use rayon::prelude::*;
+
+use crate::metrics::one_way;
 
 /// A polygon set as i_overlay returns it: shapes, each an outer contour (CCW) then holes (CW).
 pub type Shapes = Vec<Vec<Vec<[f64; 2]>>>;
@@ -202,8 +205,14 @@ fn area(shapes: &Shapes) -> f64 {
 /// contours (parts or holes) thinner than `least` (mean width `2 |area| / perimeter`) or smaller
 /// than `least_area`: a pinhole or a crack the boolean operations leave where pieces of faces
 /// meet (a few snap-grid units across) is no boundary of the silhouette, and its points, inside
-/// the silhouette, would set the Hausdorff distance.
-fn boundary_points(shapes: &Shapes, h: f64, (least, least_area): (f64, f64)) -> Vec<Vec2> {
+/// the silhouette, would set the Hausdorff distance. With each sample, whether it lies where the
+/// boundary runs back along itself less than `least` away: a slit open to the outline, which
+/// faces that meet along a line without sharing vertices leave where the snap grid rounds them
+/// apart (the parts mapped apart along the chords between their pieces, [`crate::partition`];
+/// T-junctions of a mesh). Such a sample need not be near the other boundary, but may be what
+/// the other boundary is near ([`compare_projected`]). Edges shorter than `least` (a slit's end)
+/// are not sampled.
+fn boundary_points(shapes: &Shapes, h: f64, (least, least_area): (f64, f64)) -> Vec<(Vec2, bool)> {
     let perimeter = |c: &[[f64; 2]]| {
         (0..c.len())
             .map(|k| {
@@ -212,7 +221,8 @@ fn boundary_points(shapes: &Shapes, h: f64, (least, least_area): (f64, f64)) -> 
             })
             .sum::<f64>()
     };
-    let mut out = Vec::new();
+    // Each sample with its edge's direction.
+    let mut samples: Vec<(Vec2, Vec2)> = Vec::new();
     for c in shapes.iter().flatten().filter(|c| {
         let area = contour_area(c).abs();
         area >= least_area && 2.0 * area >= least * perimeter(c)
@@ -220,12 +230,31 @@ fn boundary_points(shapes: &Shapes, h: f64, (least, least_area): (f64, f64)) -> 
         for k in 0..c.len() {
             let (p, q) = (c[k], c[(k + 1) % c.len()]);
             let (p, q) = (Vec2::new(p[0], p[1]), Vec2::new(q[0], q[1]));
+            if (q - p).norm() < least {
+                // Within a crack's width of its neighbours' samples (the end of a slit).
+                continue;
+            }
             let n = ((q - p).norm() / h).ceil().max(1.0) as usize;
-            out.extend((0..n).map(|j| p + (q - p) * (j as f64 / n as f64)));
+            let d = (q - p) / (q - p).norm();
+            samples.extend((0..n).map(|j| (p + (q - p) * (j as f64 / n as f64), d)));
         }
     }
-    out
+    let points: Vec<Vec2> = samples.iter().map(|s| s.0).collect();
+    let tree = KdTree2::new(&points);
+    samples
+        .par_iter()
+        .map(|&(p, d)| {
+            let slit = tree.within_unsorted(&p, h).iter().any(|&(j, _)| {
+                let (q, e) = samples[j];
+                d.dot(&e) < -SLIT_ANTIPARALLEL && d.perp(&(q - p)).abs() < least
+            });
+            (p, slit)
+        })
+        .collect()
 }
+
+/// `−cos` of the largest angle between two edges that run back along each other in a slit.
+const SLIT_ANTIPARALLEL: f64 = 0.9;
 
 /// Mean width, relative to the diagonal of B's box, below which a contour is a crack and not
 /// outline ([`compare_projected`]'s Hausdorff distance): the cracks between faces united one at
@@ -283,9 +312,17 @@ pub fn compare_projected(a: Projected, b: Projected) -> Option<ExactComparison> 
         boundary_points(&sa, h, least),
         boundary_points(&sb, h, least),
     );
+    // Every sample near the other boundary, but those in slits ([`boundary_points`]).
+    let all = |s: &[(Vec2, bool)]| s.iter().map(|x| x.0).collect::<Vec<_>>();
+    let outline = |s: &[(Vec2, bool)]| s.iter().filter(|x| !x.1).map(|x| x.0).collect::<Vec<_>>();
+    let (all_a, all_b) = (all(&pa), all(&pb));
+    if all_a.is_empty() || all_b.is_empty() {
+        return None;
+    }
+    let hausdorff = one_way(&outline(&pa), &all_b).max(one_way(&outline(&pb), &all_a));
     Some(ExactComparison {
         iou: area_ab / (area_a + area_b - area_ab),
-        hausdorff: crate::metrics::hausdorff(&pa, &pb) / diag,
+        hausdorff: hausdorff / diag,
         area_a,
         area_b,
         area_ab,
@@ -540,6 +577,61 @@ mod tests {
             assert!((c.iou - (1.0 - side * side)).abs() < 1e-6, "{}", c.iou);
             if kept {
                 assert!((c.hausdorff - (0.5 - 0.5 * side) / 2f64.sqrt()).abs() < 1e-3);
+            } else {
+                assert!(c.hausdorff < 1e-6, "{}", c.hausdorff);
+            }
+        }
+    }
+
+    #[test]
+    fn a_slit_open_to_the_outline_is_no_boundary_and_a_notch_is() {
+        // Two pieces meeting along x = 1 from y = 0.6 up, `g` apart below: the union of their
+        // triangles has a slit 0.6 deep (its outline runs up the slit and back), against the
+        // plain rectangle [0, 2] × [0, 1]. A slit 10⁻⁸ wide (below CRACK) is no boundary: the
+        // Hausdorff distance is that of the outline, 0; a notch 10⁻² wide is kept (its sides
+        // reach 0.5 from the rectangle's outline).
+        let rect = |x0: f64, y0: f64, x1: f64, y1: f64, base: u32| {
+            (
+                vec![
+                    Vec2::new(x0, y0),
+                    Vec2::new(x1, y0),
+                    Vec2::new(x1, y1),
+                    Vec2::new(x0, y1),
+                ],
+                vec![[base, base + 1, base + 2], [base, base + 2, base + 3]],
+            )
+        };
+        let (b, tb) = rect(0.0, 0.0, 2.0, 1.0, 0);
+        let diag = 5f64.sqrt();
+        for (g, kept) in [(1e-8, false), (1e-2, true)] {
+            let (mut a, mut ta) = (Vec::new(), Vec::new());
+            for (k, r) in [
+                (0.0, 0.0, 1.0, 1.0),
+                (1.0 + g, 0.0, 2.0, 0.6),
+                (1.0, 0.6, 2.0, 1.0),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let (p, t) = rect(r.0, r.1, r.2, r.3, 4 * k as u32);
+                a.extend(p);
+                ta.extend(t);
+            }
+            // The slit is in the union: its outline is longer than the rectangle's by twice
+            // its depth.
+            let union = silhouette(&a, &ta);
+            let outer = &union[0][0];
+            let perimeter: f64 = (0..outer.len())
+                .map(|k| {
+                    let (p, q) = (outer[k], outer[(k + 1) % outer.len()]);
+                    (q[0] - p[0]).hypot(q[1] - p[1])
+                })
+                .sum();
+            assert!((perimeter - 7.2).abs() < 0.03, "g = {g}: {perimeter}");
+            let c = compare_exact(&a, &ta, &b, &tb).unwrap();
+            assert!((c.iou - (1.0 - 0.6 * g / 2.0)).abs() < 1e-6, "{}", c.iou);
+            if kept {
+                assert!((c.hausdorff - 0.5 / diag).abs() < 1e-3, "{}", c.hausdorff);
             } else {
                 assert!(c.hausdorff < 1e-6, "{}", c.hausdorff);
             }

@@ -114,6 +114,11 @@ impl HoleFill {
         }
     }
 
+    /// The region minus the holes, triangulated: `G`'s domain.
+    pub fn region(&self) -> &Region {
+        &self.region
+    }
+
     /// Triangles of the region's triangulation.
     pub fn triangle_count(&self) -> usize {
         self.region.triangles.len()

@@ -43,6 +43,7 @@ pub mod follow;
 pub mod injectivity;
 pub mod matching;
 pub mod metrics;
+pub mod partition;
 pub mod pipeline;
 pub mod refine;
 pub mod region;

@@ -51,11 +51,14 @@ pub fn compare(a: Projected, b: Projected, resolution: usize) -> Option<Comparis
 /// sets (here: densely sampled boundaries, so the distance to the polyline is this within half a
 /// spacing). Both must be non-empty.
 pub fn hausdorff(a: &[Vec2], b: &[Vec2]) -> f64 {
-    let one_way = |from: &[Vec2], to: &[Vec2]| {
-        let tree = KdTree2::new(to);
-        from.iter().map(|p| tree.nearest(p).1).fold(0.0, f64::max)
-    };
     one_way(a, b).max(one_way(b, a))
+}
+
+/// Directed Hausdorff distance `max_{p∈from} d(p, to)` (0 for an empty `from`; `to` must be
+/// non-empty).
+pub fn one_way(from: &[Vec2], to: &[Vec2]) -> f64 {
+    let tree = KdTree2::new(to);
+    from.iter().map(|p| tree.nearest(p).1).fold(0.0, f64::max)
 }
 
 /// Wall-clock seconds per pipeline stage.

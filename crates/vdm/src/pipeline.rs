@@ -433,7 +433,7 @@ fn build_centred(
                 min_det: cm.min_det,
                 min_det_domain: cm.min_det,
                 solver: format!(
-                    "cdt: {} triangles, {} untangling steps{}{}",
+                    "cdt: {} triangles, {} untangling steps{}{}{}",
                     cm.triangle_count(),
                     cm.untangle_steps(),
                     if cm.is_composite() {
@@ -445,6 +445,10 @@ fn build_centred(
                         0 => String::new(),
                         1 => ", 1 hole closed".to_string(),
                         n => format!(", {n} holes closed"),
+                    },
+                    match cm.parts_apart() {
+                        0 => String::new(),
+                        n => format!(", {n} parts mapped apart"),
                     }
                 ),
                 capacity: cm.boundary().len(),

@@ -45,6 +45,30 @@ impl Region {
     /// clockwise, inside `outer`, disjoint), and returns it with the vertex index of every hole
     /// vertex. `None` if a loop crosses itself or another, or nothing is inside.
     pub fn with_holes(outer: &[Vec2], holes: &[Vec<Vec2>]) -> Option<(Self, Vec<Vec<usize>>)> {
+        let refined = RefinementParameters::new()
+            .with_max_allowed_area(MAX_TRIANGLE_AREA)
+            .with_angle_limit(AngleLimit::from_deg(MIN_ANGLE_DEG))
+            .with_max_additional_vertices(MAX_STEINER);
+        Self::triangulated(outer, holes, refined)
+    }
+
+    /// Triangulates the region bounded by `polygon` (as [`Region::new`]) without refinement:
+    /// the constrained Delaunay triangulation of its vertices alone, decided by their positions
+    /// and not by where the refinement's Steiner points fall (which moves with the rounding).
+    pub fn coarse(polygon: &[Vec2]) -> Option<Self> {
+        let none = RefinementParameters::new()
+            .with_angle_limit(AngleLimit::from_deg(0.0))
+            .with_max_additional_vertices(0);
+        Self::triangulated(polygon, &[], none).map(|(region, _)| region)
+    }
+
+    /// [`Region::with_holes`] with the refinement `refinement` (its outer faces excluded, its
+    /// constraint edges kept whole).
+    fn triangulated(
+        outer: &[Vec2],
+        holes: &[Vec<Vec2>],
+        refinement: RefinementParameters<f64>,
+    ) -> Option<(Self, Vec<Vec<usize>>)> {
         let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
         let mut loops = Vec::with_capacity(1 + holes.len());
         for (k, l) in std::iter::once(outer)
@@ -76,14 +100,7 @@ impl Region {
                 }
             }
         }
-        let result = cdt.refine(
-            RefinementParameters::new()
-                .exclude_outer_faces(true)
-                .keep_constraint_edges()
-                .with_max_allowed_area(MAX_TRIANGLE_AREA)
-                .with_angle_limit(AngleLimit::from_deg(MIN_ANGLE_DEG))
-                .with_max_additional_vertices(MAX_STEINER),
-        );
+        let result = cdt.refine(refinement.exclude_outer_faces(true).keep_constraint_edges());
         let mut outer = vec![false; cdt.num_all_faces()];
         for f in &result.excluded_faces {
             outer[f.index()] = true;

@@ -237,7 +237,7 @@ fn oblique_views_at_sixty_degrees_are_sheared_to_orthogonal_ones() {
 #[test]
 fn every_part_and_hole_is_mapped_and_thin_targets_stay_inside() {
     // The airplane from +z has five parts (fuselage, wings, tailplanes): all of them mapped onto
-    // the bunny (the largest part alone reached IoU 0.40). The nut from +x (a mesh no other test
+    // the bunny (the largest part alone reached IoU 0.40), each onto its own piece. The nut from +x (a mesh no other test
     // uses) has a hole: the output shows it. The ant's thin legs need the map through the disc:
     // fold-free, and every output vertex inside the ant's silhouette to within a pixel.
     use ffdkit_geom::polygon::loops_winding_number;
@@ -248,7 +248,7 @@ fn every_part_and_hole_is_mapped_and_thin_targets_stay_inside() {
     let (da, db) = (Vec3::z(), Vec3::x());
     let opts = VdmOptions::default();
     for (b, t, least) in [
-        ("airplane.ply", "bunny.obj", 0.85),
+        ("airplane.ply", "bunny.obj", 0.9999),
         ("bunny.obj", "nut.ply", 0.99),
         ("bunny.obj", "ant.ply", 0.75),
     ] {
@@ -305,10 +305,8 @@ fn every_part_and_hole_is_mapped_and_thin_targets_stay_inside() {
             .into_iter()
             .filter(|q| loops_winding_number(q, &loops) == 0 && to_outline(*q) > pixel)
             .count();
-        // The airplane's corridors leave a few vertices (6 of 1 335) up to 19 px outside.
-        if b != "airplane.ply" {
-            assert_eq!(outside, 0, "{b} → {t}: vertices outside the target");
-        }
+        // (The airplane's corridors left 6 of 1 335 vertices up to 19 px outside.)
+        assert_eq!(outside, 0, "{b} → {t}: vertices outside the target");
         if t == "nut.ply" {
             assert!(
                 m.output.self_intersecting_faces <= m.input.self_intersecting_faces,
@@ -560,7 +558,12 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
             (near.iou_view1 - far.iou_view1).abs() < 1e-6,
             "{mode:?}: {near:?} {far:?}"
         );
-        assert!((near.iou_view2 - far.iou_view2).abs() < v2, "{mode:?}");
+        assert!(
+            (near.iou_view2 - far.iou_view2).abs() < v2,
+            "{b} → {t} {mode:?}: {} {}",
+            near.iou_view2,
+            far.iou_view2
+        );
         assert!(
             (near.hausdorff_view1 - far.hausdorff_view1).abs() < h1,
             "{mode:?}: {} {}",
@@ -627,6 +630,43 @@ fn a_base_whose_silhouette_has_a_hole_is_closed_continuously_without_curtains() 
             "{t}: {:?}",
             r.warnings
         );
+    }
+}
+
+#[test]
+fn a_base_of_several_parts_is_mapped_part_by_part_without_a_crack() {
+    // The airplane from +z has five parts (fuselage, wings, tailplanes). Joined by corridors
+    // until this round, each corridor's image was a crack across the target (Hausdorff from V1
+    // 0.116 onto the bunny, 0.062 onto the ant) and the faces at its ends were carried off the
+    // map (15 → 33 and 15 → 39 self-intersecting faces; IoU 0.991 and 0.981). Each part onto
+    // its own piece of the target (`partition`): the target exactly, nothing added.
+    use ffdkit_vdm::{VdmOptions, build};
+    let opts = VdmOptions::default();
+    let (z, x) = (Vec3::z(), Vec3::x());
+    let airplane = mesh("airplane.ply");
+    for t in ["bunny.obj", "ant.ply"] {
+        let target = mesh(t);
+        let r = build(&airplane, &target, z, x, &opts).unwrap();
+        let m = &r.metrics;
+        assert!(
+            m.solver.contains("5 parts mapped apart"),
+            "{t}: {}",
+            m.solver
+        );
+        assert!(!m.folds && m.min_jacobian_det > 0.0, "{t}");
+        let independent = exact_iou_from_view1(&r, &airplane, &target, z, x, opts.resolution);
+        assert!(
+            independent >= 0.9999 && (m.iou_view1 - independent).abs() < 1e-6,
+            "{t}: {} {independent}",
+            m.iou_view1
+        );
+        assert!(m.hausdorff_view1 < 0.005, "{t}: {}", m.hausdorff_view1);
+        let (bi, bo) = (
+            m.input.self_intersecting_base_faces.unwrap(),
+            m.output.self_intersecting_base_faces.unwrap(),
+        );
+        assert!(bo <= bi, "{t}: {bi} → {bo}");
+        assert!(r.warnings.is_empty(), "{t}: {:?}", r.warnings);
     }
 }
 

@@ -1,0 +1,422 @@
+//! The target's region cut into one piece per part of the base, so that each part is mapped onto
+//! its own piece and no corridor joins them ([`crate::cdt_map`]).
+//!
+//! The base's parts are first joined by corridors into one outline C1 ([`crate::bridge`]) and C1
+//! is matched to the target's outline C2: boundary parameter `s` on C1 goes to `t = φ(s)` on C2.
+//! A corridor runs from `p_a` on the polygon it was spliced into, through the loop it joins, back
+//! to `p_b` beside `p_a`; its mouth `p_a p_b` separates the loop's side from the rest. Mapped as
+//! one region, the corridor's image was a strip across the target between the images of its two
+//! ends, where their 10⁻⁵ width was stretched about 10⁴ times: a crack in the output, and faces
+//! carried off the map by the cut's snapping there. Here the target is cut instead along a chord
+//! from `C2(φ(p_a))` to `C2(φ(p_b))`: the loop's piece is the arc of C2 between them (less the
+//! pieces of the loops spliced into it) closed by the chord, and the rest keeps the chord in the
+//! arc's place. The chord is straight where that lies inside the piece being cut, else a path
+//! through its triangulation, from edge midpoint to edge midpoint. The corridors are cut
+//! outermost first, each inside the piece that holds both its ends, so the chords do not cross
+//! and the pieces tile the target.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
+use ffdkit_geom::Vec2;
+use ffdkit_geom::polygon::{boundary_distance, point_in_polygon, segment_distance};
+
+use crate::bridge::Bridged;
+use crate::region::Region;
+use crate::untangle::cross;
+
+/// Least distance between the parts (normalised units, a hundredth of a pixel at 1024²) for
+/// them to be mapped apart: each point of the base is then given to the part nearest it.
+pub const PART_GAP: f64 = 1e-5;
+/// Parts mapped apart at most; more are joined by corridors.
+pub const MAX_PARTS: usize = 64;
+/// Least distance (normalised units) between a chord and the outline's vertices, away from the
+/// chord's ends.
+const CHORD_CLEARANCE: f64 = 1e-6;
+/// Points of a piece closer than this (normalised units) are merged.
+const MERGE: f64 = 1e-12;
+
+/// The pieces of the target's outline `b2`, one per part of the base's outline `b1` (its parts
+/// spliced by [`crate::bridge::Join::Parts`]), given the boundary correspondence `st`: parameter
+/// pairs `(s, t)` along `b1` and `b2`, `s` increasing in `[0, 1)` and `t = φ(s)` increasing over
+/// less than one turn, every corridor corner of `b1` among the `s`. Each piece is returned with
+/// its part (index into the base's shapes), counter-clockwise, its edges along `b2`'s corridors
+/// flagged as such. `None` when there is no splice, the parts are too many or closer than
+/// [`PART_GAP`], a corner is missing from `st`, or a chord cannot be drawn.
+pub fn partition(b1: &Bridged, b2: &Bridged, st: &[(f64, f64)]) -> Option<Vec<(usize, Bridged)>> {
+    let m = st.len();
+    if b1.splices.is_empty()
+        || b1.splices.len() >= MAX_PARTS
+        || b1.splices.iter().any(|s| s.gap < PART_GAP)
+        || m < 3
+    {
+        return None;
+    }
+    let p1: Vec<Vec2> = st.iter().map(|&(s, _)| b1.at(s)).collect();
+    let index_of = |q: Vec2| {
+        let (k, d) = p1
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (k, (p - q).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        (d < 1e-9).then_some(k)
+    };
+    // The mouth of every corridor: the indices of `p_a` and `p_b`.
+    let mouths: Vec<(usize, usize)> = b1
+        .splices
+        .iter()
+        .map(|s| Some((index_of(s.corners[0])?, index_of(s.corners[3])?)))
+        .collect::<Option<_>>()?;
+    let mut ends: Vec<usize> = mouths.iter().flat_map(|&(a, b)| [a, b]).collect();
+    ends.sort_unstable();
+    ends.dedup();
+    if ends.len() != 2 * mouths.len() {
+        return None;
+    }
+    // The target's outline, its points at the mouths' ends marked with their indices.
+    let mut outline = Loop::default();
+    for (w, &i) in ends.iter().enumerate() {
+        let j = ends[(w + 1) % ends.len()];
+        let (t0, t1) = (st[i].1, st[j].1 + if j <= i { 1.0 } else { 0.0 });
+        let (points, flags) = b2.arc(t0, t1);
+        let n = points.len() - 1;
+        outline.marks.push(Some(i));
+        outline.marks.extend(std::iter::repeat_n(None, n - 1));
+        outline.points.extend_from_slice(&points[..n]);
+        outline.flags.extend(flags);
+    }
+    // Cut along each corridor's chord, the outermost first (a corridor's stretch holds those of
+    // the loops spliced into its loop).
+    let mut order: Vec<usize> = (0..mouths.len()).collect();
+    order.sort_by_key(|&k| Reverse((mouths[k].1 + m - mouths[k].0) % m));
+    let mut pieces = vec![(b1.root, outline)];
+    for k in order {
+        let (a, b) = mouths[k];
+        let (p, (ia, ib)) = pieces.iter().enumerate().find_map(|(p, (_, l))| {
+            let at = |i| l.marks.iter().position(|&x| x == Some(i));
+            Some((p, (at(a)?, at(b)?)))
+        })?;
+        let (child, rest) = pieces[p].1.split(ia, ib)?;
+        pieces[p].1 = rest;
+        pieces.push((b1.splices[k].part, child));
+    }
+    pieces
+        .into_iter()
+        .map(|(part, l)| {
+            let (points, flags) = merged(l.points, l.flags);
+            (points.len() >= 3).then(|| (part, Bridged::from_loop(points, flags)))
+        })
+        .collect()
+}
+
+/// A closed polygon, counter-clockwise, with a flag for each edge (from point `k` to `k + 1`)
+/// and, for some points, the index in the correspondence they stand at.
+#[derive(Default)]
+struct Loop {
+    points: Vec<Vec2>,
+    flags: Vec<bool>,
+    marks: Vec<Option<usize>>,
+}
+
+impl Loop {
+    /// The loop cut along a path inside it from point `ia` to point `ib`: the part from `ia`
+    /// forward to `ib`, and the rest (from `ib` forward to `ia`), each closed by the path.
+    /// `None` when no path is found.
+    fn split(&self, ia: usize, ib: usize) -> Option<(Loop, Loop)> {
+        let path = path_inside(&self.points, ia, ib)?;
+        let n = self.points.len();
+        let stretch = |from: usize, to: usize, chord: &mut dyn Iterator<Item = Vec2>| {
+            let mut l = Loop::default();
+            let mut k = from;
+            loop {
+                l.points.push(self.points[k]);
+                l.marks.push(self.marks[k]);
+                if k == to {
+                    break;
+                }
+                l.flags.push(self.flags[k]);
+                k = (k + 1) % n;
+            }
+            // The chord's edges, back to the start.
+            for q in chord {
+                l.points.push(q);
+                l.marks.push(None);
+                l.flags.push(false);
+            }
+            l.flags.push(false);
+            l
+        };
+        let child = stretch(ia, ib, &mut path.iter().rev().copied());
+        let rest = stretch(ib, ia, &mut path.iter().copied());
+        Some((child, rest))
+    }
+}
+
+/// The points strictly between the ends of a path inside the closed polygon `poly` from its
+/// vertex `ia` to its vertex `ib`, clear of its outline: none for the straight chord where it is
+/// inside ([`chord_inside`]); else through the region's triangulation (unrefined, so that the path
+/// does not move with the rounding of the input: [`Region::coarse`]), from the midpoint of each
+/// edge it crosses to the next (each step inside one triangle) along the shortest chain of
+/// triangles (Dijkstra between centroids), shortened where a straight step is inside.
+fn path_inside(poly: &[Vec2], ia: usize, ib: usize) -> Option<Vec<Vec2>> {
+    let (x, y) = (poly[ia], poly[ib]);
+    if chord_inside(x, y, poly) {
+        return Some(Vec::new());
+    }
+    let region = Region::coarse(poly)?;
+    let (vx, vy) = (region.boundary[ia] as u32, region.boundary[ib] as u32);
+    let tris = &region.triangles;
+    let centroid = |t: usize| {
+        tris[t]
+            .iter()
+            .map(|&i| region.points[i as usize])
+            .sum::<Vec2>()
+            / 3.0
+    };
+    let mut by_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (t, tri) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let (u, v) = (tri[k], tri[(k + 1) % 3]);
+            by_edge.entry((u.min(v), u.max(v))).or_default().push(t);
+        }
+    }
+    let mut dist = vec![f64::INFINITY; tris.len()];
+    let mut from: Vec<Option<(usize, (u32, u32))>> = vec![None; tris.len()];
+    let mut heap = BinaryHeap::new();
+    for (t, tri) in tris.iter().enumerate() {
+        if tri.contains(&vx) {
+            dist[t] = (centroid(t) - x).norm();
+            heap.push(Reverse((dist[t].to_bits(), t)));
+        }
+    }
+    let mut end = None;
+    while let Some(Reverse((d, t))) = heap.pop() {
+        if f64::from_bits(d) > dist[t] {
+            continue;
+        }
+        if tris[t].contains(&vy) {
+            end = Some(t);
+            break;
+        }
+        for k in 0..3 {
+            let (u, v) = (tris[t][k], tris[t][(k + 1) % 3]);
+            let e = (u.min(v), u.max(v));
+            for &s in &by_edge[&e] {
+                let ds = dist[t] + (centroid(s) - centroid(t)).norm();
+                if ds < dist[s] {
+                    dist[s] = ds;
+                    from[s] = Some((t, e));
+                    heap.push(Reverse((ds.to_bits(), s)));
+                }
+            }
+        }
+    }
+    let mut t = end?;
+    let mut chain = vec![y];
+    while let Some((s, (u, v))) = from[t] {
+        chain.push(0.5 * (region.points[u as usize] + region.points[v as usize]));
+        t = s;
+    }
+    chain.push(x);
+    chain.reverse();
+    if chain.len() == 2 {
+        // Both ends on one triangle (an edge of the outline between them): through its centroid.
+        chain.insert(1, centroid(t));
+    }
+    // Shortened: from each point straight to the farthest later one it reaches inside.
+    let mut path = Vec::new();
+    let mut i = 0;
+    while i + 1 < chain.len() {
+        let j = (i + 2..chain.len())
+            .rev()
+            .find(|&j| chord_inside(chain[i], chain[j], poly))
+            .unwrap_or(i + 1);
+        if j + 1 < chain.len() {
+            path.push(chain[j]);
+        }
+        i = j;
+    }
+    Some(path)
+}
+
+/// The closed polygon with consecutive points closer than [`MERGE`] merged (edge `k` from point
+/// `k` to `k + 1` keeps its flag).
+fn merged(points: Vec<Vec2>, flags: Vec<bool>) -> (Vec<Vec2>, Vec<bool>) {
+    let mut p: Vec<Vec2> = Vec::with_capacity(points.len());
+    let mut f: Vec<bool> = Vec::with_capacity(points.len());
+    for (q, g) in points.into_iter().zip(flags) {
+        match p.last() {
+            Some(last) if (q - last).norm() < MERGE => *f.last_mut().expect("aligned") = g,
+            _ => {
+                p.push(q);
+                f.push(g);
+            }
+        }
+    }
+    if p.len() > 1 && (p[p.len() - 1] - p[0]).norm() < MERGE {
+        p.pop();
+        f.pop();
+    }
+    (p, f)
+}
+
+/// Whether the open segment `x y` (both on the outline `polygon`) lies inside it: it crosses no
+/// edge, passes no vertex closer than [`CHORD_CLEARANCE`] (away from its ends), and its middle is
+/// inside.
+fn chord_inside(x: Vec2, y: Vec2, polygon: &[Vec2]) -> bool {
+    let len = (y - x).norm();
+    if len < 4.0 * CHORD_CLEARANCE {
+        return false;
+    }
+    let mid = 0.5 * (x + y);
+    if !point_in_polygon(&mid, polygon) || boundary_distance(mid, polygon) < CHORD_CLEARANCE {
+        return false;
+    }
+    let n = polygon.len();
+    let eps = CHORD_CLEARANCE * len;
+    let near_end = |q: Vec2| (q - x).norm() < CHORD_CLEARANCE || (q - y).norm() < CHORD_CLEARANCE;
+    (0..n).all(|k| {
+        let (u, v) = (polygon[k], polygon[(k + 1) % n]);
+        if !near_end(u) && segment_distance(u, x, y) < CHORD_CLEARANCE {
+            return false;
+        }
+        // A proper crossing: each segment's ends strictly on both sides of the other's line.
+        let e = (v - u).norm().max(f64::MIN_POSITIVE);
+        let (cx, cy) = (cross(u, v, x) / e, cross(u, v, y) / e);
+        let (cu, cv) = (cross(x, y, u) / len, cross(x, y, v) / len);
+        !(cx * cy < 0.0
+            && cx.abs() > eps
+            && cy.abs() > eps
+            && cu * cv < 0.0
+            && cu.abs() > eps
+            && cv.abs() > eps)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bridge::{Join, bridge};
+    use crate::cdt_map::correspondence;
+    use crate::matching::{MatchOptions, Normalisation};
+    use ffdkit_geom::polygon::signed_area;
+
+    fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
+        vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+    }
+
+    /// A U, `[0, 3]²` less the notch `[1, 2] × [1, 3]`.
+    fn u_shape() -> Vec<Vec2> {
+        [
+            (0.0, 0.0),
+            (3.0, 0.0),
+            (3.0, 3.0),
+            (2.0, 3.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 3.0),
+            (0.0, 3.0),
+        ]
+        .map(|(x, y)| Vec2::new(x, y))
+        .to_vec()
+    }
+
+    #[test]
+    fn the_pieces_of_four_parts_tile_a_u() {
+        // Four squares, one spliced into another (nested corridors), onto a U: one simple piece
+        // per part, and every point of the U (away from the pieces' outlines) in exactly one.
+        let base = vec![
+            vec![rect(0.0, 0.0, 1.0, 1.0)],
+            vec![rect(1.3, 0.2, 1.6, 0.5)],
+            vec![rect(0.2, 1.3, 0.5, 1.6)],
+            vec![rect(1.9, 0.2, 2.1, 0.4)],
+        ];
+        let target = vec![vec![u_shape().iter().map(|p| [p.x, p.y]).collect()]];
+        let id = Normalisation {
+            lo: Vec2::zeros(),
+            size: Vec2::new(1.0, 1.0),
+        };
+        let b1 = bridge(&base, &id, |l| l.to_vec(), Join::Parts).unwrap();
+        let b2 = bridge(&target, &id, |l| l.to_vec(), Join::All).unwrap();
+        assert_eq!(b1.splices.len(), 3);
+        let st = correspondence(&b1, &b2, &MatchOptions::default());
+        let pieces = partition(&b1, &b2, &st).unwrap();
+        let mut parts: Vec<usize> = pieces.iter().map(|p| p.0).collect();
+        parts.sort_unstable();
+        assert_eq!(parts, vec![0, 1, 2, 3]);
+        let mut total = 0.0;
+        for (_, piece) in &pieces {
+            let area = signed_area(&piece.polygon);
+            assert!(area > 0.0, "{area}");
+            assert!(Region::new(&piece.polygon).is_some());
+            total += area;
+        }
+        assert!((total - 7.0).abs() < 1e-9, "{total}");
+        let u = u_shape();
+        for i in 0..60 {
+            for j in 0..60 {
+                let p = Vec2::new(0.025 + 0.05 * i as f64, 0.025 + 0.05 * j as f64);
+                if !point_in_polygon(&p, &u)
+                    || pieces
+                        .iter()
+                        .any(|(_, q)| boundary_distance(p, &q.polygon) < 1e-6)
+                {
+                    continue;
+                }
+                let holding = pieces
+                    .iter()
+                    .filter(|(_, q)| point_in_polygon(&p, &q.polygon))
+                    .count();
+                assert_eq!(holding, 1, "{p:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_path_between_the_arms_of_a_u_goes_round_the_notch() {
+        // From the top of one arm to the top of the other: the straight chord crosses the
+        // notch, the path goes through the base and stays inside, clear of the outline.
+        let mut u = u_shape();
+        u.insert(3, Vec2::new(2.5, 3.0));
+        u.insert(8, Vec2::new(0.5, 3.0));
+        let (ia, ib) = (3, 8);
+        let path = path_inside(&u, ia, ib).unwrap();
+        assert!(!path.is_empty());
+        let chain: Vec<Vec2> = std::iter::once(u[ia])
+            .chain(path.iter().copied())
+            .chain(std::iter::once(u[ib]))
+            .collect();
+        for w in chain.windows(2) {
+            for k in 1..100 {
+                let p = w[0] + (w[1] - w[0]) * (k as f64 / 100.0);
+                assert!(point_in_polygon(&p, &u), "{p:?}");
+            }
+        }
+        for p in &path {
+            assert!(boundary_distance(*p, &u) > CHORD_CLEARANCE, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn a_chord_across_a_notch_is_refused_and_one_through_the_middle_is_kept() {
+        // A U: the chord across its gap lies outside, one across its base inside.
+        let u: Vec<Vec2> = [
+            (0.0, 0.0),
+            (3.0, 0.0),
+            (3.0, 3.0),
+            (2.0, 3.0),
+            (2.0, 1.0),
+            (1.0, 1.0),
+            (1.0, 3.0),
+            (0.0, 3.0),
+        ]
+        .map(|(x, y)| Vec2::new(x, y))
+        .to_vec();
+        assert!(!chord_inside(Vec2::new(1.0, 2.0), Vec2::new(2.0, 2.0), &u));
+        assert!(chord_inside(Vec2::new(0.0, 0.5), Vec2::new(3.0, 0.5), &u));
+        // From one arm to the other through the base: it crosses the notch's edges.
+        assert!(!chord_inside(Vec2::new(0.0, 2.0), Vec2::new(3.0, 0.5), &u));
+        // Touching the notch's corner.
+        assert!(!chord_inside(Vec2::new(0.0, 1.0), Vec2::new(3.0, 1.0), &u));
+    }
+}
