@@ -305,6 +305,8 @@ impl CdtMap {
             uv: uv.to_vec(),
             faces: Vec::new(),
             boundary_only: 0,
+            // The input's vertices that no face uses go by where they are.
+            part: uv.iter().map(|&p| self.part_of(p) as u32).collect(),
         };
         for (k, part) in self.parts.iter().enumerate() {
             let faces: Vec<u32> = (0..mesh.triangles.len() as u32)
@@ -320,9 +322,12 @@ impl CdtMap {
             let renumber = |v: u32| if (v as usize) < n { v } else { v + offset };
             all.mesh.vertices.extend_from_slice(&cut.mesh.vertices[n..]);
             all.uv.extend_from_slice(&cut.uv[n..]);
+            all.part
+                .extend(std::iter::repeat_n(k as u32, cut.mesh.vertices.len() - n));
             for &f in &faces {
                 for &v in &mesh.triangles[f as usize] {
                     all.uv[v as usize] = cut.uv[v as usize];
+                    all.part[v as usize] = k as u32;
                 }
             }
             all.mesh
@@ -341,6 +346,18 @@ impl CdtMap {
     /// of the base the map does not cover).
     pub fn map(&self, p: Vec2) -> Vec2 {
         self.parts[self.part_of(p)].map(p)
+    }
+
+    /// The image of vertex `k` of a cut mesh at `p`, by the map that carries it (`parts`, the
+    /// cut's [`Cut::part`]: the map of the part whose faces it was cut from), else (`parts`
+    /// empty) as [`CdtMap::map`]. A vertex the cut put on an edge that leaves its part's domain
+    /// (a face seen edge-on) may be nearer another part's, whose map would tear the face across
+    /// the two pieces.
+    pub fn map_vertex(&self, parts: &[u32], k: usize, p: Vec2) -> Vec2 {
+        match parts.get(k) {
+            Some(&part) => self.parts[part as usize].map(p),
+            None => self.map(p),
+        }
     }
 
     /// The piece whose domain is nearest `p` (among those whose widened box holds it, if any).

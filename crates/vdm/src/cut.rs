@@ -53,6 +53,10 @@ pub struct Cut {
     pub faces: Vec<u32>,
     /// Faces triangulated on their split boundary alone (see the module doc).
     pub boundary_only: usize,
+    /// Which of several maps carries each vertex, where the caller cut the mesh piece by piece
+    /// ([`crate::cdt_map::CdtMap::cut_along_kinks`], the parts mapped apart); empty when one map
+    /// carries them all.
+    pub part: Vec<u32>,
 }
 
 /// A uniform grid of the cells' bounding boxes.
@@ -378,6 +382,7 @@ pub fn cut_along(
         uv: coords,
         faces,
         boundary_only,
+        part: Vec::new(),
     })
 }
 

@@ -12,10 +12,20 @@ use crate::view::ViewFrame;
 /// Applies `T(u, v, w) = (map(u, v), w)` in `view`'s frame (`u, v` image-plane coordinates, `w`
 /// the depth along the view) to every vertex; triangles are kept.
 pub fn extrude(mesh: &TriMesh, view: &ViewFrame, map: impl Fn(Vec2) -> Vec2 + Sync) -> TriMesh {
+    extrude_each(mesh, view, |_, p| map(p))
+}
+
+/// [`extrude`] with the map told each vertex's index: `T_k(u, v, w) = (map(k, (u, v)), w)`.
+pub fn extrude_each(
+    mesh: &TriMesh,
+    view: &ViewFrame,
+    map: impl Fn(usize, Vec2) -> Vec2 + Sync,
+) -> TriMesh {
     let vertices = mesh
         .vertices
         .par_iter()
-        .map(|p| view.unproject(map(view.project(p)), view.depth(p)))
+        .enumerate()
+        .map(|(k, p)| view.unproject(map(k, view.project(p)), view.depth(p)))
         .collect();
     TriMesh::new(vertices, mesh.triangles.clone())
 }

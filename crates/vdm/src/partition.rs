@@ -33,6 +33,15 @@ pub const MAX_PARTS: usize = 64;
 /// Least distance (normalised units) between a chord and the outline's vertices, away from the
 /// chord's ends.
 const CHORD_CLEARANCE: f64 = 1e-6;
+/// How far each piece keeps from the chord it was cut along (normalised units): the rims of two
+/// parts are carried onto the same chord, and where they are at one depth there they would touch
+/// (airplane → nut: 15 → 17 self-intersecting faces, two rims meeting on a chord). The vertices
+/// are carried to within 4·10⁻⁸ of their piece (airplane onto the nut, teapot, jeep), so each
+/// piece keeps `10⁻⁷` from the chord: a gap `2·10⁻⁷` wide in the output, below the Hausdorff
+/// distance's crack width (`exact`), and `2·10⁻⁷` of area per unit of chord.
+const CHORD_GAP: f64 = 1e-7;
+/// Longest move of a chord's corner or end, in gaps ([`Loop::inset_chord`]).
+const MITER_LIMIT: f64 = 10.0;
 /// Points of a piece closer than this (normalised units) are merged.
 const MERGE: f64 = 1e-12;
 
@@ -137,6 +146,7 @@ impl Loop {
                 l.flags.push(self.flags[k]);
                 k = (k + 1) % n;
             }
+            let arc_end = l.points.len() - 1;
             // The chord's edges, back to the start.
             for q in chord {
                 l.points.push(q);
@@ -144,11 +154,45 @@ impl Loop {
                 l.flags.push(false);
             }
             l.flags.push(false);
+            l.inset_chord(arc_end);
             l
         };
         let child = stretch(ia, ib, &mut path.iter().rev().copied());
         let rest = stretch(ib, ia, &mut path.iter().copied());
         Some((child, rest))
+    }
+}
+
+impl Loop {
+    /// Moves the chord that closes this loop (from point `arc_end` through the points after it
+    /// back to point 0) [`CHORD_GAP`] into the loop: its interior points along their normal, its
+    /// ends along the arc, as far as takes them that far from the chord's line (at most
+    /// [`MITER_LIMIT`] gaps, and a third of the arc's end edges).
+    fn inset_chord(&mut self, arc_end: usize) {
+        let n = self.points.len();
+        let p = self.points.clone();
+        // The end `from` moved toward `to` along the arc, the chord leaving it toward `chord`.
+        let along = |from: Vec2, to: Vec2, chord: Vec2| {
+            let (e, c) = (to - from, chord - from);
+            let sin = (e.perp(&c) / (e.norm() * c.norm())).abs();
+            let reach = (1.0 / sin).min(MITER_LIMIT) * CHORD_GAP;
+            from + e * (reach / e.norm()).min(1.0 / 3.0)
+        };
+        self.points[0] = along(p[0], p[1], p[n - 1]);
+        self.points[arc_end] = along(p[arc_end], p[arc_end - 1], p[(arc_end + 1) % n]);
+        // The loop is counter-clockwise: its inside is left of the chord's direction. Each
+        // interior point goes where its two edges' lines, moved, meet (the miter, at most
+        // [`MITER_LIMIT`] times the gap away).
+        let left = |a: Vec2, b: Vec2| {
+            let d = (b - a).try_normalize(0.0).unwrap_or_else(Vec2::zeros);
+            Vec2::new(-d.y, d.x)
+        };
+        for k in arc_end + 1..n {
+            let (n1, n2) = (left(p[k - 1], p[k]), left(p[k], p[(k + 1) % n]));
+            let m = (n1 + n2).try_normalize(0.0).unwrap_or(n1);
+            let reach = (1.0 / m.dot(&n1).max(1.0 / MITER_LIMIT)).min(MITER_LIMIT);
+            self.points[k] = p[k] + CHORD_GAP * reach * m;
+        }
     }
 }
 

@@ -19,7 +19,7 @@ use crate::cells::cut_along_cells;
 use crate::certificate::Printability;
 use crate::error::VdmError;
 use crate::exact::{Projected, silhouette};
-use crate::extrude::{extrude, output_box, subdivide_long_edges};
+use crate::extrude::{extrude_each, extrude, output_box, subdivide_long_edges};
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
 use crate::follow::follow_map;
 use crate::matching::{
@@ -366,7 +366,11 @@ fn build_centred(
                 .iter()
                 .map(|p| n1.apply(v1.project(p)))
                 .collect();
-            let map_out = |p: Vec2| out_box.invert(cm.map(n1.apply(p)));
+            // Each vertex by the map that carries it (with the parts mapped apart, the map of
+            // the part whose faces it was cut from: `Cut::part`).
+            let map_out = |parts: &[u32], k: usize, p: Vec2| {
+                out_box.invert(cm.map_vertex(parts, k, n1.apply(p)))
+            };
             // The trial: the base's faces that intersect only after the map, cut (a face counts
             // when one of its pieces does) and uncut; the output kept and both meshes' counts.
             let trial = |cut: &crate::cut::Cut| {
@@ -375,12 +379,12 @@ fn build_centred(
                     let after: BTreeSet<u32> = after.iter().map(|&t| face(t)).collect();
                     after.difference(&before).count()
                 };
-                let cut_moved = extrude(&cut.mesh, &v1, map_out);
+                let cut_moved = extrude_each(&cut.mesh, &v1, |k, p| map_out(&cut.part, k, p));
                 let (cut_before, cut_after) = (
                     self_intersecting_faces(&cut.mesh),
                     self_intersecting_faces(&cut_moved),
                 );
-                let uncut_moved = extrude(&base, &v1, map_out);
+                let uncut_moved = extrude_each(&base, &v1, |k, p| map_out(&[], k, p));
                 let (before, after) = (
                     self_intersecting_faces(&base),
                     self_intersecting_faces(&uncut_moved),
@@ -394,16 +398,16 @@ fn build_centred(
                 }
             };
             let mut moved = None;
-            let (base, pieces) = match cm.cut_along_kinks(&base, &uv, budget) {
-                Some(cut) if !on_trial => (cut.mesh, Some(cut.faces)),
+            let (base, pieces, parts) = match cm.cut_along_kinks(&base, &uv, budget) {
+                Some(cut) if !on_trial => (cut.mesh, Some(cut.faces), cut.part),
                 Some(cut) => match trial(&cut) {
                     Ok((mesh, counts)) => {
                         (moved, counted) = (Some(mesh), Some(counts));
-                        (cut.mesh, Some(cut.faces))
+                        (cut.mesh, Some(cut.faces), cut.part)
                     }
                     Err((mesh, counts)) => {
                         (moved, counted) = (Some(mesh), Some(counts));
-                        (base, None)
+                        (base, None, Vec::new())
                     }
                 },
                 None if !on_trial => {
@@ -412,13 +416,14 @@ fn build_centred(
                          triangles, so it was not cut and the output may intersect itself: raise \
                          --max-triangles"
                     ));
-                    (base, None)
+                    (base, None, Vec::new())
                 }
-                _ => (base, None),
+                _ => (base, None, Vec::new()),
             };
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let mesh = moved.unwrap_or_else(|| extrude(&base, &v1, map_out));
+            let mesh =
+                moved.unwrap_or_else(|| extrude_each(&base, &v1, |k, p| map_out(&parts, k, p)));
             seconds.deform = t.elapsed().as_secs_f64();
 
             let residual = cm
