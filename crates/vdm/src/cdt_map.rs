@@ -763,7 +763,8 @@ mod tests {
     #[test]
     fn two_discs_onto_a_star_are_mapped_apart_onto_pieces_that_tile_it() {
         // Two parts: each onto its own piece of the star, fold-free, the pieces' images adding
-        // up to the star, and no point of one part carried into the other's piece.
+        // up to the star but for the gap along the chord between them, and no point of one part
+        // carried into the other's piece.
         let circle = |c: Vec2, r: f64| -> Vec<Vec2> {
             (0..120)
                 .map(|k| {
@@ -811,8 +812,10 @@ mod tests {
                 })
             })
             .sum();
+        // Less the gap along the chord (`partition::CHORD_GAP` each side, a chord under 2 long).
+        let gap = signed_area(&star_n) - image_area;
         assert!(
-            (image_area - signed_area(&star_n)).abs() < 1e-9,
+            gap > 0.0 && gap < 4e-7,
             "{image_area} vs {}",
             signed_area(&star_n)
         );

@@ -368,7 +368,8 @@ mod tests {
     #[test]
     fn the_pieces_of_four_parts_tile_a_u() {
         // Four squares, one spliced into another (nested corridors), onto a U: one simple piece
-        // per part, and every point of the U (away from the pieces' outlines) in exactly one.
+        // per part, and every point of the U (away from the pieces' outlines) in exactly one; the
+        // pieces apart by the gaps along the chords alone.
         let base = vec![
             vec![rect(0.0, 0.0, 1.0, 1.0)],
             vec![rect(1.3, 0.2, 1.6, 0.5)],
@@ -395,7 +396,11 @@ mod tests {
             assert!(Region::new(&piece.polygon).is_some());
             total += area;
         }
-        assert!((total - 7.0).abs() < 1e-9, "{total}");
+        // The U less the gaps along the three chords (CHORD_GAP each side, chords under 4 long).
+        assert!(
+            total < 7.0 && 7.0 - total < 3.0 * 8.0 * CHORD_GAP,
+            "{total}"
+        );
         let u = u_shape();
         for i in 0..60 {
             for j in 0..60 {

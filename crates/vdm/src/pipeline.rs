@@ -19,7 +19,7 @@ use crate::cells::cut_along_cells;
 use crate::certificate::Printability;
 use crate::error::VdmError;
 use crate::exact::{Projected, silhouette};
-use crate::extrude::{extrude_each, extrude, output_box, subdivide_long_edges};
+use crate::extrude::{extrude, extrude_each, output_box, subdivide_long_edges};
 use crate::fairmap::{FairMap, MAX_GRID, MIN_GRID, Unfolded, capacity};
 use crate::follow::follow_map;
 use crate::matching::{
