@@ -267,18 +267,34 @@ fn path_inside(poly: &[Vec2], ia: usize, ib: usize) -> Option<Vec<Vec2>> {
         // Both ends on one triangle (an edge of the outline between them): through its centroid.
         chain.insert(1, centroid(t));
     }
-    // Shortened: from each point straight to the farthest later one it reaches inside.
+    // Shortened: from each point straight to a far later one it reaches inside, found by
+    // doubling the step while the step stays inside, then halving between the last step inside
+    // and the first outside (each candidate tested, so every step kept is inside; the chords
+    // tested per point grow as the logarithm of the chain's length, each costing the outline's
+    // length, where trying every later point cost its square).
     let mut path = Vec::new();
     let mut i = 0;
-    while i + 1 < chain.len() {
-        let j = (i + 2..chain.len())
-            .rev()
-            .find(|&j| chord_inside(chain[i], chain[j], poly))
-            .unwrap_or(i + 1);
-        if j + 1 < chain.len() {
-            path.push(chain[j]);
+    let last = chain.len() - 1;
+    let sees = |i: usize, j: usize| chord_inside(chain[i], chain[j], poly);
+    while i < last {
+        let (mut good, mut step) = (i + 1, 2);
+        while i + step <= last && sees(i, i + step) {
+            good = i + step;
+            step *= 2;
         }
-        i = j;
+        let mut bad = (i + step).min(last + 1);
+        while bad - good > 1 {
+            let mid = good + (bad - good) / 2;
+            if sees(i, mid) {
+                good = mid;
+            } else {
+                bad = mid;
+            }
+        }
+        if good < last {
+            path.push(chain[good]);
+        }
+        i = good;
     }
     Some(path)
 }
@@ -419,6 +435,37 @@ mod tests {
                 assert_eq!(holding, 1, "{p:?}");
             }
         }
+    }
+
+    #[test]
+    fn sixteen_parts_tile_a_u() {
+        // A 4 × 4 grid of squares, spliced in chains, onto the U: sixteen simple pieces whose
+        // areas add up to the U's but for the gaps along the fifteen chords.
+        let base: Vec<Vec<Vec<[f64; 2]>>> = (0..16)
+            .map(|k| {
+                let (x, y) = ((k % 4) as f64, (k / 4) as f64);
+                vec![rect(x, y, x + 0.7, y + 0.7 + 0.01 * k as f64)]
+            })
+            .collect();
+        let target = vec![vec![u_shape().iter().map(|p| [p.x, p.y]).collect()]];
+        let id = Normalisation {
+            lo: Vec2::zeros(),
+            size: Vec2::new(1.0, 1.0),
+        };
+        let b1 = bridge(&base, &id, |l| l.to_vec(), Join::Parts).unwrap();
+        let b2 = bridge(&target, &id, |l| l.to_vec(), Join::All).unwrap();
+        let st = correspondence(&b1, &b2, &MatchOptions::default());
+        let pieces = partition(&b1, &b2, &st).unwrap();
+        assert_eq!(pieces.len(), 16);
+        let mut total = 0.0;
+        for (_, piece) in &pieces {
+            assert!(Region::new(&piece.polygon).is_some());
+            total += signed_area(&piece.polygon);
+        }
+        assert!(
+            total < 7.0 && 7.0 - total < 15.0 * 8.0 * CHORD_GAP,
+            "{total}"
+        );
     }
 
     #[test]
