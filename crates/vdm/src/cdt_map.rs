@@ -695,6 +695,23 @@ mod tests {
         silhouette(&pts, &tris)
     }
 
+    /// A five-pointed star, radii 1 and 0.4.
+    fn star() -> Vec<Vec2> {
+        (0..10)
+            .map(|k| {
+                let a = TAU * k as f64 / 10.0;
+                let r = if k % 2 == 0 { 1.0 } else { 0.4 };
+                Vec2::new(r * a.cos(), r * a.sin())
+            })
+            .collect()
+    }
+
+    /// The normalisation of `p`'s bounding box.
+    fn box_of(p: &[Vec2]) -> Normalisation {
+        let (lo, hi) = ffdkit_geom::cloud::bounds_of(p).unwrap();
+        Normalisation::of_box(lo, hi)
+    }
+
     #[test]
     fn disc_onto_a_star_is_fold_free_and_its_boundary_is_the_star() {
         let disc: Vec<Vec2> = (0..200)
@@ -703,17 +720,7 @@ mod tests {
                 Vec2::new(a.cos(), a.sin())
             })
             .collect();
-        let star: Vec<Vec2> = (0..10)
-            .map(|k| {
-                let a = TAU * k as f64 / 10.0;
-                let r = if k % 2 == 0 { 1.0 } else { 0.4 };
-                Vec2::new(r * a.cos(), r * a.sin())
-            })
-            .collect();
-        let box_of = |p: &[Vec2]| {
-            let (lo, hi) = ffdkit_geom::cloud::bounds_of(p).unwrap();
-            Normalisation::of_box(lo, hi)
-        };
+        let star = star();
         let (n1, n2) = (box_of(&disc), box_of(&star));
         let m = CdtMap::new(
             &polygon_shapes(&disc),
@@ -776,18 +783,8 @@ mod tests {
         let (da, db) = (circle(Vec2::zeros(), 1.0), circle(Vec2::new(2.5, 0.3), 0.6));
         let mut base = polygon_shapes(&da);
         base.extend(polygon_shapes(&db));
-        let star: Vec<Vec2> = (0..10)
-            .map(|k| {
-                let a = TAU * k as f64 / 10.0;
-                let r = if k % 2 == 0 { 1.0 } else { 0.4 };
-                Vec2::new(r * a.cos(), r * a.sin())
-            })
-            .collect();
+        let star = star();
         let all: Vec<Vec2> = da.iter().chain(&db).copied().collect();
-        let box_of = |p: &[Vec2]| {
-            let (lo, hi) = ffdkit_geom::cloud::bounds_of(p).unwrap();
-            Normalisation::of_box(lo, hi)
-        };
         let (n1, n2) = (box_of(&all), box_of(&star));
         let m = CdtMap::new(
             &base,

@@ -381,6 +381,19 @@ mod tests {
         .to_vec()
     }
 
+    /// The base's parts spliced and the U's outline, both in their own coordinates.
+    fn onto_u(base: &crate::exact::Shapes) -> (Bridged, Bridged) {
+        let target = vec![vec![u_shape().iter().map(|p| [p.x, p.y]).collect()]];
+        let id = Normalisation {
+            lo: Vec2::zeros(),
+            size: Vec2::new(1.0, 1.0),
+        };
+        (
+            bridge(base, &id, |l| l.to_vec(), Join::Parts).unwrap(),
+            bridge(&target, &id, |l| l.to_vec(), Join::All).unwrap(),
+        )
+    }
+
     #[test]
     fn the_pieces_of_four_parts_tile_a_u() {
         // Four squares, one spliced into another (nested corridors), onto a U: one simple piece
@@ -392,13 +405,7 @@ mod tests {
             vec![rect(0.2, 1.3, 0.5, 1.6)],
             vec![rect(1.9, 0.2, 2.1, 0.4)],
         ];
-        let target = vec![vec![u_shape().iter().map(|p| [p.x, p.y]).collect()]];
-        let id = Normalisation {
-            lo: Vec2::zeros(),
-            size: Vec2::new(1.0, 1.0),
-        };
-        let b1 = bridge(&base, &id, |l| l.to_vec(), Join::Parts).unwrap();
-        let b2 = bridge(&target, &id, |l| l.to_vec(), Join::All).unwrap();
+        let (b1, b2) = onto_u(&base);
         assert_eq!(b1.splices.len(), 3);
         let st = correspondence(&b1, &b2, &MatchOptions::default());
         let pieces = partition(&b1, &b2, &st).unwrap();
@@ -447,13 +454,7 @@ mod tests {
                 vec![rect(x, y, x + 0.7, y + 0.7 + 0.01 * k as f64)]
             })
             .collect();
-        let target = vec![vec![u_shape().iter().map(|p| [p.x, p.y]).collect()]];
-        let id = Normalisation {
-            lo: Vec2::zeros(),
-            size: Vec2::new(1.0, 1.0),
-        };
-        let b1 = bridge(&base, &id, |l| l.to_vec(), Join::Parts).unwrap();
-        let b2 = bridge(&target, &id, |l| l.to_vec(), Join::All).unwrap();
+        let (b1, b2) = onto_u(&base);
         let st = correspondence(&b1, &b2, &MatchOptions::default());
         let pieces = partition(&b1, &b2, &st).unwrap();
         assert_eq!(pieces.len(), 16);
@@ -496,18 +497,7 @@ mod tests {
     #[test]
     fn a_chord_across_a_notch_is_refused_and_one_through_the_middle_is_kept() {
         // A U: the chord across its gap lies outside, one across its base inside.
-        let u: Vec<Vec2> = [
-            (0.0, 0.0),
-            (3.0, 0.0),
-            (3.0, 3.0),
-            (2.0, 3.0),
-            (2.0, 1.0),
-            (1.0, 1.0),
-            (1.0, 3.0),
-            (0.0, 3.0),
-        ]
-        .map(|(x, y)| Vec2::new(x, y))
-        .to_vec();
+        let u = u_shape();
         assert!(!chord_inside(Vec2::new(1.0, 2.0), Vec2::new(2.0, 2.0), &u));
         assert!(chord_inside(Vec2::new(0.0, 0.5), Vec2::new(3.0, 0.5), &u));
         // From one arm to the other through the base: it crosses the notch's edges.
