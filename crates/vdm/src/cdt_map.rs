@@ -13,7 +13,10 @@
 //!
 //! The outlines are each one polygon: the parts of a silhouette, and the target's holes, are
 //! joined by thin corridors ([`crate::bridge`]), so every part is mapped and a hole of the target
-//! stays a hole. The base's holes are closed first by a continuous map `G` ([`crate::fill`]), so
+//! stays a hole. The base's parts are then mapped apart: the target is cut into one piece per
+//! part along chords between the images of each corridor's ends, and each part mapped onto its
+//! piece ([`crate::partition`]; where a part's map is not fold-free, the joined outline is mapped
+//! as one region). The base's holes are closed first by a continuous map `G` ([`crate::fill`]), so
 //! the map is `F ∘ G` with `F` the map of the filled region: a corridor across the base's region
 //! would tear the map there (the faces across it became curtains through the output). Each hole's
 //! disc is sized so that its image under `F` takes [`DISC_AREA_SHARE`] of the target's area
@@ -281,7 +284,8 @@ impl CdtMap {
     /// (in `G`'s image, where the first cut's pieces are affine images) and, through the disc,
     /// also along the pre-image of the target's embedded triangulation (cut in disc coordinates,
     /// likewise). With the parts mapped apart, each face is cut by the map of the part nearest
-    /// its centroid, and the new vertices follow the input's part by part. The cut's `faces` name
+    /// its centroid, the new vertices follow the input's part by part, and the cut's `part` names
+    /// the part that carries each vertex ([`CdtMap::map_vertex`]). The cut's `faces` name
     /// `mesh`'s faces, its `boundary_only` counts every cut's faces cut on their boundary alone,
     /// and its `uv` are the plane coordinates of the last cut. `None` when the cut mesh would
     /// have more than `max_triangles` triangles.
