@@ -13,7 +13,10 @@
 //! target's closes the narrowest ones (squeezed by [`SQUEEZE`]; no silhouette lies in a gap at its
 //! row); a target row with more gaps than the base's keeps its widest ones open, which is what
 //! covers least of the target's gaps (a continuous map of one interval is one interval, so the
-//! others cannot be shown). Each piece is increasing in `a`, so no row folds.
+//! others cannot be shown), and each run of the base between them goes onto the stretch of the
+//! target's intervals there whose widths outweigh the gaps between them (near IoU 1, covering
+//! an interval of width `w` across a gap `g` adds `w` to the intersection and `g` to the union).
+//! Each piece is increasing in `a`, so no row folds.
 //!
 //! Between rows the map is affine on the triangles of each strip, which join the two rows'
 //! breakpoints (knots) in order ([`AxisMap::map`]), so the mesh can be cut along these cells
@@ -292,7 +295,10 @@ pub const SQUEEZE: f64 = 1e-3;
 /// = min(#gaps, #target gaps), the `m` widest gaps of the side that has more are kept open and
 /// matched in order with all of the other side's; a matched base gap `(g₀, g₁)` goes onto its
 /// target gap `(h₀, h₁)`, `s_a(g₀) = h₀`, `s_a(g₁) = h₁`. Between two matched gaps (or a row
-/// end) a run of the base `[u, v]` goes onto the target's `[u₂, v₂]` with slope
+/// end) a run of the base `[u, v]` goes onto the target's `[u₂, v₂]`: the stretch of the target
+/// intervals between them that maximises their widths less the gaps' widths within it (where
+/// there the target has gaps not kept open; each matched gap then widens onto the intervals
+/// left out beside it), with slope
 /// `σ = (v₂ − u₂) / (Σ intervals' widths + SQUEEZE · Σ closed gaps' widths)` on its intervals
 /// and `SQUEEZE · σ` across its closed gaps; `σ > 0` because every run of the target has width.
 fn row_knots(
@@ -320,12 +326,38 @@ fn row_knots(
     // Run r: from the end of open gap r − 1 (or the row's start) to the start of open gap r (or
     // the row's end), with the closed gaps inside it.
     for r in 0..=m {
-        let (u, u2) = *knots.last().expect("starts with the row's left end");
-        let (v, v2) = if r < m {
+        let (u, mut u2) = *knots.last().expect("starts with the row's left end");
+        let (v, mut v2) = if r < m {
             (gaps[open[r]].0, target_gaps[onto[r]].0)
         } else {
             (hi, hi2)
         };
+        // The target's gaps not kept open within the run: its run covers only the stretch of
+        // target intervals whose widths outweigh the gaps between them.
+        let inside: Vec<(f64, f64)> = target_gaps
+            .iter()
+            .copied()
+            .filter(|g| g.0 > u2 && g.1 < v2)
+            .collect();
+        if !inside.is_empty() {
+            let ends: Vec<f64> = std::iter::once(u2)
+                .chain(inside.iter().flat_map(|g| [g.0, g.1]))
+                .chain(std::iter::once(v2))
+                .collect();
+            let k = inside.len() + 1;
+            let (mut best, mut span) = (f64::NEG_INFINITY, (0, k - 1));
+            for i in 0..k {
+                for j in i..k {
+                    let covered: f64 = (i..=j).map(|t| ends[2 * t + 1] - ends[2 * t]).sum();
+                    let skipped: f64 = (i..j).map(|t| inside[t].1 - inside[t].0).sum();
+                    if covered - skipped > best {
+                        (best, span) = (covered - skipped, (i, j));
+                    }
+                }
+            }
+            (u2, v2) = (ends[2 * span.0], ends[2 * span.1 + 1]);
+            knots.last_mut().expect("starts with the row's left end").1 = u2;
+        }
         let first = if r == 0 { 0 } else { open[r - 1] + 1 };
         let last = if r < m { open[r] } else { gaps.len() };
         let closed = &gaps[first..last];
@@ -757,6 +789,13 @@ mod tests {
             close(&k, &[(0.0, 0.0), (0.4, 1.2), (0.5, 1.5), (1.0, 2.0)]),
             "{k:?}"
         );
+        // More target gaps, one not kept open and wider than the interval beyond it: the
+        // base's run goes onto the interval before it alone, not across the gap.
+        let k = row_knots((0.0, 1.0, &[]), (0.0, 2.0, &[(0.6, 1.7)]));
+        assert!(close(&k, &[(0.0, 0.0), (1.0, 0.6)]), "{k:?}");
+        // Narrower than the interval beyond it: across (the run's whole span).
+        let k = row_knots((0.0, 1.0, &[]), (0.0, 2.0, &[(0.6, 0.8)]));
+        assert!(close(&k, &[(0.0, 0.0), (1.0, 2.0)]), "{k:?}");
         // More base gaps: all closed onto a gap-free target, squeezed SQUEEZE times, the
         // intervals sharing the target in proportion to their widths.
         let k = row_knots((0.0, 1.0, &[(0.2, 0.3), (0.6, 0.7)]), (0.0, 2.0, &[]));

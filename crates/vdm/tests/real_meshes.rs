@@ -333,13 +333,18 @@ fn axis_mode_adds_no_self_intersections_on_real_meshes() {
         ..VdmOptions::default()
     };
     // With the least IoU from V1 each should reach (the jeep's gaps between its wheels cannot be
-    // shown by a bunny's rows, each one interval there).
+    // shown by a bunny's rows, each one interval there, nor the ant's between its legs: a base
+    // row goes onto only the stretch of target intervals that outweigh the gaps between them,
+    // which took bunny → jeep from 0.735 to 0.848, bunny → ant from 0.576 to 0.818 and teapot →
+    // bunny, whose rows at the bunny's ears are one, from 0.978 to 0.981).
     for (a, b, iou) in [
         ("bunny.obj", "teapot.obj", 0.99),
         ("airplane.ply", "bunny.obj", 0.985),
         ("bunny.obj", "airplane.ply", 0.99),
         ("ant.ply", "airplane.ply", 0.975),
-        ("bunny.obj", "jeep.ply", 0.72),
+        ("bunny.obj", "jeep.ply", 0.84),
+        ("bunny.obj", "ant.ply", 0.81),
+        ("teapot.obj", "bunny.obj", 0.98),
     ] {
         let base = mesh(a);
         let r = build(&base, &mesh(b), Vec3::z(), Vec3::x(), &opts).unwrap();
