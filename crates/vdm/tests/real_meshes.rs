@@ -387,7 +387,8 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
     // from up to 1e-8 away in the disc, where `g⁻¹` stretches by up to 4 000 (1.2e-6; the cut
     // within the rounding there left slivers that crossed their neighbours). The direct map
     // (bunny → teapot) alike, to 1.5e-9. And with the base's hole closed first (teapot → bunny:
-    // `G`, then through the disc), to 1.3e-7.
+    // `G`, then through the disc), to 1.3e-7; with the base's five parts mapped apart, each
+    // through the disc (airplane → bunny, every vertex and centre by its part's map), to 1.7e-6.
     use ffdkit_vdm::ViewPair;
     use ffdkit_vdm::cdt_map::CdtMap;
     use ffdkit_vdm::matching::{MatchOptions, Normalisation};
@@ -400,6 +401,7 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
         ("bunny.obj", "ant.ply", true, 2e-6),
         ("bunny.obj", "teapot.obj", false, 1e-8),
         ("teapot.obj", "bunny.obj", true, 3e-7),
+        ("airplane.ply", "bunny.obj", true, 3e-6),
     ] {
         let (base, target) = (mesh(b), mesh(t));
         let s1 = extract(&base, &pair.v1, 1024, "base").unwrap();
@@ -419,18 +421,30 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
         let uv: Vec<Vec2> = seen(&base, &pair.v1).iter().map(|&p| n1.apply(p)).collect();
         let cut = cm.cut_along_kinks(&base, &uv, DEFAULT_CUT_BUDGET).unwrap();
         assert_eq!(cut.boundary_only, 0, "{b} → {t}");
-        let cut = cut.mesh;
-        assert!(cut.triangles.len() > 10 * base.triangles.len(), "{b} → {t}");
+        assert!(
+            cut.mesh.triangles.len() > 10 * base.triangles.len(),
+            "{b} → {t}"
+        );
         // Plane coordinates from the cut mesh's own vertices: the new points lie on the base.
-        let q: Vec<Vec2> = seen(&cut, &pair.v1).iter().map(|&p| n1.apply(p)).collect();
-        let image: Vec<Vec2> = q.iter().map(|&p| cm.map(p)).collect();
+        let q: Vec<Vec2> = seen(&cut.mesh, &pair.v1)
+            .iter()
+            .map(|&p| n1.apply(p))
+            .collect();
+        // Each vertex, and each piece's centre, by the map of the part it was cut from.
+        let parts = cut.part;
+        let image: Vec<Vec2> = q
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| cm.map_vertex(&parts, k, p))
+            .collect();
+        let cut = cut.mesh;
         let worst = cut
             .triangles
             .iter()
             .map(|tr| {
                 let centre = tr.iter().map(|&i| q[i as usize]).sum::<Vec2>() / 3.0;
                 let mean = tr.iter().map(|&i| image[i as usize]).sum::<Vec2>() / 3.0;
-                (cm.map(centre) - mean).norm()
+                (cm.map_vertex(&parts, tr[0] as usize, centre) - mean).norm()
             })
             .fold(0.0, f64::max);
         assert!(worst < bound, "{b} → {t}: {worst:e}");
