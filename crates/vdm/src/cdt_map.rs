@@ -61,6 +61,19 @@ const DOMAIN_CUT_TOLERANCE: f64 = 1e-6;
 /// also left faces whose pieces did not tile them, cut on their boundary alone); with this none
 /// (bunny → jeep 271 → 17 pieces, teapot → airplane 3 301 → 3 166).
 const DISC_CUT_TOLERANCE: f64 = 1e-8;
+/// How far a point the cut takes as on a vertex or edge of the domain's triangulation (or of
+/// `G`'s) is moved onto it to be mapped ([`cut_along`]'s `snap`, normalised units): the rounding
+/// of the base's silhouette (i_overlay's grid, `2⁻³⁰` of the extent, which depends on how the
+/// mesh is written), not the cut's tolerance. Mapped where it is, a vertex of the airplane written
+/// in millimetres at a georeferenced origin and turned, `3·10⁻⁹` from the domain's vertex that
+/// is its rounded self, was carried `1.5·10⁻⁴` off the target by `g⁻¹` (a disc triangle
+/// `6·10⁻⁷` thin): a cleft along a chord, Hausdorff from V1 0.006 against 0.0001 as shipped.
+/// Moved from up to `2·10⁻⁶` (the whole tolerance) instead, vertices moved visibly where the map
+/// stretches: knight → dragon 147 → 152 self-intersecting faces, the far teapot → bunny 57 → 63.
+/// In the disc every point located is moved (the tolerance there is the rounding's).
+const DOMAIN_SNAP: f64 = 1e-8;
+/// The domain's (and `G`'s) cut: tolerance and snap.
+const DOMAIN_CUT: (f64, f64) = (DOMAIN_CUT_TOLERANCE, DOMAIN_SNAP);
 
 /// Sides of the polygon whose image measures `F`'s area stretch on a closed hole's disc.
 const AREA_RATIO_SIDES: usize = 64;
@@ -285,9 +298,9 @@ impl CdtMap {
     /// also along the pre-image of the target's embedded triangulation (cut in disc coordinates,
     /// likewise). With the parts mapped apart, each face is cut by the map of the part nearest
     /// its centroid, the new vertices follow the input's part by part, and the cut's `part` names
-    /// the part that carries each vertex ([`CdtMap::map_vertex`]). The cut's `faces` name
-    /// `mesh`'s faces, its `boundary_only` counts every cut's faces cut on their boundary alone,
-    /// and its `uv` are the plane coordinates of the last cut. `None` when the cut mesh would
+    /// the part that carries each vertex. The cut's `faces` name `mesh`'s faces, its
+    /// `boundary_only` counts every cut's faces cut on their boundary alone, and its `uv` are the
+    /// plane coordinates of the last cut, where [`CdtMap::map_cut`] maps them. `None` when the cut mesh would
     /// have more than `max_triangles` triangles.
     pub fn cut_along_kinks(
         &self,
@@ -304,13 +317,18 @@ impl CdtMap {
             .map(|t| self.part_of(t.iter().map(|&i| uv[i as usize]).sum::<Vec2>() / 3.0))
             .collect();
         let n = mesh.vertices.len();
+        // The input's vertices that no face uses go by where they are.
+        let part: Vec<u32> = uv.iter().map(|&p| self.part_of(p) as u32).collect();
         let mut all = Cut {
             mesh: TriMesh::new(mesh.vertices.clone(), Vec::new()),
-            uv: uv.to_vec(),
+            uv: uv
+                .iter()
+                .zip(&part)
+                .map(|(&p, &k)| self.parts[k as usize].cut_coords(p))
+                .collect(),
             faces: Vec::new(),
             boundary_only: 0,
-            // The input's vertices that no face uses go by where they are.
-            part: uv.iter().map(|&p| self.part_of(p) as u32).collect(),
+            part,
         };
         for (k, part) in self.parts.iter().enumerate() {
             let faces: Vec<u32> = (0..mesh.triangles.len() as u32)
@@ -352,16 +370,17 @@ impl CdtMap {
         self.parts[self.part_of(p)].map(p)
     }
 
-    /// The image of vertex `k` of a cut mesh at `p`, by the map that carries it (`parts`, the
-    /// cut's [`Cut::part`]: the map of the part whose faces it was cut from), else (`parts`
-    /// empty) as [`CdtMap::map`]. A vertex the cut put on an edge that leaves its part's domain
-    /// (a face seen edge-on) may be nearer another part's, whose map would tear the face across
-    /// the two pieces.
-    pub fn map_vertex(&self, parts: &[u32], k: usize, p: Vec2) -> Vec2 {
-        match parts.get(k) {
-            Some(&part) => self.parts[part as usize].map(p),
-            None => self.map(p),
-        }
+    /// The image of the point at `d` in the plane of a cut mesh's last cut (its [`Cut::uv`], made
+    /// by [`CdtMap::cut_along_kinks`]) by the map of part `part` ([`Cut::part_of`]). Each vertex
+    /// is so mapped where the cut located it (on the cell vertex or edge it was taken as on,
+    /// within the cut's `snap`), so that a piece, its points in one closed cell of each cut, is
+    /// mapped by one affine map. At its own position instead, a point `10⁻⁸` from a vertex of the
+    /// target's embedding in the disc was carried up to `1.5·10⁻⁴` off it where `g⁻¹` stretches
+    /// most (airplane → bunny written in millimetres at a georeferenced origin, turned: a cleft
+    /// along a chord, Hausdorff from V1 0.006); and one outside the domain by a rounding kept
+    /// that offset outside the target.
+    pub fn map_cut(&self, part: usize, d: Vec2) -> Vec2 {
+        self.parts[part].map_cut(d)
     }
 
     /// The piece whose domain is nearest `p` (among those whose widened box holds it, if any).
@@ -483,11 +502,30 @@ impl PartMap {
         self.filled.map(self.fill.as_ref().map_or(p, |g| g.map(p)))
     }
 
+    /// The coordinates of `p` (normalised C1) in the plane of this piece's last cut: `G(p)`
+    /// with the base's holes closed, then, through the disc, its place in the disc.
+    fn cut_coords(&self, p: Vec2) -> Vec2 {
+        let p = self.fill.as_ref().map_or(p, |g| g.map(p));
+        match &self.filled.how {
+            How::Direct(_) => p,
+            How::Composite(c) => self.filled.in_disc(c, p),
+        }
+    }
+
+    /// The image of the point at `d` in the plane of this piece's last cut
+    /// ([`PartMap::cut_coords`]).
+    fn map_cut(&self, d: Vec2) -> Vec2 {
+        match &self.filled.how {
+            How::Direct(_) => self.filled.map(d),
+            How::Composite(c) => c.target_disc.unembed(&c.target, d),
+        }
+    }
+
     /// `mesh` cut along this piece's kinks (as [`CdtMap::cut_along_kinks`]).
     fn cut(&self, mesh: &TriMesh, uv: &[Vec2], max_triangles: usize) -> Option<Cut> {
         let closed = match &self.fill {
             Some(g) => {
-                let mut cut = cut_along(mesh, uv, g.cells(), DOMAIN_CUT_TOLERANCE, max_triangles)?;
+                let mut cut = cut_along(mesh, uv, g.cells(), DOMAIN_CUT, max_triangles)?;
                 cut.uv = cut.uv.par_iter().map(|&p| g.map(p)).collect();
                 Some(cut)
             }
@@ -498,7 +536,7 @@ impl PartMap {
             points: &self.filled.region.points,
             triangles: &self.filled.region.triangles,
         };
-        let first = cut_along(mesh, uv, domain, DOMAIN_CUT_TOLERANCE, max_triangles)?;
+        let first = cut_along(mesh, uv, domain, DOMAIN_CUT, max_triangles)?;
         let first = then(closed, first);
         let How::Composite(c) = &self.filled.how else {
             return Some(first);
@@ -506,10 +544,7 @@ impl PartMap {
         let disc: Vec<Vec2> = first
             .uv
             .par_iter()
-            .map(|&p| {
-                let (t, q) = self.filled.region.locate(p);
-                c.base_disc.embed(t, self.filled.region.barycentric(t, q))
-            })
+            .map(|&p| self.filled.in_disc(c, p))
             .collect();
         let target = Cells {
             points: &c.target_disc.disc,
@@ -519,7 +554,7 @@ impl PartMap {
             &first.mesh,
             &disc,
             target,
-            DISC_CUT_TOLERANCE,
+            (DISC_CUT_TOLERANCE, 2.0 * DISC_CUT_TOLERANCE),
             max_triangles,
         )?;
         Some(then(Some(first), second))
@@ -620,6 +655,13 @@ impl Filled {
             untangle_steps,
             boundary,
         })
+    }
+
+    /// The place in the disc of `p` (the region's embedding `f`, at the nearest point of the
+    /// region).
+    fn in_disc(&self, c: &Composite, p: Vec2) -> Vec2 {
+        let (t, q) = self.region.locate(p);
+        c.base_disc.embed(t, self.region.barycentric(t, q))
     }
 
     /// `F(p)` (as [`CdtMap::map`], without `G`).

@@ -59,6 +59,13 @@ pub struct Cut {
     pub part: Vec<u32>,
 }
 
+impl Cut {
+    /// The map that carries vertex `k` ([`Cut::part`]; 0 where one map carries them all).
+    pub fn part_of(&self, k: usize) -> usize {
+        self.part.get(k).map_or(0, |&p| p as usize)
+    }
+}
+
 /// A uniform grid of the cells' bounding boxes.
 struct Grid {
     lo: Vec2,
@@ -164,6 +171,21 @@ impl Loc {
             Loc::Edge(p, q) => tri.contains(&p) && tri.contains(&q),
             Loc::Cell(c) => c == m,
             Loc::Outside => false,
+        }
+    }
+
+    /// Where this location puts a point `p` of it: the cell vertex, the nearest point of the
+    /// cell edge, else `p` itself.
+    fn point(self, p: Vec2, cells: Cells) -> Vec2 {
+        let at = |i: u32| cells.points[i as usize];
+        match self {
+            Loc::Vertex(v) => at(v),
+            Loc::Edge(a, b) => {
+                let (a, b) = (at(a), at(b));
+                let e = b - a;
+                a + e * ((p - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0)
+            }
+            Loc::Cell(_) | Loc::Outside => p,
         }
     }
 
@@ -278,12 +300,15 @@ enum Point {
 
 /// Cuts `mesh` (plane coordinates `uv` per vertex) along the edges of `cells`, points within
 /// `tol` of a cell vertex or edge taken as on it; `None` when the cut mesh would have more than
-/// `max_triangles` triangles.
+/// `max_triangles` triangles. The cut's plane coordinates of a point taken as on a cell vertex
+/// or edge are that vertex or the edge's nearest point where that is at most `snap` away (then
+/// every piece made of such points lies in its closed cell, and a map affine on the cells is
+/// affine on it evaluated there); else the point's own.
 pub fn cut_along(
     mesh: &TriMesh,
     uv: &[Vec2],
     cells: Cells,
-    tol: f64,
+    (tol, snap): (f64, f64),
     max_triangles: usize,
 ) -> Option<Cut> {
     let grid = Grid::new(cells);
@@ -375,6 +400,13 @@ pub fn cut_along(
                     (vertices.len() - 1) as u32
                 }
             }));
+        }
+    }
+    // Each point where its location puts it, if that is within `snap`.
+    for (q, &l) in coords.iter_mut().zip(&locs) {
+        let to = l.point(*q, cells);
+        if (to - *q).norm() <= snap {
+            *q = to;
         }
     }
     Some(Cut {
@@ -783,7 +815,7 @@ mod tests {
             outside > 100,
             "the input is not already inside the cells: {outside}"
         );
-        let cut = cut_along(&m, &uv, c, 1e-9, usize::MAX).unwrap();
+        let cut = cut_along(&m, &uv, c, (1e-9, 2e-9), usize::MAX).unwrap();
         assert!(cut.mesh.triangles.len() > m.triangles.len());
         assert!(is_watertight(&cut.mesh));
         assert!((signed_volume(&cut.mesh) - signed_volume(&m)).abs() < 1e-12);
@@ -810,6 +842,47 @@ mod tests {
             "{}",
             cut.boundary_only
         );
+    }
+
+    #[test]
+    fn points_taken_as_on_a_cell_vertex_or_edge_are_put_there_within_the_snap() {
+        // The unit square in two cells along its diagonal; a face with one corner 1e-10 from the
+        // cell vertex (1, 1) and one 3e-10 off the diagonal, the third well inside a cell.
+        let points = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        let triangles = [[0, 1, 2], [0, 2, 3]];
+        let c = Cells {
+            points: &points,
+            triangles: &triangles,
+        };
+        let uv = vec![
+            Vec2::new(1.0 - 1e-10, 1.0 - 0.5e-10),
+            Vec2::new(0.5 + 3e-10, 0.5),
+            Vec2::new(0.2, 0.7),
+        ];
+        let m = TriMesh::new(
+            uv.iter().map(|q| Vec3::new(q.x, q.y, 0.0)).collect(),
+            vec![[0, 1, 2]],
+        );
+        let snapped = cut_along(&m, &uv, c, (1e-9, 2e-9), usize::MAX).unwrap();
+        assert_eq!(snapped.uv[0], points[2]);
+        assert!((snapped.uv[1].x - snapped.uv[1].y).abs() < 1e-16);
+        assert_eq!(snapped.uv[2], uv[2]);
+        // The same cut, each point mapped at its own place: none moved.
+        let kept = cut_along(&m, &uv, c, (1e-9, 0.0), usize::MAX).unwrap();
+        assert_eq!(&kept.uv[..3], &uv[..]);
+        assert_eq!(kept.mesh.triangles, snapped.mesh.triangles);
+        // A snap below the distances (1.1e-10 and 2.1e-10) leaves the points where they are;
+        // one between them moves the first only.
+        let short = cut_along(&m, &uv, c, (1e-9, 1e-10), usize::MAX).unwrap();
+        assert_eq!(&short.uv[..3], &uv[..]);
+        let between = cut_along(&m, &uv, c, (1e-9, 1.5e-10), usize::MAX).unwrap();
+        assert_eq!(between.uv[0], points[2]);
+        assert_eq!(between.uv[1], uv[1]);
     }
 
     #[test]
@@ -854,7 +927,7 @@ mod tests {
             points: &points,
             triangles: &cells_triangles,
         };
-        let cut = cut_along(&m, &uv, c, 1e-9, usize::MAX).unwrap();
+        let cut = cut_along(&m, &uv, c, (1e-9, 2e-9), usize::MAX).unwrap();
         assert_eq!(cut.boundary_only, 0);
         assert!(is_watertight(&cut.mesh));
         assert!((signed_volume(&cut.mesh) - signed_volume(&m)).abs() < 1e-12);
@@ -902,7 +975,7 @@ mod tests {
             points: &points,
             triangles: &triangles,
         };
-        let cut = cut_along(&m, &uv, c, 1e-9, usize::MAX).unwrap();
+        let cut = cut_along(&m, &uv, c, (1e-9, 2e-9), usize::MAX).unwrap();
         assert_eq!(cut.boundary_only, 0);
         for f in 0..2 {
             assert!(
@@ -945,16 +1018,16 @@ mod tests {
         };
         // The sphere, scaled by 1/10, lies in one of the two cells (away from the diagonal).
         let shifted: Vec<Vec2> = uv.iter().map(|q| q + Vec2::new(0.9, -0.6)).collect();
-        let cut = cut_along(&m, &shifted, c, 1e-9, usize::MAX).unwrap();
+        let cut = cut_along(&m, &shifted, c, (1e-9, 2e-9), usize::MAX).unwrap();
         assert_eq!(cut.mesh.triangles, m.triangles);
         let (points, triangles) = cells(9);
         let c = Cells {
             points: &points,
             triangles: &triangles,
         };
-        let full = cut_along(&m, &uv, c, 1e-9, usize::MAX).unwrap();
+        let full = cut_along(&m, &uv, c, (1e-9, 2e-9), usize::MAX).unwrap();
         let n = full.mesh.triangles.len();
-        assert!(cut_along(&m, &uv, c, 1e-9, n).is_some());
-        assert!(cut_along(&m, &uv, c, 1e-9, n - 1).is_none());
+        assert!(cut_along(&m, &uv, c, (1e-9, 2e-9), n).is_some());
+        assert!(cut_along(&m, &uv, c, (1e-9, 2e-9), n - 1).is_none());
     }
 }

@@ -462,7 +462,7 @@ mod tests {
             points: &points,
             triangles: &triangles,
         };
-        let cut = cut_along(&sphere, &uv, cells, 1e-9, usize::MAX).unwrap();
+        let cut = cut_along(&sphere, &uv, cells, (1e-9, 2e-9), usize::MAX).unwrap();
         assert!(cut.mesh.triangles.len() > 3 * sphere.triangles.len());
         let bent = |p: &Vec3| Vec3::new(p.x + 0.2 * (2.0 * p.y).sin(), p.y, p.z + 0.3 * p.x * p.y);
         for view in [Vec3::xy, Vec3::yz] {

@@ -366,11 +366,14 @@ fn build_centred(
                 .iter()
                 .map(|p| n1.apply(v1.project(p)))
                 .collect();
-            // Each vertex by the map that carries it (with the parts mapped apart, the map of
-            // the part whose faces it was cut from: `Cut::part`).
-            let map_out = |parts: &[u32], k: usize, p: Vec2| {
-                out_box.invert(cm.map_vertex(parts, k, n1.apply(p)))
+            // The cut mesh's vertices each by the map that carries it, where the cut located it
+            // (`CdtMap::map_cut`); the uncut mesh's at their own places.
+            let cut_out = |cut: &crate::cut::Cut| {
+                extrude_each(&cut.mesh, &v1, |k, _| {
+                    out_box.invert(cm.map_cut(cut.part_of(k), cut.uv[k]))
+                })
             };
+            let uncut_out = |m: &TriMesh| extrude(m, &v1, |p| out_box.invert(cm.map(n1.apply(p))));
             // The trial: the base's faces that intersect only after the map, cut (a face counts
             // when one of its pieces does) and uncut; the output kept and both meshes' counts.
             let trial = |cut: &crate::cut::Cut| {
@@ -379,12 +382,12 @@ fn build_centred(
                     let after: BTreeSet<u32> = after.iter().map(|&t| face(t)).collect();
                     after.difference(&before).count()
                 };
-                let cut_moved = extrude_each(&cut.mesh, &v1, |k, p| map_out(&cut.part, k, p));
+                let cut_moved = cut_out(cut);
                 let (cut_before, cut_after) = (
                     self_intersecting_faces(&cut.mesh),
                     self_intersecting_faces(&cut_moved),
                 );
-                let uncut_moved = extrude_each(&base, &v1, |k, p| map_out(&[], k, p));
+                let uncut_moved = uncut_out(&base);
                 let (before, after) = (
                     self_intersecting_faces(&base),
                     self_intersecting_faces(&uncut_moved),
@@ -398,16 +401,19 @@ fn build_centred(
                 }
             };
             let mut moved = None;
-            let (base, pieces, parts) = match cm.cut_along_kinks(&base, &uv, budget) {
-                Some(cut) if !on_trial => (cut.mesh, Some(cut.faces), cut.part),
+            let (base, pieces) = match cm.cut_along_kinks(&base, &uv, budget) {
+                Some(cut) if !on_trial => {
+                    moved = Some(cut_out(&cut));
+                    (cut.mesh, Some(cut.faces))
+                }
                 Some(cut) => match trial(&cut) {
                     Ok((mesh, counts)) => {
                         (moved, counted) = (Some(mesh), Some(counts));
-                        (cut.mesh, Some(cut.faces), cut.part)
+                        (cut.mesh, Some(cut.faces))
                     }
                     Err((mesh, counts)) => {
                         (moved, counted) = (Some(mesh), Some(counts));
-                        (base, None, Vec::new())
+                        (base, None)
                     }
                 },
                 None if !on_trial => {
@@ -416,14 +422,13 @@ fn build_centred(
                          triangles, so it was not cut and the output may intersect itself: raise \
                          --max-triangles"
                     ));
-                    (base, None, Vec::new())
+                    (base, None)
                 }
-                _ => (base, None, Vec::new()),
+                _ => (base, None),
             };
             seconds.subdivide += t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let mesh =
-                moved.unwrap_or_else(|| extrude_each(&base, &v1, |k, p| map_out(&parts, k, p)));
+            let mesh = moved.unwrap_or_else(|| uncut_out(&base));
             seconds.deform = t.elapsed().as_secs_f64();
 
             let residual = cm

@@ -378,17 +378,19 @@ fn axis_mode_adds_no_self_intersections_on_real_meshes() {
 
 #[test]
 fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() {
-    // The triangulated map cut along its kinks: on every triangle of the cut bunny the map is
-    // affine, so the map at its centroid is the mean of its corners' images. Through the disc
-    // (bunny → ant, g⁻¹ ∘ f) pieces straddled a kink before the pieces were made by the points'
-    // locations (26 faces cut on their boundary alone, centroids off by up to 1.1e-2); now none
-    // is, and the worst is 1.2e-6, 5e-5 from the outline: points taken onto the domain's
-    // boundary from up to 1e-6 away (6.4e-7 at most), and onto the target embedding's edges
-    // from up to 1e-8 away in the disc, where `g⁻¹` stretches by up to 4 000 (1.2e-6; the cut
-    // within the rounding there left slivers that crossed their neighbours). The direct map
-    // (bunny → teapot) alike, to 1.5e-9. And with the base's hole closed first (teapot → bunny:
-    // `G`, then through the disc), to 1.3e-7; with the base's five parts mapped apart, each
-    // through the disc (airplane → bunny, every vertex and centre by its part's map), to 1.7e-6.
+    // The triangulated map cut along its kinks: on every triangle of the cut bunny the map, taken
+    // where the cut put each point (on the cell vertex or edge it was located on), is affine, so
+    // the map at its centroid is the mean of its corners' images. Through the disc (bunny → ant,
+    // g⁻¹ ∘ f) pieces straddled a kink before the pieces were made by the points' locations (26
+    // faces cut on their boundary alone, centroids off by up to 1.1e-2). With each point mapped at
+    // its own position, the worst was 1.2e-6, 5e-5 from the outline: points taken onto the
+    // domain's boundary from up to 1e-6 away, and onto the target embedding's edges from up to
+    // 1e-8 away in the disc, where `g⁻¹` stretches by up to 4 000. Mapped where the cut put them
+    // it is the rounding's: 5e-13. The direct map (bunny → teapot) alike, to 1.2e-15, each point
+    // at most the snap (1e-8) from its own place; with the base's hole closed first (teapot →
+    // bunny: `G`, then through the disc), to 2.6e-14; with the base's five parts mapped apart,
+    // each through the disc (airplane → bunny, each point by its part's map), to 1.6e-12 (was
+    // 1.7e-6).
     use ffdkit_vdm::ViewPair;
     use ffdkit_vdm::cdt_map::CdtMap;
     use ffdkit_vdm::matching::{MatchOptions, Normalisation};
@@ -398,10 +400,10 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
     let seen =
         |m: &TriMesh, v: &ViewFrame| m.vertices.iter().map(|p| v.project(p)).collect::<Vec<_>>();
     for (b, t, composite, bound) in [
-        ("bunny.obj", "ant.ply", true, 2e-6),
-        ("bunny.obj", "teapot.obj", false, 1e-8),
-        ("teapot.obj", "bunny.obj", true, 3e-7),
-        ("airplane.ply", "bunny.obj", true, 3e-6),
+        ("bunny.obj", "ant.ply", true, 5e-12),
+        ("bunny.obj", "teapot.obj", false, 1e-14),
+        ("teapot.obj", "bunny.obj", true, 5e-13),
+        ("airplane.ply", "bunny.obj", true, 1e-11),
     ] {
         let (base, target) = (mesh(b), mesh(t));
         let s1 = extract(&base, &pair.v1, 1024, "base").unwrap();
@@ -425,28 +427,31 @@ fn the_cut_leaves_the_map_affine_on_every_piece_through_the_disc_and_directly() 
             cut.mesh.triangles.len() > 10 * base.triangles.len(),
             "{b} → {t}"
         );
-        // Plane coordinates from the cut mesh's own vertices: the new points lie on the base.
-        let q: Vec<Vec2> = seen(&cut.mesh, &pair.v1)
-            .iter()
-            .map(|&p| n1.apply(p))
+        // Each vertex, and each piece's centre, by the map of the part it was cut from, where
+        // the cut put it in the last cut's plane (as the pipeline maps them).
+        let image: Vec<Vec2> = (0..cut.mesh.vertices.len())
+            .map(|k| cm.map_cut(cut.part_of(k), cut.uv[k]))
             .collect();
-        // Each vertex, and each piece's centre, by the map of the part it was cut from.
-        let parts = cut.part;
-        let image: Vec<Vec2> = q
-            .iter()
-            .enumerate()
-            .map(|(k, &p)| cm.map_vertex(&parts, k, p))
-            .collect();
-        let cut = cut.mesh;
         let worst = cut
+            .mesh
             .triangles
             .iter()
             .map(|tr| {
-                let centre = tr.iter().map(|&i| q[i as usize]).sum::<Vec2>() / 3.0;
+                let centre = tr.iter().map(|&i| cut.uv[i as usize]).sum::<Vec2>() / 3.0;
                 let mean = tr.iter().map(|&i| image[i as usize]).sum::<Vec2>() / 3.0;
-                (cm.map_vertex(&parts, tr[0] as usize, centre) - mean).norm()
+                (cm.map_cut(cut.part_of(tr[0] as usize), centre) - mean).norm()
             })
             .fold(0.0, f64::max);
+        // Without the parts' or the disc's plane, the cut's plane is the base's as seen, each
+        // point moved at most by the snap onto the cell vertex or edge it was taken as on.
+        if !composite {
+            let moved = seen(&cut.mesh, &pair.v1)
+                .iter()
+                .zip(&cut.uv)
+                .map(|(&p, q)| (n1.apply(p) - q).norm())
+                .fold(0.0, f64::max);
+            assert!(moved <= 1.01e-8, "{b} → {t}: {moved:e}");
+        }
         assert!(worst < bound, "{b} → {t}: {worst:e}");
     }
 }
@@ -548,12 +553,16 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
     // triangles here), moving it by 2·10⁻⁴ on the ant. So does the Hausdorff distance from V1
     // where the base's hole is closed: it is the distance of the hole's disc, carried by the
     // interior, to the outline (0.0607 against 0.0616), while the disc's area, sized on the map,
-    // keeps IoU from V1 to 10⁻⁶.
+    // keeps IoU from V1 to 10⁻⁶. The airplane's five parts are each mapped through the disc
+    // (IoU from V2 0.8606 against 0.8633). Before the cut's points were mapped where the cut put
+    // them, the airplane far from the origin had a cleft along a chord between two parts
+    // (Hausdorff from V1 0.006 against 0.0001) and 17 faces intersecting against 15.
     for (b, t, mode, v2, h1) in [
         ("bunny.obj", "teapot.obj", Mode::Free, 1e-4, 1e-4),
         ("bunny.obj", "teapot.obj", Mode::Axis, 1e-4, 1e-4),
         ("bunny.obj", "ant.ply", Mode::Free, 1e-3, 1e-4),
         ("teapot.obj", "bunny.obj", Mode::Free, 1e-3, 2e-3),
+        ("airplane.ply", "bunny.obj", Mode::Free, 5e-3, 1e-5),
     ] {
         let (base, target) = (mesh(b), mesh(t));
         let (far_base, far_target) = (placed(&base), placed(&target));
@@ -590,9 +599,10 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
             far.hausdorff_view1
         );
         let teapot = b == "teapot.obj";
-        if teapot {
-            // The teapot intersects itself, and its pieces that do depend on the cut (1 634
-            // and 1 603 pieces, of 65 and 59 faces): in either writing the output adds none.
+        if b != "bunny.obj" {
+            // The teapot and the airplane intersect themselves, and the teapot's pieces that do
+            // depend on the cut (1 631 and 1 603 pieces, of 61 and 59 faces): in either writing
+            // the output adds none.
             for m in [&near, &far] {
                 let (bi, bo) = (
                     m.input.self_intersecting_base_faces.unwrap(),
@@ -609,6 +619,13 @@ fn a_model_in_millimetres_at_a_georeferenced_origin_rotated_gives_the_same_resul
         }
         let closed = |m: &ffdkit_vdm::Metrics| m.solver.contains("1 hole closed");
         assert_eq!((closed(&near), closed(&far)), (teapot, teapot), "{b} → {t}");
+        let apart = |m: &ffdkit_vdm::Metrics| m.solver.contains("5 parts mapped apart");
+        let airplane = b == "airplane.ply";
+        assert_eq!(
+            (apart(&near), apart(&far)),
+            (airplane, airplane),
+            "{b} → {t}"
+        );
         assert!(!far.folds);
     }
 }

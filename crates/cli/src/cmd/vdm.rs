@@ -18,6 +18,7 @@ use ffdkit_geom::io::gltf::write_glb_mesh;
 use ffdkit_geom::io::{self, Encoding, Format, Geometry};
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_rsffd::ranges::{MAX_TRIANGLES, check_subdivision};
+use ffdkit_vdm::certificate::Printability;
 use ffdkit_vdm::pipeline::{MIN_SAMPLES, MapKind};
 use ffdkit_vdm::{Metrics, Mode, VdmOptions, build, parse_view};
 
@@ -212,10 +213,7 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
         eprintln!("{w}");
     }
     let warning = added_intersections(&result.metrics).then(|| {
-        let (count, before) = (
-            result.metrics.output.self_intersecting_faces,
-            result.metrics.input.self_intersecting_faces,
-        );
+        let (before, count) = intersecting(&result.metrics.input, &result.metrics.output);
         let tried = alternatives(&opts);
         let avoids = tried.iter().find(|(_, alt)| {
             build(&base, &target, view1, view2, alt)
@@ -289,9 +287,27 @@ pub(crate) fn build_and_write(args: &Args) -> anyhow::Result<Written> {
     })
 }
 
-/// Whether the output intersects itself in more faces than the base did.
+/// Self-intersecting faces of the base and the output, `(input, output)`: counted as the base's
+/// faces where the mesh was cut (a face counts when one of its pieces intersects another), so that
+/// pieces of a face that intersected already are not new ones (the dragon onto the jeep: 31 649
+/// → 32 939 pieces, 908 → 908 faces); else as triangles.
+fn intersecting(input: &Printability, output: &Printability) -> (usize, usize) {
+    match (
+        input.self_intersecting_base_faces,
+        output.self_intersecting_base_faces,
+    ) {
+        (Some(i), Some(o)) => (i, o),
+        _ => (
+            input.self_intersecting_faces,
+            output.self_intersecting_faces,
+        ),
+    }
+}
+
+/// Whether the output has more self-intersecting faces than the base ([`intersecting`]).
 fn added_intersections(m: &Metrics) -> bool {
-    m.output.self_intersecting_faces > m.input.self_intersecting_faces
+    let (before, after) = intersecting(&m.input, &m.output);
+    after > before
 }
 
 /// The option changes tried when the output adds self-intersections, with the flag that names
@@ -332,4 +348,25 @@ fn file_name(p: &Path) -> String {
     p.file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pieces_of_faces_that_intersected_already_are_no_new_intersections() {
+        let counts = |pieces: usize, faces: Option<usize>| Printability {
+            self_intersecting_faces: pieces,
+            self_intersecting_base_faces: faces,
+            watertight: true,
+            manifold: true,
+        };
+        // Cut: more pieces, the same faces; one face more.
+        let (before, after) = (counts(31_649, Some(908)), counts(32_939, Some(908)));
+        assert_eq!(intersecting(&before, &after), (908, 908));
+        assert_eq!(intersecting(&before, &counts(100, Some(909))), (908, 909));
+        // Not cut: the triangles.
+        assert_eq!(intersecting(&counts(3, None), &counts(5, None)), (3, 5));
+    }
 }
