@@ -174,6 +174,10 @@ impl Loop {
         // The end `from` moved toward `to` along the arc, the chord leaving it toward `chord`.
         let along = |from: Vec2, to: Vec2, chord: Vec2| {
             let (e, c) = (to - from, chord - from);
+            if e.norm() == 0.0 || c.norm() == 0.0 {
+                // A repeated point (merged later): no direction to move along.
+                return from;
+            }
             let sin = (e.perp(&c) / (e.norm() * c.norm())).abs();
             let reach = (1.0 / sin).min(MITER_LIMIT) * CHORD_GAP;
             from + e * (reach / e.norm()).min(1.0 / 3.0)
@@ -442,6 +446,29 @@ mod tests {
                 assert_eq!(holding, 1, "{p:?}");
             }
         }
+    }
+
+    #[test]
+    fn a_chord_end_on_a_repeated_point_stays_finite() {
+        // The unit square closed by the chord from (1, 1) back to (0, 0), its first point
+        // repeated: the end has no edge to move along, and stays put (it was NaN).
+        let points = [(0.0, 0.0), (0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.5, 0.5)]
+            .map(|(x, y)| Vec2::new(x, y))
+            .to_vec();
+        let mut l = Loop {
+            flags: vec![false; points.len()],
+            marks: vec![None; points.len()],
+            points,
+        };
+        l.inset_chord(3);
+        assert!(l.points.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
+        assert_eq!(l.points[0], Vec2::zeros());
+        // The chord's middle point moved into the loop (left of the chord's direction).
+        let m = l.points[4];
+        assert!(
+            m.x > m.y && (m.x - m.y - 2f64.sqrt() * CHORD_GAP).abs() < 1e-15,
+            "{m}"
+        );
     }
 
     #[test]
