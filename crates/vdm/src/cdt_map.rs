@@ -300,8 +300,8 @@ impl CdtMap {
     /// its centroid, the new vertices follow the input's part by part, and the cut's `part` names
     /// the part that carries each vertex. The cut's `faces` name `mesh`'s faces, its
     /// `boundary_only` counts every cut's faces cut on their boundary alone, and its `uv` are the
-    /// plane coordinates of the last cut, where [`CdtMap::map_cut`] maps them. `None` when the cut mesh would
-    /// have more than `max_triangles` triangles.
+    /// plane coordinates of the last cut, where [`CdtMap::map_cut`] maps them. `None` when the
+    /// cut mesh would have more than `max_triangles` triangles.
     pub fn cut_along_kinks(
         &self,
         mesh: &TriMesh,
@@ -337,20 +337,38 @@ impl CdtMap {
             if faces.is_empty() {
                 continue;
             }
-            let triangles = faces.iter().map(|&f| mesh.triangles[f as usize]).collect();
+            // The part's faces over the vertices they use only: each part's cut locates its own.
+            let mut local = vec![u32::MAX; n];
+            let mut used: Vec<u32> = Vec::new();
+            let triangles = faces
+                .iter()
+                .map(|&f| {
+                    mesh.triangles[f as usize].map(|v| {
+                        if local[v as usize] == u32::MAX {
+                            local[v as usize] = used.len() as u32;
+                            used.push(v);
+                        }
+                        local[v as usize]
+                    })
+                })
+                .collect();
+            let vertices = used.iter().map(|&v| mesh.vertices[v as usize]).collect();
+            let coords: Vec<Vec2> = used.iter().map(|&v| uv[v as usize]).collect();
             let budget = max_triangles.checked_sub(all.mesh.triangles.len())?;
-            let cut = part.cut(&TriMesh::new(mesh.vertices.clone(), triangles), uv, budget)?;
-            let offset = (all.mesh.vertices.len() - n) as u32;
-            let renumber = |v: u32| if (v as usize) < n { v } else { v + offset };
-            all.mesh.vertices.extend_from_slice(&cut.mesh.vertices[n..]);
-            all.uv.extend_from_slice(&cut.uv[n..]);
+            let cut = part.cut(&TriMesh::new(vertices, triangles), &coords, budget)?;
+            let m = used.len();
+            let first_new = all.mesh.vertices.len() as u32;
+            let renumber = |v: u32| match used.get(v as usize) {
+                Some(&global) => global,
+                None => first_new + v - m as u32,
+            };
+            all.mesh.vertices.extend_from_slice(&cut.mesh.vertices[m..]);
+            all.uv.extend_from_slice(&cut.uv[m..]);
             all.part
-                .extend(std::iter::repeat_n(k as u32, cut.mesh.vertices.len() - n));
-            for &f in &faces {
-                for &v in &mesh.triangles[f as usize] {
-                    all.uv[v as usize] = cut.uv[v as usize];
-                    all.part[v as usize] = k as u32;
-                }
+                .extend(std::iter::repeat_n(k as u32, cut.mesh.vertices.len() - m));
+            for (j, &v) in used.iter().enumerate() {
+                all.uv[v as usize] = cut.uv[j];
+                all.part[v as usize] = k as u32;
             }
             all.mesh
                 .triangles
