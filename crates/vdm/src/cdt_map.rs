@@ -317,18 +317,12 @@ impl CdtMap {
             .map(|t| self.part_of(t.iter().map(|&i| uv[i as usize]).sum::<Vec2>() / 3.0))
             .collect();
         let n = mesh.vertices.len();
-        // The input's vertices that no face uses go by where they are.
-        let part: Vec<u32> = uv.iter().map(|&p| self.part_of(p) as u32).collect();
         let mut all = Cut {
             mesh: TriMesh::new(mesh.vertices.clone(), Vec::new()),
-            uv: uv
-                .iter()
-                .zip(&part)
-                .map(|(&p, &k)| self.parts[k as usize].cut_coords(p))
-                .collect(),
+            uv: uv.to_vec(),
             faces: Vec::new(),
             boundary_only: 0,
-            part,
+            part: vec![u32::MAX; n],
         };
         for (k, part) in self.parts.iter().enumerate() {
             let faces: Vec<u32> = (0..mesh.triangles.len() as u32)
@@ -376,6 +370,14 @@ impl CdtMap {
             all.faces
                 .extend(cut.faces.iter().map(|&f| faces[f as usize]));
             all.boundary_only += cut.boundary_only;
+        }
+        // The input's vertices that no face uses go by where they are.
+        for ((q, part), &p) in all.uv.iter_mut().zip(&mut all.part).zip(uv) {
+            if *part == u32::MAX {
+                let k = self.part_of(p);
+                *part = k as u32;
+                *q = self.parts[k].cut_coords(p);
+            }
         }
         Some(all)
     }

@@ -638,35 +638,49 @@ fn a_base_whose_silhouette_has_a_hole_is_closed_continuously_without_curtains() 
     // airplane). Closed by a continuous map first (`fill`), the output adds none (65 → 59 and
     // 59 → 53 measured), shows the target to within the hole's small disc, and the reported IoU
     // is the independent one's.
-    use ffdkit_vdm::{VdmOptions, build};
-    let opts = VdmOptions::default();
-    let (z, x) = (Vec3::z(), Vec3::x());
     let teapot = mesh("teapot.obj");
     for t in ["bunny.obj", "airplane.ply"] {
-        let target = mesh(t);
-        let r = build(&teapot, &target, z, x, &opts).unwrap();
-        let m = &r.metrics;
-        assert!(m.solver.contains("1 hole closed"), "{t}: {}", m.solver);
-        assert!(!m.folds && m.min_jacobian_det > 0.0, "{t}");
-        let independent = exact_iou_from_view1(&r, &teapot, &target, z, x, opts.resolution);
-        assert!(
-            independent >= 0.999 && (m.iou_view1 - independent).abs() < 1e-6,
-            "{t}: {} {independent}",
-            m.iou_view1
-        );
+        let (r, independent) = mapped_exactly(&teapot, &mesh(t), "1 hole closed", 0.999, t);
         // The hole's disc is what is missing: well under its area budget.
         assert!(independent < 1.0 - 1e-6, "{t}: {independent}");
-        let (bi, bo) = (
-            m.input.self_intersecting_base_faces.unwrap(),
-            m.output.self_intersecting_base_faces.unwrap(),
-        );
-        assert!(bo <= bi, "{t}: {bi} → {bo}");
         assert!(
             r.warnings.iter().all(|w| !w.contains("intersect")),
             "{t}: {:?}",
             r.warnings
         );
     }
+}
+
+/// `base` from +z shown as `target` (named `t`) from +x with the default options: the solver
+/// says `solver`, the map is shown fold-free, IoU from V1 is at least `least` and within 10⁻⁶
+/// of the independent evaluation, and no more of the base's faces intersect than did. The run
+/// and the independent IoU.
+fn mapped_exactly(
+    base: &TriMesh,
+    target: &TriMesh,
+    solver: &str,
+    least: f64,
+    t: &str,
+) -> (ffdkit_vdm::VdmResult, f64) {
+    use ffdkit_vdm::{VdmOptions, build};
+    let opts = VdmOptions::default();
+    let (z, x) = (Vec3::z(), Vec3::x());
+    let r = build(base, target, z, x, &opts).unwrap();
+    let m = &r.metrics;
+    assert!(m.solver.contains(solver), "{t}: {}", m.solver);
+    assert!(!m.folds && m.min_jacobian_det > 0.0, "{t}");
+    let independent = exact_iou_from_view1(&r, base, target, z, x, opts.resolution);
+    assert!(
+        independent >= least && (m.iou_view1 - independent).abs() < 1e-6,
+        "{t}: {} {independent}",
+        m.iou_view1
+    );
+    let (bi, bo) = (
+        m.input.self_intersecting_base_faces.unwrap(),
+        m.output.self_intersecting_base_faces.unwrap(),
+    );
+    assert!(bo <= bi, "{t}: {bi} → {bo}");
+    (r, independent)
 }
 
 #[test]
@@ -676,32 +690,11 @@ fn a_base_of_several_parts_is_mapped_part_by_part_without_a_crack() {
     // 0.116 onto the bunny, 0.062 onto the ant) and the faces at its ends were carried off the
     // map (15 → 33 and 15 → 39 self-intersecting faces; IoU 0.991 and 0.981). Each part onto
     // its own piece of the target (`partition`): the target exactly, nothing added.
-    use ffdkit_vdm::{VdmOptions, build};
-    let opts = VdmOptions::default();
-    let (z, x) = (Vec3::z(), Vec3::x());
     let airplane = mesh("airplane.ply");
     for t in ["bunny.obj", "ant.ply"] {
-        let target = mesh(t);
-        let r = build(&airplane, &target, z, x, &opts).unwrap();
-        let m = &r.metrics;
-        assert!(
-            m.solver.contains("5 parts mapped apart"),
-            "{t}: {}",
-            m.solver
-        );
-        assert!(!m.folds && m.min_jacobian_det > 0.0, "{t}");
-        let independent = exact_iou_from_view1(&r, &airplane, &target, z, x, opts.resolution);
-        assert!(
-            independent >= 0.9999 && (m.iou_view1 - independent).abs() < 1e-6,
-            "{t}: {} {independent}",
-            m.iou_view1
-        );
-        assert!(m.hausdorff_view1 < 0.005, "{t}: {}", m.hausdorff_view1);
-        let (bi, bo) = (
-            m.input.self_intersecting_base_faces.unwrap(),
-            m.output.self_intersecting_base_faces.unwrap(),
-        );
-        assert!(bo <= bi, "{t}: {bi} → {bo}");
+        let (r, _) = mapped_exactly(&airplane, &mesh(t), "5 parts mapped apart", 0.9999, t);
+        let h = r.metrics.hausdorff_view1;
+        assert!(h < 0.005, "{t}: {h}");
         assert!(r.warnings.is_empty(), "{t}: {:?}", r.warnings);
     }
 }
