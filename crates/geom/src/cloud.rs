@@ -182,7 +182,7 @@ impl PointCloud {
         if self.positions.is_empty() {
             return Err(GeomError::Degenerate {
                 what: what.into(),
-                message: "the cloud has no points".into(),
+                message: "it holds no points (no vertices)".into(),
             });
         }
         if let Some((index, value)) = first_out_of_range(&self.positions) {

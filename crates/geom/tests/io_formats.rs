@@ -277,19 +277,28 @@ fn off_reads_comments_polygons_face_colours_and_round_trips() {
         PropertyValues::U8(vec![255; 6])
     );
     for (text, needle) in [
-        ("PLY\n", "not OFF or COFF"),
+        (&b"PLY\n"[..], "not OFF or COFF"),
         (
-            "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+            b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
             "refers to vertex 7",
         ),
-        ("OFF\n3 1 0\n0 0 0\n1 0 0\n", "ends in vertex 2"),
-        ("OFF\n99999999 0 0\n0 0 0\n", "cannot fit"),
-        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "at least 3"),
+        (b"OFF\n3 1 0\n0 0 0\n1 0 0\n", "ends in vertex 2"),
+        (b"OFF\n99999999 0 0\n0 0 0\n", "cannot fit"),
+        (b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "at least 3"),
+        (b"", "the file is empty"),
+        (b"OFF\n3 1 0\n0 0 \xe6\n", "line 3: not UTF-8"),
     ] {
         std::fs::write(&path, text).unwrap();
         let e = io::read(&path).unwrap_err().to_string();
         assert!(e.contains("g.off") && e.contains(needle), "{e}");
     }
+    // A comment in Latin-1 is no error.
+    std::fs::write(
+        &path,
+        b"OFF # \xe9t\xe9\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    )
+    .unwrap();
+    assert_eq!(io::read(&path).unwrap().triangles.len(), 1);
 }
 
 #[test]

@@ -26,7 +26,9 @@ use crate::matching::{
     ArcPolyline, MatchOptions, Normalisation, Pair, constraint_pairs, match_curves,
 };
 use crate::metrics::{Metrics, Seconds, compare};
-use crate::silhouette::{MAX_RESOLUTION, MIN_RESOLUTION, Silhouette, extract, fit_outline};
+use crate::silhouette::{
+    MAX_RESOLUTION, MIN_RESOLUTION, Silhouette, extract, fit_outline, seen_flat,
+};
 use crate::view::{Shear, ViewFrame, ViewPair};
 
 /// How vertices may move.
@@ -289,6 +291,14 @@ fn build_centred(
     let work = ViewPair::new(view1, shear.orthogonal_view2(), false)?;
     let (v1, v2) = (work.v1, work.v2);
     let (base, target_w) = (shear.apply(base), shear.apply(target));
+    if seen_flat(&base, &v2) {
+        // The output's view from V2 is measured against the base's: refused before any work,
+        // under the base's name (it was the output's, after the map).
+        return Err(VdmError::ZeroArea {
+            what: "base mesh".to_string(),
+            view: v2.to_string(),
+        });
+    }
     let mut warnings = Vec::new();
 
     let t = Instant::now();

@@ -8,6 +8,8 @@
 
 use ffdkit_geom::cloud::bounds_of;
 use ffdkit_geom::contour::{resample_closed, trace_contours};
+use ffdkit_geom::hull::convex_hull;
+use ffdkit_geom::polygon::signed_area;
 use ffdkit_geom::raster::Mask;
 use ffdkit_geom::{TriMesh, Vec2};
 use ffdkit_spline::Curve2;
@@ -199,6 +201,18 @@ pub fn fit_outline(outline: &[Vec2], n_ctrl: usize) -> Result<Curve2, VdmError> 
     Ok(fit_periodic(&samples, 3, n_ctrl)?)
 }
 
+/// Whether `mesh` seen from `view` covers no area: the convex hull of its projected vertices has
+/// at most `10⁻⁹` of their box's squared diagonal (a flat mesh seen edge-on). Cheaper than
+/// [`extract`] (no raster), for refusing such a view before any work.
+pub fn seen_flat(mesh: &TriMesh, view: &ViewFrame) -> bool {
+    let points: Vec<Vec2> = mesh.vertices.iter().map(|p| view.project(p)).collect();
+    let hull: Vec<Vec2> = convex_hull(&points).iter().map(|&i| points[i]).collect();
+    let Some((lo, hi)) = bounds_of(&points) else {
+        return true;
+    };
+    signed_area(&hull).abs() <= 1e-9 * (hi - lo).norm_squared()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -278,5 +292,16 @@ mod tests {
             Err(VdmError::ZeroArea { .. })
         ));
         assert!(extract(&flat, &view(Vec3::z()), 128, "flat").is_ok());
+        assert!(seen_flat(&flat, &view(Vec3::x())));
+        assert!(!seen_flat(&flat, &view(Vec3::z())));
+        // Tilted by 10⁻³ out of the view's line of sight it covers area, and is not flat.
+        let tilted = TriMesh::new(
+            flat.vertices
+                .iter()
+                .map(|p| Vec3::new(p.x, p.y, 1e-3 * p.x))
+                .collect(),
+            flat.triangles.clone(),
+        );
+        assert!(!seen_flat(&tilted, &view(Vec3::x())));
     }
 }

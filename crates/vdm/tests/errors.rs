@@ -2,7 +2,7 @@
 
 use ffdkit_geom::primitives::Primitive;
 use ffdkit_geom::{GeomError, TriMesh, Vec3};
-use ffdkit_vdm::{VdmError, VdmOptions, build};
+use ffdkit_vdm::{Mode, VdmError, VdmOptions, build};
 
 fn run(base: &TriMesh, target: &TriMesh, v1: Vec3, v2: Vec3, opts: VdmOptions) -> VdmError {
     build(base, target, v1, v2, &opts).unwrap_err()
@@ -98,4 +98,14 @@ fn bad_inputs_are_typed_errors() {
     );
     let e = run(&sphere, &flat, Vec3::y(), x, d());
     assert!(matches!(e, VdmError::ZeroArea { .. }), "{e}");
+    // The same square as the base, seen from V1 = z, covers area there but none from V2 = x,
+    // against which the output's view from V2 is measured: refused under the base's name, in
+    // either mode (it was refused after the map, as the output's).
+    for mode in [Mode::Free, Mode::Axis] {
+        let e = run(&flat, &sphere, Vec3::z(), x, VdmOptions { mode, ..d() });
+        assert!(
+            matches!(&e, VdmError::ZeroArea { what, view } if what == "base mesh" && view == "+x"),
+            "{e}"
+        );
+    }
 }

@@ -25,6 +25,7 @@ pub mod obj;
 pub mod off;
 pub mod ply;
 pub mod stl;
+mod text;
 
 use std::path::Path;
 

@@ -20,18 +20,22 @@ use crate::error::GeomError;
 
 /// Parses OBJ text. `path` names the file in errors, which give the line.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        GeomError::parse(
-            path,
-            format!("OBJ is not UTF-8 text (byte {})", e.valid_up_to()),
-        )
-    })?;
     let mut positions: Vec<Vec3> = Vec::new();
     let mut triangles = Vec::new();
     let mut corners: Vec<u32> = Vec::new();
     // Lines holding data that is not read: `vn`, `vt`, and `v` with colour after x, y, z.
     let (mut normals, mut texture, mut coloured) = (0usize, 0usize, 0usize);
-    for (i, line) in text.lines().enumerate() {
+    for (i, raw) in super::text::lines(bytes, path, "OBJ")?.enumerate() {
+        // Only the data lines need be text; names and comments may be in any encoding.
+        let data = matches!(
+            raw.split(u8::is_ascii_whitespace).find(|w| !w.is_empty()),
+            Some(b"v" | b"vn" | b"vt" | b"f")
+        );
+        let line = match super::text::line_text(raw, i + 1, path) {
+            Ok(line) => line,
+            Err(e) if data => return Err(e),
+            Err(_) => continue,
+        };
         let err = |message: String| GeomError::parse(path, format!("line {}: {message}", i + 1));
         let mut words = line.split_ascii_whitespace();
         match words.next() {
@@ -173,5 +177,21 @@ mod tests {
         assert!(e.contains("not finite"), "{e}");
         let e = parse_str("# nothing\n").unwrap_err().to_string();
         assert!(e.contains("no points"), "{e}");
+        let e = parse(b"v 0 0 \xe6\n", Path::new("t.obj"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 1: not UTF-8"), "{e}");
+    }
+
+    #[test]
+    fn names_and_comments_in_latin1_are_skipped() {
+        // assimp's regr01.obj: `usemtl Terraind\xe6k`.
+        let g = parse(
+            b"\xEF\xBB\xBFv 0 0 0\nv 1 0 0\r\nv 0 1 0\n# \xe9\nusemtl Terraind\xe6k\n  f 1 2 3\n",
+            Path::new("t.obj"),
+        )
+        .unwrap();
+        assert_eq!(g.cloud.len(), 3);
+        assert_eq!(g.triangles, [[0, 1, 2]]);
     }
 }

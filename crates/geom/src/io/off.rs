@@ -20,28 +20,26 @@ use crate::error::GeomError;
 /// Parses OFF text. `path` names the file in errors.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
     let err = |message: String| GeomError::parse(path, format!("OFF: {message}"));
-    let text = std::str::from_utf8(bytes)
-        .map_err(|e| err(format!("not UTF-8 text (byte {})", e.valid_up_to())))?;
+    // The text before each line's `#` (a comment may be in any encoding), with its line number.
+    let mut data = Vec::new();
+    for (i, raw) in super::text::lines(bytes, path, "OFF")?.enumerate() {
+        let before = raw.split(|&b| b == b'#').next().unwrap_or_default();
+        data.push((i, super::text::line_text(before, i + 1, path)?));
+    }
     // Words with their line numbers: a face's colour is the rest of its line.
-    let mut words = text
-        .lines()
-        .enumerate()
-        .flat_map(|(i, l)| {
-            l.split('#')
-                .next()
-                .unwrap_or_default()
-                .split_ascii_whitespace()
-                .map(move |w| (i, w))
-        })
+    let mut words = data
+        .iter()
+        .flat_map(|&(i, l)| l.split_ascii_whitespace().map(move |w| (i, w)))
         .peekable();
     let colour = match words.next().map(|(_, w)| w) {
         Some("OFF") => false,
         Some("COFF") => true,
-        other => {
+        Some(other) => {
             return Err(err(format!(
-                "the file starts with {other:?}, not OFF or COFF"
+                "the file starts with '{other}', not OFF or COFF"
             )));
         }
+        None => return Err(err("the file is empty".into())),
     };
     let mut count = |what: &str| -> Result<usize, GeomError> {
         let (_, w) = words.next().ok_or_else(|| err(format!("missing {what}")))?;

@@ -12,6 +12,14 @@
 //! property list uchar int vertex_indices
 //! end_header
 //! ```
+//!
+//! Some writers put other text in the header: Blender 2.4's exporter wrote a bare
+//! `Created by Blender3D 247 - www.blender.org, source file: …` line (assimp's `Wuson.ply`), and
+//! comments in Latin-1 are common. A line before the first `element` whose first word is no PLY
+//! keyword, and a comment that is not UTF-8, are read as comments: nothing there can change how
+//! the body is read (a misspelt `element` leaves its properties before any element, an error).
+//! After the first `element` an unknown keyword is an error, since a misspelt `property` there
+//! would shift every value of the body.
 
 use std::path::Path;
 
@@ -117,17 +125,23 @@ pub(crate) fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, GeomErro
             "truncated PLY header: 'end_header' is not followed by a line end",
         ));
     }
-    let text = std::str::from_utf8(&bytes[..end]).map_err(|e| {
-        GeomError::parse(
-            path,
-            format!("PLY header is not text (byte {})", e.valid_up_to()),
-        )
-    })?;
-
     let mut encoding = None;
     let mut elements: Vec<Element> = Vec::new();
-    for (i, raw) in text.lines().enumerate().skip(1) {
+    let lines = bytes[..end].split(|&b| b == b'\n');
+    for (i, raw) in lines.enumerate().skip(1) {
         let line = i + 1;
+        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+        let comment = raw.starts_with(b"comment") || raw.starts_with(b"obj_info");
+        let raw = match std::str::from_utf8(raw) {
+            Ok(raw) => raw,
+            Err(_) if comment || elements.is_empty() => continue,
+            Err(e) => {
+                return Err(err(
+                    line,
+                    format!("not text (byte {} of the line)", e.valid_up_to()),
+                ));
+            }
+        };
         let mut words = raw.split_ascii_whitespace();
         let Some(keyword) = words.next() else {
             continue;
@@ -224,6 +238,7 @@ pub(crate) fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, GeomErro
                     kind,
                 });
             }
+            _ if elements.is_empty() => {}
             _ => return Err(err(line, format!("unknown header keyword '{keyword}'"))),
         }
     }
@@ -280,6 +295,30 @@ mod tests {
         let h = parse(text).unwrap();
         assert_eq!(h.elements[0].properties[0].name, "x");
         assert_eq!(&text.as_bytes()[h.body_start..], b"1");
+    }
+
+    #[test]
+    fn other_text_before_the_first_element_and_latin1_comments_are_comments() {
+        // Blender 2.47's bare line (assimp's Wuson.ply) and a Latin-1 comment.
+        let mut bytes = b"ply\nformat ascii 1.0\nCreated by Blender3D 247 - www.blender.org\n\
+            comment cr\xe9\xe9\nelement vertex 1\nproperty float x\nend_header\n1\n"
+            .to_vec();
+        let h = parse_header(&bytes, Path::new("t.ply")).unwrap();
+        assert_eq!(h.elements.len(), 1);
+        assert_eq!(h.elements[0].properties.len(), 1);
+        // After the first element, an unknown keyword is still an error, and so is a line that
+        // is not text.
+        let e = parse("ply\nformat ascii 1.0\nelement vertex 1\nproprety float x\nend_header\n")
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("line 4: unknown header keyword 'proprety'"),
+            "{e}"
+        );
+        bytes =
+            b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float \xe9\nend_header\n".to_vec();
+        let e = parse_header(&bytes, Path::new("t.ply")).unwrap_err();
+        assert!(e.to_string().contains("line 4: not text"), "{e}");
     }
 
     #[test]
