@@ -10,19 +10,26 @@ use std::path::Path;
 use crate::error::GeomError;
 
 /// The lines of `bytes` (`\n` or `\r\n` ends; a UTF-8 byte-order mark dropped), or an error naming
-/// `path` when the text is UTF-16 (`format` names the format in it).
+/// `path` when the text is UTF-16 (a byte-order mark) or the file holds NUL bytes in its first
+/// 4 kB, as binary files and UTF-16 without a mark do (`format` names the format in it).
 pub(crate) fn lines<'a>(
     bytes: &'a [u8],
     path: &Path,
     format: &str,
 ) -> Result<impl Iterator<Item = &'a [u8]>, GeomError> {
-    let utf16 = bytes.starts_with(&[0xFE, 0xFF])
-        || bytes.starts_with(&[0xFF, 0xFE])
-        || bytes.iter().take(2).any(|&b| b == 0);
-    if utf16 {
+    if bytes.starts_with(&[0xFE, 0xFF]) || bytes.starts_with(&[0xFF, 0xFE]) {
         return Err(GeomError::parse(
             path,
             format!("{format} is UTF-16 text; save it as UTF-8 or ASCII"),
+        ));
+    }
+    if let Some(at) = bytes.iter().take(4096).position(|&b| b == 0) {
+        return Err(GeomError::parse(
+            path,
+            format!(
+                "{format} text holds a NUL byte (byte {at}): the file is binary, or UTF-16 \
+                 (save it as UTF-8 or ASCII)"
+            ),
         ));
     }
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
@@ -65,9 +72,11 @@ mod tests {
             e.contains("t.obj") && e.contains("line 7: not UTF-8 text (byte 2"),
             "{e}"
         );
-        for utf16 in [&b"\xFE\xFF\0v"[..], b"\xFF\xFEv\0", b"\0v\0 "] {
+        for utf16 in [&b"\xFE\xFF\0v"[..], b"\xFF\xFEv\0"] {
             let e = lines(utf16, p, "OBJ").err().unwrap().to_string();
             assert!(e.contains("UTF-16 text; save it as UTF-8"), "{e}");
         }
+        let e = lines(b"v 1\n\0v\0 ", p, "OBJ").err().unwrap().to_string();
+        assert!(e.contains("NUL byte (byte 4)"), "{e}");
     }
 }
