@@ -18,6 +18,12 @@ use crate::matching::{Normalisation, at_parameter};
 
 /// Corridor width, normalised units (a hundredth of a pixel at 1024²).
 const CORRIDOR_WIDTH: f64 = 1e-5;
+/// Mean width (normalised units; the outline simplification's tolerance) below which a hole is
+/// taken as a pinhole of the silhouette's union, not a hole, and filled: its area at most this
+/// times half its perimeter. An open mesh leaves such slivers where its faces do not quite meet
+/// (the brutalchess knight seen from +z: two triangles of area `10⁻¹⁶` and `7·10⁻¹⁵` at its
+/// rim), and a corridor to each made the disc's embedding of the region degenerate there.
+pub const PINHOLE_WIDTH: f64 = 1e-7;
 /// Weight of a corridor side's length in the outline's parametrisation.
 pub const CORRIDOR_WEIGHT: f64 = 1e-3;
 
@@ -64,8 +70,17 @@ pub struct Splice {
     pub gap: f64,
 }
 
+/// Whether the loop `l` is thinner on average than [`PINHOLE_WIDTH`].
+fn is_pinhole(l: &[Vec2]) -> bool {
+    let perimeter: f64 = (0..l.len())
+        .map(|k| (l[(k + 1) % l.len()] - l[k]).norm())
+        .sum();
+    signed_area(l).abs() <= 0.5 * PINHOLE_WIDTH * perimeter
+}
+
 /// The loops of `shapes` normalised by `norm`, each simplified by `simplify`, bridged into one
-/// polygon: those `join` names. `None` if there is no part.
+/// polygon: those `join` names (holes thinner than [`PINHOLE_WIDTH`] left out). `None` if there
+/// is no part.
 pub fn bridge(
     shapes: &Shapes,
     norm: &Normalisation,
@@ -86,7 +101,7 @@ pub fn bridge(
                 l.reverse();
             }
             let l = simplify(&l);
-            if l.len() < 3 {
+            if l.len() < 3 || (k > 0 && is_pinhole(&l)) {
                 continue;
             }
             if k > 0 && join == Join::Parts {
@@ -343,5 +358,28 @@ mod tests {
         let area = signed_area(&parts.polygon);
         assert!((area - (expected + 0.04)).abs() < 1e-4, "{area}");
         assert_eq!(parts.corridor.iter().filter(|&&c| c).count(), 4);
+    }
+
+    #[test]
+    fn pinholes_of_the_union_are_filled_and_holes_kept() {
+        // A square with the knight's kind of pinhole (a triangle of area 5·10⁻¹⁵ at the rim)
+        // and a hole 10⁻⁶ wide: the pinhole gets no corridor and is not handed on apart; the
+        // hole, thin as it is, is kept.
+        let pinhole = vec![[0.4, 1e-4], [0.4 + 1e-7, 1e-4 + 1e-7], [0.4 + 1e-7, 1e-4]];
+        let mut slot = vec![[0.2, 0.5], [0.8, 0.5], [0.8, 0.5 + 1e-6], [0.2, 0.5 + 1e-6]];
+        slot.reverse();
+        let norm = Normalisation {
+            lo: Vec2::zeros(),
+            size: Vec2::new(1.0, 1.0),
+        };
+        let shapes: Shapes = vec![vec![square(0.0, 0.0, 1.0), pinhole.clone()]];
+        let b = bridge(&shapes, &norm, |l| l.to_vec(), Join::All).unwrap();
+        assert!(!b.has_corridors() && b.polygon.len() == 4);
+        let apart = bridge(&shapes, &norm, |l| l.to_vec(), Join::Parts).unwrap();
+        assert!(apart.holes_apart.is_empty());
+        let shapes: Shapes = vec![vec![square(0.0, 0.0, 1.0), pinhole, slot]];
+        let apart = bridge(&shapes, &norm, |l| l.to_vec(), Join::Parts).unwrap();
+        assert_eq!(apart.holes_apart.len(), 1);
+        assert!((signed_area(&apart.holes_apart[0]) + 6e-7).abs() < 1e-15);
     }
 }
