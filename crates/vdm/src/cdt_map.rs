@@ -75,6 +75,14 @@ const DOMAIN_SNAP: f64 = 1e-8;
 /// The domain's (and `G`'s) cut: tolerance and snap.
 const DOMAIN_CUT: (f64, f64) = (DOMAIN_CUT_TOLERANCE, DOMAIN_SNAP);
 
+/// Distance (normalised units) within which a C1 vertex and the pre-image of a C2 vertex next to
+/// it, on either outline, are taken as one boundary pair of the two vertices ([`correspondence`]),
+/// ten times the domain cut's tolerance: kept apart, they left domain and target triangles
+/// `2.5·10⁻⁷` across, below that tolerance, whose pieces the cut could not tell apart (the
+/// brutalchess knight onto the dragon: 128 → 131 self-intersecting faces, 128 → 128 merged).
+/// Both outlines keep every vertex; the correspondence moves by less than this there.
+const BOUNDARY_MERGE: f64 = 1e-5;
+
 /// Sides of the polygon whose image measures `F`'s area stretch on a closed hole's disc.
 const AREA_RATIO_SIDES: usize = 64;
 /// Fixed-point steps that size a closed hole's disc to its share of the target's area.
@@ -583,8 +591,10 @@ impl PartMap {
 
 /// The boundary correspondence of `b1` onto `b2` (module documentation): parameter pairs
 /// `(s, φ_ε(s))`, `s` increasing in `[0, 1)` over C1's vertices and the pre-images of C2's,
-/// `φ_ε(s)` not wrapped, those whose point on either outline is within `10⁻⁹` of the outline's
-/// length of the last one's (or, last, of the first one's) left out.
+/// `φ_ε(s)` not wrapped; a C1 vertex and a C2 vertex's pre-image next to each other within
+/// [`BOUNDARY_MERGE`] as one pair of the two vertices; those whose point on either outline is
+/// within `10⁻⁹` of the outline's length of the last one's (or, last, of the first one's) left
+/// out.
 pub(crate) fn correspondence(
     b1: &Bridged,
     b2: &Bridged,
@@ -595,8 +605,13 @@ pub(crate) fn correspondence(
     let m = match_curves(&c1, &c2, matching);
     let shift = m.eval(0.0);
     let phi = |s: f64| (1.0 - PHI_BLEND) * m.eval(s) + PHI_BLEND * (shift + s);
-    // Boundary parameters on C1: its vertices and the pre-images of C2's vertices.
-    let mut fractions = b1.vertex_fractions();
+    // Boundary parameters on C1, each with whether it is a C1 vertex and whether it is the
+    // pre-image of a C2 vertex (both where they coincide).
+    let mut fractions: Vec<(f64, bool, bool)> = b1
+        .vertex_fractions()
+        .into_iter()
+        .map(|s| (s, true, false))
+        .collect();
     for t in b2.vertex_fractions() {
         let t = shift + (t - shift).rem_euclid(1.0);
         let (mut lo, mut hi) = (0.0, 1.0);
@@ -608,20 +623,52 @@ pub(crate) fn correspondence(
                 hi = mid;
             }
         }
-        fractions.push(0.5 * (lo + hi));
+        fractions.push((0.5 * (lo + hi), false, true));
     }
-    fractions.sort_by(f64::total_cmp);
-    fractions.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+    fractions.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut events: Vec<(f64, bool, bool)> = Vec::with_capacity(fractions.len());
+    for f in fractions {
+        match events.last_mut() {
+            Some(last) if (f.0 - last.0).abs() < 1e-12 => {
+                last.1 |= f.1;
+                last.2 |= f.2;
+            }
+            _ => events.push(f),
+        }
+    }
+    // A C1 vertex and a C2 vertex's pre-image next to it (neither also the other kind), within
+    // `BOUNDARY_MERGE` on either outline, become one pair of the two vertices.
+    let near = |a: f64, b: f64| {
+        (b1.at(a) - b1.at(b)).norm() < BOUNDARY_MERGE
+            || (b2.at(phi(a)) - b2.at(phi(b))).norm() < BOUNDARY_MERGE
+    };
+    let mut pairs: Vec<(f64, f64)> = Vec::with_capacity(events.len());
+    let mut k = 0;
+    while k < events.len() {
+        let (s, own, theirs) = events[k];
+        match events.get(k + 1) {
+            Some(&(s2, own2, theirs2))
+                if own != theirs && own2 != theirs2 && own != own2 && near(s, s2) =>
+            {
+                pairs.push(if own { (s, phi(s2)) } else { (s2, phi(s)) });
+                k += 2;
+            }
+            _ => {
+                pairs.push((s, phi(s)));
+                k += 1;
+            }
+        }
+    }
     let min_gap = 1e-9 * c1.length().min(c2.length());
     // Both ends distinct, so that either region can be triangulated on its boundary pairs.
-    let mut keep: Vec<((f64, f64), (Vec2, Vec2))> = Vec::with_capacity(fractions.len());
-    for s in fractions {
-        let b = (b1.at(s), b2.at(phi(s)));
+    let mut keep: Vec<((f64, f64), (Vec2, Vec2))> = Vec::with_capacity(events.len());
+    for (s, t) in pairs {
+        let b = (b1.at(s), b2.at(t));
         let distinct = |x: &((f64, f64), (Vec2, Vec2))| {
             (x.1.0 - b.0).norm() > min_gap && (x.1.1 - b.1).norm() > min_gap
         };
         if keep.last().is_none_or(distinct) && (keep.len() < 3 || distinct(&keep[0])) {
-            keep.push(((s, phi(s)), b));
+            keep.push(((s, t), b));
         }
     }
     keep.into_iter().map(|(st, _)| st).collect()
@@ -759,6 +806,40 @@ mod tests {
         let n = p.len() as u32;
         let tris: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
         silhouette(&pts, &tris)
+    }
+
+    #[test]
+    fn a_c2_vertex_next_to_a_c1_vertex_makes_one_pair_and_both_outlines_keep_their_vertices() {
+        // The unit square with a vertex at the middle of its bottom edge onto the unit square
+        // with one 3·10⁻⁶ to the right of it: that vertex goes with the middle vertex, not with
+        // its own pre-image next to it, and every vertex of either outline is still a boundary
+        // point.
+        let norm = Normalisation {
+            lo: Vec2::zeros(),
+            size: Vec2::new(1.0, 1.0),
+        };
+        let square = |x: f64| vec![[0.0, 0.0], [x, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let b1 = bridge(&vec![vec![square(0.5)]], &norm, |l| l.to_vec(), Join::All).unwrap();
+        let more = square(0.5 + 3e-6);
+        let b2 = bridge(&vec![vec![more]], &norm, |l| l.to_vec(), Join::All).unwrap();
+        let st = correspondence(&b1, &b2, &MatchOptions::default());
+        let p1: Vec<Vec2> = st.iter().map(|&(s, _)| b1.at(s)).collect();
+        let p2: Vec<Vec2> = st.iter().map(|&(_, t)| b2.at(t)).collect();
+        let at = |ps: &[Vec2], v: Vec2| ps.iter().position(|p| (p - v).norm() < 1e-12);
+        for v in &b1.polygon {
+            assert!(at(&p1, *v).is_some(), "C1 vertex {v:?} lost");
+        }
+        for v in &b2.polygon {
+            assert!(at(&p2, *v).is_some(), "C2 vertex {v:?} lost");
+        }
+        let k = at(&p2, Vec2::new(0.5 + 3e-6, 0.0)).unwrap();
+        assert!((p1[k] - Vec2::new(0.5, 0.0)).norm() < 1e-12, "{:?}", p1[k]);
+        // No other boundary point of the domain within the merge distance of it.
+        let near = p1
+            .iter()
+            .filter(|p| (*p - p1[k]).norm() < BOUNDARY_MERGE)
+            .count();
+        assert_eq!(near, 1);
     }
 
     /// A five-pointed star, radii 1 and 0.4.
