@@ -27,14 +27,15 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Geometry, GeomError> {
     let (mut normals, mut texture, mut coloured) = (0usize, 0usize, 0usize);
     for (i, raw) in super::text::lines(bytes, path, "OBJ")?.enumerate() {
         // Only the data lines need be text; names and comments may be in any encoding.
-        let data = matches!(
-            raw.split(u8::is_ascii_whitespace).find(|w| !w.is_empty()),
-            Some(b"v" | b"vn" | b"vt" | b"f")
-        );
         let line = match super::text::line_text(raw, i + 1, path) {
             Ok(line) => line,
-            Err(e) if data => return Err(e),
-            Err(_) => continue,
+            Err(e) => {
+                let keyword = raw.split(u8::is_ascii_whitespace).find(|w| !w.is_empty());
+                if matches!(keyword, Some(b"v" | b"vn" | b"vt" | b"f")) {
+                    return Err(e);
+                }
+                continue;
+            }
         };
         let err = |message: String| GeomError::parse(path, format!("line {}: {message}", i + 1));
         let mut words = line.split_ascii_whitespace();
