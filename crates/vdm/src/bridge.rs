@@ -48,7 +48,7 @@ pub struct Bridged {
     cum: Vec<f64>,
     /// Parts of the silhouette.
     pub parts: usize,
-    /// Holes of the silhouette.
+    /// Holes of the silhouette (its pinholes, [`PINHOLE_WIDTH`], not counted).
     pub holes: usize,
     /// With [`Join::Parts`], the holes, each clockwise and simplified (empty otherwise).
     pub holes_apart: Vec<Vec<Vec2>>,
@@ -88,7 +88,7 @@ pub fn bridge(
     join: Join,
 ) -> Option<Bridged> {
     let parts = shapes.len();
-    let holes = shapes.iter().map(|s| s.len().saturating_sub(1)).sum();
+    let mut holes = 0;
     let mut loops: Vec<(usize, Vec<Vec2>)> = Vec::new();
     let mut holes_apart: Vec<Vec<Vec2>> = Vec::new();
     for (part, shape) in shapes.iter().enumerate() {
@@ -104,6 +104,7 @@ pub fn bridge(
             if l.len() < 3 || (k > 0 && is_pinhole(&l)) {
                 continue;
             }
+            holes += usize::from(k > 0);
             if k > 0 && join == Join::Parts {
                 holes_apart.push(l);
             } else {
@@ -375,6 +376,8 @@ mod tests {
         let shapes: Shapes = vec![vec![square(0.0, 0.0, 1.0), pinhole.clone()]];
         let b = bridge(&shapes, &norm, |l| l.to_vec(), Join::All).unwrap();
         assert!(!b.has_corridors() && b.polygon.len() == 4);
+        // Nor is it counted as a hole (the map's warning of holes left out counts them).
+        assert_eq!((b.parts, b.holes), (1, 0));
         let apart = bridge(&shapes, &norm, |l| l.to_vec(), Join::Parts).unwrap();
         assert!(apart.holes_apart.is_empty());
         let shapes: Shapes = vec![vec![square(0.0, 0.0, 1.0), pinhole, slot]];
